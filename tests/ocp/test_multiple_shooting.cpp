@@ -125,7 +125,7 @@ class NlpDerivatives : public ::testing::Test {
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
     w = Eigen::VectorXd(nlp->numVariables());
     for (int i = 0; i < w.size(); ++i) w[i] = uniform(generator);
-    w[nlp->timeIndex()] = 1.3;
+    nlp->setDuration(w, 1.3);
     lambda = Eigen::VectorXd(nlp->numConstraints());
     for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
   }

@@ -221,7 +221,10 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
   app->Options()->SetNumericValue("max_cpu_time", options.max_wall_time);
   app->Options()->SetStringValue("mu_strategy", options.mu_strategy);
+  app->Options()->SetStringValue("mu_oracle", options.mu_oracle);
+  app->Options()->SetNumericValue("obj_scaling_factor", nlp.objectiveScale());
   app->Options()->SetStringValue("hessian_approximation", "exact");
+  app->Options()->SetIntegerValue("mumps_pivot_order", options.mumps_ordering);
   if (options.warm_start && warm) {
     app->Options()->SetStringValue("warm_start_init_point", "yes");
     app->Options()->SetNumericValue("warm_start_bound_push", 1e-9);

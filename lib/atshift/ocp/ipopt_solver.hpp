@@ -25,6 +25,15 @@ struct IpoptOptions {
   double acceptable_tolerance = 1e-6;
   double max_wall_time = 1e6;   ///< [s]
   std::string mu_strategy = "adaptive";
+  /// How the adaptive strategy picks mu: "probing" (Mehrotra's) rather than Ipopt's default
+  /// quality function: on the 1-2 min-T problem it took 20–52 iterations for N = 25…400
+  /// where the quality function took 23–257 (benchmarks/RESULTS.md).
+  std::string mu_oracle = "probing";
+  /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 0 AMD, 2 AMF, 5 METIS,
+  /// 7 MUMPS's automatic choice. AMD by default: on the banded KKT matrices of multiple
+  /// shooting it was 1.4–1.6× faster per iteration than the automatic choice (1-2 min T,
+  /// N = 400 and 800; benchmarks/RESULTS.md) and it kept the iteration count flat in N.
+  int mumps_ordering = 0;
   bool warm_start = false;      ///< start from `warm` primal and duals
   std::function<void(const IterationReport&)> on_iteration;
   /// Polled every iteration; returning true stops the solve (status Interrupted).

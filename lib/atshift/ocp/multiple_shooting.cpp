@@ -34,6 +34,10 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   if (problem_.u_scale.size() == 0) problem_.u_scale = Eigen::VectorXd::Ones(nu_);
 
   np_ = static_cast<int>(problem_.path_constraints.size());
+  for (int j = 0; j < np_; ++j) {
+    end_path_all_.push_back(j);
+    if (!problem_.path_constraints[j].state_only) end_path_control_.push_back(j);
+  }
   ni_ = static_cast<int>(problem_.interior_node_constraints.size());
   ns0_ = static_cast<int>(problem_.stationary_rows_initial.size());
   nsf_ = static_cast<int>(problem_.stationary_rows_final.size());
@@ -41,16 +45,26 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   int row = 0;
   for (int k = 0; k < N_; ++k) {
     interval_row_[k] = row;
-    row += nx_ + 2 * np_ + (k >= 1 ? ni_ : 0);
+    row += nx_ + linkRows(k) + np_ + static_cast<int>(endPath(k).size()) + (k >= 1 ? ni_ : 0);
   }
   stationary_initial_row_ = row;
   row += ns0_;
   stationary_final_row_ = row;
   row += nsf_;
   m_ = row;
-  n_ = N_ * (nx_ + nu_) + nx_ + 1;
+  n_ = N_ * nz_ + nx_;
 
   stage_data_ = problem_.stage->createData();
+  // A constraint declared state_only must have no u columns: checked once, at a generic point
+  // (the typical magnitudes, perturbed so that no entry sits on a special value such as 0).
+  if (end_path_control_.size() < end_path_all_.size()) {
+    const Eigen::VectorXd x = problem_.x_scale.cwiseProduct(Eigen::VectorXd::LinSpaced(nx_, 0.9, 1.1));
+    const Eigen::VectorXd u = problem_.u_scale.cwiseProduct(Eigen::VectorXd::LinSpaced(nu_, 0.3, 0.7));
+    problem_.stage->calcDiff(*stage_data_, x, u);
+    for (const OutputBound& b : problem_.path_constraints)
+      require(!b.state_only || stage_data_->jacobian.row(b.index).tail(nu_).isZero(0.0),
+              "a path constraint declared state_only depends on the control");
+  }
   const int ny = nx_ + 1;
   StageRecord blank{Eigen::VectorXd::Zero(nx_), Eigen::MatrixXd::Zero(nx_, nz_), Eigen::VectorXd::Zero(ny),
                     Eigen::MatrixXd::Zero(ny, nz_), Eigen::MatrixXd::Zero(ny, nx_ + nu_), Eigen::VectorXd::Zero(nh_)};
@@ -86,22 +100,30 @@ void MultipleShooting::buildPatterns() {
   };
   for (int k = 0; k < N_; ++k) {
     const int row = interval_row_[k];
-    dense(row, nx_, stateIndex(k), nx_ + nu_);   // dF/d(x_k, u_k)
-    dense(row, nx_, timeIndex(), 1);             // dF/dt_f
+    dense(row, nx_, stateIndex(k), nz_);         // dF/d(x_k, u_k, t_k)
     for (int i = 0; i < nx_; ++i) {              // −I for x_{k+1}
       jac_rows_.push_back(row + i);
       jac_cols_.push_back(stateIndex(k + 1) + i);
     }
-    dense(row + nx_, np_, stateIndex(k), nx_ + nu_);
-    dense(row + nx_ + np_, np_, stateIndex(k + 1), nx_);
-    dense(row + nx_ + np_, np_, controlIndex(k), nu_);
-    if (k >= 1) dense(row + nx_ + 2 * np_, ni_, stateIndex(k), nx_ + nu_);
+    const int link = linkRows(k);
+    if (link) {                                  // t_k − t_{k+1}
+      jac_rows_.push_back(row + nx_);
+      jac_cols_.push_back(timeIndex(k));
+      jac_rows_.push_back(row + nx_);
+      jac_cols_.push_back(timeIndex(k + 1));
+    }
+    const int path = row + nx_ + link;
+    const int ne = static_cast<int>(endPath(k).size());
+    dense(path, np_, stateIndex(k), nx_ + nu_);
+    dense(path + np_, ne, stateIndex(k + 1), nx_);
+    dense(path + np_, ne, controlIndex(k), nu_);
+    if (k >= 1) dense(path + np_ + ne, ni_, stateIndex(k), nx_ + nu_);
   }
   dense(stationary_initial_row_, ns0_, stateIndex(0), nx_ + nu_);
   dense(stationary_final_row_, nsf_, stateIndex(N_), nx_);
   dense(stationary_final_row_, nsf_, controlIndex(N_ - 1), nu_);
 
-  // Hessian: lower triangle of the union of the interval blocks {x_k, u_k, t_f} and the end
+  // Hessian: lower triangle of the union of the interval blocks {x_k, u_k, t_k} and the end
   // node blocks {x_{k+1}, u_k}; each block gets a local → global position table.
   std::map<std::pair<int, int>, int> position;
   auto indexOf = [&](int a, int b) {
@@ -118,8 +140,7 @@ void MultipleShooting::buildPatterns() {
   end_node_hessian_index_.resize(N_);
   std::vector<int> vars(nz_), end_vars(nx_ + nu_);
   for (int k = 0; k < N_; ++k) {
-    for (int i = 0; i < nx_ + nu_; ++i) vars[i] = stateIndex(k) + i;
-    vars[nz_ - 1] = timeIndex();
+    for (int i = 0; i < nz_; ++i) vars[i] = stateIndex(k) + i;  // (x_k, u_k, t_k) are contiguous
     interval_hessian_index_[k].assign(nz_ * nz_, -1);
     for (int i = 0; i < nz_; ++i)
       for (int j = 0; j <= i; ++j) interval_hessian_index_[k][i * nz_ + j] = indexOf(vars[i], vars[j]);
@@ -142,8 +163,12 @@ Eigen::VectorXd MultipleShooting::pack(const GridTrajectory& t) const {
     w.segment(controlIndex(k), nu_) = t.U.col(k);
   }
   w.segment(stateIndex(N_), nx_) = t.X.col(N_);
-  w[timeIndex()] = t.t_final;
+  setDuration(w, t.t_final);
   return w;
+}
+
+void MultipleShooting::setDuration(Eigen::Ref<Eigen::VectorXd> w, double t_final) const {
+  for (int k = 0; k < N_; ++k) w[timeIndex(k)] = t_final;
 }
 
 GridTrajectory MultipleShooting::unpack(const Eigen::Ref<const Eigen::VectorXd>& w) const {
@@ -176,20 +201,33 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
     if (!std::isnan(problem_.x_initial[i])) wl[stateIndex(0) + i] = wu[stateIndex(0) + i] = problem_.x_initial[i];
     if (!std::isnan(problem_.x_final[i])) wl[stateIndex(N_) + i] = wu[stateIndex(N_) + i] = problem_.x_final[i];
   }
-  wl[timeIndex()] = problem_.t_final_lower;
-  wu[timeIndex()] = problem_.t_final_upper;
+  // Every copy of a free duration carries its bounds, so that no interval is ever integrated
+  // over a negative time even where the links are violated (restoration phase). A fixed
+  // duration fixes copy 0 only: fixing them all would leave the links without a free variable.
+  const bool free_duration = problem_.freeFinalTime();
+  for (int k = 0; k < N_; ++k) {
+    wl[timeIndex(k)] = k == 0 || free_duration ? problem_.t_final_lower : -kInfinity;
+    wu[timeIndex(k)] = k == 0 || free_duration ? problem_.t_final_upper : kInfinity;
+  }
   for (int k = 0; k < N_; ++k) {
     const int row = interval_row_[k];
-    gl.segment(row, nx_).setZero();
-    gu.segment(row, nx_).setZero();
+    const int path = pathRow(k);
+    gl.segment(row, path - row).setZero();  // continuity and the duration link
+    gu.segment(row, path - row).setZero();
     for (int j = 0; j < np_; ++j) {
-      gl[row + nx_ + j] = gl[row + nx_ + np_ + j] = problem_.path_constraints[j].lower;
-      gu[row + nx_ + j] = gu[row + nx_ + np_ + j] = problem_.path_constraints[j].upper;
+      gl[path + j] = problem_.path_constraints[j].lower;
+      gu[path + j] = problem_.path_constraints[j].upper;
+    }
+    const std::vector<int>& end = endPath(k);
+    const int ne = static_cast<int>(end.size());
+    for (int e = 0; e < ne; ++e) {
+      gl[path + np_ + e] = problem_.path_constraints[end[e]].lower;
+      gu[path + np_ + e] = problem_.path_constraints[end[e]].upper;
     }
     if (k >= 1)
       for (int j = 0; j < ni_; ++j) {
-        gl[row + nx_ + 2 * np_ + j] = problem_.interior_node_constraints[j].lower;
-        gu[row + nx_ + 2 * np_ + j] = problem_.interior_node_constraints[j].upper;
+        gl[path + np_ + ne + j] = problem_.interior_node_constraints[j].lower;
+        gu[path + np_ + ne + j] = problem_.interior_node_constraints[j].upper;
       }
   }
   gl.segment(stationary_initial_row_, ns0_ + nsf_).setZero();
@@ -199,9 +237,10 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
 void MultipleShooting::variableScale(Eigen::Ref<Eigen::VectorXd> scale) const {
   for (int k = 0; k <= N_; ++k) {
     scale.segment(stateIndex(k), nx_) = problem_.x_scale;
-    if (k < N_) scale.segment(controlIndex(k), nu_) = problem_.u_scale;
+    if (k == N_) break;
+    scale.segment(controlIndex(k), nu_) = problem_.u_scale;
+    scale[timeIndex(k)] = problem_.t_scale;
   }
-  scale[timeIndex()] = problem_.t_scale;
 }
 
 void MultipleShooting::evaluateAugmented(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -223,10 +262,10 @@ void MultipleShooting::evaluateAugmented(const Eigen::Ref<const Eigen::VectorXd>
 
 void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
   if (cache_valid_ && cached_w_.size() == w.size() && cached_w_ == w) return;
-  const double t_f = w[timeIndex()];
-  const double hs = t_f / (N_ * M_), dhs = 1.0 / (N_ * M_);
+  const double dhs = 1.0 / (N_ * M_);
   const int t_col = nz_ - 1;
   for (int k = 0; k < N_; ++k) {
+    const double hs = w[timeIndex(k)] * dhs;
     const auto u = w.segment(controlIndex(k), nu_);
     Y_.head(nx_) = w.segment(stateIndex(k), nx_);
     Y_[nx_] = 0.0;
@@ -274,7 +313,7 @@ double MultipleShooting::integralObjective(const Eigen::Ref<const Eigen::VectorX
 
 double MultipleShooting::objective(const Eigen::Ref<const Eigen::VectorXd>& w) {
   sweep(w);
-  return problem_.time_weight * w[timeIndex()] + q_.sum();
+  return problem_.time_weight * w[timeIndex(0)] + q_.sum();
 }
 
 void MultipleShooting::objectiveGradient(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> g) {
@@ -282,10 +321,9 @@ void MultipleShooting::objectiveGradient(const Eigen::Ref<const Eigen::VectorXd>
   g.setZero();
   for (int k = 0; k < N_; ++k) {
     const auto S = SF_.middleCols(static_cast<Eigen::Index>(k) * nz_, nz_);
-    g.segment(stateIndex(k), nx_ + nu_) += S.row(nx_).head(nx_ + nu_).transpose();
-    g[timeIndex()] += S(nx_, nz_ - 1);
+    g.segment(stateIndex(k), nz_) += S.row(nx_).transpose();
   }
-  g[timeIndex()] += problem_.time_weight;
+  g[timeIndex(0)] += problem_.time_weight;
 }
 
 void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> g) {
@@ -293,13 +331,15 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
   for (int k = 0; k < N_; ++k) {
     const int row = interval_row_[k];
     g.segment(row, nx_) = F_.col(k) - w.segment(stateIndex(k + 1), nx_);
-    for (int j = 0; j < np_; ++j) {
-      g[row + nx_ + j] = start_nodes_[k].h[problem_.path_constraints[j].index];
-      g[row + nx_ + np_ + j] = end_nodes_[k].h[problem_.path_constraints[j].index];
-    }
+    if (linkRows(k)) g[row + nx_] = w[timeIndex(k)] - w[timeIndex(k + 1)];
+    const int path = pathRow(k);
+    for (int j = 0; j < np_; ++j) g[path + j] = start_nodes_[k].h[problem_.path_constraints[j].index];
+    const std::vector<int>& end = endPath(k);
+    const int ne = static_cast<int>(end.size());
+    for (int e = 0; e < ne; ++e) g[path + np_ + e] = end_nodes_[k].h[problem_.path_constraints[end[e]].index];
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
-        g[row + nx_ + 2 * np_ + j] = start_nodes_[k].h[problem_.interior_node_constraints[j].index];
+        g[path + np_ + ne + j] = start_nodes_[k].h[problem_.interior_node_constraints[j].index];
   }
   for (int i = 0; i < ns0_; ++i) g[stationary_initial_row_ + i] = start_nodes_[0].h[problem_.stationary_rows_initial[i]];
   for (int i = 0; i < nsf_; ++i) g[stationary_final_row_ + i] = end_nodes_[N_ - 1].h[problem_.stationary_rows_final[i]];
@@ -311,14 +351,17 @@ void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w
   for (int k = 0; k < N_; ++k) {
     const auto S = SF_.middleCols(static_cast<Eigen::Index>(k) * nz_, nz_);
     for (int r = 0; r < nx_; ++r)
-      for (int c = 0; c < nx_ + nu_; ++c) v[p++] = S(r, c);
-    for (int r = 0; r < nx_; ++r) v[p++] = S(r, nz_ - 1);
+      for (int c = 0; c < nz_; ++c) v[p++] = S(r, c);
     for (int i = 0; i < nx_; ++i) v[p++] = -1.0;
+    if (linkRows(k)) {
+      v[p++] = 1.0;
+      v[p++] = -1.0;
+    }
     for (int j = 0; j < np_; ++j)
       for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_nodes_[k].J(problem_.path_constraints[j].index, c);
-    for (int j = 0; j < np_; ++j)
+    for (int j : endPath(k))
       for (int c = 0; c < nx_; ++c) v[p++] = end_nodes_[k].J(problem_.path_constraints[j].index, c);
-    for (int j = 0; j < np_; ++j)
+    for (int j : endPath(k))
       for (int c = 0; c < nu_; ++c) v[p++] = end_nodes_[k].J(problem_.path_constraints[j].index, nx_ + c);
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
@@ -342,9 +385,8 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
                                        const Eigen::Ref<const Eigen::VectorXd>& lambda_x, double sigma,
                                        Eigen::Ref<Eigen::MatrixXd> H) {
   // Forward-over-reverse through the RK4 steps of interval k (see the header). Adjoint values
-  // (Ybar, Kbar_i, Xbar_i) and their tangents with respect to z = (x_k, u_k, t_f).
-  const double t_f = w[timeIndex()];
-  const double hs = t_f / (N_ * M_), dhs = 1.0 / (N_ * M_);
+  // (Ybar, Kbar_i, Xbar_i) and their tangents with respect to z = (x_k, u_k, t_k).
+  const double dhs = 1.0 / (N_ * M_), hs = w[timeIndex(k)] * dhs;
   const int t_col = nz_ - 1;
   const auto u = w.segment(controlIndex(k), nu_);
   Eigen::VectorXd& Ybar = Y_;
@@ -412,9 +454,11 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
     intervalHessian(k, w, lambda.segment(row, nx_), sigma, H_local_);
     // Start node (x_k, u_k): path constraints, interior constraints, initial stationarity.
     weights_.setZero();
-    for (int j = 0; j < np_; ++j) weights_[problem_.path_constraints[j].index] += lambda[row + nx_ + j];
+    const int path = pathRow(k);
+    for (int j = 0; j < np_; ++j) weights_[problem_.path_constraints[j].index] += lambda[path + j];
     if (k >= 1)
-      for (int j = 0; j < ni_; ++j) weights_[problem_.interior_node_constraints[j].index] += lambda[row + nx_ + 2 * np_ + j];
+      for (int j = 0; j < ni_; ++j)
+        weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
     if (k == 0)
       for (int i = 0; i < ns0_; ++i) weights_[problem_.stationary_rows_initial[i]] += lambda[stationary_initial_row_ + i];
     if (weights_.cwiseAbs().maxCoeff() > 0.0) {
@@ -426,7 +470,8 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
       for (int j = 0; j <= i; ++j) v[index[i * nz_ + j]] += 0.5 * (H_local_(i, j) + H_local_(j, i));
     // End node (x_{k+1}, u_k): path constraints and final stationarity.
     weights_.setZero();
-    for (int j = 0; j < np_; ++j) weights_[problem_.path_constraints[j].index] += lambda[row + nx_ + np_ + j];
+    const std::vector<int>& end = endPath(k);
+    for (std::size_t e = 0; e < end.size(); ++e) weights_[problem_.path_constraints[end[e]].index] += lambda[path + np_ + e];
     if (k == N_ - 1)
       for (int i = 0; i < nsf_; ++i) weights_[problem_.stationary_rows_final[i]] += lambda[stationary_final_row_ + i];
     if (weights_.cwiseAbs().maxCoeff() > 0.0) {

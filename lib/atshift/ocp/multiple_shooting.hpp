@@ -6,16 +6,27 @@
 // M steps of the classical Runge–Kutta method (RK4) of size h/M on the augmented state
 // [x; q], dq/dt = L(x, u) = Σ c_j·h_j(x, u)², q(0) = 0 per interval.
 //
-// Decision vector (this order):
-//     w = [ x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N, t_f ]
-// (t_f is always a variable; a fixed duration has equal bounds and is then a fixed variable).
+// Decision vector (this order), one block z_k = (x_k, u_k, t_k) per interval:
+//     w = [ x_0, u_0, t_0, x_1, u_1, t_1, ..., x_{N-1}, u_{N-1}, t_{N-1}, x_N ]
+// t_k is interval k's copy of the duration t_f, and t_k − t_{k+1} = 0 ties the copies together
+// (a standard device for free final time in multiple shooting). Why copies: with one t_f
+// every interval's dynamics, and so every interval block of the Hessian, depend on it; t_f is
+// then a dense row and column of Ipopt's KKT matrix, and the sparse LDL' inside Ipopt (MUMPS)
+// loses the band structure (its time per iteration grew 12–18× from N = 100 to 800 with one
+// t_f). With copies every coupling is between neighbouring blocks and the KKT matrix is banded.
+// t_f is always a variable; a fixed duration fixes t_0 (equal bounds) and the links carry it.
 //
 // Constraints, interval by interval (k = 0..N-1), then the stationary ends:
-//     F(x_k, u_k, t_f) − x_{k+1} = 0                       continuity (nx)
+//     F(x_k, u_k, t_k) − x_{k+1} = 0                       continuity (nx)
+//     t_k − t_{k+1} = 0                                     duration link (k < N-1)
 //     path constraints at (x_k, u_k) and at (x_{k+1}, u_k)  both ends of every interval
+//         (a constraint on the state alone only at (x_k, u_k), and at the last node: at
+//         (x_{k+1}, u_k) it would repeat the next interval's row at (x_{k+1}, u_{k+1}); when it
+//         is active the two equal rows make the constraint Jacobian rank deficient and the
+//         multipliers non-unique, which Ipopt pays for in regularisation and iterations)
 //     interior node constraints at (x_k, u_k), k >= 1
 //     f_i(x_0, u_0) = 0 for the initial stationary rows, f_i(x_N, u_{N-1}) = 0 for the final ones
-// Objective: c_T·t_f + Σ_k q_k(end).
+// Objective: c_T·t_0 + Σ_k q_k(end).
 //
 // Derivatives: forward sensitivities through every RK4 stage give the Jacobian of F and q;
 // the Hessian of λ_k'F + σ·q per interval is exact, by forward-over-reverse differentiation
@@ -50,9 +61,13 @@ class MultipleShooting : public Nlp {
   const OcpProblem& problem() const { return problem_; }
   int intervals() const { return N_; }
   int substeps() const { return M_; }
-  int stateIndex(int node) const { return node * (nx_ + nu_); }
-  int controlIndex(int interval) const { return interval * (nx_ + nu_) + nx_; }
-  int timeIndex() const { return N_ * (nx_ + nu_) + nx_; }
+  int stateIndex(int node) const { return node * nz_; }
+  int controlIndex(int interval) const { return interval * nz_ + nx_; }
+  /// Interval k's copy of the duration (k = 0..N-1); timeIndex() is copy 0, which carries the
+  /// objective's c_T and the duration bounds.
+  int timeIndex(int interval = 0) const { return interval * nz_ + nx_ + nu_; }
+  /// Sets every copy of the duration in w to t_final.
+  void setDuration(Eigen::Ref<Eigen::VectorXd> w, double t_final) const;
   int continuityRow(int interval) const { return interval_row_[interval]; }
 
   Eigen::VectorXd pack(const GridTrajectory& trajectory) const;
@@ -64,6 +79,7 @@ class MultipleShooting : public Nlp {
   void bounds(Eigen::Ref<Eigen::VectorXd> w_lower, Eigen::Ref<Eigen::VectorXd> w_upper,
               Eigen::Ref<Eigen::VectorXd> g_lower, Eigen::Ref<Eigen::VectorXd> g_upper) const override;
   void variableScale(Eigen::Ref<Eigen::VectorXd> scale) const override;
+  double objectiveScale() const override { return problem_.objective_scale; }
   const std::vector<int>& jacobianRows() const override { return jac_rows_; }
   const std::vector<int>& jacobianCols() const override { return jac_cols_; }
   const std::vector<int>& hessianRows() const override { return hess_rows_; }
@@ -81,7 +97,7 @@ class MultipleShooting : public Nlp {
  private:
   struct StageRecord {      // one RK4 stage of one step of one interval
     Eigen::VectorXd X;      // stage point (nx)
-    Eigen::MatrixXd SX;     // dX/dz (nx × nz), z = (x_k, u_k, t_f)
+    Eigen::MatrixXd SX;     // dX/dz (nx × nz), z = (x_k, u_k, t_k)
     Eigen::VectorXd K;      // f_aug at the stage (nx+1)
     Eigen::MatrixXd SK;     // dK/dz
     Eigen::MatrixXd J;      // d f_aug / d(x, u) ((nx+1) × (nx+nu))
@@ -92,6 +108,13 @@ class MultipleShooting : public Nlp {
     Eigen::MatrixXd J;
   };
 
+  /// Path constraints imposed at the end node (x_{k+1}, u_k) of interval k: those that depend
+  /// on the control, and on the last interval all of them (see the header comment).
+  const std::vector<int>& endPath(int interval) const {
+    return interval + 1 < N_ ? end_path_control_ : end_path_all_;
+  }
+  int linkRows(int interval) const { return interval + 1 < N_ ? 1 : 0; }
+  int pathRow(int interval) const { return interval_row_[interval] + nx_ + linkRows(interval); }
   void buildPatterns();
   void sweep(const Eigen::Ref<const Eigen::VectorXd>& w);
   void evaluateAugmented(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -104,6 +127,7 @@ class MultipleShooting : public Nlp {
   OcpProblem problem_;
   int N_, M_, nx_, nu_, nh_, nz_, n_, m_;
   int np_, ni_, ns0_, nsf_;
+  std::vector<int> end_path_all_, end_path_control_;  // indices into problem_.path_constraints
   std::vector<int> interval_row_;   // first row of each interval's block
   int stationary_initial_row_ = 0, stationary_final_row_ = 0;
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;

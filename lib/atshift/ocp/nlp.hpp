@@ -20,6 +20,8 @@ class Nlp {
                       Eigen::Ref<Eigen::VectorXd> g_lower, Eigen::Ref<Eigen::VectorXd> g_upper) const = 0;
   /// Typical magnitude of each variable (the adapter scales w by it).
   virtual void variableScale(Eigen::Ref<Eigen::VectorXd> scale) const = 0;
+  /// Factor the solver multiplies the objective by (Ipopt's obj_scaling_factor).
+  virtual double objectiveScale() const { return 1.0; }
 
   virtual const std::vector<int>& jacobianRows() const = 0;
   virtual const std::vector<int>& jacobianCols() const = 0;

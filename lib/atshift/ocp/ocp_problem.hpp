@@ -27,6 +27,9 @@ inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 struct OutputBound {
   int index = 0;
   double lower = -kInfinity, upper = kInfinity;
+  /// h_index depends on x alone (its Jacobian has no u columns): the transcription then imposes
+  /// it once per node instead of at both ends of every interval. A transcription may check it.
+  bool state_only = false;
 };
 
 /// A squared output in the objective's integrand: weight·h_index².
@@ -58,7 +61,7 @@ struct OcpProblem {
   /// Typical magnitudes for scaling (nx, nu); ones when empty.
   Eigen::VectorXd x_scale, u_scale;
   double t_scale = 1.0;
-  double objective_scale = 1.0;
+  double objective_scale = 1.0;  ///< the solver minimises objective_scale × the objective
 
   int nx() const { return stage->nx(); }
   int nu() const { return stage->nu(); }

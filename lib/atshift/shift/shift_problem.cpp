@@ -133,14 +133,15 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
   };
   const int n = nx;  // offset of the outputs in h
   p.path_constraints.push_back({n + y.fullLoadMargin(), -ocp::kInfinity, 0.0});
-  p.path_constraints.push_back({n + y.speedRatio(), pt.torque_converter.phiMin(), pt.torque_converter.phiMax()});
+  // The speed ratio and the slips are functions of the speeds alone (state_only).
+  p.path_constraints.push_back({n + y.speedRatio(), pt.torque_converter.phiMin(), pt.torque_converter.phiMax(), true});
   for (int l = 0; l < y.L; ++l) {
     const double cap = box.elements[m.locked()[l]].capacity;
     p.path_constraints.push_back({n + y.reactionTorque(l), -cap, cap});
   }
   for (int k = 0; k < s; ++k)
-    p.path_constraints.push_back(sigma_[k] > 0 ? ocp::OutputBound{n + y.slip(k), 0.0, ocp::kInfinity}
-                                               : ocp::OutputBound{n + y.slip(k), -ocp::kInfinity, 0.0});
+    p.path_constraints.push_back(sigma_[k] > 0 ? ocp::OutputBound{n + y.slip(k), 0.0, ocp::kInfinity, true}
+                                               : ocp::OutputBound{n + y.slip(k), -ocp::kInfinity, 0.0, true});
   p.x_initial = x_initial_;
   p.x_final = x_final_;
   p.stationary_rows_initial.push_back(PhaseState::engineSpeed());
@@ -152,6 +153,10 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
       p.time_weight = 1.0;
       p.t_final_lower = 0.01;
       p.t_final_upper = 5.0;
+      // A shift lasts tenths of a second: scaled up, the duration's gradient weighs against the
+      // constraints' as much as the dynamics do. Measured: with 30 the 1-2 min-T solve took
+      // 20–52 iterations for N = 25…400, with 1 between 20 and 77 (benchmarks/RESULTS.md).
+      p.objective_scale = 30.0;
       break;
     case ShiftObjective::MinJerk:
       p.integrand = {{n + y.jerk(), 1.0}};
