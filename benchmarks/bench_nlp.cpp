@@ -6,6 +6,7 @@
 
 #include <memory>
 
+#include "atshift/core/allocator_policy.hpp"
 #include "atshift/powertrain/powertrain_loader.hpp"
 #include "atshift/shift/shift_optimizer.hpp"
 
@@ -92,4 +93,13 @@ BENCHMARK(BM_TradeOffFront)->Unit(benchmark::kMillisecond)->Iterations(1);
 }  // namespace
 }  // namespace atshift
 
-BENCHMARK_MAIN();
+// As in the CLI (apps/main.cpp): freed memory stays in the process, so that MUMPS's workspace is
+// not page-faulted in again at every factorisation.
+int main(int argc, char** argv) {
+  atshift::keepFreedMemoryInProcess();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

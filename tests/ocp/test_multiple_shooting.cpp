@@ -89,6 +89,66 @@ TEST(MultipleShootingOcp, MinimumTimeDoubleIntegratorIsBangBang) {
   for (int k = 0; k < N; ++k) EXPECT_NEAR(t.U(0, k), k < N / 2 ? u_max : -u_max, 1e-4) << "interval " << k;
 }
 
+TEST(MultipleShootingOcp, SpeedLimitedMinimumTimeMatchesClosedFormWithTheLimitOncePerNode) {
+  // From rest at 0 to rest at d = 3 with |a| <= 1 and v <= 1: accelerate for 1 s, cruise for
+  // 2 s, brake for 1 s; T = d/v_max + v_max/a_max = 4. The switches fall on nodes for N = 40,
+  // and between nodes v is linear, so the node constraints hold everywhere: the discrete
+  // optimum is the continuous one. h_0 = v depends on the state alone; imposed once per node
+  // (state_only) it must give the same optimum as at both ends of every interval.
+  double durations[2] = {0.0, 0.0};
+  int rows[2] = {0, 0};
+  for (const bool state_only : {false, true}) {
+    OcpProblem p = doubleIntegratorProblem(0.0, 3.0, 1.0);
+    p.time_weight = 1.0;
+    p.t_final_lower = 0.1;
+    p.t_final_upper = 20.0;
+    p.path_constraints = {{0, -kInfinity, 1.0, state_only}};
+    const int N = 40;
+    MultipleShooting nlp(p, {N, 2});
+    const SolverResult r = solveWithIpopt(nlp, nlp.pack(straightGuess(N, 3.0, 5.0)), IpoptOptions{});
+    ASSERT_EQ(r.status, SolveStatus::Optimal) << r.solver_message;
+    const GridTrajectory t = nlp.unpack(r.primal);
+    for (int k = 0; k <= N; ++k) EXPECT_LE(t.X(1, k), 1.0 + 1e-7) << "node " << k;
+    durations[state_only] = t.t_final;
+    rows[state_only] = nlp.numConstraints();
+  }
+  EXPECT_NEAR(durations[0], 4.0, 1e-6);
+  EXPECT_NEAR(durations[1], 4.0, 1e-6);
+  EXPECT_EQ(rows[0] - rows[1], 40 - 1);  // one row fewer at every interior node
+}
+
+TEST(MultipleShootingOcp, StateOnlyConstraintOnAControlDependentOutputIsRejected) {
+  OcpProblem p = doubleIntegratorProblem(0.0, 1.0, 1.0);
+  p.path_constraints = {{3, -1.0, 1.0, true}};  // h_3 = v²·a depends on a
+  EXPECT_THROW(MultipleShooting(p, {10, 2}), std::invalid_argument);
+  p.path_constraints = {{0, -1.0, 1.0, true}};  // h_0 = v does not
+  EXPECT_NO_THROW(MultipleShooting(p, {10, 2}));
+}
+
+TEST(MultipleShootingOcp, DurationCopiesAreLinkedAndEachIntervalUsesItsOwn) {
+  // Copy k of the duration enters interval k's dynamics only, and the links read t_k − t_{k+1}.
+  OcpProblem p = doubleIntegratorProblem(0.0, 1.0, 1.0);
+  p.t_final_lower = 0.1;
+  p.t_final_upper = 5.0;
+  const int N = 4;
+  MultipleShooting nlp(p, {N, 2});
+  GridTrajectory guess = straightGuess(N, 1.0, 1.0);
+  guess.U.setConstant(0.5);
+  Eigen::VectorXd w = nlp.pack(guess);
+  w[nlp.timeIndex(2)] = 2.0;  // only interval 2 is integrated over a longer time
+  Eigen::VectorXd g(nlp.numConstraints());
+  nlp.constraints(w, g);
+  for (int k = 0; k < N; ++k) {
+    const double h = (k == 2 ? 2.0 : 1.0) / N;
+    // p' = v, v' = a = 0.5: continuity residual of the position is v·h + a·h²/2 − Δp.
+    const double expected = 1.0 * h + 0.25 * h * h - 1.0 / N;
+    EXPECT_NEAR(g[nlp.continuityRow(k)], expected, 1e-12) << "interval " << k;
+    if (k + 1 < N) {
+      EXPECT_DOUBLE_EQ(g[nlp.continuityRow(k) + 2], w[nlp.timeIndex(k)] - w[nlp.timeIndex(k + 1)]);
+    }
+  }
+}
+
 TEST(MultipleShootingOcp, FixedTimeMinimumEnergyMatchesClosedForm) {
   // min ∫u² over [0, 1] from (0, 0) to (1, 0): u = 6 − 12t, cost 12. With piecewise-constant
   // controls (RK4 is exact here: the dynamics are polynomial) the discrete optimum is also in
@@ -114,7 +174,7 @@ class NlpDerivatives : public ::testing::Test {
     OcpProblem p = doubleIntegratorProblem(0.3, 1.0, 3.0);
     p.time_weight = 0.7;
     p.integrand = {{2, 0.5}, {3, 0.2}};
-    p.path_constraints = {{3, -5.0, 5.0}};
+    p.path_constraints = {{3, -5.0, 5.0}, {0, -4.0, 4.0, true}};  // the second once per node
     p.interior_node_constraints = {{1, -10.0, 10.0}};
     p.stationary_rows_initial = {1};
     p.stationary_rows_final = {1};
