@@ -5,6 +5,8 @@
 #   bash scripts/bench.sh                     # build/ , 3 repetitions (medians reported)
 #   BENCH_REPETITIONS=1 bash scripts/bench.sh # quicker, noisier
 #   ATSHIFT_BUILD_DIR=build-bench bash scripts/bench.sh
+#   BENCH_CONCERNS=nlp bash scripts/bench.sh   # only the NLP part: the KKT and dynamics
+#                                              # sections of RESULTS.md are kept as they are
 #
 # The KKT benchmark takes about 6 minutes per repetition on 2 cores (the dense
 # factorisation of the 2000-set chain alone takes seconds); run it on a quiet machine.
@@ -23,9 +25,11 @@ mkdir -p "$out"
 shopt -s nullglob
 binaries=("$build"/benchmarks/atshift_bench_*)
 [ ${#binaries[@]} -gt 0 ] || { echo "bench.sh: no benchmark binaries in $build/benchmarks" >&2; exit 1; }
+concerns=${BENCH_CONCERNS:-}
 for binary in "${binaries[@]}"; do
   [ -x "$binary" ] || continue
   concern=${binary##*/atshift_bench_}
+  if [ -n "$concerns" ] && [[ " $concerns " != *" $concern "* ]]; then continue; fi
   echo "== $concern"
   extra=()
   [ "$repetitions" -gt 1 ] && extra=(--benchmark_repetitions="$repetitions")
@@ -34,9 +38,19 @@ done
 
 cpu=$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -n1)
 cores=$(nproc)
-python3 scripts/render_bench.py "$out/kkt.json" "$out/dynamics.json" benchmarks/RESULTS.md \
-  --cpu "${cpu:-unknown}" --cores "$cores" --date "$(date -u '+%Y-%m-%d %H:%M UTC')" \
-  --repetitions "$repetitions" --compiler "$(c++ --version | head -n1)"
+if [ -z "$concerns" ] || [[ " $concerns " == *" kkt "* ]]; then
+  python3 scripts/render_bench.py "$out/kkt.json" "$out/dynamics.json" benchmarks/RESULTS.md \
+    --cpu "${cpu:-unknown}" --cores "$cores" --date "$(date -u '+%Y-%m-%d %H:%M UTC')" \
+    --repetitions "$repetitions" --compiler "$(c++ --version | head -n1)"
+else  # keep the KKT and dynamics sections, drop the old NLP section (re-rendered below)
+  python3 - <<'PY'
+import re
+path = "benchmarks/RESULTS.md"
+text = open(path).read()
+cut = text.find("\n## NLP callbacks")
+open(path, "w").write((text if cut < 0 else text[:cut]).rstrip("\n") + "\n")
+PY
+fi
 # The whole process of the 1-2 min-T problem (load, build, solve, write), five times.
 : > "$out/process_seconds.txt"
 for run in 1 2 3 4 5; do

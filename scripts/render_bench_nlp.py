@@ -19,6 +19,11 @@ CASADI_ITERATIONS = 72
 CASADI_MODEL_SHARE = 0.8
 
 
+def ipoptPerIteration(b):
+    """Ipopt's own time (linear algebra and the rest) per iteration [ms]."""
+    return 1e3 * (b["solve_s"] - b["callback_s"]) / max(1.0, b["iterations"])
+
+
 def main():
     nlp_path, process_path, out_path = sys.argv[1:4]
     with open(nlp_path) as f:
@@ -31,8 +36,13 @@ def main():
     with open(process_path) as f:
         process = [float(line) for line in f if line.strip()]
     L = ["", "## NLP callbacks and whole solves (1-2 min T, reference powertrain)", ""]
-    L.append("| N | Ipopt iterations | solve [s] | callbacks [s] | callback share | callbacks per iteration [ms] | peak RSS [MB] |")
-    L.append("|---:|---:|---:|---:|---:|---:|---:|")
+    ctx = doc.get("context", {})
+    L += [f"Run {ctx.get('date', 'at an unknown date')} on {ctx.get('num_cpus', '?')} CPUs at "
+          f"{ctx.get('mhz_per_cpu', '?')} MHz, load average {', '.join(f'{x:.2f}' for x in ctx.get('load_avg', []))} "
+          "at the start; one solve per N, so single runs on a shared machine.", ""]
+    L.append("| N | Ipopt iterations | solve [s] | callbacks [s] | callback share | callbacks per iteration [ms] | "
+             "Ipopt's own time per iteration [ms] | peak RSS [MB] |")
+    L.append("|---:|---:|---:|---:|---:|---:|---:|---:|")
     solve = {}
     for name, b in runs.items():
         if not name.startswith("BM_MinTimeSolve/"):
@@ -40,7 +50,7 @@ def main():
         n = int(name.split("/")[1])
         solve[n] = b
         L.append(f"| {n} | {b['iterations']:.0f} | {b['solve_s']:.3f} | {b['callback_s']:.3f} | {100 * b['callback_share']:.0f} % | "
-                 f"{b['callback_ms_per_iteration']:.2f} | {b['peak_rss_MB']:.0f} |")
+                 f"{b['callback_ms_per_iteration']:.2f} | {ipoptPerIteration(b):.2f} | {b['peak_rss_MB']:.0f} |")
     L.append("")
     for name, b in runs.items():
         if name.startswith("BM_CallbacksPerIteration/"):
@@ -68,6 +78,11 @@ def main():
         r = solve[800]["solve_s"] / solve[100]["solve_s"]
         L.append(f"| time(800)/time(100) ≤ 10 with similar iterations | {r:.1f} ({solve[800]['iterations']:.0f} against "
                  f"{solve[100]['iterations']:.0f} iterations) | {'yes' if r <= 10 else 'no, by ' + f'{r / 10:.1f}×'} |")
+    if 100 in solve and 800 in solve:
+        a, b = solve[100], solve[800]
+        L.append(f"| (the same, factored) | iterations {b['iterations'] / a['iterations']:.2f}×, Ipopt's own time per "
+                 f"iteration {ipoptPerIteration(b) / ipoptPerIteration(a):.1f}×, callbacks per iteration "
+                 f"{b['callback_ms_per_iteration'] / a['callback_ms_per_iteration']:.1f}× for 8× the intervals | |")
     if 800 in solve:
         m = solve[800]["peak_rss_MB"]
         L.append(f"| peak memory at N = 800 < 200 MB | {m:.0f} MB (process peak) | {'yes' if m < 200 else 'no'} |")

@@ -222,6 +222,7 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   app->Options()->SetNumericValue("max_cpu_time", options.max_wall_time);
   app->Options()->SetStringValue("mu_strategy", options.mu_strategy);
   app->Options()->SetStringValue("mu_oracle", options.mu_oracle);
+  app->Options()->SetNumericValue("mu_min", options.mu_min);
   app->Options()->SetNumericValue("obj_scaling_factor", nlp.objectiveScale());
   app->Options()->SetStringValue("hessian_approximation", "exact");
   app->Options()->SetIntegerValue("mumps_pivot_order", options.mumps_ordering);

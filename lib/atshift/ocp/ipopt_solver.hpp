@@ -29,6 +29,11 @@ struct IpoptOptions {
   /// quality function: on the 1-2 min-T problem it took 20–52 iterations for N = 25…400
   /// where the quality function took 23–257 (benchmarks/RESULTS.md).
   std::string mu_oracle = "probing";
+  /// Floor of the barrier parameter (Ipopt's default 1e-11). A min-T shift ends on degenerate
+  /// bounds (controls that do not move the duration); with mu at 1e-11 the last iterations
+  /// crawl along them with steps cut to a few percent. 1e-9 stays below the tolerance's
+  /// complementarity and took the 1-2 solve at N = 800 from 62 to 52 iterations.
+  double mu_min = 1e-9;
   /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 0 AMD, 2 AMF, 5 METIS,
   /// 7 MUMPS's automatic choice. AMD by default: on the banded KKT matrices of multiple
   /// shooting it was 1.4–1.6× faster per iteration than the automatic choice (1-2 min T,
