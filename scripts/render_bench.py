@@ -371,8 +371,8 @@ def render(kkt_path, dyn_path, out_path, cpu, cores, date, repetitions, compiler
     # ---- dynamics ----
     L.append("## Powertrain phase model, reference powertrain `a40g-hauler.yaml` (ns per call)")
     L.append("")
-    L.append("`PowertrainPhaseModel::calc`, `calcDiff` (values and Jacobian) and `calcHessian` (values "
-             "and the Hessian of w'[f; y]). Heap allocations inside the timed loops (malloc and operator "
+    L.append("`PowertrainPhaseModel::calc`, `calcDiff` (values and Jacobian) and `calcHessian` ("
+             "the Hessian of w'[f; y], without the values). Heap allocations inside the timed loops (malloc and operator "
              "new, counted in the binary): a benchmark that allocated fails.")
     L.append("")
     L.append("| phase | nx | nu | ny | calc | calcDiff | calcHessian | heap allocations |")

@@ -76,6 +76,7 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   SF_ = Eigen::MatrixXd::Zero(ny, static_cast<Eigen::Index>(N_) * nz_);
   q_ = Eigen::VectorXd::Zero(N_);
   weights_ = Eigen::VectorXd::Zero(nh_);
+  start_weights_ = Eigen::VectorXd::Zero(nh_);
   Y_ = Eigen::VectorXd::Zero(ny);
   x_scratch_ = Eigen::VectorXd::Zero(nx_);
   SY_ = Eigen::MatrixXd::Zero(ny, nz_);
@@ -283,6 +284,10 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
           r.SX.col(t_col).noalias() += (dhs * kA[i]) * rec[i - 1].K.head(nx_);
         }
         evaluateAugmented(r.X, u, r);
+        if (s == 0 && i == 0) {  // the first stage point is the start node (x_k, u_k): keep it
+          start_nodes_[k].h = stage_data_->values;
+          start_nodes_[k].J = stage_data_->jacobian;
+        }
         r.SK.noalias() = r.J.leftCols(nx_).lazyProduct(r.SX);  // tiny: no blocked GEMM
         r.SK.middleCols(nx_, nu_) += r.J.rightCols(nu_);
       }
@@ -295,9 +300,6 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
     F_.col(k) = Y_.head(nx_);
     q_[k] = Y_[nx_];
     SF_.middleCols(static_cast<Eigen::Index>(k) * nz_, nz_) = SY_;
-    problem_.stage->calcDiff(*stage_data_, w.segment(stateIndex(k), nx_), u);
-    start_nodes_[k].h = stage_data_->values;
-    start_nodes_[k].J = stage_data_->jacobian;
     problem_.stage->calcDiff(*stage_data_, w.segment(stateIndex(k + 1), nx_), u);
     end_nodes_[k].h = stage_data_->values;
     end_nodes_[k].J = stage_data_->jacobian;
@@ -414,6 +416,9 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       weights_.head(nx_) = Kbar_[i].head(nx_);
       const double wq = Kbar_[i][nx_];
       for (const SquaredOutput& sq : problem_.integrand) weights_[sq.index] += 2.0 * wq * sq.weight * r.h[sq.index];
+      // The first stage point is the start node (x_k, u_k), where dZ = [I 0]: its constraints'
+      // Hessian joins this stage's and lands in the (x_k, u_k) block, saving a model Hessian.
+      if (s == 0 && i == 0) weights_ += start_weights_;
       // calcDiff first: the integrand's outer products need the Jacobian at this stage point.
       if (wq != 0.0) problem_.stage->calcDiff(*stage_data_, r.X, u);
       problem_.stage->calcHessian(*stage_data_, r.X, u, weights_);
@@ -451,20 +456,17 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
   const int ne = nx_ + nu_;
   for (int k = 0; k < N_; ++k) {
     const int row = interval_row_[k];
-    intervalHessian(k, w, lambda.segment(row, nx_), sigma, H_local_);
-    // Start node (x_k, u_k): path constraints, interior constraints, initial stationarity.
-    weights_.setZero();
+    // Start node (x_k, u_k): path constraints, interior constraints, initial stationarity; their
+    // Hessian is taken with the interval's first RK4 stage, at the same point.
+    start_weights_.setZero();
     const int path = pathRow(k);
-    for (int j = 0; j < np_; ++j) weights_[problem_.path_constraints[j].index] += lambda[path + j];
+    for (int j = 0; j < np_; ++j) start_weights_[problem_.path_constraints[j].index] += lambda[path + j];
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
-        weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
+        start_weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
     if (k == 0)
-      for (int i = 0; i < ns0_; ++i) weights_[problem_.stationary_rows_initial[i]] += lambda[stationary_initial_row_ + i];
-    if (weights_.cwiseAbs().maxCoeff() > 0.0) {
-      nodeHessian(w.segment(stateIndex(k), nx_), w.segment(controlIndex(k), nu_), weights_, H_node_);
-      H_local_.topLeftCorner(ne, ne) += H_node_;
-    }
+      for (int i = 0; i < ns0_; ++i) start_weights_[problem_.stationary_rows_initial[i]] += lambda[stationary_initial_row_ + i];
+    intervalHessian(k, w, lambda.segment(row, nx_), sigma, H_local_);
     const std::vector<int>& index = interval_hessian_index_[k];
     for (int i = 0; i < nz_; ++i)
       for (int j = 0; j <= i; ++j) v[index[i * nz_ + j]] += 0.5 * (H_local_(i, j) + H_local_(j, i));

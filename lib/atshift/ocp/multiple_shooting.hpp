@@ -31,7 +31,9 @@
 // Derivatives: forward sensitivities through every RK4 stage give the Jacobian of F and q;
 // the Hessian of λ_k'F + σ·q per interval is exact, by forward-over-reverse differentiation
 // of the RK4 steps (one StageFunction Hessian of the adjoint-weighted dynamics per stage).
-// The node constraints contribute the StageFunction's Hessian with their multipliers.
+// The node constraints contribute the StageFunction's Hessian with their multipliers; the
+// start node (x_k, u_k) is the first RK4 stage point, so its values, Jacobian and Hessian come
+// with that stage's evaluations (one model call fewer of each per interval).
 // Forward sweeps are cached by w: f, ∇f, g and the Jacobian at one w cost one sweep.
 
 #include <Eigen/Core>
@@ -143,7 +145,7 @@ class MultipleShooting : public Nlp {
   Eigen::VectorXd cached_w_;
   bool cache_valid_ = false;
   // scratch
-  Eigen::VectorXd weights_, Y_, x_scratch_;
+  Eigen::VectorXd weights_, start_weights_, Y_, x_scratch_;
   Eigen::MatrixXd SY_, H_local_, H_node_, H_stage_;
   std::vector<Eigen::VectorXd> Kbar_, Xbar_;
   std::vector<Eigen::MatrixXd> dKbar_, dXbar_;

@@ -35,7 +35,8 @@ class StageFunction {
   /// Values and Jacobian.
   virtual void calcDiff(StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
-  /// Values and the Hessian of weights'h (weights of size nh).
+  /// The Hessian of weights'h (weights of size nh). data.values need not be updated: the
+  /// transcription calls calcDiff at every point whose Hessian it asks for.
   virtual void calcHessian(StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& u,
                            const Eigen::Ref<const Eigen::VectorXd>& weights) const = 0;

@@ -270,8 +270,8 @@ void PowertrainPhaseModel::evaluatePrimitives(PhaseModelData& data, TableBounds 
   }
 }
 
-void PowertrainPhaseModel::calc(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
-                                const Eigen::Ref<const Eigen::VectorXd>& u, TableBounds bounds) const {
+void PowertrainPhaseModel::evaluateFeatures(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                            const Eigen::Ref<const Eigen::VectorXd>& u, TableBounds bounds) const {
   data.z.head(nx()) = x;
   data.z.tail(nu()) = u;
   for (std::size_t f = 0; f < B_rows_.size(); ++f) {
@@ -280,6 +280,11 @@ void PowertrainPhaseModel::calc(PhaseModelData& data, const Eigen::Ref<const Eig
     data.features[static_cast<Eigen::Index>(f)] = sum;
   }
   evaluatePrimitives(data, bounds);
+}
+
+void PowertrainPhaseModel::calc(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                const Eigen::Ref<const Eigen::VectorXd>& u, TableBounds bounds) const {
+  evaluateFeatures(data, x, u, bounds);
   data.values.setZero();
   for (const MatrixEntry& e : L_entries_) data.values[e.row] += e.value * data.z[e.col];
   for (std::size_t k = 0; k < C_columns_.size(); ++k) {
@@ -309,7 +314,7 @@ void PowertrainPhaseModel::calcDiff(PhaseModelData& data, const Eigen::Ref<const
 void PowertrainPhaseModel::calcHessian(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                                        const Eigen::Ref<const Eigen::VectorXd>& u,
                                        const Eigen::Ref<const Eigen::VectorXd>& weights, TableBounds bounds) const {
-  calc(data, x, u, bounds);
+  evaluateFeatures(data, x, u, bounds);  // the values are not needed: only p'' enters
   for (std::size_t k = 0; k < C_columns_.size(); ++k) {
     double sum = 0.0;
     for (const Entry& e : C_columns_[k]) sum += e.value * weights[e.index];

@@ -131,7 +131,9 @@ class PowertrainPhaseModel {
   /// Values and the Jacobian d[f; y]/d[x; u] into data.jacobian.
   void calcDiff(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                 const Eigen::Ref<const Eigen::VectorXd>& u, TableBounds bounds = TableBounds::Check) const;
-  /// Values, and the Hessian of weights'·[f; y] with respect to [x; u] into data.hessian.
+  /// The Hessian of weights'·[f; y] with respect to [x; u] into data.hessian. data.values is
+  /// left as it was: a caller of the Hessian has the values from calc or calcDiff at the same
+  /// point, and skipping them saves that pass.
   void calcHessian(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                    const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& weights,
                    TableBounds bounds = TableBounds::Check) const;
@@ -145,6 +147,9 @@ class PowertrainPhaseModel {
 
  private:
   enum Primitive { kPump, kTurbine, kFriction, kRoadLoad, kRoadRate, kPhi, kFullLoad, kFirstDissipation };
+  /// z = [x; u], the features s = B·z and the primitives p(s) with their derivatives.
+  void evaluateFeatures(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& u, TableBounds bounds) const;
   void evaluatePrimitives(PhaseModelData& data, TableBounds bounds) const;
   void chooseCoordinates();
   void buildLinearStructure();
