@@ -25,15 +25,15 @@ struct IpoptOptions {
   double acceptable_tolerance = 1e-6;
   double max_wall_time = 1e6;   ///< [s]
   std::string mu_strategy = "adaptive";
-  /// How the adaptive strategy picks mu: "probing" (Mehrotra's) rather than Ipopt's default
-  /// quality function: on the 1-2 min-T problem it took 20–52 iterations for N = 25…400
-  /// where the quality function took 23–257 (benchmarks/RESULTS.md).
-  std::string mu_oracle = "probing";
+  /// How the adaptive strategy picks mu: Ipopt's quality function or Mehrotra's "probing".
+  /// Measured over the 40 min-T runs of `atshift sweep` on the reference powertrain (N = 50):
+  /// 2657 iterations in all with the quality function, 5057 with probing (mu_min 1e-9).
+  std::string mu_oracle = "quality-function";
   /// Floor of the barrier parameter (Ipopt's default 1e-11). A min-T shift ends on degenerate
   /// bounds (controls that do not move the duration); with mu at 1e-11 the last iterations
-  /// crawl along them with steps cut to a few percent. 1e-9 stays below the tolerance's
-  /// complementarity and took the 1-2 solve at N = 800 from 62 to 52 iterations.
-  double mu_min = 1e-9;
+  /// crawl along them with steps cut to a few percent. Same sweep: 2508 iterations with
+  /// 1e-11, 1995 with 1e-10, 2657 with 1e-9; 1e-10 is still well below the tolerance.
+  double mu_min = 1e-10;
   /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 0 AMD, 2 AMF, 5 METIS,
   /// 7 MUMPS's automatic choice. AMD by default: on the banded KKT matrices of multiple
   /// shooting it was 1.4–1.6× faster per iteration than the automatic choice (1-2 min T,

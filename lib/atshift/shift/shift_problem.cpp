@@ -154,9 +154,10 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
       p.t_final_lower = 0.01;
       p.t_final_upper = 5.0;
       // A shift lasts tenths of a second: scaled up, the duration's gradient weighs against the
-      // constraints' as much as the dynamics do. Measured: with 30 the 1-2 min-T solve took
-      // 20–52 iterations for N = 25…400, with 1 between 20 and 77 (benchmarks/RESULTS.md).
-      p.objective_scale = 30.0;
+      // constraints' as much as the dynamics do. Measured over the 40 min-T runs of the sweep
+      // (N = 50): 1874 iterations in all with 1, 2118 with 3, 1995 with 10; but with 1 the 1-2
+      // solve took 267 iterations at N = 200, with 10 it took 23–71 for every N from 25 to 800.
+      p.objective_scale = 10.0;
       break;
     case ShiftObjective::MinJerk:
       p.integrand = {{n + y.jerk(), 1.0}};
