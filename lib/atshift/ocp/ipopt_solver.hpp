@@ -36,8 +36,9 @@ struct IpoptOptions {
   double mu_min = 1e-10;
   /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 0 AMD, 2 AMF, 5 METIS,
   /// 7 MUMPS's automatic choice. AMD by default: on the banded KKT matrices of multiple
-  /// shooting it was 1.4–1.6× faster per iteration than the automatic choice (1-2 min T,
-  /// N = 400 and 800; benchmarks/RESULTS.md) and it kept the iteration count flat in N.
+  /// shooting it was 1.6–1.7× faster per iteration than the automatic choice (1-2 min T at
+  /// N = 400 and 800, measured when this was chosen), which at N = 800 picks an ordering
+  /// whose time per iteration grows faster than N.
   int mumps_ordering = 0;
   bool warm_start = false;      ///< start from `warm` primal and duals
   std::function<void(const IterationReport&)> on_iteration;

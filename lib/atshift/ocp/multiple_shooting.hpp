@@ -12,8 +12,9 @@
 // (a standard device for free final time in multiple shooting). Why copies: with one t_f
 // every interval's dynamics, and so every interval block of the Hessian, depend on it; t_f is
 // then a dense row and column of Ipopt's KKT matrix, and the sparse LDL' inside Ipopt (MUMPS)
-// loses the band structure (its time per iteration grew 12–18× from N = 100 to 800 with one
-// t_f). With copies every coupling is between neighbouring blocks and the KKT matrix is banded.
+// loses the band structure: from N = 100 to 800 Ipopt's time per iteration grew 18× (MUMPS's
+// automatic ordering) or 12× (AMD) with one t_f, and 8–10× with the copies and AMD. With
+// copies every coupling is between neighbouring blocks and the KKT matrix is banded.
 // t_f is always a variable; a fixed duration fixes t_0 (equal bounds) and the links carry it.
 //
 // Constraints, interval by interval (k = 0..N-1), then the stationary ends:
