@@ -7,13 +7,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -72,7 +72,15 @@ TEST(CliRatios, TablePrintsEveryGearWithFourDecimalRatios) {
   const std::vector<std::string> lines = splitLines(run.out);
   ASSERT_GE(lines.size(), 2u + gearbox.gears.size()) << run.out;
   EXPECT_EQ(lines[0], kReferenceName);
-  const std::regex four_decimals(R"(^-?[0-9]+\.[0-9]{4}$)");
+  // Exactly four decimals, -?[0-9]+\.[0-9]{4}, checked by hand: std::regex draws a false
+  // -Wmaybe-uninitialized from GCC 12's libstdc++ in the sanitizer build.
+  const auto hasFourDecimals = [](const std::string& text) {
+    const std::size_t start = !text.empty() && text[0] == '-' ? 1 : 0, dot = text.find('.');
+    if (dot == std::string::npos || dot == start || text.size() != dot + 5) return false;
+    for (std::size_t i = start; i < text.size(); ++i)
+      if (i != dot && !std::isdigit(static_cast<unsigned char>(text[i]))) return false;
+    return true;
+  };
   for (const Gear& gear : gearbox.gears) {
     SCOPED_TRACE("gear " + gear.name);
     // The row whose first word is the gear name, then its engaged elements, then the ratio.
@@ -85,7 +93,7 @@ TEST(CliRatios, TablePrintsEveryGearWithFourDecimalRatios) {
     ASSERT_GT(w.size(), gear.engaged.size() + 1);
     for (std::size_t l = 0; l < gear.engaged.size(); ++l) EXPECT_EQ(w[1 + l], gearbox.elements[gear.engaged[l]].name);
     const std::string ratio = w[1 + gear.engaged.size()];
-    EXPECT_TRUE(std::regex_match(ratio, four_decimals)) << ratio;
+    EXPECT_TRUE(hasFourDecimals(ratio)) << ratio;
     EXPECT_EQ(ratio, fourDecimals(gearKinematics(gearbox, gear.engaged).ratio));
   }
   // Gear 1 of the reference is 58/15 = 3.8667.
@@ -149,11 +157,19 @@ TEST(CliCheck, ReferenceIsValidWithEightUpshifts) {
   EXPECT_NE(run.out.find("valid gearbox"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("8 upshifts"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("2-3: K3 B4 -> B3 B5"), std::string::npos) << run.out;
-  const std::regex upshift(R"(^\s+(\S+)-(\S+): .+ -> .+, locked .+$)");
+  // Lines "  FROM-TO: OFF... -> ON..., locked ...", parsed by hand (see hasFourDecimals above).
   std::vector<std::string> shifts;
   for (const std::string& line : splitLines(run.out)) {
-    std::smatch m;
-    if (std::regex_match(line, m, upshift)) shifts.push_back(m[1].str() + "-" + m[2].str());
+    const std::size_t name = line.find_first_not_of(" \t"), colon = line.find(": ");
+    if (name == 0 || name == std::string::npos || colon == std::string::npos || colon <= name) continue;
+    const std::string head = line.substr(name, colon - name);
+    const std::size_t dash = head.rfind('-');
+    const std::size_t arrow = line.find(" -> ", colon), locked = line.find(", locked ", arrow);
+    if (head.find_first_of(" \t") != std::string::npos || dash == std::string::npos || dash == 0 ||
+        dash + 1 == head.size() || arrow == std::string::npos || locked == std::string::npos ||
+        locked + 9 >= line.size())
+      continue;
+    shifts.push_back(head);
   }
   const std::vector<std::string> expected = {"1-2", "2-3", "3-4", "4-5", "5-6", "6-7", "7-8", "8-9"};
   EXPECT_EQ(shifts, expected) << run.out;
