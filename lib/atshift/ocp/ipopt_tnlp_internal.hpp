@@ -63,7 +63,6 @@ class IpoptAdapter : public Ipopt::TNLP {
   Eigen::VectorXd scale_, w_, buffer_, lambda_;
   SolverResult result_;
   bool stopped_ = false;
-  bool failed_evaluation_ = false;
 };
 
 }  // namespace atshift::ocp::internal
