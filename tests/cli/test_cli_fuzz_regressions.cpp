@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -29,9 +27,8 @@ std::string repositoryPath(const std::string& arg) {
   return arg;
 }
 
-std::vector<std::string> regressionArguments(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+std::vector<std::string> regressionArguments(const std::string& file) {
+  const std::string text = readText(file);
   std::vector<std::string> args;
   std::string current;
   for (char c : text) {
@@ -48,11 +45,10 @@ std::vector<std::string> regressionArguments(const fs::path& file) {
 
 TEST(CliFuzzRegressions, EachFoundCommandLineIsACleanInvalidInput) {
   int files = 0;
-  for (const auto& entry : fs::directory_iterator(dataPath("fuzz_regressions/cli"))) {
-    if (!entry.is_regular_file() || entry.path().filename() == "README.md") continue;
+  for (const std::string& path : regressionInputs(dataPath("fuzz_regressions/cli"))) {
     ++files;
-    SCOPED_TRACE(entry.path().filename().string());
-    expectInvalidInput(runCli(regressionArguments(entry.path())));
+    SCOPED_TRACE(fs::path(path).filename().string());
+    expectInvalidInput(runCli(regressionArguments(path)));
   }
   EXPECT_GE(files, 1);
 }

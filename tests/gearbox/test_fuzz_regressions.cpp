@@ -5,8 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "atshift/core/input_error.hpp"
@@ -24,14 +22,12 @@ namespace fs = std::filesystem;
 
 TEST(GearboxFuzzRegressions, OnlyInputErrorsComeOut) {
   int files = 0;
-  for (const auto& entry : fs::directory_iterator(testing::dataPath("fuzz_regressions/gearbox"))) {
-    if (!entry.is_regular_file() || entry.path().filename() == "README.md") continue;
+  for (const std::string& path : testing::regressionInputs(testing::dataPath("fuzz_regressions/gearbox"))) {
     ++files;
-    SCOPED_TRACE(entry.path().filename().string());
-    std::ifstream in(entry.path(), std::ios::binary);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string name = fs::path(path).filename().string();
+    SCOPED_TRACE(name);
     try {
-      const Gearbox box = parseGearbox(text, entry.path().filename().string());
+      const Gearbox box = parseGearbox(testing::readText(path), name);
       const GearboxAssembly assembly = assembleGearbox(box);
       const GearTable table = buildGearTable(box, assembly);
       for (const Upshift& shift : table.upshifts) Phase phase(box, assembly, shift.locked);

@@ -6,8 +6,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "atshift/core/input_error.hpp"
@@ -18,11 +16,6 @@
 namespace atshift {
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 std::vector<testing::NumericField> gearboxNumbers(const std::string& text) {
   // Gear tables hold element names; none of the other items that read as numbers are names.
   return testing::numericFields(text, [](const std::string& item) { return item == "gears" || item.rfind("gears.", 0) == 0; });
@@ -31,7 +24,7 @@ std::vector<testing::NumericField> gearboxNumbers(const std::string& text) {
 class GearboxBadNumbers : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(GearboxBadNumbers, EveryNumericFieldRejectsNanInfinityAndAbsurdValues) {
-  const std::string text = readFile(GetParam());
+  const std::string text = testing::readText(GetParam());
   ASSERT_NO_THROW(parseGearbox(text, "reference.yaml"));
   const std::vector<testing::NumericField> fields = gearboxNumbers(text);
   ASSERT_GE(fields.size(), 10u) << "inertias, sizes and capacities";
@@ -47,7 +40,7 @@ TEST_P(GearboxBadNumbers, EveryNumericFieldRejectsNanInfinityAndAbsurdValues) {
 
 TEST_P(GearboxBadNumbers, TinyInertiasAndRadiiAreAbsurd) {
   // Positive but below the sanity floors (1e-8 kg·m², 1e-4 m): denormals overflow 1/J.
-  const std::string text = readFile(GetParam());
+  const std::string text = testing::readText(GetParam());
   int cases = 0;
   for (const testing::NumericField& field : gearboxNumbers(text)) {
     const bool inertia = field.item.rfind("bodies.", 0) == 0;
@@ -71,14 +64,14 @@ TEST_P(GearboxBadNumbers, TinyInertiasAndRadiiAreAbsurd) {
 }
 
 TEST(GearboxBadNumbers, FieldsCoverEveryKindOfNumber) {
-  const std::string text = readFile(testing::referenceGearbox());
+  const std::string text = testing::readText(testing::referenceGearbox());
   std::vector<std::string> items;
   for (const testing::NumericField& f : gearboxNumbers(text)) items.push_back(f.item);
   for (const char* expected : {"bodies.turbine", "gearsets.P1.sun_radius", "gearsets.P1.ring_radius", "shift_elements.K1.capacity"})
     EXPECT_NE(std::find(items.begin(), items.end(), expected), items.end()) << expected;
   bool teeth = false;
   for (const std::string& file : testing::allGearboxFiles())
-    for (const testing::NumericField& f : gearboxNumbers(readFile(file))) teeth |= f.item.find(".teeth.") != std::string::npos;
+    for (const testing::NumericField& f : gearboxNumbers(testing::readText(file))) teeth |= f.item.find(".teeth.") != std::string::npos;
   EXPECT_TRUE(teeth) << "some gearbox in gearboxes/ gives a set by tooth counts";
 }
 

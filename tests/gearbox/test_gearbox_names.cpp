@@ -5,8 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "atshift/core/input_error.hpp"
@@ -19,10 +17,7 @@
 namespace atshift {
 namespace {
 
-std::string reference() {
-  std::ifstream in(testing::referenceGearbox());
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string reference() { return testing::readText(testing::referenceGearbox()); }
 
 /// The reference text with the name `from` replaced by `to` wherever it appears as a word.
 std::string renamed(std::string text, const std::string& from, const std::string& to) {

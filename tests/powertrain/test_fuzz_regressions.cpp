@@ -5,8 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <optional>
 #include <string>
 
@@ -22,14 +20,12 @@ namespace fs = std::filesystem;
 
 TEST(PowertrainFuzzRegressions, OnlyInputErrorsComeOut) {
   int files = 0, input_errors = 0;
-  for (const auto& entry : fs::directory_iterator(testing::dataPath("fuzz_regressions/powertrain"))) {
-    if (!entry.is_regular_file() || entry.path().filename() == "README.md") continue;
+  for (const std::string& path : testing::regressionInputs(testing::dataPath("fuzz_regressions/powertrain"))) {
     ++files;
-    SCOPED_TRACE(entry.path().filename().string());
-    std::ifstream in(entry.path(), std::ios::binary);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string name = fs::path(path).filename().string();
+    SCOPED_TRACE(name);
     try {
-      const Powertrain pt = parsePowertrain(text, entry.path().filename().string(), ATSHIFT_GEARBOX_DIR);
+      const Powertrain pt = parsePowertrain(testing::readText(path), name, ATSHIFT_GEARBOX_DIR);
       for (const ShiftScenario& s : pt.scenarios) steadyOperatingPoint(pt, s.from_index, s.speed_kmh);
     } catch (const InputError& e) {
       ++input_errors;

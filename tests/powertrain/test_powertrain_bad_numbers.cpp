@@ -7,8 +7,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "atshift/core/input_error.hpp"
@@ -19,11 +17,6 @@
 namespace atshift {
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 std::vector<testing::NumericField> powertrainNumbers(const std::string& text) {
   // A scenario's shift holds gear names ("1", "2"), not numbers.
   return testing::numericFields(text, [](const std::string& item) {
@@ -32,7 +25,7 @@ std::vector<testing::NumericField> powertrainNumbers(const std::string& text) {
 }
 
 TEST(PowertrainBadNumbers, ParsePowertrainResolvesTheGearboxAgainstBaseDir) {
-  const std::string text = readFile(testing::referencePowertrain());
+  const std::string text = testing::readText(testing::referencePowertrain());
   const Powertrain pt = parsePowertrain(text, "in memory", ATSHIFT_GEARBOX_DIR);
   EXPECT_EQ(pt.source_file, "in memory");
   EXPECT_TRUE(std::filesystem::equivalent(pt.gearbox_file, testing::referenceGearbox()));
@@ -47,7 +40,7 @@ TEST(PowertrainBadNumbers, ParsePowertrainResolvesTheGearboxAgainstBaseDir) {
 }
 
 TEST(PowertrainBadNumbers, EveryNumericFieldRejectsNanInfinityAndAbsurdValues) {
-  const std::string text = readFile(testing::referencePowertrain());
+  const std::string text = testing::readText(testing::referencePowertrain());
   const std::vector<testing::NumericField> fields = powertrainNumbers(text);
   std::vector<std::string> items;
   for (const testing::NumericField& f : fields) items.push_back(f.item);

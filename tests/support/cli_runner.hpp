@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "support/test_paths.hpp"  // readText
+
 namespace atshift::testing {
 
 struct CliRun {
@@ -17,7 +19,6 @@ struct CliRun {
 std::string tempPath(const std::string& stem);
 /// Single-quotes a word for /bin/sh.
 std::string quote(const std::string& word);
-std::string readText(const std::string& path);
 std::vector<std::string> splitLines(const std::string& text);
 std::vector<std::string> words(const std::string& line);
 /// Runs the CLI with the given words as arguments.

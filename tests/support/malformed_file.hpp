@@ -6,12 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <ostream>
 #include <sstream>
 #include <string>
 
 #include "atshift/core/input_error.hpp"
+#include "support/test_paths.hpp"
 
 namespace atshift::testing {
 
@@ -63,8 +63,7 @@ void expectInputErrorFor(const std::string& path, const MalformedCase& c, Load l
 
 /// The file's first line names its defect and exactly one line, the case's, is marked.
 inline void expectDefectMarkedAt(const std::string& path, const MalformedCase& c) {
-  std::ifstream in(path);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = readText(path);
   EXPECT_EQ(text.rfind("# Defect: ", 0), 0u) << "first line must be a comment naming the defect";
   std::istringstream lines(text);
   std::string line;

@@ -13,6 +13,13 @@ inline std::string referencePowertrain() { return gearboxPath("a40g-hauler.yaml"
 /// Every gearbox file (format atshift-gearbox/1) in gearboxes/, sorted.
 std::vector<std::string> allGearboxFiles();
 
+/// The whole content of a file, byte for byte ("" when it cannot be read).
+std::string readText(const std::string& path);
+
+/// The inputs kept in a regression directory of tests/data (fuzz_regressions/X): its regular
+/// files but its README.md, sorted.
+std::vector<std::string> regressionInputs(const std::string& directory);
+
 /// A GoogleTest parameter name from a file path: its base name with [^A-Za-z0-9] as '_'.
 template <class ParamInfo>
 std::string fileParameterName(const ParamInfo& info) {
