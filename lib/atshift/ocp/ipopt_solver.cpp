@@ -29,6 +29,28 @@ namespace internal {
 using Ipopt::Index;
 using Ipopt::Number;
 
+namespace {
+// Ipopt asks for a sparsity pattern once, with values == nullptr: the Nlp's triplets as they are.
+void copyPattern(const std::vector<int>& rows, const std::vector<int>& cols, Index nele, Index* iRow, Index* jCol) {
+  for (Index k = 0; k < nele; ++k) {
+    iRow[k] = rows[k];
+    jCol[k] = cols[k];
+  }
+}
+
+// An Nlp evaluation that throws (a model outside its domain) is a failed evaluation, which
+// Ipopt answers by cutting the step back.
+template <class Evaluation>
+bool evaluated(Evaluation&& evaluation) {
+  try {
+    evaluation();
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
 IpoptAdapter::IpoptAdapter(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm)
     : nlp_(nlp), w0_(w0), options_(options), warm_(warm) {
   scale_.resize(nlp.numVariables());
@@ -36,7 +58,6 @@ IpoptAdapter::IpoptAdapter(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptio
   for (int i = 0; i < scale_.size(); ++i)
     if (!(scale_[i] > 0.0) || !std::isfinite(scale_[i])) scale_[i] = 1.0;
   w_.resize(nlp.numVariables());
-  buffer_.resize(std::max(nlp.numVariables(), static_cast<int>(std::max(nlp.jacobianRows().size(), nlp.hessianRows().size()))));
   lambda_.resize(nlp.numConstraints());
 }
 
@@ -91,22 +112,13 @@ bool IpoptAdapter::get_starting_point(Index n, bool init_x, Number* x, bool init
 
 bool IpoptAdapter::eval_f(Index, const Number* x, bool, Number& obj) {
   Timer timer(*this);
-  try {
-    obj = nlp_.objective(unscaled(x));
-  } catch (const std::exception&) {
-    return false;  // Ipopt cuts the step back
-  }
-  return std::isfinite(obj);
+  return evaluated([&] { obj = nlp_.objective(unscaled(x)); }) && std::isfinite(obj);
 }
 
 bool IpoptAdapter::eval_grad_f(Index n, const Number* x, bool, Number* grad) {
   Timer timer(*this);
   Eigen::Map<Eigen::VectorXd> g(grad, n);
-  try {
-    nlp_.objectiveGradient(unscaled(x), g);
-  } catch (const std::exception&) {
-    return false;
-  }
+  if (!evaluated([&] { nlp_.objectiveGradient(unscaled(x), g); })) return false;
   g.array() *= scale_.array();
   return g.allFinite();
 }
@@ -114,31 +126,18 @@ bool IpoptAdapter::eval_grad_f(Index n, const Number* x, bool, Number* grad) {
 bool IpoptAdapter::eval_g(Index, const Number* x, bool, Index m, Number* g) {
   Timer timer(*this);
   Eigen::Map<Eigen::VectorXd> values(g, m);
-  try {
-    nlp_.constraints(unscaled(x), values);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return values.allFinite();
+  return evaluated([&] { nlp_.constraints(unscaled(x), values); }) && values.allFinite();
 }
 
 bool IpoptAdapter::eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* iRow, Index* jCol, Number* values) {
   Timer timer(*this);
-  const std::vector<int>& rows = nlp_.jacobianRows();
   const std::vector<int>& cols = nlp_.jacobianCols();
   if (values == nullptr) {
-    for (Index k = 0; k < nele; ++k) {
-      iRow[k] = rows[k];
-      jCol[k] = cols[k];
-    }
+    copyPattern(nlp_.jacobianRows(), cols, nele, iRow, jCol);
     return true;
   }
   Eigen::Map<Eigen::VectorXd> v(values, nele);
-  try {
-    nlp_.jacobianValues(unscaled(x), v);
-  } catch (const std::exception&) {
-    return false;
-  }
+  if (!evaluated([&] { nlp_.jacobianValues(unscaled(x), v); })) return false;
   for (Index k = 0; k < nele; ++k) v[k] *= scale_[cols[k]];
   return v.allFinite();
 }
@@ -149,19 +148,12 @@ bool IpoptAdapter::eval_h(Index, const Number* x, bool, Number obj_factor, Index
   const std::vector<int>& rows = nlp_.hessianRows();
   const std::vector<int>& cols = nlp_.hessianCols();
   if (values == nullptr) {
-    for (Index k = 0; k < nele; ++k) {
-      iRow[k] = rows[k];
-      jCol[k] = cols[k];
-    }
+    copyPattern(rows, cols, nele, iRow, jCol);
     return true;
   }
   for (Index j = 0; j < m; ++j) lambda_[j] = lambda[j];
   Eigen::Map<Eigen::VectorXd> v(values, nele);
-  try {
-    nlp_.hessianValues(unscaled(x), obj_factor, lambda_, v);
-  } catch (const std::exception&) {
-    return false;
-  }
+  if (!evaluated([&] { nlp_.hessianValues(unscaled(x), obj_factor, lambda_, v); })) return false;
   for (Index k = 0; k < nele; ++k) v[k] *= scale_[rows[k]] * scale_[cols[k]];
   return v.allFinite();
 }

@@ -60,7 +60,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   const Eigen::VectorXd& w0_;
   const IpoptOptions& options_;
   const SolverResult* warm_;
-  Eigen::VectorXd scale_, w_, buffer_, lambda_;
+  Eigen::VectorXd scale_, w_, lambda_;
   SolverResult result_;
   bool stopped_ = false;
 };
