@@ -70,7 +70,7 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
                     Eigen::MatrixXd::Zero(ny, nz_), Eigen::MatrixXd::Zero(ny, nx_ + nu_), Eigen::VectorXd::Zero(nh_)};
   stages_.assign(static_cast<std::size_t>(N_) * M_ * 4, blank);
   NodeRecord node{Eigen::VectorXd::Zero(nh_), Eigen::MatrixXd::Zero(nh_, nx_ + nu_)};
-  start_nodes_.assign(N_, node);
+  start_jacobians_.assign(N_, Eigen::MatrixXd::Zero(nh_, nx_ + nu_));
   end_nodes_.assign(N_, node);
   F_ = Eigen::MatrixXd::Zero(nx_, N_);
   SF_ = Eigen::MatrixXd::Zero(ny, static_cast<Eigen::Index>(N_) * nz_);
@@ -284,10 +284,9 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
           r.SX.col(t_col).noalias() += (dhs * kA[i]) * rec[i - 1].K.head(nx_);
         }
         evaluateAugmented(r.X, u, r);
-        if (s == 0 && i == 0) {  // the first stage point is the start node (x_k, u_k): keep it
-          start_nodes_[k].h = stage_data_->values;
-          start_nodes_[k].J = stage_data_->jacobian;
-        }
+        // The first stage point is the start node (x_k, u_k): its values are r.h, and its whole
+        // Jacobian is kept for the node constraints.
+        if (s == 0 && i == 0) start_jacobians_[k] = stage_data_->jacobian;
         r.SK.noalias() = r.J.leftCols(nx_).lazyProduct(r.SX);  // tiny: no blocked GEMM
         r.SK.middleCols(nx_, nu_) += r.J.rightCols(nu_);
       }
@@ -335,15 +334,15 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
     g.segment(row, nx_) = F_.col(k) - w.segment(stateIndex(k + 1), nx_);
     if (linkRows(k)) g[row + nx_] = w[timeIndex(k)] - w[timeIndex(k + 1)];
     const int path = pathRow(k);
-    for (int j = 0; j < np_; ++j) g[path + j] = start_nodes_[k].h[problem_.path_constraints[j].index];
+    for (int j = 0; j < np_; ++j) g[path + j] = startValues(k)[problem_.path_constraints[j].index];
     const std::vector<int>& end = endPath(k);
     const int ne = static_cast<int>(end.size());
     for (int e = 0; e < ne; ++e) g[path + np_ + e] = end_nodes_[k].h[problem_.path_constraints[end[e]].index];
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
-        g[path + np_ + ne + j] = start_nodes_[k].h[problem_.interior_node_constraints[j].index];
+        g[path + np_ + ne + j] = startValues(k)[problem_.interior_node_constraints[j].index];
   }
-  for (int i = 0; i < ns0_; ++i) g[stationary_initial_row_ + i] = start_nodes_[0].h[problem_.stationary_rows_initial[i]];
+  for (int i = 0; i < ns0_; ++i) g[stationary_initial_row_ + i] = startValues(0)[problem_.stationary_rows_initial[i]];
   for (int i = 0; i < nsf_; ++i) g[stationary_final_row_ + i] = end_nodes_[N_ - 1].h[problem_.stationary_rows_final[i]];
 }
 
@@ -360,17 +359,17 @@ void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w
       v[p++] = -1.0;
     }
     for (int j = 0; j < np_; ++j)
-      for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_nodes_[k].J(problem_.path_constraints[j].index, c);
+      for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[k](problem_.path_constraints[j].index, c);
     for (int j : endPath(k))
       for (int c = 0; c < nx_; ++c) v[p++] = end_nodes_[k].J(problem_.path_constraints[j].index, c);
     for (int j : endPath(k))
       for (int c = 0; c < nu_; ++c) v[p++] = end_nodes_[k].J(problem_.path_constraints[j].index, nx_ + c);
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
-        for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_nodes_[k].J(problem_.interior_node_constraints[j].index, c);
+        for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[k](problem_.interior_node_constraints[j].index, c);
   }
   for (int i = 0; i < ns0_; ++i)
-    for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_nodes_[0].J(problem_.stationary_rows_initial[i], c);
+    for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[0](problem_.stationary_rows_initial[i], c);
   for (int i = 0; i < nsf_; ++i)
     for (int c = 0; c < nx_; ++c) v[p++] = end_nodes_[N_ - 1].J(problem_.stationary_rows_final[i], c);
   for (int i = 0; i < nsf_; ++i)

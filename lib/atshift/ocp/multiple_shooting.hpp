@@ -118,6 +118,10 @@ class MultipleShooting : public Nlp {
   }
   int linkRows(int interval) const { return interval + 1 < N_ ? 1 : 0; }
   int pathRow(int interval) const { return interval_row_[interval] + nx_ + linkRows(interval); }
+  /// h at the start node (x_k, u_k), the first RK4 stage point of interval k.
+  const Eigen::VectorXd& startValues(int interval) const {
+    return stages_[static_cast<std::size_t>(interval) * M_ * 4].h;
+  }
   void buildPatterns();
   void sweep(const Eigen::Ref<const Eigen::VectorXd>& w);
   void evaluateAugmented(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -139,7 +143,8 @@ class MultipleShooting : public Nlp {
 
   std::unique_ptr<StageData> stage_data_;
   std::vector<StageRecord> stages_;       // N × M × 4
-  std::vector<NodeRecord> start_nodes_, end_nodes_;  // per interval
+  std::vector<NodeRecord> end_nodes_;          // per interval: h and its Jacobian at (x_{k+1}, u_k)
+  std::vector<Eigen::MatrixXd> start_jacobians_;  // per interval: dh/d(x, u) at (x_k, u_k)
   Eigen::MatrixXd F_;                      // nx × N: end states of each interval
   Eigen::MatrixXd SF_;                     // per interval blocks: (nx+1) × nz, stacked as (nx+1) × (N·nz)
   Eigen::VectorXd q_;                      // N
