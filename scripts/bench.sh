@@ -42,15 +42,7 @@ if [ -z "$concerns" ] || [[ " $concerns " == *" kkt "* ]]; then
   python3 scripts/render_bench.py "$out/kkt.json" "$out/dynamics.json" benchmarks/RESULTS.md \
     --cpu "${cpu:-unknown}" --cores "$cores" --date "$(date -u '+%Y-%m-%d %H:%M UTC')" \
     --repetitions "$repetitions" --compiler "$(c++ --version | head -n1)"
-else  # keep the KKT and dynamics sections, drop the old NLP section (re-rendered below)
-  python3 - <<'PY'
-import re
-path = "benchmarks/RESULTS.md"
-text = open(path).read()
-cut = text.find("\n## NLP callbacks")
-open(path, "w").write((text if cut < 0 else text[:cut]).rstrip("\n") + "\n")
-PY
-fi
+fi  # otherwise the KKT and dynamics sections stay; render_bench_nlp.py replaces its own
 # The whole process of the 1-2 min-T problem (load, build, solve, write), five times.
 : > "$out/process_seconds.txt"
 for run in 1 2 3 4 5; do

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Append the NLP and whole-solve section to benchmarks/RESULTS.md.
+"""Write the NLP and whole-solve section of benchmarks/RESULTS.md: it replaces the section if
+the file has one, else it is appended (after render_bench.py has written the rest).
 
 Usage: render_bench_nlp.py NLP_JSON PROCESS_SECONDS_FILE OUT_MD
 
@@ -17,6 +18,7 @@ import sys
 CASADI_SOLVE_S = 1.8
 CASADI_ITERATIONS = 72
 CASADI_MODEL_SHARE = 0.8
+SECTION = "## NLP callbacks and whole solves (1-2 min T, reference powertrain)"
 
 
 def ipoptPerIteration(b):
@@ -35,7 +37,7 @@ def main():
         runs[b.get("run_name", b["name"]).split("/iterations:")[0]] = b
     with open(process_path) as f:
         process = [float(line) for line in f if line.strip()]
-    L = ["", "## NLP callbacks and whole solves (1-2 min T, reference powertrain)", ""]
+    L = ["", SECTION, ""]
     ctx = doc.get("context", {})
     L += [f"Run {ctx.get('date', 'at an unknown date')} on {ctx.get('num_cpus', '?')} CPUs at "
           f"{ctx.get('mhz_per_cpu', '?')} MHz, load average {', '.join(f'{x:.2f}' for x in ctx.get('load_avg', []))} "
@@ -87,8 +89,15 @@ def main():
         m = solve[800]["peak_rss_MB"]
         L.append(f"| peak memory at N = 800 < 200 MB | {m:.0f} MB (process peak) | {'yes' if m < 200 else 'no'} |")
     L.append("")
-    with open(out_path, "a") as f:
-        f.write("\n".join(L) + "\n")
+    try:
+        with open(out_path) as f:
+            text = f.read()
+    except FileNotFoundError:
+        text = ""
+    cut = text.find("\n" + SECTION)
+    text = (text if cut < 0 else text[:cut]).rstrip("\n") + "\n"
+    with open(out_path, "w") as f:
+        f.write(text + "\n".join(L) + "\n")
 
 
 if __name__ == "__main__":
