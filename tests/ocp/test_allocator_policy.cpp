@@ -6,23 +6,16 @@
 #include <cstring>
 
 #include "atshift/core/allocator_policy.hpp"
+#include "support/address_sanitizer.hpp"
 
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
 
-#if defined(__SANITIZE_ADDRESS__)
-#define ATSHIFT_UNDER_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define ATSHIFT_UNDER_ASAN 1
-#endif
-#endif
-
 namespace {
 
 TEST(AllocatorPolicy, LargeBlocksComeFromTheHeapAndStayInTheProcess) {
-#if !defined(__GLIBC__) || defined(ATSHIFT_UNDER_ASAN)
+#if !defined(__GLIBC__) || defined(ATSHIFT_UNDER_ADDRESS_SANITIZER)
   GTEST_SKIP() << "glibc's allocator is not the one in use";
 #else
   ASSERT_TRUE(atshift::keepFreedMemoryInProcess());

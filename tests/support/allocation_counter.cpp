@@ -1,12 +1,6 @@
 #include "support/allocation_counter.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define ATSHIFT_COUNT_WITH_SANITIZER_HOOKS 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define ATSHIFT_COUNT_WITH_SANITIZER_HOOKS 1
-#endif
-#endif
+#include "support/address_sanitizer.hpp"  // under ASan, count through its allocation hook
 
 #include <atomic>
 #include <cerrno>
@@ -47,7 +41,7 @@ bool allocationCounterWorks() {
 }
 }  // namespace atshift::testing
 
-#if defined(ATSHIFT_COUNT_WITH_SANITIZER_HOOKS)
+#if defined(ATSHIFT_UNDER_ADDRESS_SANITIZER)
 // Under AddressSanitizer the runtime owns malloc and operator new; it reports every
 // allocation to an installed hook instead (operator new is then counted as the malloc it is).
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
@@ -111,4 +105,4 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-#endif  // ATSHIFT_COUNT_WITH_SANITIZER_HOOKS
+#endif  // ATSHIFT_UNDER_ADDRESS_SANITIZER
