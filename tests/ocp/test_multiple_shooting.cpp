@@ -94,7 +94,8 @@ TEST(MultipleShootingOcp, SpeedLimitedMinimumTimeMatchesClosedFormWithTheLimitOn
   // 2 s, brake for 1 s; T = d/v_max + v_max/a_max = 4. The switches fall on nodes for N = 40,
   // and between nodes v is linear, so the node constraints hold everywhere: the discrete
   // optimum is the continuous one. h_0 = v depends on the state alone; imposed once per node
-  // (state_only) it must give the same optimum as at both ends of every interval.
+  // (state_only) and at the inner RK4 steps, it must give the same optimum as at both ends of
+  // every interval.
   double durations[2] = {0.0, 0.0};
   int rows[2] = {0, 0};
   for (const bool state_only : {false, true}) {
@@ -114,7 +115,8 @@ TEST(MultipleShootingOcp, SpeedLimitedMinimumTimeMatchesClosedFormWithTheLimitOn
   }
   EXPECT_NEAR(durations[0], 4.0, 1e-6);
   EXPECT_NEAR(durations[1], 4.0, 1e-6);
-  EXPECT_EQ(rows[0] - rows[1], 40 - 1);  // one row fewer at every interior node
+  // One row fewer at every interior node, and one more at each inner RK4 step (M − 1 = 1 per interval).
+  EXPECT_EQ(rows[1] - rows[0], 40 * (2 - 1) - (40 - 1));
 }
 
 TEST(MultipleShootingOcp, StateOnlyConstraintOnAControlDependentOutputIsRejected) {
@@ -176,8 +178,6 @@ class NlpDerivatives : public ::testing::Test {
     p.integrand = {{2, 0.5}, {3, 0.2}};
     p.path_constraints = {{3, -5.0, 5.0}, {0, -4.0, 4.0, true}};  // the second once per node
     p.interior_node_constraints = {{1, -10.0, 10.0}};
-    p.stationary_rows_initial = {1};
-    p.stationary_rows_final = {1};
     p.t_final_lower = 0.5;
     p.t_final_upper = 5.0;
     nlp = std::make_unique<MultipleShooting>(p, MultipleShootingOptions{6, 3});

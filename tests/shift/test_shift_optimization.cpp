@@ -3,6 +3,7 @@
 // adaptive integrator), and an infeasible scenario.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 
 #include "atshift/powertrain/powertrain_loader.hpp"
@@ -33,16 +34,36 @@ Powertrain* ShiftOptimizationTest::powertrain = nullptr;
 GearTable* ShiftOptimizationTest::table = nullptr;
 
 TEST_F(ShiftOptimizationTest, MinTimeMatchesTheReferencePoints) {
-  // MODEL.md: N = 50, 4 RK4 substeps: 1-2 at 6 km/h 0.2406 s (jerk 12.7), 4-5 at 15 km/h 0.1149 s.
+  // MODEL.md §3, an independent implementation of the same problem (N = 50, 4 RK4 substeps,
+  // no stationarity rows on the end intervals): 1-2 at 6 km/h 0.2310 s, 4-5 at 15 km/h 0.1101 s.
   const ShiftProblem p12(*powertrain, shift("1", "2"), 6.0);
   const ShiftSolution s12 = ShiftOptimizer(p12, {}).minTime();
   ASSERT_EQ(s12.solver.status, ocp::SolveStatus::Optimal);
-  EXPECT_NEAR(s12.duration, 0.2406, 0.02 * 0.2406);
-  EXPECT_NEAR(s12.jerk_integral, 12.7, 0.05 * 12.7);
+  EXPECT_NEAR(s12.duration, 0.2310, 0.01 * 0.2310);
   const ShiftProblem p45(*powertrain, shift("4", "5"), 15.0);
   const ShiftSolution s45 = ShiftOptimizer(p45, {}).minTime();
   ASSERT_EQ(s45.solver.status, ocp::SolveStatus::Optimal);
-  EXPECT_NEAR(s45.duration, 0.1149, 0.02 * 0.1149);
+  EXPECT_NEAR(s45.duration, 0.1101, 0.01 * 0.1101);
+}
+
+TEST_F(ShiftOptimizationTest, MinJerkMatchesTheReferenceFront) {
+  // MODEL.md §3: 1-2 at 6 km/h, min A at 0.2315 / 0.232 / 0.233 / 0.234 / 0.236 s =
+  // 2.38 / 1.27 / 0.35 / 0.026 / 5e-5. The front falls by five decades over 2 % of duration, so
+  // the check is on the logarithm: within 10 % (0.04 decades) at each point.
+  const ShiftProblem problem(*powertrain, shift("1", "2"), 6.0);
+  ShiftOptimizer optimizer(problem, {});
+  const std::vector<std::pair<double, double>> reference{
+      {0.2315, 2.38}, {0.232, 1.27}, {0.233, 0.35}, {0.234, 0.026}, {0.236, 5e-5}};
+  const ShiftSolution* previous = nullptr;
+  ShiftSolution last;
+  for (const auto& [duration, jerk] : reference) {
+    SCOPED_TRACE("T = " + std::to_string(duration));
+    ShiftSolution s = optimizer.minJerk(duration, previous);
+    ASSERT_TRUE(s.converged()) << ocp::toString(s.solver.status);
+    EXPECT_NEAR(std::log10(s.jerk_integral), std::log10(jerk), 0.04) << "jerk integral " << s.jerk_integral;
+    last = std::move(s);
+    previous = &last;
+  }
 }
 
 TEST_F(ShiftOptimizationTest, EveryUpshiftOfTheReferenceBoxSolvesMinTime) {

@@ -28,8 +28,6 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   for (const auto* list : {&problem_.path_constraints, &problem_.interior_node_constraints})
     for (const OutputBound& b : *list) require(b.index >= 0 && b.index < nh_, "constraint index outside h");
   for (const SquaredOutput& s : problem_.integrand) require(s.index >= 0 && s.index < nh_, "integrand index outside h");
-  for (const auto* rows : {&problem_.stationary_rows_initial, &problem_.stationary_rows_final})
-    for (int r : *rows) require(r >= 0 && r < nx_, "stationary row outside f");
   if (problem_.x_scale.size() == 0) problem_.x_scale = Eigen::VectorXd::Ones(nx_);
   if (problem_.u_scale.size() == 0) problem_.u_scale = Eigen::VectorXd::Ones(nu_);
 
@@ -37,20 +35,16 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   for (int j = 0; j < np_; ++j) {
     end_path_all_.push_back(j);
     if (!problem_.path_constraints[j].state_only) end_path_control_.push_back(j);
+    else step_path_.push_back(j);
   }
   ni_ = static_cast<int>(problem_.interior_node_constraints.size());
-  ns0_ = static_cast<int>(problem_.stationary_rows_initial.size());
-  nsf_ = static_cast<int>(problem_.stationary_rows_final.size());
+  nc_ = static_cast<int>(step_path_.size());
   interval_row_.resize(N_);
   int row = 0;
   for (int k = 0; k < N_; ++k) {
     interval_row_[k] = row;
-    row += nx_ + linkRows(k) + np_ + static_cast<int>(endPath(k).size()) + (k >= 1 ? ni_ : 0);
+    row += nx_ + linkRows(k) + np_ + static_cast<int>(endPath(k).size()) + (k >= 1 ? ni_ : 0) + (M_ - 1) * nc_;
   }
-  stationary_initial_row_ = row;
-  row += ns0_;
-  stationary_final_row_ = row;
-  row += nsf_;
   m_ = row;
   n_ = N_ * nz_ + nx_;
 
@@ -66,8 +60,10 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
               "a path constraint declared state_only depends on the control");
   }
   const int ny = nx_ + 1;
-  StageRecord blank{Eigen::VectorXd::Zero(nx_), Eigen::MatrixXd::Zero(nx_, nz_), Eigen::VectorXd::Zero(ny),
-                    Eigen::MatrixXd::Zero(ny, nz_), Eigen::MatrixXd::Zero(ny, nx_ + nu_), Eigen::VectorXd::Zero(nh_)};
+  StageRecord blank{Eigen::VectorXd::Zero(nx_),        Eigen::MatrixXd::Zero(nx_, nz_),
+                    Eigen::VectorXd::Zero(ny),         Eigen::MatrixXd::Zero(ny, nz_),
+                    Eigen::MatrixXd::Zero(ny, nx_ + nu_), Eigen::VectorXd::Zero(nh_),
+                    Eigen::MatrixXd::Zero(nc_, nx_)};
   stages_.assign(static_cast<std::size_t>(N_) * M_ * 4, blank);
   NodeRecord node{Eigen::VectorXd::Zero(nh_), Eigen::MatrixXd::Zero(nh_, nx_ + nu_)};
   start_jacobians_.assign(N_, Eigen::MatrixXd::Zero(nh_, nx_ + nu_));
@@ -77,6 +73,7 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   q_ = Eigen::VectorXd::Zero(N_);
   weights_ = Eigen::VectorXd::Zero(nh_);
   start_weights_ = Eigen::VectorXd::Zero(nh_);
+  step_weights_ = Eigen::VectorXd::Zero(nc_ * std::max(M_ - 1, 0));
   Y_ = Eigen::VectorXd::Zero(ny);
   x_scratch_ = Eigen::VectorXd::Zero(nx_);
   SY_ = Eigen::MatrixXd::Zero(ny, nz_);
@@ -119,10 +116,8 @@ void MultipleShooting::buildPatterns() {
     dense(path + np_, ne, stateIndex(k + 1), nx_);
     dense(path + np_, ne, controlIndex(k), nu_);
     if (k >= 1) dense(path + np_ + ne, ni_, stateIndex(k), nx_ + nu_);
+    dense(stepRow(k), (M_ - 1) * nc_, stateIndex(k), nz_);  // state-only constraints at the inner RK4 steps
   }
-  dense(stationary_initial_row_, ns0_, stateIndex(0), nx_ + nu_);
-  dense(stationary_final_row_, nsf_, stateIndex(N_), nx_);
-  dense(stationary_final_row_, nsf_, controlIndex(N_ - 1), nu_);
 
   // Hessian: lower triangle of the union of the interval blocks {x_k, u_k, t_k} and the end
   // node blocks {x_{k+1}, u_k}; each block gets a local → global position table.
@@ -187,28 +182,23 @@ GridTrajectory MultipleShooting::unpack(const Eigen::Ref<const Eigen::VectorXd>&
 
 void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::VectorXd> wu,
                               Eigen::Ref<Eigen::VectorXd> gl, Eigen::Ref<Eigen::VectorXd> gu) const {
-  Eigen::VectorXd ul(nu_), uu(nu_);
   for (int k = 0; k <= N_; ++k) {
     wl.segment(stateIndex(k), nx_) = problem_.x_lower;
     wu.segment(stateIndex(k), nx_) = problem_.x_upper;
     if (k == N_) break;
-    ul = problem_.u_lower;
-    uu = problem_.u_upper;
-    if (problem_.interval_control_bounds) problem_.interval_control_bounds(k, N_, ul, uu);
-    wl.segment(controlIndex(k), nu_) = ul;
-    wu.segment(controlIndex(k), nu_) = uu;
+    wl.segment(controlIndex(k), nu_) = problem_.u_lower;
+    wu.segment(controlIndex(k), nu_) = problem_.u_upper;
   }
   for (int i = 0; i < nx_; ++i) {
     if (!std::isnan(problem_.x_initial[i])) wl[stateIndex(0) + i] = wu[stateIndex(0) + i] = problem_.x_initial[i];
     if (!std::isnan(problem_.x_final[i])) wl[stateIndex(N_) + i] = wu[stateIndex(N_) + i] = problem_.x_final[i];
   }
-  // Every copy of a free duration carries its bounds, so that no interval is ever integrated
-  // over a negative time even where the links are violated (restoration phase). A fixed
-  // duration fixes copy 0 only: fixing them all would leave the links without a free variable.
-  const bool free_duration = problem_.freeFinalTime();
+  // Every copy of the duration carries its bounds, so that no interval is ever integrated over
+  // a negative time, even where the links are violated (restoration phase). A fixed duration
+  // fixes every copy, and then there are no link rows (linkRows()).
   for (int k = 0; k < N_; ++k) {
-    wl[timeIndex(k)] = k == 0 || free_duration ? problem_.t_final_lower : -kInfinity;
-    wu[timeIndex(k)] = k == 0 || free_duration ? problem_.t_final_upper : kInfinity;
+    wl[timeIndex(k)] = problem_.t_final_lower;
+    wu[timeIndex(k)] = problem_.t_final_upper;
   }
   for (int k = 0; k < N_; ++k) {
     const int row = interval_row_[k];
@@ -230,9 +220,13 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
         gl[path + np_ + ne + j] = problem_.interior_node_constraints[j].lower;
         gu[path + np_ + ne + j] = problem_.interior_node_constraints[j].upper;
       }
+    for (int s = 1; s < M_; ++s)
+      for (int c = 0; c < nc_; ++c) {
+        const OutputBound& b = problem_.path_constraints[step_path_[c]];
+        gl[stepRow(k) + (s - 1) * nc_ + c] = b.lower;
+        gu[stepRow(k) + (s - 1) * nc_ + c] = b.upper;
+      }
   }
-  gl.segment(stationary_initial_row_, ns0_ + nsf_).setZero();
-  gu.segment(stationary_initial_row_, ns0_ + nsf_).setZero();
 }
 
 void MultipleShooting::variableScale(Eigen::Ref<Eigen::VectorXd> scale) const {
@@ -285,8 +279,12 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
         }
         evaluateAugmented(r.X, u, r);
         // The first stage point is the start node (x_k, u_k): its values are r.h, and its whole
-        // Jacobian is kept for the node constraints.
+        // Jacobian is kept for the node constraints. The first stage point of every later step
+        // is an inner step point, where the state-only constraints are imposed.
         if (s == 0 && i == 0) start_jacobians_[k] = stage_data_->jacobian;
+        if (s > 0 && i == 0)
+          for (int c = 0; c < nc_; ++c)
+            r.Jc.row(c) = stage_data_->jacobian.row(problem_.path_constraints[step_path_[c]].index).head(nx_);
         r.SK.noalias() = r.J.leftCols(nx_).lazyProduct(r.SX);  // tiny: no blocked GEMM
         r.SK.middleCols(nx_, nu_) += r.J.rightCols(nu_);
       }
@@ -341,9 +339,11 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         g[path + np_ + ne + j] = startValues(k)[problem_.interior_node_constraints[j].index];
+    for (int s = 1; s < M_; ++s) {
+      const StageRecord& r = stepStart(k, s);
+      for (int c = 0; c < nc_; ++c) g[stepRow(k) + (s - 1) * nc_ + c] = r.h[problem_.path_constraints[step_path_[c]].index];
+    }
   }
-  for (int i = 0; i < ns0_; ++i) g[stationary_initial_row_ + i] = startValues(0)[problem_.stationary_rows_initial[i]];
-  for (int i = 0; i < nsf_; ++i) g[stationary_final_row_ + i] = end_nodes_[N_ - 1].h[problem_.stationary_rows_final[i]];
 }
 
 void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> v) {
@@ -367,13 +367,13 @@ void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[k](problem_.interior_node_constraints[j].index, c);
+    // At an inner step point Y_s(z_k): dh_c/dz = dh_c/dx · dY_s/dz (no u columns: state-only).
+    for (int s = 1; s < M_; ++s) {
+      const StageRecord& r = stepStart(k, s);
+      for (int c = 0; c < nc_; ++c)
+        for (int col = 0; col < nz_; ++col) v[p++] = r.Jc.row(c).dot(r.SX.col(col));
+    }
   }
-  for (int i = 0; i < ns0_; ++i)
-    for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[0](problem_.stationary_rows_initial[i], c);
-  for (int i = 0; i < nsf_; ++i)
-    for (int c = 0; c < nx_; ++c) v[p++] = end_nodes_[N_ - 1].J(problem_.stationary_rows_final[i], c);
-  for (int i = 0; i < nsf_; ++i)
-    for (int c = 0; c < nu_; ++c) v[p++] = end_nodes_[N_ - 1].J(problem_.stationary_rows_final[i], nx_ + c);
 }
 
 void MultipleShooting::nodeHessian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -417,7 +417,13 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       for (const SquaredOutput& sq : problem_.integrand) weights_[sq.index] += 2.0 * wq * sq.weight * r.h[sq.index];
       // The first stage point is the start node (x_k, u_k), where dZ = [I 0]: its constraints'
       // Hessian joins this stage's and lands in the (x_k, u_k) block, saving a model Hessian.
+      // The first stage point of a later step is the inner step point Y_s, where the state-only
+      // constraints c(Y_s(z)) are imposed: their second derivatives join this stage's Hessian
+      // (the term dY_s'·∇²c·dY_s, through dZ below) and their gradient seeds the adjoint of Y_s
+      // (the term Σ ∇c_i·∇²Y_s,i, through the reverse sweep over the earlier steps).
       if (s == 0 && i == 0) weights_ += start_weights_;
+      if (s > 0 && i == 0)
+        for (int c = 0; c < nc_; ++c) weights_[problem_.path_constraints[step_path_[c]].index] += step_weights_[(s - 1) * nc_ + c];
       // calcDiff first: the integrand's outer products need the Jacobian at this stage point.
       if (wq != 0.0) problem_.stage->calcDiff(*stage_data_, r.X, u);
       problem_.stage->calcHessian(*stage_data_, r.X, u, weights_);
@@ -434,6 +440,8 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       dXbar_[i].noalias() += r.J.transpose().lazyProduct(dKbar_[i]);
       dubar += dXbar_[i].bottomRows(nu_);
       Ybar.head(nx_) += Xbar_[i].head(nx_);
+      if (s > 0 && i == 0)
+        Ybar.head(nx_).noalias() += r.Jc.transpose() * step_weights_.segment((s - 1) * nc_, nc_);
       dYbar.topRows(nx_) += dXbar_[i].topRows(nx_);
       if (i > 0) {
         const StageRecord& prev = rec[i - 1];
@@ -463,18 +471,15 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         start_weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
-    if (k == 0)
-      for (int i = 0; i < ns0_; ++i) start_weights_[problem_.stationary_rows_initial[i]] += lambda[stationary_initial_row_ + i];
+    step_weights_ = lambda.segment(stepRow(k), (M_ - 1) * nc_);
     intervalHessian(k, w, lambda.segment(row, nx_), sigma, H_local_);
     const std::vector<int>& index = interval_hessian_index_[k];
     for (int i = 0; i < nz_; ++i)
       for (int j = 0; j <= i; ++j) v[index[i * nz_ + j]] += 0.5 * (H_local_(i, j) + H_local_(j, i));
-    // End node (x_{k+1}, u_k): path constraints and final stationarity.
+    // End node (x_{k+1}, u_k): path constraints.
     weights_.setZero();
     const std::vector<int>& end = endPath(k);
     for (std::size_t e = 0; e < end.size(); ++e) weights_[problem_.path_constraints[end[e]].index] += lambda[path + np_ + e];
-    if (k == N_ - 1)
-      for (int i = 0; i < nsf_; ++i) weights_[problem_.stationary_rows_final[i]] += lambda[stationary_final_row_ + i];
     if (weights_.cwiseAbs().maxCoeff() > 0.0) {
       nodeHessian(w.segment(stateIndex(k + 1), nx_), w.segment(controlIndex(k), nu_), weights_, H_node_);
       const std::vector<int>& end_index = end_node_hessian_index_[k];

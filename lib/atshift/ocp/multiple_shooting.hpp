@@ -15,26 +15,37 @@
 // loses the band structure: from N = 100 to 800 Ipopt's time per iteration grew 18× (MUMPS's
 // automatic ordering) or 12× (AMD) with one t_f, and 8–10× with the copies and AMD. With
 // copies every coupling is between neighbouring blocks and the KKT matrix is banded.
-// t_f is always a variable; a fixed duration fixes t_0 (equal bounds) and the links carry it.
+// t_f is always a variable; a fixed duration fixes every copy (equal bounds) and has no links.
 //
-// Constraints, interval by interval (k = 0..N-1), then the stationary ends:
+// Constraints, interval by interval (k = 0..N-1):
 //     F(x_k, u_k, t_k) − x_{k+1} = 0                       continuity (nx)
-//     t_k − t_{k+1} = 0                                     duration link (k < N-1)
+//     t_k − t_{k+1} = 0                                     duration link (k < N-1, free t_f only)
 //     path constraints at (x_k, u_k) and at (x_{k+1}, u_k)  both ends of every interval
 //         (a constraint on the state alone only at (x_k, u_k), and at the last node: at
 //         (x_{k+1}, u_k) it would repeat the next interval's row at (x_{k+1}, u_{k+1}); when it
 //         is active the two equal rows make the constraint Jacobian rank deficient and the
 //         multipliers non-unique, which Ipopt pays for in regularisation and iterations)
 //     interior node constraints at (x_k, u_k), k >= 1
-//     f_i(x_0, u_0) = 0 for the initial stationary rows, f_i(x_N, u_{N-1}) = 0 for the final ones
+//     state-only path constraints at the inner RK4 step points Y_1..Y_{M-1} of the interval
+//         (the integrator's own trajectory between the nodes: a slip direction or a speed
+//         ratio imposed at the nodes only can be violated in between; MODEL.md §2)
 // Objective: c_T·t_0 + Σ_k q_k(end).
+//
+// The ends are what the problem fixes in x_initial and x_final; nothing is imposed on the
+// first and last interval's controls. (Stationarity rows f(x_0, u_0) = 0, f(x_N, u_{N-1}) = 0
+// would freeze the states over both end intervals with piecewise-constant controls and inflate
+// a minimum time by N/(N−2): a steady end state is held by its holding controls before t = 0
+// and after t_f, and the controls may jump at both ends.)
 //
 // Derivatives: forward sensitivities through every RK4 stage give the Jacobian of F and q;
 // the Hessian of λ_k'F + σ·q per interval is exact, by forward-over-reverse differentiation
 // of the RK4 steps (one StageFunction Hessian of the adjoint-weighted dynamics per stage).
 // The node constraints contribute the StageFunction's Hessian with their multipliers; the
 // start node (x_k, u_k) is the first RK4 stage point, so its values, Jacobian and Hessian come
-// with that stage's evaluations (one model call fewer of each per interval).
+// with that stage's evaluations (one model call fewer of each per interval); the inner step
+// points are the first stage points of their steps, and their constraints likewise.
+// StageFunction::calcHessian is self-contained (stage_function.hpp): the transcription calls
+// calcDiff before it only where it needs the Jacobian itself (the integrand's outer products).
 // Forward sweeps are cached by w: f, ∇f, g and the Jacobian at one w cost one sweep.
 
 #include <Eigen/Core>
@@ -105,6 +116,7 @@ class MultipleShooting : public Nlp {
     Eigen::MatrixXd SK;     // dK/dz
     Eigen::MatrixXd J;      // d f_aug / d(x, u) ((nx+1) × (nx+nu))
     Eigen::VectorXd h;      // stage function values (nh)
+    Eigen::MatrixXd Jc;     // d(state-only constraints)/dx at an inner step point (nc × nx; stage 0 of steps 1..M-1)
   };
   struct NodeRecord {       // the stage function at a node, with its Jacobian
     Eigen::VectorXd h;
@@ -116,8 +128,16 @@ class MultipleShooting : public Nlp {
   const std::vector<int>& endPath(int interval) const {
     return interval + 1 < N_ ? end_path_control_ : end_path_all_;
   }
-  int linkRows(int interval) const { return interval + 1 < N_ ? 1 : 0; }
+  int linkRows(int interval) const { return interval + 1 < N_ && problem_.freeFinalTime() ? 1 : 0; }
   int pathRow(int interval) const { return interval_row_[interval] + nx_ + linkRows(interval); }
+  /// First row of interval k's state-only constraints at its inner step points ((M−1)·nc rows).
+  int stepRow(int interval) const {
+    return pathRow(interval) + np_ + static_cast<int>(endPath(interval).size()) + (interval >= 1 ? ni_ : 0);
+  }
+  /// The first stage of step s of interval k: its point is the step point Y_s.
+  const StageRecord& stepStart(int interval, int step) const {
+    return stages_[(static_cast<std::size_t>(interval) * M_ + step) * 4];
+  }
   /// h at the start node (x_k, u_k), the first RK4 stage point of interval k.
   const Eigen::VectorXd& startValues(int interval) const {
     return stages_[static_cast<std::size_t>(interval) * M_ * 4].h;
@@ -133,10 +153,10 @@ class MultipleShooting : public Nlp {
 
   OcpProblem problem_;
   int N_, M_, nx_, nu_, nh_, nz_, n_, m_;
-  int np_, ni_, ns0_, nsf_;
+  int np_, ni_, nc_;
   std::vector<int> end_path_all_, end_path_control_;  // indices into problem_.path_constraints
+  std::vector<int> step_path_;      // the state-only ones, imposed at the inner step points too
   std::vector<int> interval_row_;   // first row of each interval's block
-  int stationary_initial_row_ = 0, stationary_final_row_ = 0;
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
   std::vector<std::vector<int>> interval_hessian_index_;  // per interval, nz×nz local → nnz (or -1)
   std::vector<std::vector<int>> end_node_hessian_index_;  // per interval, (nx+nu)² local (x_{k+1}, u_k) → nnz
@@ -151,7 +171,7 @@ class MultipleShooting : public Nlp {
   Eigen::VectorXd cached_w_;
   bool cache_valid_ = false;
   // scratch
-  Eigen::VectorXd weights_, start_weights_, Y_, x_scratch_;
+  Eigen::VectorXd weights_, start_weights_, step_weights_, Y_, x_scratch_;
   Eigen::MatrixXd SY_, H_local_, H_node_, H_stage_;
   std::vector<Eigen::VectorXd> Kbar_, Xbar_;
   std::vector<Eigen::MatrixXd> dKbar_, dXbar_;

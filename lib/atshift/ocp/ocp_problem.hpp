@@ -6,7 +6,6 @@
 //               x_lo ≤ x(t) ≤ x_hi,  u_lo ≤ u(t) ≤ u_hi  (per node / per interval once transcribed)
 //               g_lo ≤ h_j(x, u) ≤ g_hi                 path constraints on entries of h
 //               x(0), x(t_f) fixed entry by entry (or free)
-//               f_i(x(0), u(0)) = 0, f_i(x(t_f), u(t_f)) = 0 for chosen rows i (stationary ends)
 //               node constraints: lo ≤ h_j(x, u) ≤ hi at interior nodes only
 //               t_lo ≤ t_f ≤ t_hi                       (equal bounds: fixed duration)
 // The model is a StageFunction. A transcription turns this into an NLP.
@@ -28,7 +27,9 @@ struct OutputBound {
   int index = 0;
   double lower = -kInfinity, upper = kInfinity;
   /// h_index depends on x alone (its Jacobian has no u columns): the transcription then imposes
-  /// it once per node instead of at both ends of every interval. A transcription may check it.
+  /// it once per node instead of at both ends of every interval, and also between the nodes on
+  /// its integrator's own trajectory (multiple shooting: every inner RK4 step point). A
+  /// transcription may check it.
   bool state_only = false;
 };
 
@@ -43,16 +44,13 @@ struct OcpProblem {
 
   Eigen::VectorXd x_lower, x_upper;   ///< nx, at every node
   Eigen::VectorXd u_lower, u_upper;   ///< nu, on every interval
-  /// Optional per-interval control bounds (override u_lower/u_upper on interval k when the
-  /// function returns true): the transcription asks for each interval it builds.
-  std::function<bool(int interval, int intervals, Eigen::Ref<Eigen::VectorXd> lower,
-                     Eigen::Ref<Eigen::VectorXd> upper)> interval_control_bounds;
 
-  std::vector<OutputBound> path_constraints;   ///< at both ends of every interval
+  std::vector<OutputBound> path_constraints;   ///< at both ends of every interval (state_only: along it)
   std::vector<OutputBound> interior_node_constraints;  ///< at nodes 1..N-1 (with the interval's control)
 
-  Eigen::VectorXd x_initial, x_final;  ///< nx; NaN entries are free
-  std::vector<int> stationary_rows_initial, stationary_rows_final;  ///< rows of f set to zero
+  /// nx; NaN entries are free. Nothing is imposed on the controls at the ends: a steady end state
+  /// is held by its own controls before t = 0 and after t_f, and the controls may jump there.
+  Eigen::VectorXd x_initial, x_final;
 
   double time_weight = 0.0;              ///< c_T
   std::vector<SquaredOutput> integrand;  ///< Σ c_k h_k²

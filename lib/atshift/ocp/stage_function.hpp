@@ -35,8 +35,9 @@ class StageFunction {
   /// Values and Jacobian.
   virtual void calcDiff(StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
-  /// The Hessian of weights'h (weights of size nh). data.values need not be updated: the
-  /// transcription calls calcDiff at every point whose Hessian it asks for.
+  /// The Hessian of weights'h (weights of size nh). Self-contained: it evaluates whatever it needs
+  /// at (x, u) and needs no earlier calc or calcDiff at that point; it may leave data.values and
+  /// data.jacobian as they were (a caller that needs them at (x, u) calls calcDiff itself).
   virtual void calcHessian(StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& u,
                            const Eigen::Ref<const Eigen::VectorXd>& weights) const = 0;

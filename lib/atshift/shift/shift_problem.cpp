@@ -98,7 +98,6 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
   const Powertrain& pt = *powertrain_;
   const Gearbox& box = pt.gearbox;
   const int nx = m.nx(), s = m.state().s;
-  const int n_off = static_cast<int>(shift_.off_going.size());
   const PhaseOutputs& y = m.outputs();
   ocp::OcpProblem p;
   p.stage = std::make_shared<ShiftStageFunction>(model_);
@@ -116,21 +115,6 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
     p.u_lower[1 + k] = sigma_[k] > 0 ? -capacity[k] : 0.0;
     p.u_upper[1 + k] = sigma_[k] > 0 ? 0.0 : capacity[k];
   }
-  const std::vector<double> sigma = sigma_;
-  const Eigen::VectorXd u_final = u_final_;
-  p.interval_control_bounds = [=](int interval, int intervals, Eigen::Ref<Eigen::VectorXd> lower,
-                                  Eigen::Ref<Eigen::VectorXd> upper) {
-    for (int k = 0; k < s; ++k) {
-      const bool off_going = k < n_off;
-      const bool first = interval == 0, last = interval == intervals - 1;
-      const bool static_friction = !off_going && last && sigma[k] * u_final[1 + k] > 0.0;
-      if ((off_going && first) || static_friction) {
-        lower[1 + k] = -capacity[k];
-        upper[1 + k] = capacity[k];
-      }
-    }
-    return true;
-  };
   const int n = nx;  // offset of the outputs in h
   p.path_constraints.push_back({n + y.fullLoadMargin(), -ocp::kInfinity, 0.0});
   // The speed ratio and the slips are functions of the speeds alone (state_only).
@@ -144,9 +128,6 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
                                                : ocp::OutputBound{n + y.slip(k), -ocp::kInfinity, 0.0, true});
   p.x_initial = x_initial_;
   p.x_final = x_final_;
-  p.stationary_rows_initial.push_back(PhaseState::engineSpeed());
-  for (int q = 0; q < m.state().d; ++q) p.stationary_rows_initial.push_back(m.state().transmissionSpeed(q));
-  p.stationary_rows_final = p.stationary_rows_initial;
 
   switch (objective) {
     case ShiftObjective::MinTime:
