@@ -26,12 +26,13 @@ namespace atshift::cli {
 namespace {
 
 struct Options {
-  std::string powertrain, shift, out, objective = "min-time";
+  std::string powertrain, shift, out, objective = "min-time", ipopt_options;
   double speed_kmh = 0.0, grade = 0.0, duration = 0.0;
-  int intervals = 50, substeps = 4, points = 8, ipopt_print = 0, max_iterations = 3000;
+  int intervals = 50, substeps = 0, points = 8, ipopt_print = 0, max_iterations = 3000;
   double jerk_tolerance = 1e-4;
   bool no_plots = false;
   CLI::Option* speed_option = nullptr;
+  CLI::Option* substeps_option = nullptr;
 };
 
 void makeDirectory(const std::string& path) {
@@ -41,12 +42,18 @@ void makeDirectory(const std::string& path) {
 
 ShiftSolveOptions solveOptions(const Options& o) {
   if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
-  if (o.substeps < 1 || o.substeps > 100) throw InputError("command line", 0, "--substeps", "expected 1..100");
+  if (o.substeps_option->count() > 0 && (o.substeps < 1 || o.substeps > 100))
+    throw InputError("command line", 0, "--substeps", "expected 1..100");
   if (o.ipopt_print < 0 || o.ipopt_print > 12) throw InputError("command line", 0, "--ipopt-print", "expected 0..12");
   if (o.max_iterations < 1) throw InputError("command line", 0, "--max-iterations", "expected a positive count");
   if (!(o.jerk_tolerance > 0.0 && o.jerk_tolerance < 1.0))
     throw InputError("command line", 0, "--jerk-tolerance", "expected a fraction in (0, 1)");
   ShiftSolveOptions s;
+  if (!o.ipopt_options.empty()) {
+    const std::string problem = ocp::checkIpoptOptionsFile(o.ipopt_options);
+    if (!problem.empty()) throw InputError("command line", 0, "--ipopt-options", problem);
+    s.ipopt.options_file = o.ipopt_options;
+  }
   s.intervals = o.intervals;
   s.substeps = o.substeps;
   s.ipopt.print_level = o.ipopt_print;
@@ -54,6 +61,16 @@ ShiftSolveOptions solveOptions(const Options& o) {
   s.jerk_tolerance_relative = o.jerk_tolerance;
   s.ipopt.stop_requested = [] { return interruptRequested(); };  // Ctrl-C ends the running solve
   return s;
+}
+
+// A fixed duration that the --substeps given cannot resolve is the user's request to change.
+template <class Solve>
+void withSubstepsChecked(Solve&& solve) {
+  try {
+    solve();
+  } catch (const UnsafeStepError& e) {
+    throw InputError("command line", 0, "--substeps", e.what());
+  }
 }
 
 std::string caseDirectory(const Options& o, const ShiftCase& c, std::size_t cases) {
@@ -80,7 +97,8 @@ void writeSolution(const std::string& dir, const std::string& stem, const ShiftP
       json.endObject();
     }
   });
-  if (s.converged() && plots) plotShiftSolutions(dir + "/" + stem, problem, {dir + "/" + stem + trajectory}, {""});
+  if (s.converged() && plots)
+    plotShiftSolutions(dir + "/" + stem, problem, {dir + "/" + stem + trajectory}, {""}, {{s.sync_time, "sync"}});
 }
 
 int runOptimize(const Options& o) {
@@ -100,24 +118,29 @@ int runOptimize(const Options& o) {
     ShiftOptimizer optimizer(problem, options);
     std::string definition;
     ShiftSolution solution;
-    if (o.objective == "min-time") {
-      solution = optimizer.minTime();
-    } else {
-      const ShiftSolution min_time = optimizer.minTime();
-      if (!min_time.converged()) solution = min_time;
-      else if (o.objective == "min-jerk") solution = optimizer.minJerk(o.duration, &min_time);
-      else solution = optimizer.endOfFront(min_time, &definition);
-    }
+    withSubstepsChecked([&] {
+      if (o.objective == "min-time") {
+        solution = optimizer.minTime();
+      } else {
+        const ShiftSolution min_time = optimizer.minTime();
+        if (!min_time.converged()) solution = min_time;
+        else if (o.objective == "min-jerk") solution = optimizer.minJerk(o.duration, &min_time);
+        else solution = optimizer.endOfFront(min_time, &definition);
+      }
+    });
     if (interruptRequested())
       return reportInterrupted("during " + problem.label() + "; " + std::to_string(done) + " of " +
                                std::to_string(cases.size()) + " shifts written under " + o.out + ", this one not");
     const std::string dir = caseDirectory(o, c, cases.size());
     writeSolution(dir, "", problem, solution, options, definition, !o.no_plots);
     ++done;
-    std::printf("%s %s at %g km/h: %s %s, duration %.5f s, jerk integral %.4g, %d iterations, %.3f s%s%s\n",
-                pt.name.c_str(), problem.label().c_str(), c.speed_kmh, o.objective.c_str(), ocp::toString(solution.solver.status),
-                solution.duration, solution.jerk_integral, solution.solver.iterations, solution.solver.wall_time,
-                definition.empty() ? "" : "; end: ", definition.c_str());
+    // The problem that produced the result, which for zero-jerk can be a min-jerk solve (the
+    // end of the front by its tolerance definition).
+    std::printf("%s %s at %g km/h: %s %s, duration %.5f s (sync %.5f s), jerk integral %.4g, %d iterations, %.3f s%s%s\n",
+                pt.name.c_str(), problem.label().c_str(), c.speed_kmh, toString(solution.objective),
+                ocp::toString(solution.solver.status), solution.duration, solution.sync_time, solution.jerk_integral,
+                solution.solver.iterations, solution.solver.wall_time,
+                definition.empty() ? "" : "; asked for zero-jerk, end of the front: ", definition.c_str());
     all_converged = all_converged && solution.converged();
   }
   return all_converged ? kExitOk : kExitNotConverged;
@@ -129,7 +152,8 @@ struct FrontRow {
 };
 
 void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const ShiftProblem*>& problems) {
-  std::printf("\n%-12s %-11s %10s %12s  %s\n", "shift", "solution", "duration", "jerk", "energy dissipated per element [J]");
+  std::printf("\n%-12s %-11s %10s %10s %12s  %s\n", "shift", "solution", "duration", "sync", "jerk",
+              "energy dissipated per element [J]");
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const TradeOffFront& f = rows[r].front;
     if (f.points.empty()) continue;
@@ -144,7 +168,8 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
         std::snprintf(cell, sizeof cell, "%s%s %.1f", k ? ", " : "", box.elements[m.slipping()[k]].name.c_str(), s->dissipated_energy[k]);
         energies += cell;
       }
-      std::printf("%-12s %-11s %9.5fs %12.4g  %s\n", rows[r].label.c_str(), name, s->duration, s->jerk_integral, energies.c_str());
+      std::printf("%-12s %-11s %9.5fs %9.5fs %12.4g  %s\n", rows[r].label.c_str(), name, s->duration, s->sync_time,
+                  s->jerk_integral, energies.c_str());
     }
     const ShiftSolution& t = f.points.front();
     const ShiftSolution& c = f.points[f.compromise];
@@ -169,9 +194,12 @@ int runPareto(const Options& o) {
     ShiftOptimizer optimizer(problem, options);
     std::printf("%s %s at %g km/h: trade-off front of %d points\n", pt.name.c_str(), problem.label().c_str(), c.speed_kmh, o.points);
     std::fflush(stdout);
-    TradeOffFront front = optimizer.tradeOff(o.points, [](const std::string& line) {
-      std::printf("  %s\n", line.c_str());
-      std::fflush(stdout);
+    TradeOffFront front;
+    withSubstepsChecked([&] {
+      front = optimizer.tradeOff(o.points, [](const std::string& line) {
+        std::printf("  %s\n", line.c_str());
+        std::fflush(stdout);
+      });
     });
     if (interruptRequested())
       return reportInterrupted("during the front of " + problem.label() + "; " + std::to_string(rows.size()) + " of " +
@@ -193,7 +221,12 @@ int runPareto(const Options& o) {
     if (front.complete) writeFrontCsv(dir + "/front.csv", front);
     if (front.complete && !o.no_plots) {
       plotFront(dir + "/front.png", dir + "/front.csv", pt.name + ", " + problem.label() + ": time/jerk trade-off");
-      plotShiftSolutions(dir + "/", problem, csv, labels);
+      std::vector<PlotMarker> markers;
+      for (std::size_t i = 0; i < front.points.size(); ++i)
+        if (i == 0 || static_cast<int>(i) == front.compromise || i + 1 == front.points.size())
+          markers.push_back({front.points[i].sync_time,
+                             std::string("sync ") + (i == 0 ? "min T" : i + 1 == front.points.size() ? "min A" : "compromise")});
+      plotShiftSolutions(dir + "/", problem, csv, labels, markers);
     }
     writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
       JsonWriter json(out);
@@ -220,8 +253,11 @@ void addCommonOptions(CLI::App* command, Options& o) {
   o.speed_option = command->add_option("--speed-kmh", o.speed_kmh, "vehicle speed [km/h] (with --shift)");
   command->add_option("--grade", o.grade, "road grade [%] (default 0)");
   command->add_option("--intervals", o.intervals, "multiple-shooting intervals N (default 50)");
-  command->add_option("--substeps", o.substeps, "RK4 steps per interval M (default 4)");
+  o.substeps_option = command->add_option(
+      "--substeps", o.substeps, "RK4 steps per interval M (default: at least 4, and enough for the fastest mode)");
   command->add_option("--ipopt-print", o.ipopt_print, "Ipopt log level 0..12 (default 0)");
+  command->add_option("--ipopt-options", o.ipopt_options,
+                      "an Ipopt options file, read after atshift's settings (default: none; ./ipopt.opt is never read)");
   command->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 3000)");
   command->add_option("--jerk-tolerance", o.jerk_tolerance,
                       "end of the front by bisection: min-jerk below this fraction of the min-T jerk (default 1e-4)");

@@ -26,10 +26,22 @@ bool renderPlot(const PlotSpec& spec) {
     const int height = spec.height_per_panel * static_cast<int>(spec.panels.size()) + 60;
     gp << "set terminal pngcairo size " << spec.width << "," << height << " font 'sans,10'\n";
     gp << "set output " << quoted(temporary) << "\n";
-    gp << "set datafile separator ','\nset grid\nset key outside right\n";
+    // Fixed margins so that the panels share one x scale on the page (markers line up).
+    gp << "set datafile separator ','\nset grid\nset key outside right\nset lmargin 12\nset rmargin 22\n";
     gp << "set multiplot layout " << spec.panels.size() << ",1 title " << quoted(spec.title) << "\n";
+    for (std::size_t m = 0; m < spec.x_markers.size(); ++m) {
+      gp << "set arrow " << m + 1 << " from " << spec.x_markers[m].x << ", graph 0 to " << spec.x_markers[m].x
+         << ", graph 1 nohead dt 2 lw 1.5 lc rgb 'gray30'\n";
+    }
     for (std::size_t p = 0; p < spec.panels.size(); ++p) {
       const PlotPanel& panel = spec.panels[p];
+      for (std::size_t m = 0; m < spec.x_markers.size(); ++m) {
+        if (p == 0)
+          gp << "set label " << m + 1 << " " << quoted(spec.x_markers[m].label) << " at " << spec.x_markers[m].x
+             << ", graph 0.95 offset 0.5,0 front\n";
+        else
+          gp << "unset label " << m + 1 << "\n";
+      }
       gp << "set ylabel " << quoted(panel.y_label) << "\n";
       gp << (panel.log_y ? "set logscale y\n" : "unset logscale y\n");
       gp << "set xlabel " << quoted(p + 1 == spec.panels.size() ? spec.x_label : "") << "\n";

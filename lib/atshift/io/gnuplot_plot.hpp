@@ -23,11 +23,19 @@ struct PlotPanel {
   bool log_y = false;
 };
 
+/// A vertical line across every panel at x (an event such as a synchronisation), labelled in
+/// the first panel.
+struct PlotMarker {
+  double x = 0.0;
+  std::string label;
+};
+
 struct PlotSpec {
   std::string png;
   std::string title;
   std::string x_label;
   std::vector<PlotPanel> panels;  ///< stacked vertically, sharing the x axis
+  std::vector<PlotMarker> x_markers;
   int width = 1000, height_per_panel = 300;
 };
 

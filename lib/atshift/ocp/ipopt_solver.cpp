@@ -4,6 +4,7 @@
 #include <IpIpoptCalculatedQuantities.hpp>
 #include <IpIpoptData.hpp>
 #include <cmath>
+#include <fstream>
 #include <stdexcept>
 
 #include "atshift/ocp/ipopt_tnlp_internal.hpp"
@@ -20,6 +21,7 @@ const char* toString(SolveStatus status) {
     case SolveStatus::Interrupted: return "interrupted";
     case SolveStatus::NumericalFailure: return "numerical_failure";
     case SolveStatus::InvalidProblem: return "invalid_problem";
+    case SolveStatus::AtArtificialBound: return "at_artificial_bound";
   }
   return "unknown";
 }
@@ -201,6 +203,19 @@ bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Numbe
 
 }  // namespace internal
 
+std::string checkIpoptOptionsFile(const std::string& path) {
+  std::ifstream in(path);
+  if (path.empty() || !in) return "cannot read '" + path + "'";
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");
+  // Ipopt prints its complaint about a bad option to its console journal; keep it quiet and
+  // report only whether the file was accepted.
+  app->Jnlst()->DeleteAllJournals();
+  if (app->Initialize(in) != Ipopt::Solve_Succeeded) return "Ipopt rejects an option in '" + path + "'";
+  return "";
+}
+
 SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm) {
   if (w0.size() != nlp.numVariables()) throw std::invalid_argument("solveWithIpopt: w0 has the wrong size");
   const auto start = std::chrono::steady_clock::now();
@@ -225,9 +240,10 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
     app->Options()->SetNumericValue("mu_init", 1e-6);
   }
   SolverResult result;
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+  // Initialize("") reads no file; Initialize() would read ./ipopt.opt when there is one.
+  if (app->Initialize(options.options_file) != Ipopt::Solve_Succeeded) {
     result.status = SolveStatus::InvalidProblem;
-    result.solver_message = "Ipopt failed to initialise";
+    result.solver_message = "Ipopt failed to initialise (options file '" + options.options_file + "')";
     return result;
   }
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(adapter));

@@ -41,10 +41,18 @@ struct IpoptOptions {
   /// whose time per iteration grows faster than N.
   int mumps_ordering = 0;
   bool warm_start = false;      ///< start from `warm` primal and duals
+  /// An Ipopt options file read after the settings above (and so overriding them), or empty for
+  /// none. Ipopt by itself reads `ipopt.opt` from the working directory whenever one is there:
+  /// a stray file would silently change every result, so a file is read only when named here.
+  std::string options_file;
   std::function<void(const IterationReport&)> on_iteration;
   /// Polled every iteration; returning true stops the solve (status Interrupted).
   std::function<bool()> stop_requested;
 };
+
+/// Empty when `path` is a readable Ipopt options file whose every option Ipopt accepts;
+/// otherwise what is wrong with it (for the caller to report against its own input).
+std::string checkIpoptOptionsFile(const std::string& path);
 
 /// Solves from w0 (or from warm when options.warm_start and warm is given).
 SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options,

@@ -16,6 +16,9 @@ enum class SolveStatus {
   Interrupted,          ///< stopped on request (Ctrl-C or a callback)
   NumericalFailure,     ///< restoration failure, error in step computation, diverging iterates, ...
   InvalidProblem,       ///< invalid problem definition or option, not enough degrees of freedom
+  /// The solver converged, but onto a bound that the caller set for the solver's sake (a
+  /// duration limit), not one of the problem's physics: not an optimum of the real problem.
+  AtArtificialBound,
 };
 
 const char* toString(SolveStatus status);

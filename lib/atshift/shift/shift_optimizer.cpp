@@ -26,18 +26,34 @@ ocp::GridTrajectory ShiftOptimizer::resample(const ocp::GridTrajectory& coarse, 
   return fine;
 }
 
+int ShiftOptimizer::substepsFor(double duration) const {
+  if (options_.substeps > 0) return options_.substeps;
+  const double steps = duration / (options_.intervals * problem_.largestSafeStep());
+  return std::max(ShiftSolveOptions::kMinimumSubsteps, static_cast<int>(std::ceil(steps)));
+}
+
 Eigen::VectorXd ShiftOptimizer::startFrom(const ShiftSolution* warm, double duration) const {
-  ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, 0.3);
+  ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, problem_.timeScale());
   if (guess.U.cols() != options_.intervals) guess = resample(guess, options_.intervals);
   if (duration > 0.0) guess.t_final = duration;
-  ocp::MultipleShooting layout(problem_.ocp(ShiftObjective::MinTime), {options_.intervals, options_.substeps});
+  // The layout of w does not depend on M or on the objective.
+  ocp::MultipleShooting layout(problem_.ocp(ShiftObjective::MinTime), {options_.intervals, 1});
   return layout.pack(guess);
 }
 
-ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
-                                    const ocp::SolverResult* warm, int max_iterations, double max_seconds,
-                                    const std::string& mu_strategy) {
-  ocp::MultipleShooting nlp(problem_.ocp(objective, duration), {options_.intervals, options_.substeps});
+Eigen::VectorXd ShiftOptimizer::linearStart(double duration) const {
+  const ocp::MultipleShooting layout(problem_.ocp(ShiftObjective::MinTime), {options_.intervals, 1});
+  return layout.pack(problem_.linearGuess(options_.intervals, duration));
+}
+
+ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
+                                        const ocp::SolverResult* warm, int max_iterations, double max_seconds,
+                                        const std::string& mu_strategy) {
+  const int N = options_.intervals;
+  const double safe = problem_.largestSafeStep();
+  // A given M caps a free duration where its step would stop resolving the fastest mode.
+  const double longest = options_.substeps > 0 ? N * substeps * safe : ocp::kInfinity;
+  ocp::MultipleShooting nlp(problem_.ocp(objective, duration, longest), {N, substeps});
   ocp::IpoptOptions ipopt = options_.ipopt;
   ipopt.max_iterations = std::min(ipopt.max_iterations, max_iterations);
   ipopt.max_wall_time = std::min(ipopt.max_wall_time, max_seconds);
@@ -46,6 +62,7 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
   ipopt.warm_start = same_structure;
   ShiftSolution solution;
   solution.objective = objective;
+  solution.substeps = substeps;
   if (ipopt.stop_requested && ipopt.stop_requested()) {
     // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
     solution.solver.status = ocp::SolveStatus::Interrupted;
@@ -56,19 +73,66 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
   solution.grid = nlp.unpack(solution.solver.primal);
   evaluate(solution);
+  const ocp::OcpProblem& p = nlp.problem();
+  if (solution.converged() && p.freeFinalTime()) {
+    // A duration on one of its bounds is the bound's answer, not the shift's.
+    const double t = solution.duration, tolerance = 1e-6;
+    const bool low = t <= p.t_final_lower * (1.0 + tolerance), high = t >= p.t_final_upper * (1.0 - tolerance);
+    if (low || high) {
+      char text[300];
+      if (low)
+        std::snprintf(text, sizeof text, "the duration %.6g s sits on its lower bound (the time scale %.4g s / %g)", t,
+                      problem_.timeScale(), ShiftProblem::kDurationRange);
+      else if (p.t_final_upper < problem_.durationUpper())
+        std::snprintf(text, sizeof text,
+                      "the duration %.6g s sits on the longest that %d RK4 steps per interval resolve (largest safe step "
+                      "%.4g s for the fastest mode, %.4g 1/s): more substeps needed",
+                      t, substeps, safe, problem_.fastestMode());
+      else
+        std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (the time scale %.4g s x %g)", t,
+                      problem_.timeScale(), ShiftProblem::kDurationRange);
+      solution.solver.status = ocp::SolveStatus::AtArtificialBound;
+      solution.message = text;
+    }
+  }
   return solution;
+}
+
+ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
+                                    const ocp::SolverResult* warm, int max_iterations, double max_seconds,
+                                    const std::string& mu_strategy) {
+  const int N = options_.intervals;
+  const double safe = problem_.largestSafeStep();
+  const bool fixed = objective == ShiftObjective::MinJerk;
+  const double expected = fixed ? duration : w0[ocp::MultipleShooting(problem_.ocp(objective, duration), {N, 1}).timeIndex()];
+  const int M = substepsFor(expected);
+  if (fixed && duration / (N * M) > safe * (1.0 + 1e-12)) {
+    char text[300];
+    std::snprintf(text, sizeof text,
+                  "RK4 step %.4g s (duration %.4g s / (%d intervals x %d substeps)) exceeds the largest safe step %.4g s "
+                  "for the fastest mode of the shift (%.4g 1/s): use at least %d substeps",
+                  duration / (N * M), duration, N, M, safe, problem_.fastestMode(),
+                  static_cast<int>(std::ceil(duration / (N * safe))));
+    throw UnsafeStepError(text);
+  }
+  ShiftSolution s = solveOnce(objective, duration, M, w0, warm, max_iterations, max_seconds, mu_strategy);
+  // With M chosen here, a free duration longer than expected may need more steps: solve again
+  // from the solution until the step resolves the fastest mode.
+  for (int round = 0; round < 3 && options_.substeps == 0 && s.converged() && s.duration / (N * s.substeps) > safe; ++round)
+    s = solveOnce(objective, duration, substepsFor(1.1 * s.duration), s.solver.primal, nullptr, max_iterations, max_seconds,
+                  mu_strategy);
+  return s;
 }
 
 ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   const int limit = options_.ipopt.max_iterations;
   ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, startFrom(warm, 0.0), nullptr, limit);
-  if (s.converged() || warm) return s;
-  const ocp::MultipleShooting layout(problem_.ocp(ShiftObjective::MinTime), {options_.intervals, options_.substeps});
-  const auto linear = [&](double t) { return layout.pack(problem_.linearGuess(options_.intervals, t)); };
+  if (s.converged() || warm || s.solver.status == ocp::SolveStatus::AtArtificialBound) return s;
   int attempts = 1;
   const Eigen::VectorXd last_iterate = s.solver.primal;
+  const double T = problem_.timeScale();
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
-      {linear(0.3), "monotone"}, {last_iterate, ""}, {linear(0.15), ""}, {linear(0.6), ""}};
+      {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
   for (const auto& [start, mu] : ladder) {
     ++attempts;
     s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, limit, 1e6, mu);
@@ -128,8 +192,9 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   auto tell = [&](const std::string& what, const ShiftSolution& s) {
     if (!progress || s.solver.status == ocp::SolveStatus::Interrupted) return;
     char line[200];
-    std::snprintf(line, sizeof line, "%-10s T = %.5f s  A = %-10.4g  %s, %d iterations, %.2f s", what.c_str(), s.duration,
-                  s.jerk_integral, ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
+    std::snprintf(line, sizeof line, "%-10s T = %.5f s  sync %.5f s  A = %-10.4g  %s %s, %d iterations, %.2f s",
+                  what.c_str(), s.duration, s.sync_time, s.jerk_integral, toString(s.objective),
+                  ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
     progress(line);
   };
   front.min_time = minTime();
@@ -166,7 +231,7 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
 void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
   const PowertrainPhaseModel& m = problem_.model();
   const ocp::GridTrajectory& g = solution.grid;
-  const int N = static_cast<int>(g.U.cols()), M = options_.substeps;
+  const int N = static_cast<int>(g.U.cols()), M = solution.substeps;
   const int nx = m.nx(), s = m.state().s;
   const PhaseOutputs& out = m.outputs();
   solution.duration = g.t_final;
@@ -219,6 +284,34 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
   tr.y.col(sample) = data.values.tail(m.ny());
   solution.jerk_integral = q[0];
   for (int k = 0; k < s; ++k) solution.dissipated_energy[k] = q[1 + k];
+  solution.settling_time = g.t_final;
+  solution.sync_time = synchronisationTime(tr, m, static_cast<int>(problem_.shift().off_going.size()));
+}
+
+double ShiftOptimizer::synchronisationTime(const SampledTrajectory& tr, const PowertrainPhaseModel& m, int off_going) {
+  const PhaseOutputs& out = m.outputs();
+  const int samples = static_cast<int>(tr.t.size());
+  double sync = 0.0;
+  for (int k = off_going; k < m.state().s; ++k) {
+    const auto slip = tr.y.row(out.slip(k));
+    const double band = ShiftSolution::kSyncSlipFraction * std::abs(slip[0]);
+    // The last sample outside the band; the slip enters it for good between that sample and the next.
+    int last = -1;
+    for (int i = samples - 1; i >= 0; --i)
+      if (std::abs(slip[i]) > band) {
+        last = i;
+        break;
+      }
+    double t = 0.0;
+    if (last >= 0 && last + 1 < samples) {
+      const double a = std::abs(slip[last]) - band, b = std::abs(slip[last + 1]) - band;  // a > 0 >= b
+      t = tr.t[last] + (tr.t[last + 1] - tr.t[last]) * a / (a - b);
+    } else if (last + 1 >= samples) {
+      t = tr.t.back();
+    }
+    sync = std::max(sync, t);
+  }
+  return sync;
 }
 
 }  // namespace atshift

@@ -16,6 +16,7 @@
 // locked element, and the trajectory sampled at every RK4 step.
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,9 +26,21 @@
 
 namespace atshift {
 
+/// A fixed duration whose RK4 step, with the substeps asked for, would not resolve the shift's
+/// fastest mode; the message gives the largest safe step and the substeps needed.
+struct UnsafeStepError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
 struct ShiftSolveOptions {
   int intervals = 50;
-  int substeps = 4;
+  /// RK4 steps per interval M. 0 (the default) chooses them: at least kMinimumSubsteps, and
+  /// enough that every step resolves the phase's fastest mode (ShiftProblem::largestSafeStep)
+  /// at the solution's duration. A given M is kept, and the duration is then capped so that
+  /// the step stays safe (a solution on that cap is reported as at an artificial bound); a
+  /// fixed duration whose step would be unsafe is rejected (std::invalid_argument).
+  int substeps = 0;
+  static constexpr int kMinimumSubsteps = 4;
   ocp::IpoptOptions ipopt;
   int zero_jerk_max_iterations = 300;
   /// The zero-jerk problem can be degenerate (MODEL.md): its attempt is capped in time too.
@@ -47,12 +60,26 @@ struct ShiftSolution {
   ShiftObjective objective = ShiftObjective::MinTime;
   ocp::SolverResult solver;
   ocp::GridTrajectory grid;
+  /// The shift's duration t_f: with steady ends (the paper's x(t_f) = x_T), the time at which
+  /// the whole powertrain has reached the target gear's steady point.
   double duration = 0.0;
+  /// Synchronisation: from this time on every on-coming element's slip stays within
+  /// kSyncSlipFraction of its slip at the start (linear between RK4 samples). The rest of the
+  /// duration is the engine and converter settling to the steady point. Why a band of 1 % (a
+  /// few rpm, the order of a controller's synchronisation threshold) rather than zero: once the
+  /// slip has reached zero, a piecewise-constant torque cannot follow the holding torque, so
+  /// the slip returns to zero at every node and dips by a fraction of a per cent between them.
+  double sync_time = 0.0;
+  /// When the target steady point is reached: t_f with steady ends.
+  double settling_time = 0.0;
+  static constexpr double kSyncSlipFraction = 1e-2;
   double jerk_integral = 0.0;
   std::vector<double> dissipated_energy;  ///< per slipping element [J]
   std::vector<double> peak_reaction;      ///< per locked element [N·m]
   SampledTrajectory trajectory;
+  int substeps = 0;  ///< M used
   int attempts = 1;  ///< solves tried before this one converged (or the last one failed)
+  std::string message;  ///< why the status is what it is, where the solver's word is not enough
   bool converged() const { return ocp::converged(solver.status); }
 };
 
@@ -88,12 +115,21 @@ class ShiftOptimizer {
   static ocp::GridTrajectory resample(const ocp::GridTrajectory& coarse, int intervals);
   /// Metrics and samples of a primal solution w (any objective).
   void evaluate(ShiftSolution& solution) const;
+  /// The synchronisation time of a sampled trajectory (ShiftSolution::sync_time); the on-coming
+  /// elements are the model's slipping elements after the first `off_going`.
+  static double synchronisationTime(const SampledTrajectory& trajectory, const PowertrainPhaseModel& model, int off_going);
 
  private:
   ShiftSolution solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
                       const ocp::SolverResult* warm, int max_iterations, double max_seconds = 1e6,
                       const std::string& mu_strategy = "");
+  ShiftSolution solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
+                          const ocp::SolverResult* warm, int max_iterations, double max_seconds,
+                          const std::string& mu_strategy);
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
+  Eigen::VectorXd linearStart(double duration) const;
+  /// M for a shift of this duration (options_.substeps when given).
+  int substepsFor(double duration) const;
 
   const ShiftProblem& problem_;
   ShiftSolveOptions options_;

@@ -1,7 +1,10 @@
 #include "atshift/shift/shift_problem.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <Eigen/QR>
 #include <cmath>
+#include <stdexcept>
 
 #include "atshift/shift/shift_stage_function.hpp"
 
@@ -77,23 +80,82 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, d
   u_initial_ = holdingControls(m, x_initial_, u_initial_, rows, on_fixed);   // solve for the off-going torques
   u_final_ = holdingControls(m, x_final_, u_final_, rows, off_fixed);        // solve for the on-coming torques
 
-  // Slip signs: on-coming from the start, off-going from the target gear.
+  // Slip signs: on-coming from the start, off-going from the target gear: the sign of the
+  // element's slip in the gear where it slips, per unit input speed of that gear's kinematics
+  // (so a slip that happens to be zero at this speed, e.g. at standstill, still has the sign the
+  // shift gives it), times the sign of the input speed there.
   sigma_.resize(s);
   for (int k = 0; k < s; ++k) {
     const ShiftElement& element = box.elements[m.slipping()[k]];
-    const OperatingPoint& where = k < n_off ? end_ : start_;
-    const double slip = where.body_speeds[element.first] -
-                        (element.second == kHousing ? 0.0 : where.body_speeds[element.second]);
-    sigma_[k] = slip >= 0.0 ? 1.0 : -1.0;
+    const bool off_going = k < n_off;
+    const int gear = off_going ? shift.to : shift.from;
+    const OperatingPoint& where = off_going ? end_ : start_;
+    const Eigen::VectorXd unit = gearKinematics(box, box.gears[gear].engaged).body_speeds;
+    const double per_unit = unit[element.first] - (element.second == kHousing ? 0.0 : unit[element.second]);
+    if (!(std::abs(per_unit) > 1e-12))
+      throw std::invalid_argument("shift " + label() + ": element " + element.name + " does not slip in gear " +
+                                  box.gears[gear].name + " (its two sides turn together there), so it cannot be " +
+                                  (off_going ? "released" : "engaged") + " by friction in this shift");
+    const double input = where.body_speeds[box.input];
+    sigma_[k] = (per_unit >= 0.0) == (input >= 0.0) ? 1.0 : -1.0;
   }
+
+  fastest_mode_ = fastestModeOver({{x_initial_, u_initial_}, {x_final_, u_final_}});
+  time_scale_ = estimateTimeScale();
 }
+
+double ShiftProblem::estimateTimeScale() const {
+  // Two time scales of the shift, from the model at the start: the inertia phase, each
+  // on-coming slip closed by its element at full capacity with the off-going elements open and
+  // the fuel cut; and the engine's way to its target speed at its fastest (no fuel when it must
+  // slow down, full fuel when it must speed up). The larger one is the scale of the duration.
+  const PowertrainPhaseModel& m = *model_;
+  const PhaseOutputs& y = m.outputs();
+  const int s = m.state().s, n_off = static_cast<int>(shift_.off_going.size()), nx = m.nx();
+  PhaseModelData data = m.createData();
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(m.nu());
+  for (int k = n_off; k < s; ++k) u[1 + k] = -sigma_[k] * powertrain_->gearbox.elements[m.slipping()[k]].capacity;
+  double scale = 0.0;
+  // The slips are linear in the state: their rate is their Jacobian row times f.
+  m.calcDiff(data, x_initial_, u, TableBounds::Extend);
+  const Eigen::VectorXd f = data.values.head(nx);
+  for (int k = n_off; k < s; ++k) {
+    const double slip = data.values[nx + y.slip(k)];
+    const double rate = data.jacobian.row(nx + y.slip(k)).head(nx).dot(f);
+    if (slip * rate < 0.0) scale = std::max(scale, -slip / rate);
+  }
+  const double dw_e = x_final_[PhaseState::engineSpeed()] - x_initial_[PhaseState::engineSpeed()];
+  u[0] = dw_e < 0.0 ? 0.0 : powertrain_->engine.fuelMax();
+  m.calc(data, x_initial_, u, TableBounds::Extend);
+  const double rate = data.values[PhaseState::engineSpeed()];
+  if (dw_e * rate > 0.0) scale = std::max(scale, dw_e / rate);
+  // Neither moves the right way at the start (a shift the estimates cannot see into): the
+  // drive shaft's period is then the only time scale at hand.
+  if (!(scale > 0.0)) scale = 2.0 * M_PI / fastest_mode_;
+  return scale;
+}
+
+double ShiftProblem::fastestModeOver(const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& points) const {
+  const PowertrainPhaseModel& m = *model_;
+  PhaseModelData data = m.createData();
+  double fastest = 0.0;
+  for (const auto& [x, u] : points) {
+    m.calcDiff(data, x, u, TableBounds::Extend);
+    const Eigen::MatrixXd A = data.jacobian.topLeftCorner(m.nx(), m.nx());
+    const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+    for (Eigen::Index i = 0; i < lambda.size(); ++i) fastest = std::max(fastest, std::abs(lambda[i]));
+  }
+  return fastest;
+}
+
+double ShiftProblem::largestSafeStep() const { return kSafeStepTimesRate / fastest_mode_; }
 
 std::string ShiftProblem::label() const {
   const Gearbox& box = powertrain_->gearbox;
   return box.gears[shift_.from].name + "-" + box.gears[shift_.to].name;
 }
 
-ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) const {
+ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, double longest) const {
   const PowertrainPhaseModel& m = *model_;
   const Powertrain& pt = *powertrain_;
   const Gearbox& box = pt.gearbox;
@@ -132,8 +194,8 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
   switch (objective) {
     case ShiftObjective::MinTime:
       p.time_weight = 1.0;
-      p.t_final_lower = 0.01;
-      p.t_final_upper = 5.0;
+      p.t_final_lower = durationLower();
+      p.t_final_upper = std::min(durationUpper(), longest);
       // A shift lasts tenths of a second: scaled up, the duration's gradient weighs against the
       // constraints' as much as the dynamics do. Measured over the 40 min-T runs of the sweep
       // (N = 50): 1874 iterations in all with 1, 2118 with 3, 1995 with 10; but with 1 the 1-2
@@ -146,8 +208,8 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
       break;
     case ShiftObjective::ZeroJerk:
       p.time_weight = 1.0;
-      p.t_final_lower = 0.01;
-      p.t_final_upper = 5.0;
+      p.t_final_lower = durationLower();
+      p.t_final_upper = std::min(durationUpper(), longest);
       p.interior_node_constraints = {{n + y.acceleration(), 0.0, 0.0}};
       break;
   }
@@ -158,7 +220,7 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration) con
   p.u_scale = Eigen::VectorXd::Ones(m.nu());
   p.u_scale[0] = pt.engine.fuelMax() / 3.0;
   for (int k = 0; k < s; ++k) p.u_scale[1 + k] = capacity[k] / 4.0;
-  p.t_scale = 0.3;
+  p.t_scale = time_scale_;
   return p;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The optimal-control problem of an upshift's inertia phase (MODEL.md §2–3, the paper's (26)),
+// The optimal-control problem of a shift's inertia phase (MODEL.md §2–3, the paper's (26)),
 // built for any upshift of any powertrain file.
 //
 //   state   x = [w_e, q, x_flex, w_w] and controls u = [u_f, tau_off..., tau_on...] of the
@@ -7,23 +7,34 @@
 //   x(0)    the steady operating point of the lower gear, mapped into the phase's coordinates
 //   x(t_f)  the steady operating point of the higher gear at the same vehicle speed (its
 //           on-coming slip is zero)
-//   dx/dt = 0 at both ends, imposed only through the rows that contain controls (w_e and the
-//           transmission speeds): the shaft-torsion and wheel rows are already implied by the
-//           fixed end states (MODEL.md formulation notes: full-rank stationarity)
+//   ends    nothing on the first and last interval's controls: the end states are steady
+//           under their holding controls, applied before t = 0 and after t_f, and the controls
+//           may jump at both ends (MODEL.md §3; stationarity rows there would idle the two end
+//           intervals and inflate min T by N/(N−2))
 //   bounds  u_f in [0, fuel_max]; |tau| <= capacity; engine speed in its range
 //   path    T_i − T_fr <= T_e,max(w_e); phi in the converter table; |reaction| <= capacity of
-//           every locked element; dissipation in known slip directions:
+//           every locked element; dissipation in known slip directions on every interval:
 //               sigma·slip >= 0  and  sigma·tau <= 0  (simple bounds)
-//           with sigma the sign of the on-coming slip at the start, of the off-going slip in the
-//           target gear; except the off-going torque in the first interval (it holds the initial
-//           steady state) and the on-coming torque in the last interval when the torque that
-//           holds the target gear has the other sign (static friction).
+//           with sigma the sign of the on-coming slip at the start and of the off-going slip in
+//           the target gear, so that tau·slip <= 0 wherever they hold. The state-only ones (phi,
+//           the slips) hold at every RK4 step, not only at the nodes (multiple_shooting.hpp).
+//           There is no exception at the ends: an off-going element's holding torque in the
+//           first interval, or an on-coming element's in the last one, would have the sign of
+//           a motor while its slip is not zero.
+//   duration  the problem's own time scale T_s (timeScale(): the inertia phase closed at full
+//           on-coming capacity, or the engine's way to its target speed, whichever is longer)
+//           sets the initial guess and the bounds [T_s/kDurationRange, T_s·kDurationRange]; a
+//           solution on either bound is reported as such, not as an optimum.
+//   step    the RK4 step must resolve the fastest mode of the phase, |lambda|max of df/dx at the
+//           two ends (the drive shaft's, typically): h·|lambda|max <= kSafeStepTimesRate, well
+//           inside RK4's stability limit of 2.8 (MODEL.md §3).
 //   objectives  min-time: t_f; min-jerk: ∫(da/dt)² dt at a fixed t_f; zero-jerk: t_f with a = 0
 //           at the interior nodes (the shortest shift without jerk).
 
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "atshift/gearbox/gear_table.hpp"
@@ -56,12 +67,26 @@ class ShiftProblem {
   const Eigen::VectorXd& finalControl() const { return u_final_; }
   /// sigma per slipping element (model().slipping() order).
   const std::vector<double>& slipSigns() const { return sigma_; }
+  /// The shift's own time scale [s] (see the header): the initial guess of the duration and
+  /// the centre of its bounds.
+  double timeScale() const { return time_scale_; }
+  double durationLower() const { return time_scale_ / kDurationRange; }
+  double durationUpper() const { return time_scale_ * kDurationRange; }
+  /// |lambda|max of df/dx at the two ends [1/s], and the largest RK4 step that resolves it [s].
+  double fastestMode() const { return fastest_mode_; }
+  double largestSafeStep() const;
+  static constexpr double kDurationRange = 20.0;
+  /// h·|lambda|max at the largest safe step. RK4 is stable up to 2.79 (real) and 2.83
+  /// (imaginary); at 1 it damps an undamped oscillation by 0.6 % per step and shifts its phase
+  /// by 0.8 %, so a shaft mode keeps its shape over a shift.
+  static constexpr double kSafeStepTimesRate = 1.0;
   double speedKmh() const { return speed_kmh_; }
   double gradePercent() const { return grade_percent_; }
   std::string label() const;
 
-  /// The OCP for an objective; `duration` fixes t_f for MinJerk (ignored otherwise).
-  ocp::OcpProblem ocp(ShiftObjective objective, double duration = 0.0) const;
+  /// The OCP for an objective; `duration` fixes t_f for MinJerk (ignored otherwise);
+  /// `longest` caps a free duration below durationUpper() (a step limit of the integrator).
+  ocp::OcpProblem ocp(ShiftObjective objective, double duration = 0.0, double longest = ocp::kInfinity) const;
   /// States interpolated linearly between the end points, controls between the end controls.
   ocp::GridTrajectory linearGuess(int intervals, double t_final) const;
 
@@ -73,6 +98,9 @@ class ShiftProblem {
   OperatingPoint start_, end_;
   Eigen::VectorXd x_initial_, x_final_, u_initial_, u_final_;
   std::vector<double> sigma_;
+  double time_scale_ = 0.0, fastest_mode_ = 0.0;
+  double estimateTimeScale() const;
+  double fastestModeOver(const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& points) const;
 };
 
 }  // namespace atshift

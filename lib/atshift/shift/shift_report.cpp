@@ -79,7 +79,10 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("objective").value(toString(s.objective));
   json.key("status").value(ocp::toString(s.solver.status)).key("converged").value(s.converged());
   json.key("objective_value").value(s.solver.objective);
-  json.key("shift_duration_s").value(s.duration).key("jerk_integral").value(s.jerk_integral);
+  json.key("shift_duration_s").value(s.duration);
+  json.key("sync_time_s").value(s.sync_time).key("settling_time_s").value(s.settling_time);
+  json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
+  json.key("jerk_integral").value(s.jerk_integral);
   json.key("energy_dissipated_J").beginObject();
   for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.dissipated_energy[k]);
   json.endObject().key("peak_reaction_torque_Nm").beginObject();
@@ -87,7 +90,9 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.endObject();
   json.key("ipopt_iterations").value(s.solver.iterations).key("attempts").value(s.attempts).key("solve_wall_time_s").value(s.solver.wall_time);
   json.key("callback_time_s").value(s.solver.callback_time).key("constraint_violation").value(s.solver.constraint_violation);
-  json.key("intervals").value(options.intervals).key("substeps").value(options.substeps);
+  json.key("intervals").value(options.intervals).key("substeps").value(s.substeps);
+  json.key("substeps_chosen").value(options.substeps == 0);
+  if (!s.message.empty()) json.key("message").value(s.message);
   json.endObject();
 }
 
@@ -104,7 +109,8 @@ void writeFrontCsv(const std::string& path, const TradeOffFront& front) {
 }
 
 std::vector<std::string> plotShiftSolutions(const std::string& prefix, const ShiftProblem& problem,
-                                            const std::vector<std::string>& csv, const std::vector<std::string>& labels) {
+                                            const std::vector<std::string>& csv, const std::vector<std::string>& labels,
+                                            const std::vector<PlotMarker>& markers) {
   const std::vector<Column> columns = trajectoryColumns(problem);
   const PowertrainPhaseModel& m = problem.model();
   const Gearbox& box = problem.powertrain().gearbox;
@@ -129,7 +135,7 @@ std::vector<std::string> plotShiftSolutions(const std::string& prefix, const Shi
       {"torque_acceleration.png",
        {panel("transmission input torque T_t [N m]", {"T_t"}), panel("vehicle a = dw_w/dt [rad/s^2]", {"a"})}}};
   for (const auto& [name, panels] : plots) {
-    PlotSpec spec{prefix + name, title, "time [s]", panels};
+    PlotSpec spec{prefix + name, title, "time [s]", panels, markers};
     if (renderPlot(spec)) written.push_back(spec.png);
   }
   return written;
@@ -140,7 +146,8 @@ bool plotFront(const std::string& png, const std::string& front_csv, const std::
                 {{"jerk integral A = int (da/dt)^2 dt",
                   {{front_csv, 2, 3, "min-jerk front", "linespoints", ""},
                    {front_csv, 2, 3, "compromise", "points pt 7 ps 2", "$5==1?$3:1/0"}},
-                  true}}};
+                  true}},
+                {}};
   spec.height_per_panel = 450;
   return renderPlot(spec);
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "atshift/io/gnuplot_plot.hpp"
 #include "atshift/io/json_writer.hpp"
 #include "atshift/shift/shift_optimizer.hpp"
 
@@ -20,9 +21,11 @@ void writeFrontCsv(const std::string& path, const TradeOffFront& front);
 
 /// Plots of one or several solutions (overlaid, labelled), written as
 /// <prefix>controls.png, <prefix>states.png, <prefix>torque_acceleration.png. `csv` are the
-/// trajectory files of the solutions. Returns the files written (none without gnuplot).
+/// trajectory files of the solutions; `markers` are events drawn on every panel (the
+/// synchronisation times). Returns the files written (none without gnuplot).
 std::vector<std::string> plotShiftSolutions(const std::string& prefix, const ShiftProblem& problem,
-                                            const std::vector<std::string>& csv, const std::vector<std::string>& labels);
+                                            const std::vector<std::string>& csv, const std::vector<std::string>& labels,
+                                            const std::vector<PlotMarker>& markers = {});
 /// <path> (PNG) of the front: jerk integral against duration, compromise marked.
 bool plotFront(const std::string& png, const std::string& front_csv, const std::string& title);
 
