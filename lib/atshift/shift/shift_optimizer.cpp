@@ -74,6 +74,14 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   solution.grid = nlp.unpack(solution.solver.primal);
   evaluate(solution);
   const ocp::OcpProblem& p = nlp.problem();
+  if (!solution.converged() && p.freeFinalTime() && p.t_final_upper < problem_.durationUpper()) {
+    char text[300];
+    std::snprintf(text, sizeof text,
+                  "the duration was capped at %.4g s so that %d RK4 steps per interval resolve the fastest mode "
+                  "(%.4g 1/s, largest safe step %.4g s); more substeps may make the shift feasible",
+                  p.t_final_upper, substeps, problem_.fastestMode(), safe);
+    solution.message = text;
+  }
   if (solution.converged() && p.freeFinalTime()) {
     // A duration on one of its bounds is the bound's answer, not the shift's.
     const double t = solution.duration, tolerance = 1e-6;

@@ -1,0 +1,104 @@
+// Ipopt reads ./ipopt.opt by itself whenever one is there; atshift reads an options file only
+// when the caller names one (IpoptOptions::options_file), so a stray file changes nothing.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "atshift/ocp/ipopt_solver.hpp"
+#include "atshift/ocp/multiple_shooting.hpp"
+
+namespace atshift::ocp {
+namespace {
+
+// x = [p, v], u = [a]: the double integrator, h = [v, a].
+class DoubleIntegrator : public StageFunction {
+ public:
+  int nx() const override { return 2; }
+  int nu() const override { return 1; }
+  int nh() const override { return 2; }
+  std::unique_ptr<StageData> createData() const override {
+    auto d = std::make_unique<StageData>();
+    d->values = Eigen::VectorXd::Zero(2);
+    d->jacobian = Eigen::MatrixXd::Zero(2, 3);
+    d->hessian = Eigen::MatrixXd::Zero(3, 3);
+    return d;
+  }
+  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
+    d.values << x[1], u[0];
+  }
+  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
+    calc(d, x, u);
+    d.jacobian << 0, 1, 0, 0, 0, 1;
+  }
+  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                   const Eigen::Ref<const Eigen::VectorXd>&) const override {
+    d.hessian.setZero();
+  }
+};
+
+SolverResult solveMinimumTime(const IpoptOptions& options) {
+  OcpProblem p;
+  p.stage = std::make_shared<DoubleIntegrator>();
+  p.x_lower = Eigen::Vector2d(-kInfinity, -kInfinity);
+  p.x_upper = Eigen::Vector2d(kInfinity, kInfinity);
+  p.u_lower = Eigen::VectorXd::Constant(1, -1.0);
+  p.u_upper = Eigen::VectorXd::Constant(1, 1.0);
+  p.x_initial = Eigen::Vector2d(0.0, 0.0);
+  p.x_final = Eigen::Vector2d(1.0, 0.0);
+  p.time_weight = 1.0;
+  p.t_final_lower = 0.1;
+  p.t_final_upper = 10.0;
+  MultipleShooting nlp(p, {10, 2});
+  GridTrajectory guess;
+  guess.X = Eigen::MatrixXd::Zero(2, 11);
+  guess.U = Eigen::MatrixXd::Zero(1, 10);
+  guess.t_final = 3.0;
+  return solveWithIpopt(nlp, nlp.pack(guess), options);
+}
+
+class InTemporaryDirectory : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/atshift-ipopt-opt-XXXXXX";
+    ASSERT_NE(::mkdtemp(pattern), nullptr);
+    directory_ = pattern;
+    ASSERT_NE(::getcwd(previous_, sizeof previous_), nullptr);
+    ASSERT_EQ(::chdir(directory_.c_str()), 0);
+    std::ofstream("ipopt.opt") << "max_iter 1\n";  // would stop any solve at once
+  }
+  void TearDown() override {
+    std::remove((directory_ + "/ipopt.opt").c_str());
+    std::remove((directory_ + "/bad.opt").c_str());
+    ASSERT_EQ(::chdir(previous_), 0);
+    ::rmdir(directory_.c_str());
+  }
+  std::string directory_;
+  char previous_[4096] = {};
+};
+
+TEST_F(InTemporaryDirectory, AStrayIpoptOptIsNotRead) {
+  const SolverResult r = solveMinimumTime(IpoptOptions{});
+  EXPECT_EQ(r.status, SolveStatus::Optimal) << r.solver_message;
+  EXPECT_GT(r.iterations, 1);
+}
+
+TEST_F(InTemporaryDirectory, ANamedOptionsFileIsReadAndOverrides) {
+  IpoptOptions options;
+  options.options_file = directory_ + "/ipopt.opt";
+  EXPECT_EQ(checkIpoptOptionsFile(options.options_file), "");
+  const SolverResult r = solveMinimumTime(options);
+  EXPECT_EQ(r.status, SolveStatus::MaximumIterations) << r.solver_message;
+  EXPECT_EQ(r.iterations, 1);
+}
+
+TEST_F(InTemporaryDirectory, AMissingOrBadOptionsFileIsReportedNotIgnored) {
+  EXPECT_NE(checkIpoptOptionsFile(directory_ + "/no-such.opt").find("cannot read"), std::string::npos);
+  std::ofstream(directory_ + "/bad.opt") << "no_such_option 3\n";
+  EXPECT_NE(checkIpoptOptionsFile(directory_ + "/bad.opt").find("rejects"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace atshift::ocp

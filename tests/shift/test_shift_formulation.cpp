@@ -1,0 +1,206 @@
+// What the shift problem's formulation must not do (issue 10): idle end intervals, friction
+// broken between the nodes, limits and guesses tuned to one vehicle, an RK4 step that does not
+// resolve the fastest mode, and a synchronisation time that is not what the slips say.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "atshift/powertrain/powertrain_loader.hpp"
+#include "atshift/shift/shift_optimizer.hpp"
+#include "support/test_paths.hpp"
+
+namespace atshift {
+namespace {
+
+struct Loaded {
+  explicit Loaded(const std::string& path)
+      : powertrain(loadPowertrain(path)), table(buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox))) {}
+  const Upshift& shift(const std::string& from, const std::string& to) const {
+    return *table.findUpshift(powertrain.gearbox, from, to);
+  }
+  Powertrain powertrain;
+  GearTable table;
+};
+
+const Loaded& reference() {
+  static const Loaded loaded(testing::referencePowertrain());
+  return loaded;
+}
+
+ShiftSolveOptions withIntervals(int intervals) {
+  ShiftSolveOptions options;
+  options.intervals = intervals;
+  return options;
+}
+
+TEST(ShiftFormulation, TheFirstAndLastIntervalsAreNotIdle) {
+  // With f(x_0, u_0) = 0 and f(x_N, u_{N-1}) = 0 imposed, piecewise-constant controls froze the
+  // states over both end intervals (MODEL.md §3). Now the states move on both.
+  for (const auto& [from, to, speed] : {std::make_tuple("1", "2", 6.0), std::make_tuple("4", "5", 15.0)}) {
+    SCOPED_TRACE(std::string(from) + "-" + to);
+    const ShiftProblem problem(reference().powertrain, reference().shift(from, to), speed);
+    const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();
+    ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal);
+    const int N = static_cast<int>(s.grid.U.cols());
+    const ocp::OcpProblem ocp = problem.ocp(ShiftObjective::MinTime);
+    auto change = [&](int a, int b) {
+      return ((s.grid.X.col(b) - s.grid.X.col(a)).cwiseQuotient(ocp.x_scale)).cwiseAbs().maxCoeff();
+    };
+    double mean = 0.0;
+    for (int k = 0; k < N; ++k) mean += change(k, k + 1) / N;
+    EXPECT_GT(change(0, 1), 0.05 * mean) << "first interval";
+    EXPECT_GT(change(N - 1, N), 0.05 * mean) << "last interval";
+  }
+}
+
+TEST(ShiftFormulation, MinTimeIsMeshConvergedFromFiftyToTwoHundredIntervals) {
+  const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
+  const ShiftSolution coarse = ShiftOptimizer(problem, withIntervals(50)).minTime();
+  const ShiftSolution fine = ShiftOptimizer(problem, withIntervals(200)).minTime();
+  ASSERT_TRUE(coarse.converged() && fine.converged());
+  EXPECT_LT(std::abs(coarse.duration / fine.duration - 1.0), 0.01) << coarse.duration << " against " << fine.duration;
+}
+
+TEST(ShiftFormulation, FrictionHoldsAtEveryRk4StepOfEveryUpshift) {
+  // sigma·slip >= 0 and sigma·tau <= 0 at every RK4 step point of the solution (the samples are
+  // those points), so no element ever motors: -tau·slip >= 0 to round-off.
+  const std::vector<double> speeds{6, 6, 8, 15, 15, 20, 25, 30};
+  for (std::size_t i = 0; i < reference().table.upshifts.size(); ++i) {
+    const ShiftProblem problem(reference().powertrain, reference().table.upshifts[i], speeds[i]);
+    SCOPED_TRACE(problem.label());
+    const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();
+    ASSERT_TRUE(s.converged());
+    const PowertrainPhaseModel& m = problem.model();
+    for (int k = 0; k < m.state().s; ++k) {
+      const double sigma = problem.slipSigns()[k];
+      const double capacity = reference().powertrain.gearbox.elements[m.slipping()[k]].capacity;
+      double worst_slip = 0.0, worst_power = 0.0;
+      for (std::size_t j = 0; j < s.trajectory.t.size(); ++j) {
+        worst_slip = std::min(worst_slip, sigma * s.trajectory.y(m.outputs().slip(k), static_cast<Eigen::Index>(j)));
+        worst_power = std::min(worst_power, s.trajectory.y(m.outputs().dissipatedPower(k), static_cast<Eigen::Index>(j)));
+        EXPECT_LE(sigma * s.trajectory.u(1 + k, static_cast<Eigen::Index>(j)), 1e-6 * capacity);
+      }
+      EXPECT_GE(worst_slip, -1e-7) << "element " << k;
+      EXPECT_GE(worst_power, -1e-7 * capacity) << "element " << k;
+    }
+  }
+}
+
+TEST(ShiftFormulation, DurationLimitsFollowTheShiftsOwnTimeScale) {
+  // The hauler's shifts last tenths of a second, the light car's less; neither may end on a
+  // limit, and the guess (the time scale) is within a factor of a few of the optimum.
+  const Loaded car(testing::dataPath("powertrain/light_car.yaml"));
+  for (const auto& [loaded, from, to, speed] :
+       {std::make_tuple(&reference(), "1", "2", 6.0), std::make_tuple(&reference(), "4", "5", 15.0),
+        std::make_tuple(&car, "1", "2", 20.0), std::make_tuple(&car, "3", "4", 40.0)}) {
+    const ShiftProblem problem(loaded->powertrain, loaded->shift(from, to), speed);
+    SCOPED_TRACE(problem.label());
+    const ShiftSolution s = ShiftOptimizer(problem, withIntervals(30)).minTime();
+    ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+    EXPECT_GT(s.duration, 2.0 * problem.durationLower());
+    EXPECT_LT(s.duration, 0.5 * problem.durationUpper());
+    EXPECT_GT(problem.timeScale(), s.duration / 5.0);
+    EXPECT_LT(problem.timeScale(), s.duration * 5.0);
+  }
+}
+
+TEST(ShiftFormulation, ASolutionOnAnArtificialBoundIsNotReportedOptimal) {
+  // Five intervals of one RK4 step cap the car's duration at 5 × the largest safe step, below
+  // its minimum time: the solver lands on that cap, which is no optimum of the shift.
+  const Loaded car(testing::dataPath("powertrain/light_car.yaml"));
+  const ShiftProblem problem(car.powertrain, car.shift("1", "2"), 20.0);
+  ShiftSolveOptions options;
+  options.intervals = 5;
+  options.substeps = 1;
+  ASSERT_LT(5 * problem.largestSafeStep(), 0.1);
+  const ShiftSolution s = ShiftOptimizer(problem, options).minTime();
+  EXPECT_FALSE(s.converged());
+  if (s.solver.status == ocp::SolveStatus::AtArtificialBound) {
+    EXPECT_NEAR(s.duration, 5 * problem.largestSafeStep(), 1e-6);
+    EXPECT_NE(s.message.find("RK4 steps per interval"), std::string::npos) << s.message;
+  } else {
+    EXPECT_NE(s.message.find("capped"), std::string::npos) << s.message;
+  }
+}
+
+TEST(ShiftFormulation, TheRk4StepResolvesTheFastestMode) {
+  // A drive shaft 100 times stiffer: its mode is about 10 times faster (the mode's frequency
+  // scales with the square root of the stiffness), and the step must follow.
+  const Loaded stiff(testing::dataPath("powertrain/stiff_shaft_hauler.yaml"));
+  const ShiftProblem soft(reference().powertrain, reference().shift("1", "2"), 6.0);
+  const ShiftProblem problem(stiff.powertrain, stiff.shift("1", "2"), 6.0);
+  EXPECT_GT(problem.fastestMode(), 7.0 * soft.fastestMode());
+  EXPECT_LT(problem.fastestMode(), 13.0 * soft.fastestMode());
+  // The closed form of an undamped shaft between two inertias, k(1/J_a + 1/J_b) under a
+  // square root, bounds it from below: the eigenvalues include the shaft's pair.
+  const double k = 1.2e8;
+  const double J_vehicle = stiff.powertrain.vehicle.effectiveInertia();
+  EXPECT_GT(problem.fastestMode(), std::sqrt(k / J_vehicle));
+  // Chosen substeps keep h·|lambda|max <= 1 at the solution's duration, and the result agrees
+  // with an integration at twice as many steps to 1 % in duration and 5 % in jerk.
+  ShiftSolveOptions options = withIntervals(20);
+  const ShiftSolution chosen = ShiftOptimizer(problem, options).minTime();
+  ASSERT_TRUE(chosen.converged()) << ocp::toString(chosen.solver.status);
+  EXPECT_LE(chosen.duration / (20 * chosen.substeps) * problem.fastestMode(), ShiftProblem::kSafeStepTimesRate * (1 + 1e-9));
+  EXPECT_GT(chosen.substeps, ShiftSolveOptions::kMinimumSubsteps);
+  options.substeps = 2 * chosen.substeps;
+  const ShiftSolution fine = ShiftOptimizer(problem, options).minTime();
+  ASSERT_TRUE(fine.converged());
+  EXPECT_NEAR(chosen.duration, fine.duration, 0.01 * fine.duration);
+  EXPECT_NEAR(chosen.jerk_integral, fine.jerk_integral, 0.05 * fine.jerk_integral);
+  // With M = 4 the steps of a 0.23 s shift are too long: the duration is capped where they
+  // stop resolving the mode, and the solve says so rather than return an optimum.
+  options.substeps = 4;
+  const ShiftSolution capped = ShiftOptimizer(problem, options).minTime();
+  EXPECT_FALSE(capped.converged());
+  EXPECT_FALSE(capped.message.empty());
+  // A fixed duration whose step the given M cannot resolve is rejected, naming the safe step.
+  try {
+    ShiftOptimizer(problem, options).minJerk(0.25);
+    ADD_FAILURE() << "an unsafe step was accepted";
+  } catch (const UnsafeStepError& e) {
+    EXPECT_NE(std::string(e.what()).find("largest safe step"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ShiftFormulation, SynchronisationTimeIsWhereTheOnComingSlipEntersItsBandForGood) {
+  // A synthetic record: the on-coming slip falls linearly from -40 to 0 over [0, 0.1] s, then
+  // dips to -2 (outside the 1 % band of 0.4) at 0.15 s and is zero from 0.16 s on. The slip
+  // last leaves the band between 0.15 and 0.16: it re-enters it at 0.15 + 0.01·(2 − 0.4)/2.
+  const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
+  const PowertrainPhaseModel& m = problem.model();
+  SampledTrajectory tr;
+  const int n = 31;
+  tr.y = Eigen::MatrixXd::Zero(m.ny(), n);
+  for (int i = 0; i < n; ++i) {
+    tr.t.push_back(0.01 * i);
+    tr.y(m.outputs().slip(1), i) = i <= 10 ? -40.0 + 4.0 * i : i == 15 ? -2.0 : 0.0;
+    tr.y(m.outputs().slip(0), i) = 5.0;  // the off-going element does not count
+  }
+  EXPECT_NEAR(ShiftOptimizer::synchronisationTime(tr, m, 1), 0.15 + 0.01 * 1.6 / 2.0, 1e-12);
+  tr.y(m.outputs().slip(1), 15) = 0.0;  // no dip: the ramp enters the band at 0.1 − 0.4/400
+  EXPECT_NEAR(ShiftOptimizer::synchronisationTime(tr, m, 1), 0.1 - 0.01 * 0.4 / 4.0, 1e-12);
+}
+
+TEST(ShiftFormulation, SlipSignsAreThoseOfTheShiftsKinematics) {
+  // sigma is the sign of the slip where the element slips (on-coming: the start gear;
+  // off-going: the target gear); it must agree with the slips of the two steady points.
+  const Gearbox& box = reference().powertrain.gearbox;
+  const std::vector<double> speeds{6, 6, 8, 15, 15, 20, 25, 30};
+  for (std::size_t i = 0; i < reference().table.upshifts.size(); ++i) {
+    const Upshift& up = reference().table.upshifts[i];
+    const ShiftProblem problem(reference().powertrain, up, speeds[i]);
+    SCOPED_TRACE(problem.label());
+    const PowertrainPhaseModel& m = problem.model();
+    for (int k = 0; k < m.state().s; ++k) {
+      const ShiftElement& e = box.elements[m.slipping()[k]];
+      const OperatingPoint& where = k < static_cast<int>(up.off_going.size()) ? problem.end() : problem.start();
+      const double slip = where.body_speeds[e.first] - (e.second == kHousing ? 0.0 : where.body_speeds[e.second]);
+      ASSERT_GT(std::abs(slip), 1e-6);
+      EXPECT_EQ(problem.slipSigns()[k], slip > 0 ? 1.0 : -1.0) << e.name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace atshift
