@@ -57,7 +57,13 @@ TEST_F(SimulationInterrupt, WithoutStopOnInterruptTheFlagIsIgnored) {
   options.stop_on_interrupt = false;
   const SimulationResult result = simulate(*powertrain, setup, history, options);
   EXPECT_FALSE(result.interrupted);
-  EXPECT_EQ(result.steps, 100);
+  EXPECT_DOUBLE_EQ(result.samples.back().t, 0.01);
+  // 100 steps of 1e-4 s, plus one for each event inside the run: the step that reaches an
+  // event is cut there (under the default Coulomb law the off-going B5 breaks away at 6.6 ms).
+  int inside = 0;
+  for (const FrictionEvent& event : result.events) inside += event.t > 0.0 && event.t < 0.01;
+  EXPECT_EQ(inside, 1);
+  EXPECT_EQ(result.steps, 100 + inside);
 }
 
 TEST_F(SimulationInterrupt, AFlagSetDuringTheRunStopsItThere) {

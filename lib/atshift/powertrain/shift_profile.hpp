@@ -4,7 +4,10 @@
 // zero over `release_time`; the on-coming elements ramp from zero at `release_at` to
 // `oncoming_torque` over `ramp_time`, with the sign that opposes their initial slip (a
 // friction element can only brake its slip); the fuel holds its steady value, or is cut to
-// zero at `release_at`.
+// zero at `release_at`. Under FrictionLaw::Coulomb (shift_simulator.hpp) the torques are the
+// elements' capacities and only their magnitudes count: the off-going elements start stuck
+// (their capacity is their holding torque) and break away once the release has brought it
+// below what they must hold. The signs matter under FrictionLaw::Prescribed.
 
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/powertrain/control_history.hpp"
