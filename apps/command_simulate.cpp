@@ -1,4 +1,5 @@
-// atshift simulate POWERTRAIN --shift 1-2 --speed-kmh 6 [profile options | --controls CSV] --out DIR
+// atshift simulate POWERTRAIN --shift 1-2 --speed-kmh 6 [profile options | --controls CSV]
+//                  [--friction coulomb|prescribed] --out DIR
 // Writes DIR/trajectory.csv and DIR/summary.json (each written to a temporary name, then renamed;
 // summary.json last, so that it exists only for a complete run). Ctrl-C (SIGINT) or SIGTERM
 // stops the run at its next step: nothing is written, the exit status is 130 or 143.
@@ -39,7 +40,7 @@ constexpr double kMaxSteps = 2e6;       // about 1 GB of samples and 0.8 GB of C
 struct WriteInterrupted {};
 
 struct Options {
-  std::string powertrain, shift, out, controls, integrator = "rk4";
+  std::string powertrain, shift, out, controls, integrator = "rk4", friction = "coulomb";
   double speed_kmh = 0.0, grade = 0.0, step = 1e-4, duration = 1.0;
   ShiftProfileOptions profile;
   std::string fuel = "hold";
@@ -84,18 +85,23 @@ void writeSummary(std::ostream& out, const Options& options, const Powertrain& p
   const auto& samples = result.samples;
   double jerk_integral = 0.0;
   const int E = box.numElements();
-  std::vector<double> dissipated(E, 0.0), peak(E, 0.0);
+  std::vector<double> peak(E, 0.0);
+  std::vector<char> slipped(E, 0), locked(E, 0);
+  for (const SimulationPhase& p : result.phases) {
+    for (int e : p.slipping) slipped[e] = 1;
+    for (int e : p.locked) locked[e] = 1;
+  }
   for (std::size_t k = 0; k < samples.size(); ++k) {
     for (int e = 0; e < E; ++e) peak[e] = std::max(peak[e], std::abs(samples[k].element_torques[e]));
     if (k == 0) continue;
     const double dt = samples[k].t - samples[k - 1].t;
     jerk_integral += 0.5 * dt * (samples[k].jerk * samples[k].jerk + samples[k - 1].jerk * samples[k - 1].jerk);
-    for (int e = 0; e < E; ++e) dissipated[e] += 0.5 * dt * (samples[k].element_power[e] + samples[k - 1].element_power[e]);
   }
   JsonWriter json(out);
   json.beginObject().key("powertrain").value(pt.name).key("shift").value(options.shift);
   json.key("speed_kmh").value(options.speed_kmh).key("grade_percent").value(options.grade);
   json.key("integrator").value(options.integrator).key("step").value(options.step).key("duration").value(options.duration);
+  json.key("friction").value(toString(result.friction));
   json.key("steps").value(result.steps).key("rejected_steps").value(result.rejected_steps);
   json.key("synchronised").value(result.synchronised).key("sync_time").beginObject();
   for (std::size_t k = 0; k < shift.on_coming.size(); ++k) {
@@ -103,8 +109,25 @@ void writeSummary(std::ostream& out, const Options& options, const Powertrain& p
     if (std::isnan(result.sync_times[k])) json.null(); else json.value(result.sync_times[k]);
   }
   json.endObject().key("final_phase").value(result.phases.back().label);
+  auto names = [&](const std::vector<int>& elements) {
+    json.beginArray();
+    for (int e : elements) json.value(box.elements[e].name);
+    json.endArray();
+  };
   json.key("phases").beginArray();
-  for (const SimulationPhase& p : result.phases) json.beginObject().key("start").value(p.start_time).key("label").value(p.label).endObject();
+  for (const SimulationPhase& p : result.phases) {
+    json.beginObject().key("start").value(p.start_time).key("label").value(p.label).key("locked");
+    names(p.locked);
+    json.key("slipping");
+    names(p.slipping);
+    json.endObject();
+  }
+  json.endArray();
+  json.key("events").beginArray();
+  for (const FrictionEvent& event : result.events)
+    json.beginObject().key("element").value(box.elements[event.element].name).key("kind").value(toString(event.kind))
+        .key("t").value(event.t).key("holding_torque").value(event.holding_torque).key("capacity").value(event.capacity)
+        .endObject();
   json.endArray();
   const EnergyAccount& energy = samples.back().energy;
   json.key("energy_J").beginObject().key("engine_indicated").value(energy.engine).key("engine_friction").value(energy.friction)
@@ -112,11 +135,23 @@ void writeSummary(std::ostream& out, const Options& options, const Powertrain& p
       .key("road").value(energy.road).key("stored_change").value(samples.back().stored_energy - samples.front().stored_energy)
       .key("balance_residual_relative").value(result.energyResidualRelative()).endObject();
   json.key("jerk_integral").value(jerk_integral);
+  // Per element that slipped at some time: what it dissipated, and what it put in as a motor.
+  const Eigen::VectorXd negative = negativeDissipation(result);
   json.key("energy_dissipated_J").beginObject();
-  for (int e = 0; e < E; ++e) if (dissipated[e] != 0.0) json.key(box.elements[e].name).value(dissipated[e]);
+  for (int e = 0; e < E; ++e) if (slipped[e]) json.key(box.elements[e].name).value(result.element_dissipation[e]);
+  json.endObject().key("negative_dissipation_J").beginObject();
+  for (int e = 0; e < E; ++e) if (slipped[e]) json.key(box.elements[e].name).value(negative[e]);
   json.endObject().key("peak_element_torque").beginObject();
   for (int e = 0; e < E; ++e) if (peak[e] != 0.0) json.key(box.elements[e].name).value(peak[e]);
-  json.endObject().endObject();
+  json.endObject().key("locked_reaction").beginObject();
+  for (int e = 0; e < E; ++e)
+    if (locked[e])
+      json.key(box.elements[e].name).beginObject().key("peak").value(result.peak_locked_torque[e])
+          .key("capacity").value(box.elements[e].capacity)
+          .key("exceeds_capacity").value(result.peak_locked_torque[e] > box.elements[e].capacity).endObject();
+  json.endObject().key("capacity_exceeded");
+  names(result.capacity_exceeded);
+  json.endObject();
 }
 
 void checkNumericOptions(const Options& options) {
@@ -143,6 +178,8 @@ int run(const Options& options) {
     throw InputError("command line", 0, "--fuel", "expected hold or cut, got '" + options.fuel + "'");
   if (options.integrator != "rk4" && options.integrator != "adaptive")
     throw InputError("command line", 0, "--integrator", "expected rk4 or adaptive, got '" + options.integrator + "'");
+  if (options.friction != "coulomb" && options.friction != "prescribed")
+    throw InputError("command line", 0, "--friction", "expected coulomb or prescribed, got '" + options.friction + "'");
   const InterruptScope interrupts;  // from here on Ctrl-C stops the run cleanly (core/interrupt.hpp)
   const Powertrain powertrain = loadPowertrain(options.powertrain);
   const GearTable table = buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox));
@@ -158,6 +195,7 @@ int run(const Options& options) {
   sim.step = options.step;
   sim.duration = options.duration;
   sim.grade_percent = options.grade;
+  sim.friction = options.friction == "coulomb" ? FrictionLaw::Coulomb : FrictionLaw::Prescribed;
   SimulationResult result;
   try {
     result = simulate(powertrain, shiftSetup(shift, start), history, sim);
@@ -194,8 +232,21 @@ int run(const Options& options) {
   for (std::size_t k = 0; k < shift.on_coming.size(); ++k)
     if (!std::isnan(result.sync_times[k]))
       std::printf(", %s locked at %.4f s", powertrain.gearbox.elements[shift.on_coming[k]].name.c_str(), result.sync_times[k]);
-  std::printf("; ends in %s; energy balance residual %.1e; wrote %s/trajectory.csv, %s/summary.json\n",
-              result.phases.back().label.c_str(), result.energyResidualRelative(), options.out.c_str(), options.out.c_str());
+  std::printf("; ends in %s; %zu stick-slip event%s", result.phases.back().label.c_str(), result.events.size(),
+              result.events.size() == 1 ? "" : "s");
+  const Gearbox& box = powertrain.gearbox;
+  const Eigen::VectorXd negative = negativeDissipation(result);
+  // Under Coulomb the quadrature's truncation at zero crossings leaves about 1e-8 of the
+  // dissipated energy; motoring from prescribed torques is of the order of joules.
+  const double motoring = -1e-6 * std::max(1.0, result.element_dissipation.cwiseAbs().maxCoeff());
+  for (int e = 0; e < box.numElements(); ++e)
+    if (negative[e] < motoring)
+      std::printf("; %s motors (negative dissipation %.3g J)", box.elements[e].name.c_str(), negative[e]);
+  for (int e : result.capacity_exceeded)
+    std::printf("; %s exceeds its capacity (peak reaction %.0f N·m > %.0f N·m)", box.elements[e].name.c_str(),
+                result.peak_locked_torque[e], box.elements[e].capacity);
+  std::printf("; energy balance residual %.1e; wrote %s/trajectory.csv, %s/summary.json\n", result.energyResidualRelative(),
+              options.out.c_str(), options.out.c_str());
   return kExitOk;
 }
 
@@ -216,6 +267,8 @@ void registerSimulate(CLI::App& app, Action& action) {
   command->add_option("--ramp", options->profile.ramp_time, "profile: on-coming ramp time [s] (default 0.05)");
   command->add_option("--fuel", options->fuel, "profile: hold or cut the fuel at release (default hold)");
   command->add_option("--integrator", options->integrator, "rk4 (fixed step) or adaptive (Dormand-Prince 5(4))");
+  command->add_option("--friction", options->friction,
+                      "coulomb (stick-slip; the history gives capacities) or prescribed (torques as given)");
   command->add_option("--step", options->step, "RK4 step / adaptive initial step [s] (default 1e-4)");
   command->add_option("--duration", options->duration, "simulated time [s] (default 1)");
   command->callback([options, &action] { action = [options] { return run(*options); }; });

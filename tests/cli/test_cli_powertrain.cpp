@@ -53,12 +53,64 @@ TEST(CliSimulate, BadShiftsAndOptionsExitTwoAndWriteNothing) {
   for (const std::vector<std::string>& extra : std::vector<std::vector<std::string>>{
            {"--shift", "1-3"}, {"--shift", "12"}, {"--shift", "9-10"}, {"--shift", "1-2", "--fuel", "maybe"},
            {"--shift", "1-2", "--ramp", "-1"}, {"--shift", "1-2", "--oncoming-torque", "1e9"},
-           {"--shift", "1-2", "--integrator", "euler"}, {"--shift", "1-2", "--step", "0"}}) {
+           {"--shift", "1-2", "--integrator", "euler"}, {"--shift", "1-2", "--step", "0"},
+           {"--shift", "1-2", "--friction", "karnopp"}}) {
     std::vector<std::string> args{"simulate", referencePowertrain(), "--speed-kmh", "6", "--out", dir};
     args.insert(args.end(), extra.begin(), extra.end());
     expectInvalidInput(runCli(args));
     EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
   }
+}
+
+TEST(CliSimulate, FrictionLawsAndTheirSummaryKeys) {
+  // The built-in 1→2 profile: under the default Coulomb law B5 holds, breaks away and
+  // dissipates, and K3 sticks; as prescribed torques B5 motors (-2.19 J, the old behaviour).
+  const std::string dir = tempPath("sim_friction");
+  std::vector<std::string> args{"simulate", referencePowertrain(), "--shift", "1-2", "--speed-kmh", "6", "--duration", "0.1",
+                                "--out", dir};
+  const CliRun coulomb = runCli(args);
+  ASSERT_EQ(coulomb.status, 0) << coulomb.err;
+  EXPECT_NE(coulomb.out.find("2 stick-slip events"), std::string::npos) << coulomb.out;
+  EXPECT_EQ(coulomb.out.find("motors"), std::string::npos) << coulomb.out;
+  YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["friction"].as<std::string>(), "coulomb");
+  ASSERT_EQ(summary["events"].size(), 2u);
+  EXPECT_EQ(summary["events"][0]["element"].as<std::string>(), "B5");
+  EXPECT_EQ(summary["events"][0]["kind"].as<std::string>(), "breakaway");
+  EXPECT_EQ(summary["events"][1]["element"].as<std::string>(), "K3");
+  EXPECT_EQ(summary["events"][1]["kind"].as<std::string>(), "stick");
+  EXPECT_EQ(summary["events"][1]["t"].as<double>(), summary["sync_time"]["K3"].as<double>());
+  for (const char* key : {"holding_torque", "capacity"}) EXPECT_TRUE(summary["events"][0][key].IsDefined()) << key;
+  EXPECT_GT(summary["energy_dissipated_J"]["B5"].as<double>(), 0.0);
+  EXPECT_EQ(summary["negative_dissipation_J"]["B5"].as<double>(), 0.0);
+  EXPECT_EQ(summary["negative_dissipation_J"]["K3"].as<double>(), 0.0);
+  EXPECT_EQ(summary["phases"][0]["label"].as<std::string>(), "gear 1");
+  EXPECT_EQ(summary["phases"][0]["slipping"][0].as<std::string>(), "K3");
+  EXPECT_FALSE(summary["locked_reaction"]["K1"]["exceeds_capacity"].as<bool>());
+  EXPECT_EQ(summary["locked_reaction"]["K1"]["capacity"].as<double>(), 8000.0);
+  EXPECT_EQ(summary["capacity_exceeded"].size(), 0u);
+  EXPECT_LT(summary["energy_J"]["balance_residual_relative"].as<double>(), 1e-9);
+
+  args.insert(args.end(), {"--friction", "prescribed"});
+  const CliRun prescribed = runCli(args);
+  ASSERT_EQ(prescribed.status, 0) << prescribed.err;
+  EXPECT_NE(prescribed.out.find("B5 motors (negative dissipation -2.19 J)"), std::string::npos) << prescribed.out;
+  summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["friction"].as<std::string>(), "prescribed");
+  EXPECT_NEAR(summary["energy_dissipated_J"]["B5"].as<double>(), -2.19, 0.005);
+  EXPECT_NEAR(summary["negative_dissipation_J"]["B5"].as<double>(), -2.19, 0.005);
+  ASSERT_EQ(summary["events"].size(), 1u);
+  EXPECT_EQ(summary["events"][0]["kind"].as<std::string>(), "stick");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliSimulate, ABadFrictionLawNamesTheOption) {
+  const std::string dir = tempPath("sim_bad_friction");
+  const CliRun run = runCli({"simulate", referencePowertrain(), "--shift", "1-2", "--speed-kmh", "6", "--friction", "sticky",
+                             "--out", dir});
+  expectInvalidInput(run);
+  EXPECT_NE(run.err.find("--friction: expected coulomb or prescribed, got 'sticky'"), std::string::npos) << run.err;
+  EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
 }  // namespace
