@@ -107,6 +107,7 @@ void expectHonestDiscretisation(const Powertrain& pt, const ShiftProblem& proble
   setup.torsion = x0[m.state().torsion()];
   setup.wheel_speed = x0[m.state().wheelSpeed()];
   SimulationOptions options;
+  options.friction = FrictionLaw::Prescribed;  // the optimiser's torques as they are (no stick-slip)
   options.integrator = Integrator::Adaptive;
   options.relative_tolerance = options.absolute_tolerance = 1e-10;
   options.duration = g.t_final;
