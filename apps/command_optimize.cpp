@@ -26,7 +26,9 @@ namespace atshift::cli {
 namespace {
 
 struct Options {
-  std::string powertrain, shift, out, objective = "min-time", ipopt_options;
+  std::string powertrain, shift, out, objective = "min-time", ipopt_options, end = "steady";
+  double settle = 0.0;
+  CLI::Option* settle_option = nullptr;
   double speed_kmh = 0.0, grade = 0.0, duration = 0.0;
   int intervals = 50, substeps = 0, points = 8, ipopt_print = 0, max_iterations = 3000;
   double jerk_tolerance = 1e-4;
@@ -49,6 +51,11 @@ ShiftSolveOptions solveOptions(const Options& o) {
   if (!(o.jerk_tolerance > 0.0 && o.jerk_tolerance < 1.0))
     throw InputError("command line", 0, "--jerk-tolerance", "expected a fraction in (0, 1)");
   ShiftSolveOptions s;
+  if (o.end != "steady" && o.end != "sync")
+    throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
+  s.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
+  if (o.settle_option->count() > 0 && !(std::isfinite(o.settle) && o.settle > 0.0 && o.settle <= 10.0))
+    throw InputError("command line", 0, "--settle", "expected a settle horizon in (0, 10] s");
   if (!o.ipopt_options.empty()) {
     const std::string problem = ocp::checkIpoptOptionsFile(o.ipopt_options);
     if (!problem.empty()) throw InputError("command line", 0, "--ipopt-options", problem);
@@ -114,7 +121,8 @@ int runOptimize(const Options& o) {
   bool all_converged = true;
   std::size_t done = 0;
   for (const ShiftCase& c : cases) {
-    const ShiftProblem problem(pt, *c.shift, c.speed_kmh, o.grade);
+    ShiftProblem problem(pt, *c.shift, c.speed_kmh, o.grade);
+    if (o.settle_option->count() > 0) problem.setSettleHorizon(o.settle);
     ShiftOptimizer optimizer(problem, options);
     std::string definition;
     ShiftSolution solution;
@@ -190,6 +198,7 @@ int runPareto(const Options& o) {
   const InterruptScope interrupts;  // Ctrl-C stops cleanly: finished fronts stay written
   for (const ShiftCase& c : cases) {
     problems.push_back(std::make_unique<ShiftProblem>(pt, *c.shift, c.speed_kmh, o.grade));
+    if (o.settle_option->count() > 0) problems.back()->setSettleHorizon(o.settle);
     const ShiftProblem& problem = *problems.back();
     ShiftOptimizer optimizer(problem, options);
     std::printf("%s %s at %g km/h: trade-off front of %d points\n", pt.name.c_str(), problem.label().c_str(), c.speed_kmh, o.points);
@@ -261,6 +270,11 @@ void addCommonOptions(CLI::App* command, Options& o) {
   command->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 3000)");
   command->add_option("--jerk-tolerance", o.jerk_tolerance,
                       "end of the front by bisection: min-jerk below this fraction of the min-T jerk (default 1e-4)");
+  command->add_option("--end", o.end,
+                      "steady: the shift ends at the target gear's steady point (default, the paper's); "
+                      "sync: it ends at synchronisation, then the target gear settles (see --settle)");
+  o.settle_option = command->add_option("--settle", o.settle,
+                                        "with --end sync: the settle horizon after synchronisation [s] (default: the shift's time scale)");
   command->add_option("--out", o.out, "output directory")->required();
   command->add_flag("--no-plots", o.no_plots, "write CSV and JSON only (no gnuplot PNGs)");
 }

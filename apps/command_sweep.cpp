@@ -8,6 +8,7 @@
 // statuses), 3 when any output was non-finite (a bug: the table says where).
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -65,7 +66,9 @@ bool allFinite(const ShiftSolution& s) {
 
 struct Row {
   std::string shift, objective, status, message;
-  double speed = 0.0, duration = NAN, jerk = NAN;
+  double speed = 0.0, duration = NAN, jerk = NAN, sync = NAN;
+  /// The replayed controls' worst element: −∫min(0, −tau·slip) over its dissipated energy.
+  double negative_fraction = NAN, replay_error = NAN;
   int iterations = 0;
   bool finite = true;
 };
@@ -117,6 +120,10 @@ int run(const Options& o) {
           row.duration = s.duration;
           row.jerk = s.jerk_integral;
           row.iterations = s.solver.iterations;
+          row.sync = s.sync_time;
+          row.negative_fraction = s.worstNegativeDissipationFraction();
+          row.replay_error = s.replay_state_error;
+          if (!s.replay_message.empty()) row.message += (row.message.empty() ? "" : "; ") + ("replay: " + s.replay_message);
           row.finite = s.solver.status == ocp::SolveStatus::Interrupted || allFinite(s);
         } catch (const InputError& e) {
           row.status = "no_operating_point";
@@ -124,9 +131,9 @@ int run(const Options& o) {
         }
         if (interruptRequested())
           return reportInterrupted("during " + label + " at " + numberText(v) + " km/h; nothing written to " + o.out);
-        std::printf("%-5s %7.2f km/h %-9s %-18s T = %.5f s  A = %.4g  %d iterations%s\n", label.c_str(), v,
-                    objective.c_str(), row.status.c_str(), row.duration, row.jerk, row.iterations,
-                    row.finite ? "" : "  NON-FINITE OUTPUT");
+        std::printf("%-5s %7.2f km/h %-9s %-18s T = %.5f s  sync %.5f s  A = %.4g  %d iterations  motoring %.1e%s\n",
+                    label.c_str(), v, objective.c_str(), row.status.c_str(), row.duration, row.sync, row.jerk,
+                    row.iterations, row.negative_fraction, row.finite ? "" : "  NON-FINITE OUTPUT");
         std::fflush(stdout);
         rows.push_back(row);
       }
@@ -138,7 +145,10 @@ int run(const Options& o) {
   std::map<std::string, Tally> tally;
   std::vector<std::string> order;
   bool finite = true;
+  double worst_negative = 0.0;  // over the solved runs
   for (const Row& r : rows) {
+    if ((r.status == "optimal" || r.status == "acceptable") && std::isfinite(r.negative_fraction))
+      worst_negative = std::max(worst_negative, r.negative_fraction);
     if (!tally.count(r.shift)) order.push_back(r.shift);
     Tally& t = tally[r.shift];
     if (r.status == "optimal" || r.status == "acceptable") ++t.solved;
@@ -147,21 +157,28 @@ int run(const Options& o) {
     finite = finite && r.finite;
   }
   writeFileAtomically(o.out + "/sweep.csv", [&](std::ostream& out) {
-    out << "shift,speed_kmh,objective,status,duration_s,jerk_integral,iterations,finite,message\n";
+    out << "shift,speed_kmh,objective,status,duration_s,jerk_integral,iterations,finite,sync_time_s,"
+           "negative_dissipation_fraction,replay_node_error,message\n";
     for (const Row& r : rows)
       out << r.shift << ',' << JsonWriter::number(r.speed) << ',' << r.objective << ',' << r.status << ','
           << JsonWriter::number(r.duration) << ',' << JsonWriter::number(r.jerk) << ',' << r.iterations << ','
-          << (r.finite ? "yes" : "no") << ',' << JsonWriter::escape(r.message) << '\n';
+          << (r.finite ? "yes" : "no") << ',' << JsonWriter::number(r.sync) << ','
+          << JsonWriter::number(r.negative_fraction) << ',' << JsonWriter::number(r.replay_error) << ','
+          << JsonWriter::escape(r.message) << '\n';
   });
   writeFileAtomically(o.out + "/summary.json", [&](std::ostream& out) {
     JsonWriter json(out);
     json.beginObject().key("powertrain").value(pt.name).key("runs").value(static_cast<int>(rows.size()));
-    json.key("all_outputs_finite").value(finite).key("shifts").beginArray();
+    json.key("all_outputs_finite").value(finite);
+    json.key("worst_negative_dissipation_fraction").value(worst_negative);
+    json.key("shifts").beginArray();
     for (const std::string& s : order)
       json.beginObject().key("shift").value(s).key("solved").value(tally[s].solved).key("infeasible").value(tally[s].infeasible)
           .key("failed").value(tally[s].failed).endObject();
     json.endArray().endObject();
   });
+  std::printf("\nworst negative dissipation of a replayed solution: %.2e of the element's dissipated energy\n",
+              worst_negative);
   std::printf("\n| shift | solved | infeasible | failed |\n|---|---:|---:|---:|\n");
   for (const std::string& s : order)
     std::printf("| %s | %d | %d | %d |\n", s.c_str(), tally[s].solved, tally[s].infeasible, tally[s].failed);

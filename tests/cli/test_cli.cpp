@@ -247,6 +247,21 @@ TEST(CliOptions, BadCommandLinesExitTwoWithOneLineOnStderr) {
   for (const std::vector<std::string>& args : cases) expectInvalidInput(runCli(args));
 }
 
+TEST(CliOptions, ShiftEndSettleAndIpoptOptionsAreValidatedByName) {
+  const std::string pt = testing::referencePowertrain();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"optimize", pt, "--shift", "1-2", "--speed-kmh", "6", "--end", "sideways", "--out", "/tmp/x"}, "--end"},
+      {{"optimize", pt, "--shift", "1-2", "--speed-kmh", "6", "--end", "sync", "--settle", "-1", "--out", "/tmp/x"}, "--settle"},
+      {{"pareto", pt, "--shift", "1-2", "--speed-kmh", "6", "--ipopt-options", "/nonexistent/ipopt.opt", "--out", "/tmp/x"},
+       "--ipopt-options"},
+  };
+  for (const auto& [args, option] : cases) {
+    const CliRun run = runCli(args);
+    expectInvalidInput(run);
+    EXPECT_NE(run.err.find(option), std::string::npos) << run.err;
+  }
+}
+
 TEST(CliOptions, WrongRatioCountNamesTheExpectedCount) {
   const CliRun run = runCli({"fit", referenceGearbox(), "--ratios", "3.8667,2.6667"});
   expectInvalidInput(run);

@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
+#include "atshift/ocp/multi_phase_shooting.hpp"
 #include "atshift/powertrain/powertrain_loader.hpp"
 #include "atshift/shift/shift_optimizer.hpp"
+#include "support/nlp_finite_difference.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -199,6 +202,80 @@ TEST(ShiftFormulation, SlipSignsAreThoseOfTheShiftsKinematics) {
       ASSERT_GT(std::abs(slip), 1e-6);
       EXPECT_EQ(problem.slipSigns()[k], slip > 0 ? 1.0 : -1.0) << e.name;
     }
+  }
+}
+
+}  // namespace
+}  // namespace atshift
+
+namespace atshift {
+namespace {
+
+ShiftSolveOptions syncEnd(int intervals) {
+  ShiftSolveOptions options;
+  options.end = ShiftEnd::Sync;
+  options.intervals = intervals;
+  options.settle_intervals = 20;
+  return options;
+}
+
+TEST(ShiftEndingAtSync, MinTimeSynchronisesThenTheTargetGearHoldsAndSettles) {
+  // At the switch the on-coming slips are zero; after it the target gear is locked, every
+  // engaged element within its capacity, and the state ends at the target steady point. The
+  // synchronisation is no later than the steady-end solution's (which must also settle).
+  for (const auto& [from, to, speed] : {std::make_tuple("1", "2", 6.0), std::make_tuple("2", "3", 6.0)}) {
+    const ShiftProblem problem(reference().powertrain, reference().shift(from, to), speed);
+    SCOPED_TRACE(problem.label());
+    const ShiftSolution s = ShiftOptimizer(problem, syncEnd(30)).minTime();
+    ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+    const PowertrainPhaseModel& m = problem.model();
+    const int n_off = static_cast<int>(reference().shift(from, to).off_going.size());
+    PhaseModelData data = m.createData();
+    m.calc(data, s.grid.X.col(s.grid.X.cols() - 1), s.grid.U.col(s.grid.U.cols() - 1), TableBounds::Extend);
+    for (int k = n_off; k < m.state().s; ++k) EXPECT_NEAR(data.values[m.nx() + m.outputs().slip(k)], 0.0, 1e-7);
+    EXPECT_DOUBLE_EQ(s.sync_time, s.duration);
+    EXPECT_NEAR(s.settling_time, s.duration + s.settle_grid.t_final, 1e-12);
+    const PowertrainPhaseModel& gear = problem.targetModel();
+    PhaseModelData g = gear.createData();
+    for (int k = 0; k <= s.settle_grid.U.cols(); ++k) {
+      gear.calc(g, s.settle_grid.X.col(k), s.settle_grid.U.col(std::min<Eigen::Index>(k, s.settle_grid.U.cols() - 1)),
+                TableBounds::Extend);
+      for (int l = 0; l < gear.outputs().L; ++l)
+        EXPECT_LE(std::abs(g.values[gear.nx() + gear.outputs().reactionTorque(l)]),
+                  reference().powertrain.gearbox.elements[gear.locked()[l]].capacity * (1 + 1e-6));
+    }
+    EXPECT_LT((s.settle_grid.X.col(s.settle_grid.X.cols() - 1) - problem.end().state).norm(), 1e-6 * problem.end().state.norm());
+    const ShiftSolution steady = ShiftOptimizer(problem, withIntervals(30)).minTime();
+    ASSERT_TRUE(steady.converged());
+    EXPECT_LE(s.sync_time, steady.duration);
+    // The sampled trajectory covers both phases in the inertia phase's layout, continuously.
+    EXPECT_NEAR(s.trajectory.t.back(), s.settling_time, 1e-12);
+    EXPECT_GE(s.replay_negative_dissipation.size(), 1u);
+    EXPECT_LT(s.worstNegativeDissipationFraction(), 1e-4);
+  }
+}
+
+TEST(ShiftEndingAtSync, ExactDerivativesOfTheTwoPhaseNlpMatchFiniteDifferences) {
+  const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
+  for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk}) {
+    SCOPED_TRACE(toString(objective));
+    ocp::MultiPhaseShooting nlp(problem.syncEnded(objective, 0.01, ocp::kInfinity, {3, 2}, {3, 2}, 0.4));
+    ocp::GridTrajectory first = problem.linearGuess(3, 0.01);
+    ocp::GridTrajectory second = problem.settleGuess(3);
+    std::mt19937 generator(5);
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    for (auto* g : {&first, &second}) {
+      for (int k = 0; k < g->X.cols(); ++k)
+        for (int i = 0; i < g->X.rows(); ++i) g->X(i, k) *= 1.0 + 0.02 * uniform(generator);
+      for (int k = 0; k < g->U.cols(); ++k)
+        for (int i = 0; i < g->U.rows(); ++i) g->U(i, k) += (i == 0 ? 5.0 : 300.0) * uniform(generator);
+    }
+    second.t_final = 0.4;
+    const Eigen::VectorXd w = nlp.pack({first, second});
+    Eigen::VectorXd lambda(nlp.numConstraints());
+    for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
+    testing::expectGradientAndJacobianMatchDifferences(nlp, w, 1e-7, 2e-5);
+    testing::expectHessianMatchesDifferences(nlp, w, 0.7, lambda, 1e-6, 2e-4);
   }
 }
 

@@ -1,5 +1,6 @@
 #include "atshift/powertrain/control_history.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -30,6 +31,13 @@ void ControlHistory::evaluate(double t, Eigen::Ref<Eigen::VectorXd> out) const {
   }
   const double w = (t - times[lo]) / (times[hi] - times[lo]);
   for (int c = 0; c < columns(); ++c) out[c] = (1.0 - w) * values(lo, c) + w * values(hi, c);
+}
+
+double ControlHistory::nextJump(double t) const {
+  if (!zero_order_hold) return std::numeric_limits<double>::infinity();
+  const double past = t + 1e-12 * std::max(1.0, std::abs(t));
+  const auto next = std::upper_bound(times.begin(), times.end(), past);
+  return next == times.end() ? std::numeric_limits<double>::infinity() : *next;
 }
 
 ControlHistory ControlHistory::fromCsv(const std::string& path, const Gearbox& gearbox, double fuel_max) {

@@ -29,6 +29,9 @@ struct ControlHistory {
   int columnOf(int element) const;
   /// All columns at time t into out (size columns()); allocates nothing.
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> out) const;
+  /// The first jump of a zero-order-hold history after t (a sample time more than round-off
+  /// past t), or +infinity: an integrator must not step across it. Linear histories have none.
+  double nextJump(double t) const;
 
   /// Throws InputError naming the file, the line and the column.
   static ControlHistory fromCsv(const std::string& path, const Gearbox& gearbox,

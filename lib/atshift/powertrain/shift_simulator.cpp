@@ -57,7 +57,9 @@ class PhaseIntegrator {
 
   /// Evaluates the model at (t, x) into data (values), and u.
   void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
-    controls_.evaluate(t, history_values_);
+    // Within a step of a piecewise-constant history every stage takes the step's own piece,
+    // also the last stage, which lands exactly on the next jump (steps never straddle one).
+    controls_.evaluate(std::isnan(control_time_) ? t : control_time_, history_values_);
     u_[0] = history_values_[0];
     for (std::size_t k = 0; k < columns_.size(); ++k) {
       const double given = columns_[k] >= 0 ? history_values_[columns_[k]] : 0.0;
@@ -99,6 +101,7 @@ class PhaseIntegrator {
 
   /// Classical RK4 step of size h; allocates nothing (out has the phase's size).
   void rk4(double t, const Eigen::VectorXd& X, double h, Eigen::VectorXd& out) {
+    const HoldControls hold(*this, t, h);
     rhs(t, X, k1_);
     stage_ = X + 0.5 * h * k1_;
     rhs(t + 0.5 * h, stage_, k2_);
@@ -121,6 +124,7 @@ class PhaseIntegrator {
                                    {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
     static const double b[7] = {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84, 0};
     static const double bs[7] = {5179.0 / 57600, 0, 7571.0 / 16695, 393.0 / 640, -92097.0 / 339200, 187.0 / 2100, 1.0 / 40};
+    const HoldControls hold(*this, t, h);
     for (int i = 0; i < 7; ++i) {
       stage_ = X;
       for (int j = 0; j < i; ++j) stage_ += h * a[i][j] * stages_.col(j);
@@ -157,7 +161,17 @@ class PhaseIntegrator {
     return where == list.end() ? -1 : static_cast<int>(where - list.begin());
   }
 
+  /// For a zero-order-hold history, the time at which a step's stages read it (its midpoint).
+  struct HoldControls {
+    HoldControls(PhaseIntegrator& p, double t, double h) : p_(p) {
+      if (p_.controls_.zero_order_hold) p_.control_time_ = t + 0.5 * h;
+    }
+    ~HoldControls() { p_.control_time_ = std::numeric_limits<double>::quiet_NaN(); }
+    PhaseIntegrator& p_;
+  };
+
   const ControlHistory& controls_;
+  double control_time_ = std::numeric_limits<double>::quiet_NaN();
   FrictionLaw law_;
   const std::vector<double>& direction_;
   int elements_;
@@ -220,12 +234,14 @@ class Simulator {
       if (options_.integrator == Integrator::RK4) {
         // The last step takes what remains when that is a step to round-off: summed steps
         // fall a few ulps short of t_end, which would leave a sliver step and sample.
-        h = t_end - t_ <= options_.step * (1.0 + 1e-6) ? t_end - t_ : options_.step;
+        // A step also ends at the next jump of a piecewise-constant history.
+        const double stop = std::min(t_end, controls_.nextJump(t_));
+        h = stop - t_ <= options_.step * (1.0 + 1e-6) ? stop - t_ : options_.step;
         p.rk4(t_, X_, h, next_);
         ++result_.steps;
       } else {
         for (;;) {
-          h = std::min({h_adaptive, options_.max_step, t_end - t_});
+          h = std::min({h_adaptive, options_.max_step, t_end - t_, controls_.nextJump(t_) - t_});
           p.dopri(t_, X_, h, next_, error);
           double norm = 0.0;
           for (int i = 0; i < p.nx(); ++i) {

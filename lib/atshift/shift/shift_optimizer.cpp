@@ -3,6 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+
+#include "atshift/ocp/multi_phase_shooting.hpp"
+#include "atshift/powertrain/shift_profile.hpp"
+#include "atshift/powertrain/shift_simulator.hpp"
 
 namespace atshift {
 
@@ -32,18 +37,74 @@ int ShiftOptimizer::substepsFor(double duration) const {
   return std::max(ShiftSolveOptions::kMinimumSubsteps, static_cast<int>(std::ceil(steps)));
 }
 
+const char* toString(ShiftEnd end) { return end == ShiftEnd::Sync ? "sync" : "steady"; }
+
+struct ShiftOptimizer::Transcription {
+  std::unique_ptr<ocp::MultipleShooting> single;   // steady ends
+  std::unique_ptr<ocp::MultiPhaseShooting> multi;  // inertia phase, then settle phase
+  ocp::Nlp& nlp() { return single ? static_cast<ocp::Nlp&>(*single) : static_cast<ocp::Nlp&>(*multi); }
+  /// The inertia phase; its variables come first in w either way.
+  const ocp::MultipleShooting& inertia() const { return single ? *single : multi->phase(0); }
+  void unpack(const Eigen::VectorXd& w, ShiftSolution& solution) const {
+    if (single) {
+      solution.grid = single->unpack(w);
+      solution.settle_grid = ocp::GridTrajectory{};
+      return;
+    }
+    std::vector<ocp::GridTrajectory> grids = multi->unpack(w);
+    solution.grid = std::move(grids[0]);
+    solution.settle_grid = std::move(grids[1]);
+    solution.settle_substeps = multi->phase(1).substeps();
+  }
+};
+
+ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objective, double duration, double longest,
+                                                         int substeps) const {
+  Transcription t;
+  const ocp::MultipleShootingOptions inertia{options_.intervals, substeps};
+  if (options_.end == ShiftEnd::Steady) {
+    t.single = std::make_unique<ocp::MultipleShooting>(problem_.ocp(objective, duration, longest), inertia);
+  } else {
+    const int N1 = options_.settle_intervals;
+    // The settle phase's steps resolve the fastest mode up to three settle horizons; a free
+    // settle duration is capped there (a solution on the cap is reported as such).
+    const double safe = problem_.largestSafeStep();
+    const double settle = std::max(problem_.settleHorizon(), settle_for_min_jerk_);
+    const int M1 = options_.substeps > 0 ? options_.substeps
+                                         : std::max(ShiftSolveOptions::kMinimumSubsteps,
+                                                    static_cast<int>(std::ceil(3.0 * settle / (N1 * safe))));
+    ocp::MultiPhaseProblem p = problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_);
+    ocp::OcpProblem& second = p.phases[1].problem;
+    if (second.freeFinalTime()) second.t_final_upper = std::min(second.t_final_upper, N1 * M1 * safe);
+    if (!second.freeFinalTime() && second.t_final_upper / (N1 * M1) > safe * (1.0 + 1e-12))
+      throw UnsafeStepError("the settle phase's RK4 step exceeds the largest safe step " + std::to_string(safe) + " s");
+    t.multi = std::make_unique<ocp::MultiPhaseShooting>(std::move(p));
+  }
+  return t;
+}
+
+Eigen::VectorXd ShiftOptimizer::pack(const ocp::GridTrajectory& inertia, const ocp::GridTrajectory* settle) const {
+  // The layout of w does not depend on M or on the objective.
+  const Transcription layout = transcribe(ShiftObjective::MinTime, 0.0, ocp::kInfinity, 1);
+  if (layout.single) return layout.single->pack(inertia);
+  const int N1 = options_.settle_intervals;
+  ocp::GridTrajectory second = settle && settle->U.cols() > 0 ? *settle : problem_.settleGuess(N1);
+  if (second.U.cols() != N1) second = resample(second, N1);
+  if (!(settle && settle->U.cols() > 0)) second.t_final = problem_.settleHorizon();
+  return layout.multi->pack({inertia, second});
+}
+
 Eigen::VectorXd ShiftOptimizer::startFrom(const ShiftSolution* warm, double duration) const {
-  ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, problem_.timeScale());
+  const double guess_duration = options_.end == ShiftEnd::Sync ? 3.0 * std::min(problem_.syncScale(), problem_.timeScale())
+                                                                : problem_.timeScale();
+  ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, guess_duration);
   if (guess.U.cols() != options_.intervals) guess = resample(guess, options_.intervals);
   if (duration > 0.0) guess.t_final = duration;
-  // The layout of w does not depend on M or on the objective.
-  ocp::MultipleShooting layout(problem_.ocp(ShiftObjective::MinTime), {options_.intervals, 1});
-  return layout.pack(guess);
+  return pack(guess, warm ? &warm->settle_grid : nullptr);
 }
 
 Eigen::VectorXd ShiftOptimizer::linearStart(double duration) const {
-  const ocp::MultipleShooting layout(problem_.ocp(ShiftObjective::MinTime), {options_.intervals, 1});
-  return layout.pack(problem_.linearGuess(options_.intervals, duration));
+  return pack(problem_.linearGuess(options_.intervals, duration), nullptr);
 }
 
 ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
@@ -53,7 +114,8 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   const double safe = problem_.largestSafeStep();
   // A given M caps a free duration where its step would stop resolving the fastest mode.
   const double longest = options_.substeps > 0 ? N * substeps * safe : ocp::kInfinity;
-  ocp::MultipleShooting nlp(problem_.ocp(objective, duration, longest), {N, substeps});
+  Transcription transcription = transcribe(objective, duration, longest, substeps);
+  ocp::Nlp& nlp = transcription.nlp();
   ocp::IpoptOptions ipopt = options_.ipopt;
   ipopt.max_iterations = std::min(ipopt.max_iterations, max_iterations);
   ipopt.max_wall_time = std::min(ipopt.max_wall_time, max_seconds);
@@ -67,13 +129,13 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
     // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
     solution.solver.status = ocp::SolveStatus::Interrupted;
     solution.solver.primal = w0;
-    solution.grid = nlp.unpack(w0);
+    transcription.unpack(w0, solution);
     return solution;
   }
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
-  solution.grid = nlp.unpack(solution.solver.primal);
+  transcription.unpack(solution.solver.primal, solution);
   evaluate(solution);
-  const ocp::OcpProblem& p = nlp.problem();
+  const ocp::OcpProblem& p = transcription.inertia().problem();
   if (!solution.converged() && p.freeFinalTime() && p.t_final_upper < problem_.durationUpper()) {
     char text[300];
     std::snprintf(text, sizeof text,
@@ -99,6 +161,17 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
       else
         std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (the time scale %.4g s x %g)", t,
                       problem_.timeScale(), ShiftProblem::kDurationRange);
+      solution.solver.status = ocp::SolveStatus::AtArtificialBound;
+      solution.message = text;
+    }
+  }
+  if (solution.converged() && transcription.multi && transcription.multi->phase(1).problem().freeFinalTime()) {
+    const ocp::OcpProblem& q = transcription.multi->phase(1).problem();
+    const double t = solution.settle_grid.t_final, tolerance = 1e-6;
+    if (t <= q.t_final_lower * (1.0 + tolerance) || t >= q.t_final_upper * (1.0 - tolerance)) {
+      char text[200];
+      std::snprintf(text, sizeof text, "the settle phase's duration %.6g s sits on a bound of [%.4g, %.4g] s", t,
+                    q.t_final_lower, q.t_final_upper);
       solution.solver.status = ocp::SolveStatus::AtArtificialBound;
       solution.message = text;
     }
@@ -138,7 +211,8 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   if (s.converged() || warm || s.solver.status == ocp::SolveStatus::AtArtificialBound) return s;
   int attempts = 1;
   const Eigen::VectorXd last_iterate = s.solver.primal;
-  const double T = problem_.timeScale();
+  const double T = options_.end == ShiftEnd::Sync ? 3.0 * std::min(problem_.syncScale(), problem_.timeScale())
+                                                  : problem_.timeScale();
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
       {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
   for (const auto& [start, mu] : ladder) {
@@ -151,6 +225,8 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
 }
 
 ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm) {
+  if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
+    settle_for_min_jerk_ = warm->settle_grid.t_final;
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
   return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals, options_.ipopt.max_iterations);
 }
@@ -170,8 +246,12 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
     hi = T0 + 2.0 * (hi - T0);
     upper = minJerk(hi, &upper);
   }
-  ShiftSolution zero = zeroJerk(&upper);
-  if (zero.converged() && zero.jerk_integral <= tolerance && zero.duration <= hi * (1.0 + 1e-9)) {
+  // With the shift ending at synchronisation the settle phase has the fuel alone to hold a = 0,
+  // which it cannot in general: the end is then always found by bisection.
+  ShiftSolution zero;
+  if (options_.end == ShiftEnd::Steady) zero = zeroJerk(&upper);
+  else zero.solver.status = ocp::SolveStatus::InvalidProblem;
+  if (options_.end == ShiftEnd::Steady && zero.converged() && zero.jerk_integral <= tolerance && zero.duration <= hi * (1.0 + 1e-9)) {
     *definition = "zero-jerk";
     return zero;
   }
@@ -188,9 +268,17 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
       lo = mid;
     }
   }
-  char text[160];
-  std::snprintf(text, sizeof text, "min-jerk below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", tolerance,
-                options_.jerk_tolerance_relative, ocp::toString(zero.solver.status));
+  char text[240];
+  const char* zero_word = options_.end == ShiftEnd::Sync ? "not tried with the sync end" : ocp::toString(zero.solver.status);
+  if (best.converged() && best.jerk_integral <= tolerance)
+    std::snprintf(text, sizeof text, "min-jerk below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", tolerance,
+                  options_.jerk_tolerance_relative, zero_word);
+  else
+    // No duration tried brought the jerk below the tolerance (with the sync end the settle
+    // phase's own jerk remains): the front ends at the longest one, and says so.
+    std::snprintf(text, sizeof text,
+                  "longest duration tried, %.4g s: its min-jerk value %.3g stays above the tolerance %.3g (zero-jerk %s)",
+                  best.duration, best.jerk_integral, tolerance, zero_word);
   *definition = text;
   return best;
 }
@@ -239,61 +327,149 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
 void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
   const PowertrainPhaseModel& m = problem_.model();
   const ocp::GridTrajectory& g = solution.grid;
-  const int N = static_cast<int>(g.U.cols()), M = solution.substeps;
-  const int nx = m.nx(), s = m.state().s;
+  const bool settles = solution.settle_grid.U.cols() > 0;
+  const int s = m.state().s;
   const PhaseOutputs& out = m.outputs();
   solution.duration = g.t_final;
   solution.jerk_integral = 0.0;
   solution.dissipated_energy.assign(s, 0.0);
   solution.peak_reaction.assign(out.L, 0.0);
   SampledTrajectory& tr = solution.trajectory;
-  const int samples = N * M + 1;
+  const int N0 = static_cast<int>(g.U.cols()), M0 = solution.substeps;
+  const int N1 = static_cast<int>(solution.settle_grid.U.cols()), M1 = solution.settle_substeps;
+  const int samples = N0 * M0 + (settles ? N1 * M1 : 0) + 1;
   tr.t.assign(samples, 0.0);
-  tr.x.resize(nx, samples);
+  tr.x.resize(m.nx(), samples);
   tr.u.resize(m.nu(), samples);
   tr.y.resize(m.ny(), samples);
   PhaseModelData data = m.createData();
-  const double h = g.t_final / (N * M);
-  // The same RK4 steps as the NLP, with quadratures of jerk² and of each element's power.
-  const int nq = 1 + s;
-  auto rhs = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::VectorXd& dx, Eigen::VectorXd& dq) {
-    m.calc(data, x, u, TableBounds::Extend);
-    dx = data.values.head(nx);
-    dq[0] = std::pow(data.values[nx + out.jerk()], 2);
-    for (int k = 0; k < s; ++k) dq[1 + k] = data.values[nx + out.dissipatedPower(k)];
-    for (int l = 0; l < out.L; ++l)
-      solution.peak_reaction[l] = std::max(solution.peak_reaction[l], std::abs(data.values[nx + out.reactionTorque(l)]));
-  };
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(nq), k1(nx), k2(nx), k3(nx), k4(nx), q1(nq), q2(nq), q3(nq), q4(nq);
   int sample = 0;
-  for (int k = 0; k < N; ++k) {
-    Eigen::VectorXd x = g.X.col(k);
-    const Eigen::VectorXd u = g.U.col(k);
-    for (int step = 0; step < M; ++step) {
-      m.calc(data, x, u, TableBounds::Extend);
-      tr.t[sample] = (k * M + step) * h;
-      tr.x.col(sample) = x;
-      tr.u.col(sample) = u;
-      tr.y.col(sample) = data.values.tail(m.ny());
-      ++sample;
-      rhs(x, u, k1, q1);
-      rhs(x + 0.5 * h * k1, u, k2, q2);
-      rhs(x + 0.5 * h * k2, u, k3, q3);
-      rhs(x + h * k3, u, k4, q4);
-      x += (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4);
-      q += (h / 6.0) * (q1 + 2 * q2 + 2 * q3 + q4);
+  // The same RK4 steps as the NLP, phase by phase, with quadratures of jerk² and of each
+  // element's power; `record` stores a sample in the inertia phase's layout.
+  auto integrate = [&](const PowertrainPhaseModel& model, const ocp::GridTrajectory& grid, int M, double t0,
+                       const std::function<void(double, const Eigen::VectorXd&, const Eigen::VectorXd&)>& record,
+                       bool last) {
+    const int nx = model.nx(), N = static_cast<int>(grid.U.cols());
+    const PhaseOutputs& y = model.outputs();
+    PhaseModelData d = model.createData();
+    const double h = grid.t_final / (N * M);
+    const bool powers = &model == &m;  // the settle phase has no slipping element
+    const int nq = 1 + s;
+    auto rhs = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::VectorXd& dx, Eigen::VectorXd& dq) {
+      model.calc(d, x, u, TableBounds::Extend);
+      dx = d.values.head(nx);
+      dq.setZero();
+      dq[0] = std::pow(d.values[nx + y.jerk()], 2);
+      if (powers)
+        for (int k = 0; k < s; ++k) dq[1 + k] = d.values[nx + y.dissipatedPower(k)];
+    };
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(nq), k1(nx), k2(nx), k3(nx), k4(nx), q1(nq), q2(nq), q3(nq), q4(nq);
+    for (int k = 0; k < N; ++k) {
+      Eigen::VectorXd x = grid.X.col(k);
+      const Eigen::VectorXd u = grid.U.col(k);
+      for (int step = 0; step < M; ++step) {
+        record(t0 + (k * M + step) * h, x, u);
+        rhs(x, u, k1, q1);
+        rhs(x + 0.5 * h * k1, u, k2, q2);
+        rhs(x + 0.5 * h * k2, u, k3, q3);
+        rhs(x + h * k3, u, k4, q4);
+        x += (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4);
+        q += (h / 6.0) * (q1 + 2 * q2 + 2 * q3 + q4);
+      }
     }
+    if (last) record(t0 + grid.t_final, grid.X.col(N), grid.U.col(N - 1));
+    solution.jerk_integral += q[0];
+    for (int k = 0; k < s; ++k) solution.dissipated_energy[k] += q[1 + k];
+  };
+  auto store = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+    m.calc(data, x, u, TableBounds::Extend);
+    tr.t[sample] = t;
+    tr.x.col(sample) = x;
+    tr.u.col(sample) = u;
+    tr.y.col(sample) = data.values.tail(m.ny());
+    for (int l = 0; l < out.L; ++l)
+      solution.peak_reaction[l] = std::max(solution.peak_reaction[l], std::abs(tr.y(out.reactionTorque(l), sample)));
+    ++sample;
+  };
+  integrate(m, g, M0, 0.0, store, !settles);
+  if (settles) {
+    // The target gear's samples in the inertia phase's layout: its state from the body speeds,
+    // the off-going torques zero (released) and the on-coming ones their holding torques.
+    const PowertrainPhaseModel& target = problem_.targetModel();
+    PhaseModelData gear = target.createData();
+    const int n_off = static_cast<int>(problem_.shift().off_going.size());
+    auto store_settle = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+      target.calc(gear, x, u, TableBounds::Extend);
+      const Eigen::VectorXd speeds = target.speedMap() * x.segment(1, target.state().d);
+      const Eigen::VectorXd xs = m.stateFromBodySpeeds(x[0], speeds, x[target.state().torsion()], x[target.state().wheelSpeed()]);
+      Eigen::VectorXd us = Eigen::VectorXd::Zero(m.nu());
+      us[0] = u[0];
+      for (int k = n_off; k < s; ++k)
+        for (int l = 0; l < target.outputs().L; ++l)
+          if (target.locked()[l] == m.slipping()[k]) us[1 + k] = gear.values[target.nx() + target.outputs().reactionTorque(l)];
+      store(t, xs, us);
+    };
+    integrate(target, solution.settle_grid, M1, g.t_final, store_settle, true);
   }
-  const Eigen::VectorXd x_end = g.X.col(N), u_end = g.U.col(N - 1);
-  m.calc(data, x_end, u_end, TableBounds::Extend);
-  tr.t[sample] = g.t_final;
-  tr.x.col(sample) = x_end;
-  tr.u.col(sample) = u_end;
-  tr.y.col(sample) = data.values.tail(m.ny());
-  solution.jerk_integral = q[0];
-  for (int k = 0; k < s; ++k) solution.dissipated_energy[k] = q[1 + k];
-  solution.settling_time = g.t_final;
-  solution.sync_time = synchronisationTime(tr, m, static_cast<int>(problem_.shift().off_going.size()));
+  solution.settling_time = g.t_final + (settles ? solution.settle_grid.t_final : 0.0);
+  solution.sync_time = settles ? g.t_final : synchronisationTime(tr, m, static_cast<int>(problem_.shift().off_going.size()));
+  replay(solution);
+}
+
+double ShiftSolution::worstNegativeDissipationFraction() const {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < replay_negative_dissipation.size() && k < dissipated_energy.size(); ++k)
+    worst = std::max(worst, -replay_negative_dissipation[k] / std::max(dissipated_energy[k], 1e-300));
+  return worst;
+}
+
+void ShiftOptimizer::replay(ShiftSolution& solution) const {
+  const PowertrainPhaseModel& m = problem_.model();
+  const ocp::GridTrajectory& g = solution.grid;
+  const int N = static_cast<int>(g.U.cols());
+  ControlHistory history;
+  history.elements = m.slipping();
+  history.zero_order_hold = true;
+  history.values.resize(N, m.nu());
+  for (int k = 0; k < N; ++k) {
+    history.times.push_back(g.t_final * k / N);
+    history.values.row(k) = g.U.col(k).transpose();
+  }
+  SimulationSetup setup = shiftSetup(problem_.shift(), problem_.start());
+  setup.lock_on_sync.clear();  // a replay of the torques as they are, through the whole shift
+  SimulationOptions options;
+  options.integrator = Integrator::Adaptive;
+  options.friction = FrictionLaw::Prescribed;
+  options.duration = g.t_final;
+  options.step = g.t_final / (N * 16.0);
+  options.max_step = g.t_final / N;
+  options.relative_tolerance = options.absolute_tolerance = 1e-10;
+  options.grade_percent = problem_.gradePercent();
+  options.stop_on_interrupt = false;
+  solution.replay_negative_dissipation.assign(m.state().s, 0.0);
+  solution.replay_state_error = 0.0;
+  solution.replay_message.clear();
+  if (!(g.t_final > 0.0)) return;
+  try {
+    const SimulationResult result = simulate(problem_.powertrain(), setup, history, options);
+    const Eigen::VectorXd negative = negativeDissipation(result);
+    for (int k = 0; k < m.state().s; ++k) solution.replay_negative_dissipation[k] = negative[m.slipping()[k]];
+    // The node states of the replay (every node is a step end) against the NLP's.
+    const Eigen::VectorXd scale = problem_.initialState().cwiseAbs().cwiseMax(problem_.finalState().cwiseAbs()).cwiseMax(1e-6);
+    int node = 0;
+    for (const SimulationSample& s : result.samples) {
+      const double node_time = g.t_final * node / N;
+      if (node > N || std::abs(s.t - node_time) > 1e-9 * g.t_final) continue;
+      const Eigen::VectorXd x = m.stateFromBodySpeeds(s.engine_speed, s.body_speeds, s.torsion, s.wheel_speed);
+      solution.replay_state_error =
+          std::max(solution.replay_state_error, (x - g.X.col(node)).cwiseQuotient(scale).cwiseAbs().maxCoeff());
+      ++node;
+    }
+    if (node != N + 1) solution.replay_message = "the replay met " + std::to_string(node) + " of the nodes";
+  } catch (const std::exception& e) {
+    solution.replay_message = e.what();
+    solution.replay_state_error = std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 double ShiftOptimizer::synchronisationTime(const SampledTrajectory& tr, const PowertrainPhaseModel& m, int off_going) {

@@ -16,6 +16,7 @@
 // locked element, and the trajectory sampled at every RK4 step.
 
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -32,8 +33,16 @@ struct UnsafeStepError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// Where the shift ends (MODEL.md §3): at the target gear's steady point (the paper's
+/// x(t_f) = x_T), or at synchronisation, followed by the target gear locked and settling to its
+/// steady point over ShiftProblem::settleHorizon(); min T then minimises the synchronisation time.
+enum class ShiftEnd { Steady, Sync };
+const char* toString(ShiftEnd end);
+
 struct ShiftSolveOptions {
+  ShiftEnd end = ShiftEnd::Steady;
   int intervals = 50;
+  int settle_intervals = 25;  ///< intervals of the settle phase (ShiftEnd::Sync)
   /// RK4 steps per interval M. 0 (the default) chooses them: at least kMinimumSubsteps, and
   /// enough that every step resolves the phase's fastest mode (ShiftProblem::largestSafeStep)
   /// at the solution's duration. A given M is kept, and the duration is then capped so that
@@ -59,8 +68,10 @@ struct SampledTrajectory {
 struct ShiftSolution {
   ShiftObjective objective = ShiftObjective::MinTime;
   ocp::SolverResult solver;
-  ocp::GridTrajectory grid;
-  /// The shift's duration t_f: with steady ends (the paper's x(t_f) = x_T), the time at which
+  ocp::GridTrajectory grid;          ///< the inertia phase
+  ocp::GridTrajectory settle_grid;   ///< the settle phase in the target gear (ShiftEnd::Sync), or empty
+  int settle_substeps = 0;
+  /// The inertia phase's duration t_f: with steady ends (the paper's x(t_f) = x_T), the time at which
   /// the whole powertrain has reached the target gear's steady point.
   double duration = 0.0;
   /// Synchronisation: from this time on every on-coming element's slip stays within
@@ -75,6 +86,15 @@ struct ShiftSolution {
   static constexpr double kSyncSlipFraction = 1e-2;
   double jerk_integral = 0.0;
   std::vector<double> dissipated_energy;  ///< per slipping element [J]
+  /// The controls replayed as prescribed torques by the simulator's adaptive Dormand–Prince
+  /// integrator (steps ending at every node, tolerance 1e-10), independent of the NLP's RK4:
+  /// per slipping element, ∫min(0, −tau·slip) dt [J] (<= 0; zero when friction never motors)
+  /// and the largest node-state error of the replay relative to the states' scales.
+  std::vector<double> replay_negative_dissipation;
+  double replay_state_error = 0.0;
+  std::string replay_message;  ///< why there is no replay (it left a table), or empty
+  /// max over elements of −replay_negative_dissipation / dissipated_energy.
+  double worstNegativeDissipationFraction() const;
   std::vector<double> peak_reaction;      ///< per locked element [N·m]
   SampledTrajectory trajectory;
   int substeps = 0;  ///< M used
@@ -113,8 +133,10 @@ class ShiftOptimizer {
   /// The grid trajectory `coarse` on `intervals` intervals: states linear between the coarse
   /// nodes, each fine interval taking the control of the coarse interval holding its midpoint.
   static ocp::GridTrajectory resample(const ocp::GridTrajectory& coarse, int intervals);
-  /// Metrics and samples of a primal solution w (any objective).
+  /// Metrics and samples of a primal solution w (any objective), and its replay.
   void evaluate(ShiftSolution& solution) const;
+  /// The replay of ShiftSolution::replay_negative_dissipation.
+  void replay(ShiftSolution& solution) const;
   /// The synchronisation time of a sampled trajectory (ShiftSolution::sync_time); the on-coming
   /// elements are the model's slipping elements after the first `off_going`.
   static double synchronisationTime(const SampledTrajectory& trajectory, const PowertrainPhaseModel& model, int off_going);
@@ -128,11 +150,19 @@ class ShiftOptimizer {
                           const std::string& mu_strategy);
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
   Eigen::VectorXd linearStart(double duration) const;
+  /// The NLP of one solve (one phase, or the inertia and settle phases) and its layout.
+  struct Transcription;
+  Transcription transcribe(ShiftObjective objective, double duration, double longest, int substeps) const;
+  Eigen::VectorXd pack(const ocp::GridTrajectory& inertia, const ocp::GridTrajectory* settle) const;
   /// M for a shift of this duration (options_.substeps when given).
   int substepsFor(double duration) const;
 
   const ShiftProblem& problem_;
   ShiftSolveOptions options_;
+  /// With ShiftEnd::Sync, min A settles over the settle duration of the min T it starts from
+  /// (the front compares shifts over one horizon, the one the fastest shift needs), or over
+  /// ShiftProblem::settleHorizon() when it starts from nothing.
+  double settle_for_min_jerk_ = 0.0;
 };
 
 }  // namespace atshift

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <Eigen/QR>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "atshift/shift/shift_stage_function.hpp"
@@ -100,11 +101,13 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, d
     sigma_[k] = (per_unit >= 0.0) == (input >= 0.0) ? 1.0 : -1.0;
   }
 
+  target_model_ = std::make_shared<PowertrainPhaseModel>(PowertrainPhaseModel::inGear(powertrain, shift.to, grade_percent));
   fastest_mode_ = fastestModeOver({{x_initial_, u_initial_}, {x_final_, u_final_}});
   time_scale_ = estimateTimeScale();
+  settle_horizon_ = time_scale_;
 }
 
-double ShiftProblem::estimateTimeScale() const {
+double ShiftProblem::estimateTimeScale() {
   // Two time scales of the shift, from the model at the start: the inertia phase, each
   // on-coming slip closed by its element at full capacity with the off-going elements open and
   // the fuel cut; and the engine's way to its target speed at its fastest (no fuel when it must
@@ -124,6 +127,7 @@ double ShiftProblem::estimateTimeScale() const {
     const double rate = data.jacobian.row(nx + y.slip(k)).head(nx).dot(f);
     if (slip * rate < 0.0) scale = std::max(scale, -slip / rate);
   }
+  sync_scale_ = scale;
   const double dw_e = x_final_[PhaseState::engineSpeed()] - x_initial_[PhaseState::engineSpeed()];
   u[0] = dw_e < 0.0 ? 0.0 : powertrain_->engine.fuelMax();
   m.calc(data, x_initial_, u, TableBounds::Extend);
@@ -132,7 +136,100 @@ double ShiftProblem::estimateTimeScale() const {
   // Neither moves the right way at the start (a shift the estimates cannot see into): the
   // drive shaft's period is then the only time scale at hand.
   if (!(scale > 0.0)) scale = 2.0 * M_PI / fastest_mode_;
+  if (!(sync_scale_ > 0.0)) sync_scale_ = scale;
   return scale;
+}
+
+ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settle) const {
+  // The target gear, locked, from synchronisation to its steady point: fuel is the only
+  // control, and every engaged element (the on-coming ones included) must hold.
+  const PowertrainPhaseModel& g = *target_model_;
+  const Powertrain& pt = *powertrain_;
+  const Gearbox& box = pt.gearbox;
+  const PhaseOutputs& y = g.outputs();
+  const int nx = g.nx();
+  ocp::OcpProblem p;
+  p.stage = std::make_shared<ShiftStageFunction>(target_model_);
+  p.x_lower = Eigen::VectorXd::Constant(nx, -ocp::kInfinity);
+  p.x_upper = Eigen::VectorXd::Constant(nx, ocp::kInfinity);
+  p.x_lower[PhaseState::engineSpeed()] = pt.engine.speedMin();
+  p.x_upper[PhaseState::engineSpeed()] = pt.engine.speedMax();
+  p.u_lower = Eigen::VectorXd::Zero(1);
+  p.u_upper = Eigen::VectorXd::Constant(1, pt.engine.fuelMax());
+  p.path_constraints.push_back({nx + y.fullLoadMargin(), -ocp::kInfinity, 0.0});
+  p.path_constraints.push_back({nx + y.speedRatio(), pt.torque_converter.phiMin(), pt.torque_converter.phiMax(), true});
+  for (int l = 0; l < y.L; ++l) {
+    const double cap = box.elements[g.locked()[l]].capacity;
+    p.path_constraints.push_back({nx + y.reactionTorque(l), -cap, cap});
+  }
+  p.x_initial = Eigen::VectorXd::Constant(nx, std::numeric_limits<double>::quiet_NaN());
+  p.x_final = end_.state;
+  if (objective == ShiftObjective::MinJerk) {
+    // min A compares shifts over the same horizon: a fixed one (a longer settle would always
+    // have less jerk).
+    p.integrand = {{nx + y.jerk(), 1.0}};
+    p.t_final_lower = p.t_final_upper = settle > 0.0 ? settle : settle_horizon_;
+  } else {
+    // min T minimises the synchronisation time; the settle phase takes what it needs, and a
+    // tie-break makes that as short as it can be without trading sync time for it.
+    p.time_weight = kSettleTieBreak;
+    p.t_final_lower = durationLower();
+    p.t_final_upper = durationUpper();
+  }
+  p.x_scale = end_.state.cwiseAbs().cwiseMax(1e-6);
+  for (int i = 0; i < nx; ++i)
+    if (!(p.x_scale[i] > 1e-6)) p.x_scale[i] = 1.0;
+  p.u_scale = Eigen::VectorXd::Constant(1, pt.engine.fuelMax() / 3.0);
+  p.t_scale = settle_horizon_;
+  return p;
+}
+
+ocp::LinearJunction ShiftProblem::synchronisation() const {
+  // At the switch every on-coming slip is zero (rows of the slips' constant state gradient) and
+  // the target gear's state takes the inertia phase's: x_gear = P·x_shift, with P read off
+  // stateFromBodySpeeds, which is linear in the speeds (w = G·q in the inertia phase).
+  const PowertrainPhaseModel& m = *model_;
+  const PowertrainPhaseModel& g = *target_model_;
+  const int nx = m.nx(), n_off = static_cast<int>(shift_.off_going.size()), s = m.state().s;
+  PhaseModelData data = m.createData();
+  m.calcDiff(data, x_initial_, u_initial_, TableBounds::Extend);
+  Eigen::MatrixXd slips(s - n_off, nx);
+  for (int k = n_off; k < s; ++k) slips.row(k - n_off) = data.jacobian.row(nx + m.outputs().slip(k)).head(nx);
+  ocp::LinearJunction junction = ocp::endCondition(slips, Eigen::VectorXd::Zero(s - n_off), g.nx());
+  Eigen::MatrixXd P(g.nx(), nx);
+  for (int j = 0; j < nx; ++j) {
+    const Eigen::VectorXd e = Eigen::VectorXd::Unit(nx, j);
+    const Eigen::VectorXd speeds = m.speedMap() * e.segment(1, m.state().d);
+    P.col(j) = g.stateFromBodySpeeds(e[PhaseState::engineSpeed()], speeds, e[m.state().torsion()], e[m.state().wheelSpeed()]);
+  }
+  return junction.append(ocp::stateMap(P, Eigen::VectorXd::Zero(g.nx())));
+}
+
+ocp::MultiPhaseProblem ShiftProblem::syncEnded(ShiftObjective objective, double duration, double longest,
+                                               const ocp::MultipleShootingOptions& inertia,
+                                               const ocp::MultipleShootingOptions& settle_options, double settle) const {
+  ocp::MultiPhaseProblem problem;
+  ocp::OcpProblem first = ocp(objective, duration, longest);
+  first.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
+  if (first.freeFinalTime()) {
+    // Synchronisation alone can be much faster than the whole shift (the turbine is light and
+    // the converter lets the engine lag): its lower bound comes from its own time scale.
+    first.t_final_lower = std::min(sync_scale_, time_scale_) / kDurationRange;
+    first.t_scale = std::min(sync_scale_, time_scale_);
+  }
+  problem.objective_scale = first.objective_scale;
+  problem.phases.push_back({std::move(first), inertia});
+  problem.phases.push_back({settlePhase(objective, settle), settle_options});
+  problem.junctions.push_back(synchronisation());
+  return problem;
+}
+
+ocp::GridTrajectory ShiftProblem::settleGuess(int intervals) const {
+  ocp::GridTrajectory g;
+  g.X = end_.state.replicate(1, intervals + 1);
+  g.U = Eigen::MatrixXd::Constant(1, intervals, end_.fuel);
+  g.t_final = settle_horizon_;
+  return g;
 }
 
 double ShiftProblem::fastestModeOver(const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& points) const {

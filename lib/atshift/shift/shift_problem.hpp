@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "atshift/gearbox/gear_table.hpp"
+#include "atshift/ocp/multi_phase_problem.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
 #include "atshift/powertrain/operating_point.hpp"
@@ -84,6 +85,33 @@ class ShiftProblem {
   double gradePercent() const { return grade_percent_; }
   std::string label() const;
 
+  /// The shift ended at synchronisation (`--end sync`): phase 0 the inertia phase of ocp()
+  /// with a free end, joined at the switch by synchronisation() to phase 1, settlePhase(): the
+  /// target gear locked for settleHorizon() seconds, to its steady point. `duration` fixes the
+  /// synchronisation time for MinJerk; a min T minimises it.
+  /// `settle` fixes the settle phase's duration for MinJerk (0: settleHorizon()).
+  ocp::MultiPhaseProblem syncEnded(ShiftObjective objective, double duration, double longest,
+                                   const ocp::MultipleShootingOptions& inertia,
+                                   const ocp::MultipleShootingOptions& settle_options, double settle = 0.0) const;
+  /// The target gear locked, its reactions within capacity, fuel the control, ending at its
+  /// steady point; MinJerk counts its jerk over a fixed `settle` (0: settleHorizon()).
+  ocp::OcpProblem settlePhase(ShiftObjective objective, double settle = 0.0) const;
+  /// At the switch: every on-coming slip zero, and the target gear's state mapped from the
+  /// inertia phase's (rows A·x_shift + B·x_gear = 0).
+  ocp::LinearJunction synchronisation() const;
+  /// The settle phase's guess: at the target steady point throughout.
+  ocp::GridTrajectory settleGuess(int intervals) const;
+  /// How long the target gear is given to settle after synchronisation in min A [s]: fixed, so
+  /// that min A compares shifts over the same horizon. By default the shift's time scale (the
+  /// engine's way to its target speed at its fastest). In min T the settle phase is free
+  /// within the duration bounds, weighted by kSettleTieBreak behind the synchronisation time.
+  static constexpr double kSettleTieBreak = 1e-3;
+  double settleHorizon() const { return settle_horizon_; }
+  void setSettleHorizon(double seconds) { settle_horizon_ = seconds; }
+  /// The inertia phase's own time scale: each on-coming slip closed at full capacity [s].
+  double syncScale() const { return sync_scale_; }
+  const PowertrainPhaseModel& targetModel() const { return *target_model_; }
+
   /// The OCP for an objective; `duration` fixes t_f for MinJerk (ignored otherwise);
   /// `longest` caps a free duration below durationUpper() (a step limit of the integrator).
   ocp::OcpProblem ocp(ShiftObjective objective, double duration = 0.0, double longest = ocp::kInfinity) const;
@@ -98,8 +126,10 @@ class ShiftProblem {
   OperatingPoint start_, end_;
   Eigen::VectorXd x_initial_, x_final_, u_initial_, u_final_;
   std::vector<double> sigma_;
-  double time_scale_ = 0.0, fastest_mode_ = 0.0;
-  double estimateTimeScale() const;
+  std::shared_ptr<const PowertrainPhaseModel> target_model_;  // gear `to`, locked
+  double time_scale_ = 0.0, fastest_mode_ = 0.0, settle_horizon_ = 0.0;
+  double sync_scale_ = 0.0;
+  double estimateTimeScale();
   double fastestModeOver(const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& points) const;
 };
 

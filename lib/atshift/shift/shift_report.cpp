@@ -80,11 +80,18 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("status").value(ocp::toString(s.solver.status)).key("converged").value(s.converged());
   json.key("objective_value").value(s.solver.objective);
   json.key("shift_duration_s").value(s.duration);
+  json.key("end").value(toString(options.end));
+  if (options.end == ShiftEnd::Sync) json.key("settle_horizon_s").value(problem.settleHorizon());
   json.key("sync_time_s").value(s.sync_time).key("settling_time_s").value(s.settling_time);
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(s.jerk_integral);
   json.key("energy_dissipated_J").beginObject();
   for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.dissipated_energy[k]);
+  json.endObject().key("replay").beginObject().key("negative_dissipation_J").beginObject();
+  for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.replay_negative_dissipation[k]);
+  json.endObject().key("worst_negative_fraction").value(s.worstNegativeDissipationFraction());
+  json.key("node_state_error").value(s.replay_state_error);
+  if (!s.replay_message.empty()) json.key("message").value(s.replay_message);
   json.endObject().key("peak_reaction_torque_Nm").beginObject();
   for (int l = 0; l < m.outputs().L; ++l) json.key(box.elements[m.locked()[l]].name).value(s.peak_reaction[l]);
   json.endObject();
