@@ -6,28 +6,23 @@
 
 #include "atshift/gearbox/gearbox_loader.hpp"
 #include "atshift/gearbox/ratio_fit.hpp"
+#include "support/finite_difference.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
 namespace {
 
 TEST(RatioFit, JacobianMatchesCentralDifferences) {
+  testing::DifferenceChecker checker("d(gear ratios)/d(alpha)");
   for (const std::string& file : testing::allGearboxFiles()) {
-    SCOPED_TRACE(file);
     const Gearbox gearbox = loadGearbox(file);
     const Eigen::VectorXd alpha = setRatios(gearbox);
     Eigen::MatrixXd J;
     gearRatiosForAlpha(gearbox, alpha, &J);
-    const double h = 1e-6;
-    for (int j = 0; j < alpha.size(); ++j) {
-      Eigen::VectorXd up = alpha, down = alpha;
-      up[j] += h;
-      down[j] -= h;
-      const Eigen::VectorXd fd = (gearRatiosForAlpha(gearbox, up) - gearRatiosForAlpha(gearbox, down)) / (2 * h);
-      EXPECT_LE((fd - J.col(j)).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + J.col(j).cwiseAbs().maxCoeff()))
-          << "set " << gearbox.gearsets[j].name;
-    }
+    checker.jacobian(
+        file, [&](const Eigen::VectorXd& a) { return gearRatiosForAlpha(gearbox, a); }, alpha, alpha.cwiseAbs(), J);
   }
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST(RatioFit, RecoversKnownAlphasFromTheirRatios) {

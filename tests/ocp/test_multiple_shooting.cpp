@@ -194,11 +194,15 @@ class NlpDerivatives : public ::testing::Test {
 };
 
 TEST_F(NlpDerivatives, GradientAndJacobianMatchCentralDifferences) {
-  testing::expectGradientAndJacobianMatchDifferences(*nlp, w, 1e-6, 1e-6);
+  testing::DifferenceChecker checker("objective gradient and constraint Jacobian");
+  testing::checkGradientAndJacobian(checker, *nlp, w, testing::gridScales(*nlp, nlp->unpack(w)));
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST_F(NlpDerivatives, HessianOfLagrangianMatchesDifferencesOfItsGradient) {
-  testing::expectHessianMatchesDifferences(*nlp, w, 0.8, lambda, 1e-5, 1e-5);
+  testing::DifferenceChecker checker("Hessian of the Lagrangian");
+  testing::checkHessian(checker, *nlp, w, 0.8, lambda, testing::gridScales(*nlp, nlp->unpack(w)));
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 }  // namespace

@@ -115,17 +115,23 @@ TEST(CubicSpline, DerivativesMatchCentralDifferences) {
   const std::vector<double> x{500, 600, 800, 1000, 1200, 1400, 1600, 1800, 2000, 2100, 2200};
   const std::vector<double> y{1000, 1400, 2000, 2525, 2525, 2500, 2300, 1950, 1600, 1250, 600};
   const CubicSpline spline(x, y);
+  testing::DifferenceChecker checker("spline derivatives");
   for (double q = 505.0; q < 2200.0; q += 37.3) {
     const Derivatives1D s = spline.evaluate(q);
-    const double h = testing::centralStep(q);
-    EXPECT_TRUE(testing::closeRelative(
-        s.first, testing::centralDifference([&](double v) { return spline.value(v); }, q, h), 1e-6))
-        << "q = " << q;
-    EXPECT_TRUE(testing::closeRelative(
-        s.second, testing::centralDifference([&](double v) { return spline.evaluate(v).first; }, q, h),
-        1e-6))
-        << "q = " << q;
+    const std::string at = "q = " + std::to_string(q);
+    checker.derivative(at + ", first", [&](double v) { return spline.value(v); }, q, q, s.first);
+    checker.derivative(at + ", second", [&](double v) { return spline.evaluate(v).first; }, q, q, s.second);
   }
+  // Across each interior knot (the third derivative jumps there): steps straddle it.
+  for (std::size_t i = 1; i + 1 < x.size(); ++i)
+    for (double offset : {-0.01, 0.0, 0.013}) {
+      const double q = x[i] + offset;
+      const Derivatives1D s = spline.evaluate(q);
+      const std::string at = "knot " + std::to_string(i) + " + " + std::to_string(offset);
+      checker.derivative(at + ", first", [&](double v) { return spline.value(v); }, q, q, s.first);
+      checker.derivative(at + ", second", [&](double v) { return spline.evaluate(v).first; }, q, q, s.second);
+    }
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST(CubicSpline, CheckedQueriesOutsideTheTableThrowNamingTheTable) {

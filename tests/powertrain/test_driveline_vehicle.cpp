@@ -28,11 +28,12 @@ TEST(Driveline, ShaftEquationsNineteenToTwentyOne) {
 
 TEST(Driveline, WheelTorqueGradientMatchesCentralDifferences) {
   const DrivelineModel shaft(testing::referenceDriveline());
-  const Eigen::Vector3d x(2e-3, 45.0, 2.1);
+  const Eigen::Vector3d x(2e-3, 45.0, 2.1), scales(2e-2, 45.0, 2.1);
   const Derivatives<3> d = shaft.wheelTorqueDerivatives(x(0), x(1), x(2));
-  EXPECT_TRUE(testing::closeRelative(
-      d.gradient, testing::centralGradient<3>([&](const Eigen::Vector3d& v) { return shaft.wheelTorque(v(0), v(1), v(2)); }, x),
-      1e-7));
+  testing::DifferenceChecker checker("wheel torque gradient");
+  checker.gradient<3>("T_w", [&](const Eigen::Vector3d& v) { return shaft.wheelTorque(v(0), v(1), v(2)); }, x, scales,
+                      d.gradient);
+  EXPECT_TRUE(checker.notVacuous());
   EXPECT_TRUE(d.hessian.isZero());
 }
 
@@ -68,25 +69,23 @@ TEST(Vehicle, SpeedConversions) {
 
 TEST(Vehicle, DerivativesMatchCentralDifferences) {
   const VehicleModel car(testing::referenceVehicle());
+  testing::DifferenceChecker checker("vehicle derivatives");
   for (double grade : {-8.0, 0.0, 12.0}) {
     const double theta = gradeAngleFromPercent(grade);
     for (double w = 0.3; w < 40.0; w *= 1.7) {
+      const std::string at = "grade " + std::to_string(grade) + ", w_w " + std::to_string(w);
       const Derivatives1D load = car.roadLoadTorque(w, theta);
-      const double h = testing::centralStep(w);
-      EXPECT_TRUE(testing::closeRelative(
-          load.first, testing::centralDifference([&](double v) { return car.roadLoadTorque(v, theta).value; }, w, h), 1e-6));
-      EXPECT_TRUE(testing::closeRelative(
-          load.second, testing::centralDifference([&](double v) { return car.roadLoadTorque(v, theta).first; }, w, h), 1e-6));
-      const Eigen::Vector2d x(25000.0, w);
+      checker.derivative(at + ", load'", [&](double v) { return car.roadLoadTorque(v, theta).value; }, w, w, load.first);
+      checker.derivative(at + ", load''", [&](double v) { return car.roadLoadTorque(v, theta).first; }, w, w, load.second);
+      const Eigen::Vector2d x(25000.0, w), scales(25000.0, w);
       const auto eval = [&](const Eigen::Vector2d& v) { return car.wheelAcceleration(v(0), v(1), theta); };
       const Derivatives<2> d = eval(x);
-      EXPECT_TRUE(testing::closeRelative(
-          d.gradient, testing::centralGradient<2>([&](const Eigen::Vector2d& v) { return eval(v).value; }, x), 1e-6, 1e-3));
-      EXPECT_TRUE(testing::closeRelative(
-          d.hessian, testing::centralJacobian<2>([&](const Eigen::Vector2d& v) { return Eigen::Vector2d(eval(v).gradient); }, x),
-          1e-6, 1e-6));
+      checker.gradient<2>(at + ", dw_w/dt", [&](const Eigen::Vector2d& v) { return eval(v).value; }, x, scales, d.gradient);
+      checker.jacobianOf<2>(at + ", dw_w/dt Hessian", [&](const Eigen::Vector2d& v) { return Eigen::Vector2d(eval(v).gradient); },
+                            x, scales, d.hessian);
     }
   }
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST(DrivelineDynamics, StateEquationsAndJacobianMatchCentralDifferences) {
@@ -94,7 +93,7 @@ TEST(DrivelineDynamics, StateEquationsAndJacobianMatchCentralDifferences) {
   const VehicleModel car(testing::referenceVehicle());
   const double theta = gradeAngleFromPercent(5.0);
   // Variables (x_flex, w_w, w_out), as the Jacobian's columns.
-  const Eigen::Vector3d z(3e-3, 2.0, 41.0);
+  const Eigen::Vector3d z(3e-3, 2.0, 41.0), scales(2e-2, 2.0, 41.0);
   const auto f = [&](const Eigen::Vector3d& v) {
     Eigen::Vector2d xdot;
     drivelineDynamics(shaft, car, v.head<2>(), v(2), theta, xdot);
@@ -110,22 +109,16 @@ TEST(DrivelineDynamics, StateEquationsAndJacobianMatchCentralDifferences) {
   const Eigen::Matrix<double, 2, 3> jac = big.block<2, 3>(1, 2);
   EXPECT_EQ(big(0, 0), 99.0);
   EXPECT_EQ(big(3, 5), 99.0);
-  Eigen::Matrix<double, 2, 3> numeric;
-  for (int i = 0; i < 3; ++i) {
-    const double h = testing::centralStep(z(i));
-    Eigen::Vector3d zp = z, zm = z;
-    zp(i) += h;
-    zm(i) -= h;
-    numeric.col(i) = (f(zp) - f(zm)) / (2.0 * h);
-  }
-  EXPECT_TRUE(testing::closeRelative(jac, numeric, 1e-6, 1e-3));
+  testing::DifferenceChecker checker("driveline state equations");
+  checker.jacobianOf<3>("d(x_flex, w_w)'/d(x_flex, w_w, w_out)", f, z, scales, jac);
   // Second derivative of the wheel-speed row with respect to w_w.
   const auto dfdww = [&](double w) {
     Eigen::Matrix<double, 2, 3> j;
     drivelineDynamicsJacobian(shaft, car, Eigen::Vector2d(z(0), w), z(2), theta, j);
     return j(1, 1);
   };
-  EXPECT_TRUE(testing::closeRelative(f1_ww, testing::centralDifference(dfdww, z(1), testing::centralStep(z(1))), 1e-6, 1e-9));
+  checker.derivative("d2(dw_w/dt)/dw_w2", dfdww, z(1), z(1), f1_ww);
+  EXPECT_TRUE(checker.notVacuous());
   EXPECT_LT(f1_ww, 0.0);
 }
 

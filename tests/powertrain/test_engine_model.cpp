@@ -47,40 +47,34 @@ TEST(EngineModel, FullLoadCurveIsTheTableOverRpm) {
 
 TEST(EngineModel, DerivativesMatchCentralDifferences) {
   const EngineModel engine(testing::referenceEngine());
+  testing::DifferenceChecker checker("engine derivatives");
   for (double rpm = 520.0; rpm < 2200.0; rpm += 61.7) {
     const double w = rpm * kRpmToRadPerSecond;
-    const double h = testing::centralStep(w);
+    const std::string at = std::to_string(rpm) + " rpm";
     // Friction (2b).
     const Derivatives1D fr = engine.frictionTorque(w);
-    EXPECT_TRUE(testing::closeRelative(
-        fr.first, testing::centralDifference([&](double v) { return engine.frictionTorque(v).value; }, w, h), 1e-7));
-    EXPECT_TRUE(testing::closeRelative(
-        fr.second, testing::centralDifference([&](double v) { return engine.frictionTorque(v).first; }, w, h), 1e-7));
+    checker.derivative(at + ", friction'", [&](double v) { return engine.frictionTorque(v).value; }, w, w, fr.first);
+    checker.derivative(at + ", friction''", [&](double v) { return engine.frictionTorque(v).first; }, w, w, fr.second);
     // Full-load curve, chain rule rpm -> rad/s.
     const Derivatives1D full = engine.maxNetTorque(w);
-    EXPECT_TRUE(testing::closeRelative(
-        full.first, testing::centralDifference([&](double v) { return engine.maxNetTorque(v).value; }, w, h), 1e-6))
-        << rpm << " rpm";
-    EXPECT_TRUE(testing::closeRelative(
-        full.second, testing::centralDifference([&](double v) { return engine.maxNetTorque(v).first; }, w, h), 1e-6))
-        << rpm << " rpm";
+    checker.derivative(at + ", full load'", [&](double v) { return engine.maxNetTorque(v).value; }, w, w, full.first);
+    checker.derivative(at + ", full load''", [&](double v) { return engine.maxNetTorque(v).first; }, w, w, full.second);
     // Net torque and full-load margin in (w_e, u_f).
     for (double u_f : {0.0, 120.0, 300.0}) {
-      const Eigen::Vector2d x(w, u_f);
+      const Eigen::Vector2d x(w, u_f), scales(w, 150.0);
       for (int which = 0; which < 2; ++which) {
         const auto eval = [&](const Eigen::Vector2d& v) {
           return which == 0 ? engine.netTorque(v(0), v(1)) : engine.fullLoadMargin(v(0), v(1));
         };
         const Derivatives<2> d = eval(x);
-        EXPECT_TRUE(testing::closeRelative(
-            d.gradient, testing::centralGradient<2>([&](const Eigen::Vector2d& v) { return eval(v).value; }, x), 1e-6))
-            << rpm << " rpm, u_f " << u_f << ", function " << which;
-        EXPECT_TRUE(testing::closeRelative(
-            d.hessian, testing::centralJacobian<2>([&](const Eigen::Vector2d& v) { return Eigen::Vector2d(eval(v).gradient); }, x), 1e-6))
-            << rpm << " rpm, u_f " << u_f << ", function " << which;
+        const std::string label = at + ", u_f " + std::to_string(u_f) + (which == 0 ? ", net torque" : ", margin");
+        checker.gradient<2>(label, [&](const Eigen::Vector2d& v) { return eval(v).value; }, x, scales, d.gradient);
+        checker.jacobianOf<2>(label + " Hessian", [&](const Eigen::Vector2d& v) { return Eigen::Vector2d(eval(v).gradient); },
+                              x, scales, d.hessian);
       }
     }
   }
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST(EngineModel, RejectsParametersBuiltInCodeOutsideTheLimits) {

@@ -40,40 +40,38 @@ TEST(TorqueConverter, TurbineTorqueScalesWithSpeedSquaredTheErratumOnFive) {
 
 TEST(TorqueConverter, DerivativesMatchCentralDifferences) {
   const TorqueConverterModel tc(testing::referenceConverter());
+  testing::DifferenceChecker checker("converter derivatives");
   for (double rpm : {650.0, 1000.0, 1450.0, 2050.0}) {
     const double w_e = rpm * kRpmToRadPerSecond;
     for (double phi = 0.013; phi < 1.29; phi += 0.0571) {
-      const Eigen::Vector2d x(w_e, phi * w_e);
+      const Eigen::Vector2d x(w_e, phi * w_e), scales(w_e, w_e);
       for (int which = 0; which < 2; ++which) {
         const auto eval = [&](const Eigen::Vector2d& v) {
           return which == 0 ? tc.pumpTorque(v(0), v(1)) : tc.turbineTorque(v(0), v(1));
         };
         const Derivatives<2> d = eval(x);
-        EXPECT_TRUE(testing::closeRelative(
-            d.gradient,
-            testing::centralGradient<2>([&](const Eigen::Vector2d& v) { return eval(v).value; }, x), 1e-6))
-            << (which ? "T_t" : "T_p") << " at " << rpm << " rpm, phi " << phi;
-        EXPECT_TRUE(testing::closeRelative(
-            d.hessian,
-            testing::centralJacobian<2>([&](const Eigen::Vector2d& v) { return Eigen::Vector2d(eval(v).gradient); }, x),
-            1e-6))
-            << (which ? "T_t" : "T_p") << " at " << rpm << " rpm, phi " << phi;
+        const std::string label = std::string(which ? "T_t" : "T_p") + " at " + std::to_string(rpm) + " rpm, phi " +
+                                  std::to_string(phi);
+        checker.gradient<2>(label, [&](const Eigen::Vector2d& v) { return eval(v).value; }, x, scales, d.gradient);
+        checker.jacobianOf<2>(label + " Hessian", [&](const Eigen::Vector2d& v) { return Eigen::Vector2d(eval(v).gradient); },
+                              x, scales, d.hessian);
         EXPECT_NEAR(d.hessian(0, 1), d.hessian(1, 0), 1e-14);
       }
     }
   }
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST(TorqueConverter, TurbineTableProductDerivativesMatchCentralDifferences) {
   const TorqueConverterModel tc(testing::referenceConverter());
+  testing::DifferenceChecker checker("MP1000·xi derivatives");
   for (double phi = 0.011; phi < 1.29; phi += 0.0437) {
     const Derivatives1D n = tc.turbineTorqueAt1000(phi);
-    const double h = testing::centralStep(phi);
-    EXPECT_TRUE(testing::closeRelative(
-        n.first, testing::centralDifference([&](double p) { return tc.turbineTorqueAt1000(p).value; }, phi, h), 1e-6));
-    EXPECT_TRUE(testing::closeRelative(
-        n.second, testing::centralDifference([&](double p) { return tc.turbineTorqueAt1000(p).first; }, phi, h), 1e-6));
+    const std::string at = "phi " + std::to_string(phi);
+    checker.derivative(at + ", first", [&](double p) { return tc.turbineTorqueAt1000(p).value; }, phi, 1.0, n.first);
+    checker.derivative(at + ", second", [&](double p) { return tc.turbineTorqueAt1000(p).first; }, phi, 1.0, n.second);
   }
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST(TorqueConverter, OutOfTableAndStandingEngineAreErrorsInSimulation) {

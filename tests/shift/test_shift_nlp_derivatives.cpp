@@ -32,8 +32,14 @@ TEST(ShiftNlpDerivatives, ExactDerivativesMatchFiniteDifferences) {
       const Eigen::VectorXd w = nlp.pack(guess);
       Eigen::VectorXd lambda(nlp.numConstraints());
       for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
-      testing::expectGradientAndJacobianMatchDifferences(nlp, w, 1e-7, 2e-5);
-      testing::expectHessianMatchesDifferences(nlp, w, 0.7, lambda, 1e-6, 2e-4);
+      // Steps relative to each state's and control's size over the grid (x_flex ~ 0.01 beside
+      // w_e ~ 150 and tau ~ 1000).
+      const Eigen::VectorXd scales = testing::gridScales(nlp, guess);
+      testing::DifferenceChecker first("gradient and Jacobian"), second("Hessian of the Lagrangian");
+      testing::checkGradientAndJacobian(first, nlp, w, scales);
+      testing::checkHessian(second, nlp, w, 0.7, lambda, scales);
+      EXPECT_TRUE(first.notVacuous());
+      EXPECT_TRUE(second.notVacuous());
     }
   }
 }

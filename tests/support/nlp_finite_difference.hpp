@@ -1,13 +1,15 @@
 #pragma once
-// Finite-difference checks of an Nlp's exact derivatives: the objective gradient, the
-// constraint Jacobian (central differences of f and g), and the Hessian of the Lagrangian
-// (central differences of the exact Lagrangian gradient). Shared by the OCP layer's tests
-// and the shift problems' tests.
+// Finite-difference checks of an Nlp's exact derivatives with the per-entry checker of
+// finite_difference.hpp: the objective gradient and the constraint Jacobian (differences of
+// [f; g]), and the Hessian of the Lagrangian (differences of the exact Lagrangian gradient).
+// Shared by the OCP layer's tests and the shift problems' tests.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 
+#include "atshift/ocp/multiple_shooting.hpp"
 #include "atshift/ocp/nlp.hpp"
+#include "support/finite_difference.hpp"
 
 namespace atshift::testing {
 
@@ -19,29 +21,49 @@ inline Eigen::MatrixXd denseJacobian(ocp::Nlp& nlp, const Eigen::VectorXd& w) {
   return J;
 }
 
-/// Relative step h·max(1, |w_j|); tolerance tol·(1 + |exact|) per entry.
-inline void expectGradientAndJacobianMatchDifferences(ocp::Nlp& nlp, const Eigen::VectorXd& w, double h, double tol) {
-  const int n = nlp.numVariables(), m = nlp.numConstraints();
-  Eigen::VectorXd grad(n);
-  nlp.objectiveGradient(w, grad);
-  const Eigen::MatrixXd J = denseJacobian(nlp, w);
-  Eigen::VectorXd gp(m), gm(m);
-  for (int j = 0; j < n; ++j) {
-    const double step = h * std::max(1.0, std::abs(w[j]));
-    Eigen::VectorXd wp = w, wm = w;
-    wp[j] += step;
-    wm[j] -= step;
-    const double fd_f = (nlp.objective(wp) - nlp.objective(wm)) / (2 * step);
-    EXPECT_NEAR(grad[j], fd_f, tol * (1 + std::abs(grad[j]))) << "gradient " << j;
-    nlp.constraints(wp, gp);
-    nlp.constraints(wm, gm);
-    const Eigen::VectorXd fd = (gp - gm) / (2 * step);
-    for (int i = 0; i < m; ++i) EXPECT_NEAR(J(i, j), fd[i], tol * (1 + std::abs(J(i, j)))) << "Jacobian row " << i << " col " << j;
-  }
+/// Typical magnitude of each variable of a multiple-shooting NLP from a trajectory on its grid:
+/// per state and per control the largest |value| over the grid (1 for a row that is all zero),
+/// and t_final for every copy of the duration.
+inline Eigen::VectorXd gridScales(const ocp::MultipleShooting& nlp, const ocp::GridTrajectory& trajectory) {
+  const auto rowMax = [](const Eigen::MatrixXd& M) {
+    Eigen::VectorXd m = M.cwiseAbs().rowwise().maxCoeff();
+    for (Eigen::Index i = 0; i < m.size(); ++i)
+      if (!(m[i] > 0.0)) m[i] = 1.0;
+    return m;
+  };
+  ocp::GridTrajectory scale;
+  scale.X = rowMax(trajectory.X).replicate(1, trajectory.X.cols());
+  scale.U = rowMax(trajectory.U).replicate(1, trajectory.U.cols());
+  scale.t_final = std::abs(trajectory.t_final) > 0.0 ? std::abs(trajectory.t_final) : 1.0;
+  return nlp.pack(scale);
 }
 
-inline void expectHessianMatchesDifferences(ocp::Nlp& nlp, const Eigen::VectorXd& w, double sigma,
-                                            const Eigen::VectorXd& lambda, double h, double tol) {
+/// Row 0: the objective against its gradient; rows 1..m: the constraints against the Jacobian.
+inline void checkGradientAndJacobian(DifferenceChecker& checker, ocp::Nlp& nlp, const Eigen::VectorXd& w,
+                                     const Eigen::VectorXd& scales) {
+  const int n = nlp.numVariables(), m = nlp.numConstraints();
+  Eigen::MatrixXd analytic(m + 1, n);
+  Eigen::VectorXd grad(n);
+  nlp.objectiveGradient(w, grad);
+  analytic.row(0) = grad.transpose();
+  analytic.bottomRows(m) = denseJacobian(nlp, w);
+  Eigen::VectorXd g(m);
+  checker.jacobian(
+      "[f; g] (row 0 the objective)",
+      [&](const Eigen::VectorXd& at) {
+        Eigen::VectorXd values(m + 1);
+        values[0] = nlp.objective(at);
+        nlp.constraints(at, g);
+        values.tail(m) = g;
+        return values;
+      },
+      w, scales, analytic);
+}
+
+/// The lower-triangle Hessian of sigma·f + lambda'·g against differences of the exact
+/// gradient sigma·∇f + J'λ (whose terms have the size |sigma·∇f| + |J|'|λ|).
+inline void checkHessian(DifferenceChecker& checker, ocp::Nlp& nlp, const Eigen::VectorXd& w, double sigma,
+                         const Eigen::VectorXd& lambda, const Eigen::VectorXd& scales) {
   const int n = nlp.numVariables();
   auto lagrangianGradient = [&](const Eigen::VectorXd& at) {
     Eigen::VectorXd grad(n);
@@ -57,14 +79,10 @@ inline void expectHessianMatchesDifferences(ocp::Nlp& nlp, const Eigen::VectorXd
     H(r, c) += hv[k];
     if (r != c) H(c, r) += hv[k];
   }
-  for (int j = 0; j < n; ++j) {
-    const double step = h * std::max(1.0, std::abs(w[j]));
-    Eigen::VectorXd wp = w, wm = w;
-    wp[j] += step;
-    wm[j] -= step;
-    const Eigen::VectorXd fd = (lagrangianGradient(wp) - lagrangianGradient(wm)) / (2 * step);
-    for (int i = 0; i < n; ++i) EXPECT_NEAR(H(i, j), fd[i], tol * (1 + std::abs(H(i, j)))) << "Hessian " << i << "," << j;
-  }
+  Eigen::VectorXd grad(n);
+  nlp.objectiveGradient(w, grad);
+  const Eigen::VectorXd terms = std::abs(sigma) * grad.cwiseAbs() + denseJacobian(nlp, w).cwiseAbs().transpose() * lambda.cwiseAbs();
+  checker.jacobian("Hessian of the Lagrangian", lagrangianGradient, w, scales, H, terms);
 }
 
 }  // namespace atshift::testing
