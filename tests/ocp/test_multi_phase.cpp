@@ -249,11 +249,15 @@ class MultiPhaseDerivatives : public ::testing::Test {
 };
 
 TEST_F(MultiPhaseDerivatives, GradientAndJacobianMatchCentralDifferences) {
-  testing::expectGradientAndJacobianMatchDifferences(*nlp, w, 1e-6, 1e-6);
+  testing::DifferenceChecker checker("objective gradient and constraint Jacobian");
+  testing::checkGradientAndJacobian(checker, *nlp, w, testing::gridScales(*nlp, nlp->unpack(w)));
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST_F(MultiPhaseDerivatives, HessianOfLagrangianMatchesDifferencesOfItsGradient) {
-  testing::expectHessianMatchesDifferences(*nlp, w, 0.8, lambda, 1e-5, 1e-5);
+  testing::DifferenceChecker checker("Hessian of the Lagrangian");
+  testing::checkHessian(checker, *nlp, w, 0.8, lambda, testing::gridScales(*nlp, nlp->unpack(w)));
+  EXPECT_TRUE(checker.notVacuous());
 }
 
 TEST_F(MultiPhaseDerivatives, LayoutIsThePhasesStackedWithEachJunctionAfterItsPhase) {

@@ -143,8 +143,12 @@ TEST(StepConstraints, JacobianAndHessianOfTheStepRowsMatchDifferences) {
   nlp.setDuration(w, 1.7);
   Eigen::VectorXd lambda(nlp.numConstraints());
   for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
-  testing::expectGradientAndJacobianMatchDifferences(nlp, w, 1e-6, 1e-6);
-  testing::expectHessianMatchesDifferences(nlp, w, 0.9, lambda, 1e-5, 1e-5);
+  const Eigen::VectorXd scales = testing::gridScales(nlp, nlp.unpack(w));
+  testing::DifferenceChecker first("gradient and Jacobian"), second("Hessian of the Lagrangian");
+  testing::checkGradientAndJacobian(first, nlp, w, scales);
+  testing::checkHessian(second, nlp, w, 0.9, lambda, scales);
+  EXPECT_TRUE(first.notVacuous());
+  EXPECT_TRUE(second.notVacuous());
 }
 
 TEST(StepConstraints, AFixedDurationFixesEveryCopyAndHasNoLinks) {

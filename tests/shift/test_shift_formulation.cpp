@@ -259,8 +259,8 @@ TEST(ShiftEndingAtSync, ExactDerivativesOfTheTwoPhaseNlpMatchFiniteDifferences) 
   const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
   for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk}) {
     SCOPED_TRACE(toString(objective));
-    ocp::MultiPhaseShooting nlp(problem.syncEnded(objective, 0.01, ocp::kInfinity, {3, 2}, {3, 2}, 0.4));
-    ocp::GridTrajectory first = problem.linearGuess(3, 0.01);
+    ocp::MultiPhaseShooting nlp(problem.syncEnded(objective, 0.05, ocp::kInfinity, {3, 2}, {3, 2}, 0.4));
+    ocp::GridTrajectory first = problem.linearGuess(3, 0.05);
     ocp::GridTrajectory second = problem.settleGuess(3);
     std::mt19937 generator(5);
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
@@ -274,8 +274,12 @@ TEST(ShiftEndingAtSync, ExactDerivativesOfTheTwoPhaseNlpMatchFiniteDifferences) 
     const Eigen::VectorXd w = nlp.pack({first, second});
     Eigen::VectorXd lambda(nlp.numConstraints());
     for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
-    testing::expectGradientAndJacobianMatchDifferences(nlp, w, 1e-7, 2e-5);
-    testing::expectHessianMatchesDifferences(nlp, w, 0.7, lambda, 1e-6, 2e-4);
+    const Eigen::VectorXd scales = testing::gridScales(nlp, {first, second});
+    testing::DifferenceChecker jacobian("gradient and Jacobian"), hessian("Hessian of the Lagrangian");
+    testing::checkGradientAndJacobian(jacobian, nlp, w, scales);
+    testing::checkHessian(hessian, nlp, w, 0.7, lambda, scales);
+    EXPECT_TRUE(jacobian.notVacuous());
+    EXPECT_TRUE(hessian.notVacuous());
   }
 }
 
