@@ -109,9 +109,9 @@ void writeSolution(const std::string& dir, const std::string& stem, const ShiftP
 }
 
 int runOptimize(const Options& o) {
+  const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
   const Powertrain pt = loadPowertrain(o.powertrain);
   const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
-  const ShiftSolveOptions options = solveOptions(o);
   if (o.objective != "min-time" && o.objective != "min-jerk" && o.objective != "zero-jerk")
     throw InputError("command line", 0, "--objective", "expected min-time, min-jerk or zero-jerk, got '" + o.objective + "'");
   if (o.objective == "min-jerk" && !(std::isfinite(o.duration) && o.duration > 0.0 && o.duration <= 10.0))
@@ -187,9 +187,9 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
 }
 
 int runPareto(const Options& o) {
+  const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
   const Powertrain pt = loadPowertrain(o.powertrain);
   const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
-  const ShiftSolveOptions options = solveOptions(o);
   if (o.points < 3 || o.points > 100) throw InputError("command line", 0, "--points", "expected 3..100 front points");
   const auto cases = shiftCases(pt, table, o.shift, o.speed_kmh, o.speed_option->count() > 0);
   std::vector<std::unique_ptr<ShiftProblem>> problems;

@@ -30,7 +30,7 @@ namespace atshift::cli {
 namespace {
 
 struct Options {
-  std::string powertrain, shifts, objectives = "min-time,zero-jerk", out;
+  std::string powertrain, shifts, objectives = "min-time,zero-jerk", out, end = "steady";
   int speeds = 5, intervals = 50;
 };
 
@@ -81,6 +81,8 @@ int run(const Options& o) {
     if (name != "min-time" && name != "zero-jerk")
       throw InputError("command line", 0, "--objectives", "expected min-time and/or zero-jerk, got '" + name + "'");
   if (objectives.empty()) throw InputError("command line", 0, "--objectives", "expected at least one objective");
+  if (o.end != "steady" && o.end != "sync")
+    throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
   const Powertrain pt = loadPowertrain(o.powertrain);
   const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
   std::vector<const Upshift*> shifts;
@@ -94,6 +96,7 @@ int run(const Options& o) {
   const InterruptScope interrupts;
   ShiftSolveOptions options;
   options.intervals = o.intervals;
+  options.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
   options.ipopt.stop_requested = [] { return interruptRequested(); };
   std::vector<Row> rows;
   for (const Upshift* shift : shifts) {
@@ -116,7 +119,7 @@ int run(const Options& o) {
           std::string definition;
           if (objective == "zero-jerk" && s.converged()) s = optimizer.endOfFront(s, &definition);
           row.status = ocp::toString(s.solver.status);
-          row.message = definition;
+          row.message = s.message.empty() ? definition : definition.empty() ? s.message : definition + "; " + s.message;
           row.duration = s.duration;
           row.jerk = s.jerk_integral;
           row.iterations = s.solver.iterations;
@@ -195,6 +198,7 @@ void registerSweep(CLI::App& app, Action& action) {
   command->add_option("--speeds", o->speeds, "vehicle speeds per shift across its reachable range (default 5)");
   command->add_option("--objectives", o->objectives, "min-time and/or zero-jerk, comma separated (default both)");
   command->add_option("--intervals", o->intervals, "multiple-shooting intervals N (default 50)");
+  command->add_option("--end", o->end, "steady (default) or sync: where each shift ends (see optimize --end)");
   command->add_option("--out", o->out, "output directory")->required();
   command->callback([o, &action] { action = [o] { return run(*o); }; });
 }

@@ -174,7 +174,7 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
     // tie-break makes that as short as it can be without trading sync time for it.
     p.time_weight = kSettleTieBreak;
     p.t_final_lower = durationLower();
-    p.t_final_upper = durationUpper();
+    p.t_final_upper = settleUpper();
   }
   p.x_scale = end_.state.cwiseAbs().cwiseMax(1e-6);
   for (int i = 0; i < nx; ++i)
@@ -246,6 +246,19 @@ double ShiftProblem::fastestModeOver(const std::vector<std::pair<Eigen::VectorXd
 }
 
 double ShiftProblem::largestSafeStep() const { return kSafeStepTimesRate / fastest_mode_; }
+
+double ShiftProblem::settleUpper() const {
+  // The target gear settles at the pace of its slowest decaying mode (the engine and
+  // converter, typically): kDurationRange of its time constants, or the shift's own range.
+  PhaseModelData data = target_model_->createData();
+  target_model_->calcDiff(data, end_.state, end_.control, TableBounds::Extend);
+  const Eigen::MatrixXd A = data.jacobian.topLeftCorner(target_model_->nx(), target_model_->nx());
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  double slowest = ocp::kInfinity;
+  for (Eigen::Index i = 0; i < lambda.size(); ++i)
+    if (lambda[i].real() < -1e-9) slowest = std::min(slowest, -lambda[i].real());
+  return std::max(durationUpper(), std::isfinite(slowest) ? kDurationRange / slowest : 0.0);
+}
 
 std::string ShiftProblem::label() const {
   const Gearbox& box = powertrain_->gearbox;

@@ -76,6 +76,9 @@ class ShiftProblem {
   /// |lambda|max of df/dx at the two ends [1/s], and the largest RK4 step that resolves it [s].
   double fastestMode() const { return fastest_mode_; }
   double largestSafeStep() const;
+  /// The longest settle phase (--end sync, min T): kDurationRange time constants of the target
+  /// gear's slowest decaying mode at its steady point, or durationUpper() if that is longer.
+  double settleUpper() const;
   static constexpr double kDurationRange = 20.0;
   /// h·|lambda|max at the largest safe step. RK4 is stable up to 2.79 (real) and 2.83
   /// (imaginary); at 1 it damps an undamped oscillation by 0.6 % per step and shifts its phase
