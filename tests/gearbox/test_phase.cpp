@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cstdio>
 #include <random>
 
 #include "atshift/gearbox/gear_kinematics.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/gearbox/locked_body_reduction.hpp"
 #include "atshift/gearbox/phase.hpp"
 #include "support/test_paths.hpp"
 
@@ -205,6 +207,49 @@ TEST_P(PhaseTest, AutomaticChoiceIsTheDenseMapForEveryGearboxFilePhase) {
                                           static_cast<int>(phase.freeTorques().size()),
                                           phase.factorization().factorNonzeros()));
   }
+}
+
+TEST_P(PhaseTest, RedundantLocksAreRejectedAsSingular) {
+  // A lock that adds no constraint, in every gear: a clutch between two bodies that already
+  // turn at the same speed, a brake on a body that already stands still. The reduced KKT
+  // matrix is then singular, by a dependency that runs through the radii (so its pivot is
+  // rounding noise, not an exact zero, in most cases): the phase must refuse it rather than
+  // solve with a pivot of 1e-17.
+  int cases_tried = 0, negligible_pivots = 0;
+  for (const GearEntry& entry : table.gears) {
+    const Gear& gear = gearbox.gears[entry.gear];
+    const Eigen::VectorXd& w = entry.kinematics.body_speeds;
+    const LockedBodyReduction reduction = reduceLockedBodies(gearbox, gear.engaged);
+    const double tolerance = 1e-12 * w.cwiseAbs().maxCoeff();
+    for (int i = 0; i < gearbox.numBodies(); ++i)
+      for (int j = i; j < gearbox.numBodies(); ++j) {
+        const bool brake = i == j;
+        if (reduction.reduced_index[i] == kHousing) continue;  // already held
+        if (brake ? std::abs(w[i]) > tolerance
+                  : reduction.reduced_index[i] == reduction.reduced_index[j] || std::abs(w[i] - w[j]) > tolerance)
+          continue;
+        if (!brake && reduction.reduced_index[j] == kHousing) continue;  // a brake in disguise, tried as i == j
+        Gearbox redundant = gearbox;
+        redundant.elements.push_back({"redundant", brake ? ElementKind::Brake : ElementKind::Clutch, i,
+                                      brake ? kHousing : j, 1000.0, 0});
+        std::vector<int> locked = gear.engaged;
+        locked.push_back(redundant.numElements() - 1);
+        SCOPED_TRACE("gear " + gear.name + (brake ? ", brake on " : ", clutch between ") + gearbox.bodies[i].name +
+                     (brake ? "" : " and " + gearbox.bodies[j].name));
+        ++cases_tried;
+        try {
+          const Phase phase(redundant, assembleGearbox(redundant), locked);
+          ADD_FAILURE() << "accepted a singular phase";
+        } catch (const std::invalid_argument& e) {
+          const std::string what = e.what();
+          EXPECT_NE(what.find("singular"), std::string::npos) << what;
+          if (what.find("negligible") != std::string::npos) ++negligible_pivots;
+        }
+      }
+  }
+  std::printf("%d redundant locks tried, %d of them rejected by a negligible (not an exactly zero) pivot\n",
+              cases_tried, negligible_pivots);
+  EXPECT_GT(cases_tried, 0);
 }
 
 TEST(PhaseSolveMethodRule, SwitchesToSparseLdlForLargePhases) {

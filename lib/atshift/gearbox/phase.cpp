@@ -1,6 +1,7 @@
 #include "atshift/gearbox/phase.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -54,7 +55,20 @@ Phase::Phase(const Gearbox& gearbox, const GearboxAssembly& assembly, std::vecto
   }
   kkt_.resize(r + m, r + m);
   kkt_.setFromTriplets(kkt_entries.begin(), kkt_entries.end());
-  kkt_.prune(0.0);  // sums of lever arms of one set within a group can cancel exactly
+  // Sums of lever arms of one set within a group cancel when the group holds all the set's
+  // members (the set turns as a block): exactly, or to rounding (-S - R + (S + R) is -2.8e-17
+  // for S = 0.072, R = 0.16). Either is a zero: a kept 1e-17 would be the only entry of the
+  // set's row, and the factorisation's pivot test, relative to that row, would pass a phase
+  // whose redundant locks make it singular. Sums that do not cancel are at least the smallest
+  // lever arm of the set.
+  std::vector<double> arm_scale(m, 0.0);
+  for (int j = 0; j < m; ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(K_, j); it; ++it)
+      arm_scale[j] = std::max(arm_scale[j], std::abs(it.value()));
+  kkt_.prune([&](const Eigen::Index& row, const Eigen::Index& col, const double& value) {
+    const Eigen::Index set = std::max(row, col) - r;
+    return set < 0 ? value != 0.0 : std::abs(value) > 1e-12 * arm_scale[set];
+  });
   kkt_.makeCompressed();
   kappa_reduced_.resize(r, nT);
   kappa_reduced_.setFromTriplets(kappa_entries.begin(), kappa_entries.end());
