@@ -1,13 +1,12 @@
-// The shift problems on the reference powertrain: min T against MODEL.md's reference points,
-// every upshift, the trade-off front's shape, honest discretisation (re-simulation with the
-// adaptive integrator), and an infeasible scenario.
+// The shift problems on the reference powertrain: min T and min A against MODEL.md's reference
+// points, every upshift, the trade-off front's shape, warm starts from another grid, and an
+// infeasible scenario (the re-simulation is in test_shift_resimulation.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
 
 #include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/powertrain/shift_simulator.hpp"
 #include "atshift/shift/shift_optimizer.hpp"
 #include "support/test_paths.hpp"
 

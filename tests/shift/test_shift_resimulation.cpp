@@ -121,9 +121,10 @@ void expectHonestDiscretisation(const Powertrain& pt, const ShiftProblem& proble
   const Gearbox& box = pt.gearbox;
   const PhaseOutputs& y = m.outputs();
   PhaseModelData data = m.createData();
-  // Path constraints hold at the nodes (both ends of every interval); between nodes the shaft
-  // mode can carry a slip across zero by a little: allowed 1e-3 of the largest body speed.
-  const double slip_tolerance = 1e-3 * (m.speedMap() * g.X.col(0).segment(1, m.state().d)).cwiseAbs().maxCoeff();
+  // The slip directions hold at every RK4 step point; between those points a slip can cross
+  // zero by a little: allowed 1e-4 of the largest body speed (measured: 1.6e-5 in 1-2 min T;
+  // with the directions at the nodes only it was 0.137 rad/s, 9e-4).
+  const double slip_tolerance = 1e-4 * (m.speedMap() * g.X.col(0).segment(1, m.state().d)).cwiseAbs().maxCoeff();
   double worst_slip = 0.0;
   int samples = 0;
   // Every constraint of the shift at a re-simulated point of interval k, from the phase model's
