@@ -41,7 +41,7 @@ Y = {$(for k in "${!Y[@]}"; do printf '"%s": %s, ' "$k" "${Y[$k]}"; done)}
 def order(values):
     # observed order from the last three points of the halving sequence
     a, b, c = values[-3:]
-    if abs(b - c) == 0 or abs(a - b) == 0: return "exact"
+    if abs(a - b) <= 1e-9 * abs(b) or abs(b - c) <= 1e-9 * abs(c): return "independent of N"
     return "%.1f" % math.log2(abs(a - b) / abs(b - c))
 rows = [("1-2 min T [s]", [T["1-2,%d" % n] for n in grid], "%.5f"),
         ("1-2 sync [s]", [S["1-2,%d" % n] for n in grid], "%.4f"),
