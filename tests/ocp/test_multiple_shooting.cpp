@@ -115,8 +115,9 @@ TEST(MultipleShootingOcp, SpeedLimitedMinimumTimeMatchesClosedFormWithTheLimitOn
   }
   EXPECT_NEAR(durations[0], 4.0, 1e-6);
   EXPECT_NEAR(durations[1], 4.0, 1e-6);
-  // One row fewer at every interior node, and one more at each inner RK4 step (M − 1 = 1 per interval).
-  EXPECT_EQ(rows[1] - rows[0], 40 * (2 - 1) - (40 - 1));
+  // One row fewer at every interior node, and one more at each inner RK4 stage point (4M − 1 = 7
+  // per interval).
+  EXPECT_EQ(rows[1] - rows[0], 40 * (4 * 2 - 1) - (40 - 1));
 }
 
 TEST(MultipleShootingOcp, StateOnlyConstraintOnAControlDependentOutputIsRejected) {

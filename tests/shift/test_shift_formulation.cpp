@@ -86,6 +86,12 @@ TEST(ShiftFormulation, FrictionHoldsAtEveryRk4StepOfEveryUpshift) {
       EXPECT_GE(worst_slip, -1e-7) << "element " << k;
       EXPECT_GE(worst_power, -1e-7 * capacity) << "element " << k;
     }
+    // And between the stage points: the simulator's replay of the same torques (adaptive, steps
+    // ending at every control jump) reproduces the nodes and finds no element that motors by
+    // more than 1e-4 of what it dissipates.
+    EXPECT_TRUE(s.replay_message.empty()) << s.replay_message;
+    EXPECT_LT(s.replay_state_error, 1e-6);
+    EXPECT_LT(s.worstNegativeDissipationFraction(), 1e-4);
   }
 }
 
@@ -245,6 +251,24 @@ TEST(ShiftEndingAtSync, MinTimeSynchronisesThenTheTargetGearHoldsAndSettles) {
                   reference().powertrain.gearbox.elements[gear.locked()[l]].capacity * (1 + 1e-6));
     }
     EXPECT_LT((s.settle_grid.X.col(s.settle_grid.X.cols() - 1) - problem.end().state).norm(), 1e-6 * problem.end().state.norm());
+    // Continuity across the switch, body by body: the inertia phase's end and the target gear's
+    // start have the same engine speed, body speeds, shaft torsion and wheel speed.
+    const Eigen::VectorXd x0 = s.grid.X.col(s.grid.X.cols() - 1), x1 = s.settle_grid.X.col(0);
+    const Eigen::VectorXd w0 = m.speedMap() * x0.segment(1, m.state().d), w1 = gear.speedMap() * x1.segment(1, gear.state().d);
+    EXPECT_NEAR(x0[0], x1[0], 1e-6 * x0[0]);
+    EXPECT_LT((w0 - w1).cwiseAbs().maxCoeff(), 1e-6 * w0.cwiseAbs().maxCoeff());
+    EXPECT_NEAR(x0[m.state().torsion()], x1[gear.state().torsion()], 1e-6 * std::abs(x0[m.state().torsion()]));
+    EXPECT_NEAR(x0[m.state().wheelSpeed()], x1[gear.state().wheelSpeed()], 1e-6 * x0[m.state().wheelSpeed()]);
+    // The settle samples in the inertia phase's layout carry the on-coming elements' holding
+    // torques: under them the inertia phase's model keeps every on-coming slip still.
+    const int settle_start = static_cast<int>(s.grid.U.cols()) * s.substeps;
+    for (std::size_t j = static_cast<std::size_t>(settle_start); j < s.trajectory.t.size(); j += 7) {
+      m.calcDiff(data, s.trajectory.x.col(j), s.trajectory.u.col(j), TableBounds::Extend);
+      for (int k = n_off; k < m.state().s; ++k) {
+        const double rate = data.jacobian.row(m.nx() + m.outputs().slip(k)).head(m.nx()).dot(data.values.head(m.nx()));
+        EXPECT_NEAR(rate, 0.0, 1e-6 * x0[0]) << "slip rate of on-coming element " << k << " at t = " << s.trajectory.t[j];
+      }
+    }
     const ShiftSolution steady = ShiftOptimizer(problem, withIntervals(30)).minTime();
     ASSERT_TRUE(steady.converged());
     EXPECT_LE(s.sync_time, steady.duration);

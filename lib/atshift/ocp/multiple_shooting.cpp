@@ -43,7 +43,7 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   int row = 0;
   for (int k = 0; k < N_; ++k) {
     interval_row_[k] = row;
-    row += nx_ + linkRows(k) + np_ + static_cast<int>(endPath(k).size()) + (k >= 1 ? ni_ : 0) + (M_ - 1) * nc_;
+    row += nx_ + linkRows(k) + np_ + static_cast<int>(endPath(k).size()) + (k >= 1 ? ni_ : 0) + innerPoints() * nc_;
   }
   m_ = row;
   n_ = N_ * nz_ + nx_;
@@ -73,7 +73,7 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   q_ = Eigen::VectorXd::Zero(N_);
   weights_ = Eigen::VectorXd::Zero(nh_);
   start_weights_ = Eigen::VectorXd::Zero(nh_);
-  step_weights_ = Eigen::VectorXd::Zero(nc_ * std::max(M_ - 1, 0));
+  step_weights_ = Eigen::VectorXd::Zero(nc_ * innerPoints());
   Y_ = Eigen::VectorXd::Zero(ny);
   x_scratch_ = Eigen::VectorXd::Zero(nx_);
   SY_ = Eigen::MatrixXd::Zero(ny, nz_);
@@ -116,7 +116,7 @@ void MultipleShooting::buildPatterns() {
     dense(path + np_, ne, stateIndex(k + 1), nx_);
     dense(path + np_, ne, controlIndex(k), nu_);
     if (k >= 1) dense(path + np_ + ne, ni_, stateIndex(k), nx_ + nu_);
-    dense(stepRow(k), (M_ - 1) * nc_, stateIndex(k), nz_);  // state-only constraints at the inner RK4 steps
+    dense(stepRow(k), innerPoints() * nc_, stateIndex(k), nz_);  // state-only constraints at the inner RK4 stage points
   }
 
   // Hessian: lower triangle of the union of the interval blocks {x_k, u_k, t_k} and the end
@@ -220,11 +220,11 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
         gl[path + np_ + ne + j] = problem_.interior_node_constraints[j].lower;
         gu[path + np_ + ne + j] = problem_.interior_node_constraints[j].upper;
       }
-    for (int s = 1; s < M_; ++s)
+    for (int q = 0; q < innerPoints(); ++q)
       for (int c = 0; c < nc_; ++c) {
         const OutputBound& b = problem_.path_constraints[step_path_[c]];
-        gl[stepRow(k) + (s - 1) * nc_ + c] = b.lower;
-        gu[stepRow(k) + (s - 1) * nc_ + c] = b.upper;
+        gl[stepRow(k) + q * nc_ + c] = b.lower;
+        gu[stepRow(k) + q * nc_ + c] = b.upper;
       }
   }
 }
@@ -279,10 +279,10 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
         }
         evaluateAugmented(r.X, u, r);
         // The first stage point is the start node (x_k, u_k): its values are r.h, and its whole
-        // Jacobian is kept for the node constraints. The first stage point of every later step
-        // is an inner step point, where the state-only constraints are imposed.
+        // Jacobian is kept for the node constraints. Every other stage point is an inner point,
+        // where the state-only constraints are imposed.
         if (s == 0 && i == 0) start_jacobians_[k] = stage_data_->jacobian;
-        if (s > 0 && i == 0)
+        if (s > 0 || i > 0)
           for (int c = 0; c < nc_; ++c)
             r.Jc.row(c) = stage_data_->jacobian.row(problem_.path_constraints[step_path_[c]].index).head(nx_);
         r.SK.noalias() = r.J.leftCols(nx_).lazyProduct(r.SX);  // tiny: no blocked GEMM
@@ -339,9 +339,9 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         g[path + np_ + ne + j] = startValues(k)[problem_.interior_node_constraints[j].index];
-    for (int s = 1; s < M_; ++s) {
-      const StageRecord& r = stepStart(k, s);
-      for (int c = 0; c < nc_; ++c) g[stepRow(k) + (s - 1) * nc_ + c] = r.h[problem_.path_constraints[step_path_[c]].index];
+    for (int q = 0; q < innerPoints(); ++q) {
+      const StageRecord& r = innerPoint(k, q);
+      for (int c = 0; c < nc_; ++c) g[stepRow(k) + q * nc_ + c] = r.h[problem_.path_constraints[step_path_[c]].index];
     }
   }
 }
@@ -367,9 +367,9 @@ void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[k](problem_.interior_node_constraints[j].index, c);
-    // At an inner step point Y_s(z_k): dh_c/dz = dh_c/dx · dY_s/dz (no u columns: state-only).
-    for (int s = 1; s < M_; ++s) {
-      const StageRecord& r = stepStart(k, s);
+    // At an inner stage point X(z_k): dh_c/dz = dh_c/dx · dX/dz (no u columns: state-only).
+    for (int q = 0; q < innerPoints(); ++q) {
+      const StageRecord& r = innerPoint(k, q);
       for (int c = 0; c < nc_; ++c)
         for (int col = 0; col < nz_; ++col) v[p++] = r.Jc.row(c).dot(r.SX.col(col));
     }
@@ -417,13 +417,14 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       for (const SquaredOutput& sq : problem_.integrand) weights_[sq.index] += 2.0 * wq * sq.weight * r.h[sq.index];
       // The first stage point is the start node (x_k, u_k), where dZ = [I 0]: its constraints'
       // Hessian joins this stage's and lands in the (x_k, u_k) block, saving a model Hessian.
-      // The first stage point of a later step is the inner step point Y_s, where the state-only
-      // constraints c(Y_s(z)) are imposed: their second derivatives join this stage's Hessian
-      // (the term dY_s'·∇²c·dY_s, through dZ below) and their gradient seeds the adjoint of Y_s
-      // (the term Σ ∇c_i·∇²Y_s,i, through the reverse sweep over the earlier steps).
+      // Every other stage point X_i(z) is an inner point, where the state-only constraints
+      // c(X_i(z)) are imposed: their second derivatives join this stage's Hessian (the term
+      // dX_i'·∇²c·dX_i, through dZ below) and their gradient seeds the stage's adjoint Xbar_i
+      // (the term Σ ∇c_j·∇²X_i,j, through the reverse sweep over the earlier stages).
       if (s == 0 && i == 0) weights_ += start_weights_;
-      if (s > 0 && i == 0)
-        for (int c = 0; c < nc_; ++c) weights_[problem_.path_constraints[step_path_[c]].index] += step_weights_[(s - 1) * nc_ + c];
+      const int q = s * 4 + i - 1;  // inner point index (the start node, q = -1, is not one)
+      if (q >= 0)
+        for (int c = 0; c < nc_; ++c) weights_[problem_.path_constraints[step_path_[c]].index] += step_weights_[q * nc_ + c];
       // calcDiff first: the integrand's outer products need the Jacobian at this stage point.
       if (wq != 0.0) problem_.stage->calcDiff(*stage_data_, r.X, u);
       problem_.stage->calcHessian(*stage_data_, r.X, u, weights_);
@@ -436,12 +437,11 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       dZ_.bottomRows(nu_).setZero();
       dZ_.bottomRightCorner(nu_, nu_ + 1).leftCols(nu_).setIdentity();
       Xbar_[i].noalias() = r.J.transpose().lazyProduct(Kbar_[i]);
+      if (q >= 0) Xbar_[i].head(nx_).noalias() += r.Jc.transpose() * step_weights_.segment(q * nc_, nc_);
       dXbar_[i].noalias() = H_stage_.lazyProduct(dZ_);
       dXbar_[i].noalias() += r.J.transpose().lazyProduct(dKbar_[i]);
       dubar += dXbar_[i].bottomRows(nu_);
       Ybar.head(nx_) += Xbar_[i].head(nx_);
-      if (s > 0 && i == 0)
-        Ybar.head(nx_).noalias() += r.Jc.transpose() * step_weights_.segment((s - 1) * nc_, nc_);
       dYbar.topRows(nx_) += dXbar_[i].topRows(nx_);
       if (i > 0) {
         const StageRecord& prev = rec[i - 1];
@@ -471,7 +471,7 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         start_weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
-    step_weights_ = lambda.segment(stepRow(k), (M_ - 1) * nc_);
+    step_weights_ = lambda.segment(stepRow(k), innerPoints() * nc_);
     intervalHessian(k, w, lambda.segment(row, nx_), sigma, H_local_);
     const std::vector<int>& index = interval_hessian_index_[k];
     for (int i = 0; i < nz_; ++i)

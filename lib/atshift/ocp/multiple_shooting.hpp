@@ -26,9 +26,12 @@
 //         is active the two equal rows make the constraint Jacobian rank deficient and the
 //         multipliers non-unique, which Ipopt pays for in regularisation and iterations)
 //     interior node constraints at (x_k, u_k), k >= 1
-//     state-only path constraints at the inner RK4 step points Y_1..Y_{M-1} of the interval
-//         (the integrator's own trajectory between the nodes: a slip direction or a speed
-//         ratio imposed at the nodes only can be violated in between; MODEL.md §2)
+//     state-only path constraints at every RK4 stage point of the interval but its start node
+//         (4M − 1 points: the step points Y_1..Y_{M-1} and the stages between them, where the
+//         integrator evaluates the model): a slip direction or a speed ratio imposed at the
+//         nodes only can be violated in between (MODEL.md §2). At the step points alone a slip
+//         still crossed zero inside a step (2-3 min T: 9.7e-3 of an element's dissipation in a
+//         replay); with the stage points too, 1e-5.
 // Objective: c_T·t_0 + Σ_k q_k(end).
 //
 // The ends are what the problem fixes in x_initial and x_final; nothing is imposed on the
@@ -116,7 +119,7 @@ class MultipleShooting : public Nlp {
     Eigen::MatrixXd SK;     // dK/dz
     Eigen::MatrixXd J;      // d f_aug / d(x, u) ((nx+1) × (nx+nu))
     Eigen::VectorXd h;      // stage function values (nh)
-    Eigen::MatrixXd Jc;     // d(state-only constraints)/dx at an inner step point (nc × nx; stage 0 of steps 1..M-1)
+    Eigen::MatrixXd Jc;     // d(state-only constraints)/dx at the stage point (nc × nx; all but the start node)
   };
   struct NodeRecord {       // the stage function at a node, with its Jacobian
     Eigen::VectorXd h;
@@ -130,13 +133,15 @@ class MultipleShooting : public Nlp {
   }
   int linkRows(int interval) const { return interval + 1 < N_ && problem_.freeFinalTime() ? 1 : 0; }
   int pathRow(int interval) const { return interval_row_[interval] + nx_ + linkRows(interval); }
-  /// First row of interval k's state-only constraints at its inner step points ((M−1)·nc rows).
+  /// Points of an interval where the state-only constraints hold besides its start node: every
+  /// RK4 stage point but the first (the inner step points and the stages between them).
+  int innerPoints() const { return 4 * M_ - 1; }
+  const StageRecord& innerPoint(int interval, int q) const {
+    return stages_[static_cast<std::size_t>(interval) * M_ * 4 + q + 1];
+  }
+  /// First row of interval k's state-only constraints at its inner points (innerPoints()·nc rows).
   int stepRow(int interval) const {
     return pathRow(interval) + np_ + static_cast<int>(endPath(interval).size()) + (interval >= 1 ? ni_ : 0);
-  }
-  /// The first stage of step s of interval k: its point is the step point Y_s.
-  const StageRecord& stepStart(int interval, int step) const {
-    return stages_[(static_cast<std::size_t>(interval) * M_ + step) * 4];
   }
   /// h at the start node (x_k, u_k), the first RK4 stage point of interval k.
   const Eigen::VectorXd& startValues(int interval) const {
@@ -155,7 +160,7 @@ class MultipleShooting : public Nlp {
   int N_, M_, nx_, nu_, nh_, nz_, n_, m_;
   int np_, ni_, nc_;
   std::vector<int> end_path_all_, end_path_control_;  // indices into problem_.path_constraints
-  std::vector<int> step_path_;      // the state-only ones, imposed at the inner step points too
+  std::vector<int> step_path_;      // the state-only ones, imposed at the inner stage points too
   std::vector<int> interval_row_;   // first row of each interval's block
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
   std::vector<std::vector<int>> interval_hessian_index_;  // per interval, nz×nz local → nnz (or -1)

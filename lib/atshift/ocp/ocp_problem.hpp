@@ -28,7 +28,7 @@ struct OutputBound {
   double lower = -kInfinity, upper = kInfinity;
   /// h_index depends on x alone (its Jacobian has no u columns): the transcription then imposes
   /// it once per node instead of at both ends of every interval, and also between the nodes on
-  /// its integrator's own trajectory (multiple shooting: every inner RK4 step point). A
+  /// its integrator's own trajectory (multiple shooting: every RK4 stage point). A
   /// transcription may check it.
   bool state_only = false;
 };

@@ -225,7 +225,8 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
 }
 
 ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm) {
-  if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
+  if (problem_.settleHorizonGiven()) settle_for_min_jerk_ = problem_.settleHorizon();
+  else if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
     settle_for_min_jerk_ = warm->settle_grid.t_final;
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
   return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals, options_.ipopt.max_iterations);

@@ -103,6 +103,14 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, d
 
   target_model_ = std::make_shared<PowertrainPhaseModel>(PowertrainPhaseModel::inGear(powertrain, shift.to, grade_percent));
   fastest_mode_ = fastestModeOver({{x_initial_, u_initial_}, {x_final_, u_final_}});
+  {
+    // The settle phase (--end sync) runs in the target gear: its mode counts too.
+    PhaseModelData data = target_model_->createData();
+    target_model_->calcDiff(data, end_.state, end_.control, TableBounds::Extend);
+    const Eigen::MatrixXd A = data.jacobian.topLeftCorner(target_model_->nx(), target_model_->nx());
+    const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+    for (Eigen::Index i = 0; i < lambda.size(); ++i) fastest_mode_ = std::max(fastest_mode_, std::abs(lambda[i]));
+  }
   time_scale_ = estimateTimeScale();
   settle_horizon_ = time_scale_;
 }

@@ -105,12 +105,18 @@ class ShiftProblem {
   /// The settle phase's guess: at the target steady point throughout.
   ocp::GridTrajectory settleGuess(int intervals) const;
   /// How long the target gear is given to settle after synchronisation in min A [s]: fixed, so
-  /// that min A compares shifts over the same horizon. By default the shift's time scale (the
-  /// engine's way to its target speed at its fastest). In min T the settle phase is free
-  /// within the duration bounds, weighted by kSettleTieBreak behind the synchronisation time.
-  static constexpr double kSettleTieBreak = 1e-3;
+  /// that min A compares shifts over the same horizon. When given (setSettleHorizon), as
+  /// given; otherwise the optimiser uses the settle duration of the min T it starts from, and
+  /// this default (the shift's time scale) only without one. In min T the settle phase is free
+  /// within its bounds, weighted by kSettleTieBreak behind the synchronisation time.
+  static constexpr double kSettleTieBreak = 1e-5;
   double settleHorizon() const { return settle_horizon_; }
-  void setSettleHorizon(double seconds) { settle_horizon_ = seconds; }
+  void setSettleHorizon(double seconds) {
+    settle_horizon_ = seconds;
+    settle_horizon_given_ = true;
+  }
+  /// Whether setSettleHorizon() was called (a given horizon is used for min A as it is).
+  bool settleHorizonGiven() const { return settle_horizon_given_; }
   /// The inertia phase's own time scale: each on-coming slip closed at full capacity [s].
   double syncScale() const { return sync_scale_; }
   const PowertrainPhaseModel& targetModel() const { return *target_model_; }
@@ -131,6 +137,7 @@ class ShiftProblem {
   std::vector<double> sigma_;
   std::shared_ptr<const PowertrainPhaseModel> target_model_;  // gear `to`, locked
   double time_scale_ = 0.0, fastest_mode_ = 0.0, settle_horizon_ = 0.0;
+  bool settle_horizon_given_ = false;
   double sync_scale_ = 0.0;
   double estimateTimeScale();
   double fastestModeOver(const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& points) const;

@@ -81,7 +81,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("objective_value").value(s.solver.objective);
   json.key("shift_duration_s").value(s.duration);
   json.key("end").value(toString(options.end));
-  if (options.end == ShiftEnd::Sync) json.key("settle_horizon_s").value(problem.settleHorizon());
+  if (options.end == ShiftEnd::Sync) json.key("settle_duration_s").value(s.settle_grid.t_final);
   json.key("sync_time_s").value(s.sync_time).key("settling_time_s").value(s.settling_time);
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(s.jerk_integral);
