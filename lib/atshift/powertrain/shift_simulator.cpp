@@ -249,6 +249,13 @@ class Simulator {
                                  options_.relative_tolerance * std::max(std::abs(X_[i]), std::abs(next_[i]));
             norm = std::max(norm, std::abs(error[i]) / scale);
           }
+          // The energy quadratures too: the element dissipations and their negative parts are
+          // what a replay is asked for, and min(0, p) has a kink where a slip crosses zero.
+          for (int i = p.nx(); i < p.size(); ++i) {
+            const double scale = options_.quadrature_absolute_tolerance +
+                                 options_.quadrature_relative_tolerance * std::max(std::abs(X_[i]), std::abs(next_[i]));
+            norm = std::max(norm, std::abs(error[i]) / scale);
+          }
           const double factor = norm == 0.0 ? 5.0 : std::min(5.0, std::max(0.2, 0.9 * std::pow(norm, -0.2)));
           if (norm <= 1.0) {
             h_adaptive = h * factor;

@@ -122,6 +122,8 @@ struct SimulationOptions {
   double step = 1e-4;          ///< RK4 step; the adaptive method's initial step [s]
   double duration = 1.0;       ///< [s]
   double relative_tolerance = 1e-9, absolute_tolerance = 1e-9;  ///< adaptive only
+  /// Adaptive only: the energy quadratures' error control (relative, and absolute in J).
+  double quadrature_relative_tolerance = 1e-8, quadrature_absolute_tolerance = 1e-7;
   double max_step = 1e-3;      ///< adaptive only [s]
   double grade_percent = 0.0;
   bool stop_on_interrupt = true;  ///< poll interruptRequested() before every step
