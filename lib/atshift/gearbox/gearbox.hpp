@@ -6,6 +6,7 @@
 // Indices: bodies, gearsets, shift elements and gears are numbered in file order. A gearset
 // member or shift element fixed to the casing refers to kHousing instead of a body index.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,10 @@ struct ShiftElement {
   int second = kHousing;
   double capacity = 0.0;  ///< largest |tau| [N·m], engaged or slipping
   int line = 0;
+  /// Its slip for the given body speeds: w_first − w_second (w_first for a brake).
+  double slip(const Eigen::Ref<const Eigen::VectorXd>& body_speeds) const {
+    return body_speeds[first] - (second == kHousing ? 0.0 : body_speeds[second]);
+  }
 };
 
 struct Gear {

@@ -82,7 +82,9 @@ class MultipleShooting : public Nlp {
   int controlIndex(int interval) const { return interval * nz_ + nx_; }
   /// Interval k's copy of the duration (k = 0..N-1); timeIndex() is copy 0, which carries the
   /// objective's c_T and the duration bounds.
-  int timeIndex(int interval = 0) const { return interval * nz_ + nx_ + nu_; }
+  int timeIndex(int interval = 0) const { return timeIndexOf(nx_, nu_, interval); }
+  /// The same for any problem of nx states and nu controls, without building its transcription.
+  static int timeIndexOf(int nx, int nu, int interval = 0) { return interval * (nx + nu + 1) + nx + nu; }
   /// Sets every copy of the duration in w to t_final.
   void setDuration(Eigen::Ref<Eigen::VectorXd> w, double t_final) const;
   int continuityRow(int interval) const { return interval_row_[interval]; }

@@ -59,9 +59,7 @@ ControlHistory shiftProfile(const Powertrain& powertrain, const Upshift& shift, 
       const double magnitude = options.oncoming_torque > 0.0 ? options.oncoming_torque : 0.5 * element.capacity;
       check(magnitude <= element.capacity, "--oncoming-torque",
             "expected at most the capacity of " + element.name + " (" + std::to_string(element.capacity) + " N·m)");
-      const double slip = start.body_speeds[element.first] -
-                          (element.second == kHousing ? 0.0 : start.body_speeds[element.second]);
-      const double sign = slip > 0.0 ? -1.0 : 1.0;  // oppose the slip
+      const double sign = element.slip(start.body_speeds) > 0.0 ? -1.0 : 1.0;  // oppose the slip
       history.values(r, 1 + static_cast<int>(shift.off_going.size() + k)) = applied * sign * magnitude;
     }
   }

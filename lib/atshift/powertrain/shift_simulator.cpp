@@ -520,8 +520,7 @@ class Simulator {
     const double scale = setup_.body_speeds.cwiseAbs().maxCoeff();
     for (int e : setup_.slipping) {
       const ShiftElement& element = gearbox_.elements[e];
-      const double slip =
-          setup_.body_speeds[element.first] - (element.second == kHousing ? 0.0 : setup_.body_speeds[element.second]);
+      const double slip = element.slip(setup_.body_speeds);
       if (options_.friction == FrictionLaw::Coulomb && controlled_[e] && std::abs(slip) <= kZeroSlip * scale) {
         locked_[e] = 1;  // stuck, if its holding torque fits (resolveImmediateBreakaways)
         stuck_since_[e] = 0.0;
@@ -564,7 +563,7 @@ class Simulator {
     for (int k = 0; k < y.s; ++k) s.element_torques[p.model.slipping()[k]] = p.controls()[1 + k];
     for (int e = 0; e < E_; ++e) {
       const ShiftElement& element = gearbox_.elements[e];
-      s.element_slips[e] = s.body_speeds[element.first] - (element.second == kHousing ? 0.0 : s.body_speeds[element.second]);
+      s.element_slips[e] = element.slip(s.body_speeds);
       s.element_power[e] = -s.element_torques[e] * s.element_slips[e];
     }
     s.turbine_torque = v[nx + y.turbineTorque()];

@@ -94,10 +94,12 @@ Eigen::VectorXd ShiftOptimizer::pack(const ocp::GridTrajectory& inertia, const o
   return layout.multi->pack({inertia, second});
 }
 
+double ShiftOptimizer::guessDuration() const {
+  return options_.end == ShiftEnd::Sync ? 3.0 * std::min(problem_.syncScale(), problem_.timeScale()) : problem_.timeScale();
+}
+
 Eigen::VectorXd ShiftOptimizer::startFrom(const ShiftSolution* warm, double duration) const {
-  const double guess_duration = options_.end == ShiftEnd::Sync ? 3.0 * std::min(problem_.syncScale(), problem_.timeScale())
-                                                                : problem_.timeScale();
-  ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, guess_duration);
+  ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, guessDuration());
   if (guess.U.cols() != options_.intervals) guess = resample(guess, options_.intervals);
   if (duration > 0.0) guess.t_final = duration;
   return pack(guess, warm ? &warm->settle_grid : nullptr);
@@ -185,7 +187,9 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
   const int N = options_.intervals;
   const double safe = problem_.largestSafeStep();
   const bool fixed = objective == ShiftObjective::MinJerk;
-  const double expected = fixed ? duration : w0[ocp::MultipleShooting(problem_.ocp(objective, duration), {N, 1}).timeIndex()];
+  // w0's own duration (the inertia phase's variables come first in w either way).
+  const double expected =
+      fixed ? duration : w0[ocp::MultipleShooting::timeIndexOf(problem_.model().nx(), problem_.model().nu())];
   const int M = substepsFor(expected);
   if (fixed && duration / (N * M) > safe * (1.0 + 1e-12)) {
     char text[300];
@@ -211,8 +215,7 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   if (s.converged() || warm || s.solver.status == ocp::SolveStatus::AtArtificialBound) return s;
   int attempts = 1;
   const Eigen::VectorXd last_iterate = s.solver.primal;
-  const double T = options_.end == ShiftEnd::Sync ? 3.0 * std::min(problem_.syncScale(), problem_.timeScale())
-                                                  : problem_.timeScale();
+  const double T = guessDuration();
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
       {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
   for (const auto& [start, mu] : ladder) {

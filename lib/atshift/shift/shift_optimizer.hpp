@@ -150,6 +150,9 @@ class ShiftOptimizer {
                           const std::string& mu_strategy);
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
   Eigen::VectorXd linearStart(double duration) const;
+  /// The duration of a start from nothing: the shift's time scale, or with ShiftEnd::Sync a few
+  /// of the inertia phase's own.
+  double guessDuration() const;
   /// The NLP of one solve (one phase, or the inertia and settle phases) and its layout.
   struct Transcription;
   Transcription transcribe(ShiftObjective objective, double duration, double longest, int substeps) const;

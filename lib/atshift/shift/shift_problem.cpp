@@ -1,8 +1,8 @@
 #include "atshift/shift/shift_problem.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -21,6 +21,13 @@ const char* toString(ShiftObjective objective) {
 }
 
 namespace {
+// The eigenvalues of df/dx of a phase model at (x, u): its modes there.
+Eigen::VectorXcd modes(const PowertrainPhaseModel& model, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+  PhaseModelData data = model.createData();
+  model.calcDiff(data, x, u, TableBounds::Extend);
+  return Eigen::EigenSolver<Eigen::MatrixXd>(data.jacobian.topLeftCorner(model.nx(), model.nx()), false).eigenvalues();
+}
+
 // The controls that make the rows `rows` of f vanish at x (least squares on the phase model's
 // Jacobian; the rows are affine in u). Used for the steady controls at the two ends.
 Eigen::VectorXd holdingControls(const PowertrainPhaseModel& model, const Eigen::VectorXd& x, const Eigen::VectorXd& u_guess,
@@ -91,8 +98,7 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, d
     const bool off_going = k < n_off;
     const int gear = off_going ? shift.to : shift.from;
     const OperatingPoint& where = off_going ? end_ : start_;
-    const Eigen::VectorXd unit = gearKinematics(box, box.gears[gear].engaged).body_speeds;
-    const double per_unit = unit[element.first] - (element.second == kHousing ? 0.0 : unit[element.second]);
+    const double per_unit = element.slip(gearKinematics(box, box.gears[gear].engaged).body_speeds);
     if (!(std::abs(per_unit) > 1e-12))
       throw std::invalid_argument("shift " + label() + ": element " + element.name + " does not slip in gear " +
                                   box.gears[gear].name + " (its two sides turn together there), so it cannot be " +
@@ -102,17 +108,19 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, d
   }
 
   target_model_ = std::make_shared<PowertrainPhaseModel>(PowertrainPhaseModel::inGear(powertrain, shift.to, grade_percent));
-  fastest_mode_ = fastestModeOver({{x_initial_, u_initial_}, {x_final_, u_final_}});
-  {
-    // The settle phase (--end sync) runs in the target gear: its mode counts too.
-    PhaseModelData data = target_model_->createData();
-    target_model_->calcDiff(data, end_.state, end_.control, TableBounds::Extend);
-    const Eigen::MatrixXd A = data.jacobian.topLeftCorner(target_model_->nx(), target_model_->nx());
-    const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  // The fastest mode over the inertia phase's two ends and the target gear's steady point (the
+  // settle phase of --end sync runs there); the slowest decaying mode of the target gear.
+  const Eigen::VectorXcd target = modes(*target_model_, end_.state, end_.control);
+  double slowest = ocp::kInfinity;
+  for (const Eigen::VectorXcd& lambda : {modes(m, x_initial_, u_initial_), modes(m, x_final_, u_final_), target})
     for (Eigen::Index i = 0; i < lambda.size(); ++i) fastest_mode_ = std::max(fastest_mode_, std::abs(lambda[i]));
-  }
+  for (Eigen::Index i = 0; i < target.size(); ++i)
+    if (target[i].real() < -1e-9) slowest = std::min(slowest, -target[i].real());
   time_scale_ = estimateTimeScale();
   settle_horizon_ = time_scale_;
+  // The target gear settles at the pace of its slowest decaying mode (the engine and
+  // converter, typically): kDurationRange of its time constants, or the shift's own range.
+  settle_upper_ = std::max(durationUpper(), std::isfinite(slowest) ? kDurationRange / slowest : 0.0);
 }
 
 double ShiftProblem::estimateTimeScale() {
@@ -240,33 +248,15 @@ ocp::GridTrajectory ShiftProblem::settleGuess(int intervals) const {
   return g;
 }
 
-double ShiftProblem::fastestModeOver(const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& points) const {
-  const PowertrainPhaseModel& m = *model_;
-  PhaseModelData data = m.createData();
-  double fastest = 0.0;
-  for (const auto& [x, u] : points) {
-    m.calcDiff(data, x, u, TableBounds::Extend);
-    const Eigen::MatrixXd A = data.jacobian.topLeftCorner(m.nx(), m.nx());
-    const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
-    for (Eigen::Index i = 0; i < lambda.size(); ++i) fastest = std::max(fastest, std::abs(lambda[i]));
-  }
-  return fastest;
-}
-
 double ShiftProblem::largestSafeStep() const { return kSafeStepTimesRate / fastest_mode_; }
 
-double ShiftProblem::settleUpper() const {
-  // The target gear settles at the pace of its slowest decaying mode (the engine and
-  // converter, typically): kDurationRange of its time constants, or the shift's own range.
-  PhaseModelData data = target_model_->createData();
-  target_model_->calcDiff(data, end_.state, end_.control, TableBounds::Extend);
-  const Eigen::MatrixXd A = data.jacobian.topLeftCorner(target_model_->nx(), target_model_->nx());
-  const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
-  double slowest = ocp::kInfinity;
-  for (Eigen::Index i = 0; i < lambda.size(); ++i)
-    if (lambda[i].real() < -1e-9) slowest = std::min(slowest, -lambda[i].real());
-  return std::max(durationUpper(), std::isfinite(slowest) ? kDurationRange / slowest : 0.0);
+Eigen::VectorXd ShiftProblem::stateScale() const {
+  Eigen::VectorXd scale = x_initial_.cwiseAbs().cwiseMax(x_final_.cwiseAbs());
+  for (Eigen::Index i = 0; i < scale.size(); ++i)
+    if (!(scale[i] > 1e-6)) scale[i] = 1.0;
+  return scale;
 }
+
 
 std::string ShiftProblem::label() const {
   const Gearbox& box = powertrain_->gearbox;
@@ -331,10 +321,8 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
       p.interior_node_constraints = {{n + y.acceleration(), 0.0, 0.0}};
       break;
   }
-  // Typical magnitudes: the states' sizes at the two ends, half of each torque capacity.
-  p.x_scale = x_initial_.cwiseAbs().cwiseMax(x_final_.cwiseAbs());
-  for (int i = 0; i < nx; ++i)
-    if (!(p.x_scale[i] > 1e-6)) p.x_scale[i] = 1.0;
+  // Typical magnitudes: the states' sizes at the two ends, a quarter of each torque capacity.
+  p.x_scale = stateScale();
   p.u_scale = Eigen::VectorXd::Ones(m.nu());
   p.u_scale[0] = pt.engine.fuelMax() / 3.0;
   for (int k = 0; k < s; ++k) p.u_scale[1 + k] = capacity[k] / 4.0;

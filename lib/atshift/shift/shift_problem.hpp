@@ -34,7 +34,6 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "atshift/gearbox/gear_table.hpp"
@@ -78,7 +77,10 @@ class ShiftProblem {
   double largestSafeStep() const;
   /// The longest settle phase (--end sync, min T): kDurationRange time constants of the target
   /// gear's slowest decaying mode at its steady point, or durationUpper() if that is longer.
-  double settleUpper() const;
+  double settleUpper() const { return settle_upper_; }
+  /// Typical magnitude of each state of the inertia phase: its larger size at the two ends (1
+  /// where both are zero).
+  Eigen::VectorXd stateScale() const;
   static constexpr double kDurationRange = 20.0;
   /// h·|lambda|max at the largest safe step. RK4 is stable up to 2.79 (real) and 2.83
   /// (imaginary); at 1 it damps an undamped oscillation by 0.6 % per step and shifts its phase
@@ -136,11 +138,10 @@ class ShiftProblem {
   Eigen::VectorXd x_initial_, x_final_, u_initial_, u_final_;
   std::vector<double> sigma_;
   std::shared_ptr<const PowertrainPhaseModel> target_model_;  // gear `to`, locked
-  double time_scale_ = 0.0, fastest_mode_ = 0.0, settle_horizon_ = 0.0;
+  double time_scale_ = 0.0, fastest_mode_ = 0.0, settle_horizon_ = 0.0, settle_upper_ = 0.0;
   bool settle_horizon_given_ = false;
   double sync_scale_ = 0.0;
   double estimateTimeScale();
-  double fastestModeOver(const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& points) const;
 };
 
 }  // namespace atshift
