@@ -131,8 +131,10 @@ int runOptimize(const Options& o) {
         solution = optimizer.minTime();
       } else {
         const ShiftSolution min_time = optimizer.minTime();
-        if (!min_time.converged()) solution = min_time;
-        else if (o.objective == "min-jerk") solution = optimizer.minJerk(o.duration, &min_time);
+        // A fixed duration is its own problem: it starts from min T where that converged, and
+        // from the linear guess where it did not (min T failing says nothing of a longer shift).
+        if (o.objective == "min-jerk") solution = optimizer.minJerk(o.duration, min_time.converged() ? &min_time : nullptr);
+        else if (!min_time.converged()) solution = min_time;
         else solution = optimizer.endOfFront(min_time, &definition);
       }
     });

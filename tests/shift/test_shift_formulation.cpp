@@ -3,6 +3,8 @@
 // resolve the fastest mode, and a synchronisation time that is not what the slips say.
 #include <gtest/gtest.h>
 
+#include <complex>
+
 #include <cmath>
 #include <random>
 
@@ -113,6 +115,22 @@ TEST(ShiftFormulation, DurationLimitsFollowTheShiftsOwnTimeScale) {
   }
 }
 
+TEST(ShiftFormulation, MinTimeFindsAShiftLongerThanItsTimeScalesBound) {
+  // 7-8 at 1.8 km/h: the converter is near stall, and the shortest shift that returns to the
+  // vehicle speed at the steady point takes about 19 time scales, near the bound of 20 that
+  // the estimate gives. The first attempt fails; the homotopy (min-jerk at the bound, then at
+  // three times it) finds a feasible shift and min T from it. Independent check: min-jerk at
+  // a slightly longer duration is feasible from the linear guess.
+  const ShiftProblem problem(reference().powertrain, reference().shift("7", "8"), 1.8);
+  ShiftOptimizer optimizer(problem, withIntervals(30));
+  const ShiftSolution s = optimizer.minTime();
+  ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+  EXPECT_GT(s.attempts, 1);
+  EXPECT_GT(s.duration, 10.0 * problem.timeScale());
+  const ShiftSolution longer = ShiftOptimizer(problem, withIntervals(30)).minJerk(1.05 * s.duration);
+  EXPECT_TRUE(longer.converged());
+}
+
 TEST(ShiftFormulation, ASolutionOnAnArtificialBoundIsNotReportedOptimal) {
   // Five intervals of one RK4 step cap the car's duration at 5 × the largest safe step, below
   // its minimum time: the solver lands on that cap, which is no optimum of the shift.
@@ -121,14 +139,40 @@ TEST(ShiftFormulation, ASolutionOnAnArtificialBoundIsNotReportedOptimal) {
   ShiftSolveOptions options;
   options.intervals = 5;
   options.substeps = 1;
-  ASSERT_LT(5 * problem.largestSafeStep(), 0.1);
+  ASSERT_LT(problem.longestResolvedDuration(5), 0.1);
   const ShiftSolution s = ShiftOptimizer(problem, options).minTime();
   EXPECT_FALSE(s.converged());
   if (s.solver.status == ocp::SolveStatus::AtArtificialBound) {
-    EXPECT_NEAR(s.duration, 5 * problem.largestSafeStep(), 1e-6);
+    EXPECT_NEAR(s.duration, problem.longestResolvedDuration(5), 1e-6);
     EXPECT_NE(s.message.find("RK4 steps per interval"), std::string::npos) << s.message;
   } else {
     EXPECT_NE(s.message.find("capped"), std::string::npos) << s.message;
+  }
+}
+
+TEST(ShiftFormulation, TheStepRuleKeepsTheFastestModesAmplitudeOverTheDuration) {
+  // Independently of the rule's closed form: RK4 on y' = i·lambda·y multiplies y by the
+  // polynomial R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 at z = i·h·lambda per step. At the largest
+  // safe step the amplitude after the whole duration is within kModeAmplitudeError of 1 (and
+  // close to it where the amplitude term decides), and the rule is the inverse of
+  // longestResolvedDuration.
+  const Loaded stiff(testing::dataPath("powertrain/stiff_shaft_hauler.yaml"));
+  const ShiftProblem problem(stiff.powertrain, stiff.shift("1", "2"), 6.0);
+  const double lambda = problem.fastestMode();
+  for (double t : {0.001, 0.01, 0.1, 0.23, 1.0, 3.0}) {
+    const double h = problem.largestSafeStep(t);
+    EXPECT_LE(h * lambda, ShiftProblem::kSafeStepTimesRate * (1 + 1e-12));
+    const std::complex<double> z(0.0, h * lambda);
+    const std::complex<double> R = 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0;
+    const double amplitude = std::pow(std::abs(R), t / h);
+    EXPECT_GE(amplitude, 1.0 - ShiftProblem::kModeAmplitudeError * 1.01) << t;
+    if (h * lambda < ShiftProblem::kSafeStepTimesRate && t / h > 10.0) {
+      EXPECT_LE(amplitude, 1.0 - 0.9 * ShiftProblem::kModeAmplitudeError) << t;
+    }
+  }
+  for (int steps : {5, 80, 200, 1000, 20000}) {
+    const double T = problem.longestResolvedDuration(steps);
+    EXPECT_NEAR(T / steps, problem.largestSafeStep(T), 1e-12 * T) << steps;
   }
 }
 
@@ -150,8 +194,11 @@ TEST(ShiftFormulation, TheRk4StepResolvesTheFastestMode) {
   ShiftSolveOptions options = withIntervals(20);
   const ShiftSolution chosen = ShiftOptimizer(problem, options).minTime();
   ASSERT_TRUE(chosen.converged()) << ocp::toString(chosen.solver.status);
-  EXPECT_LE(chosen.duration / (20 * chosen.substeps) * problem.fastestMode(), ShiftProblem::kSafeStepTimesRate * (1 + 1e-9));
+  EXPECT_LE(chosen.duration / (20 * chosen.substeps), problem.largestSafeStep(chosen.duration) * (1 + 1e-9));
   EXPECT_GT(chosen.substeps, ShiftSolveOptions::kMinimumSubsteps);
+  // ...and no more than that duration needs (M is chosen at the solution, not at the guess).
+  EXPECT_GT(chosen.duration / (20 * (chosen.substeps - 1)), problem.largestSafeStep(chosen.duration))
+      << chosen.substeps << " substeps for " << chosen.duration << " s";
   options.substeps = 2 * chosen.substeps;
   const ShiftSolution fine = ShiftOptimizer(problem, options).minTime();
   ASSERT_TRUE(fine.converged());
@@ -277,6 +324,44 @@ TEST(ShiftEndingAtSync, MinTimeSynchronisesThenTheTargetGearHoldsAndSettles) {
     EXPECT_GE(s.replay_negative_dissipation.size(), 1u);
     EXPECT_LT(s.worstNegativeDissipationFraction(), 1e-4);
   }
+}
+
+TEST(ShiftEndingAtSync, TheFrontEndsWhereTheShiftUpToSynchronisationIsJerkFree) {
+  // The settle phase's jerk is the target gear settling with the fuel alone: the front's end is
+  // where the jerk up to synchronisation falls below the tolerance, not the longest duration
+  // tried. The split of the jerk integral is checked against a trapezoid over the samples.
+  const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
+  ShiftOptimizer optimizer(problem, syncEnd(30));
+  const ShiftSolution t = optimizer.minTime();
+  ASSERT_TRUE(t.converged()) << t.message;
+  auto trapezoid = [](const ShiftSolution& s, int jerk, bool settle) {
+    double sum = 0.0;
+    for (std::size_t j = 1; j < s.trajectory.t.size(); ++j) {
+      const bool after = s.trajectory.t[j - 1] >= s.duration - 1e-12;
+      if (after != settle) continue;
+      const double a = s.trajectory.y(jerk, j - 1), b = s.trajectory.y(jerk, j);
+      sum += 0.5 * (a * a + b * b) * (s.trajectory.t[j] - s.trajectory.t[j - 1]);
+    }
+    return sum;
+  };
+  const int jerk = problem.model().outputs().jerk();
+  EXPECT_GT(t.settle_jerk_integral, 0.0);
+  EXPECT_NEAR(t.settle_jerk_integral, trapezoid(t, jerk, true), 0.02 * t.settle_jerk_integral);
+  EXPECT_NEAR(t.shiftJerkIntegral(), trapezoid(t, jerk, false), 0.02 * t.shiftJerkIntegral());
+  std::string definition;
+  const ShiftSolution end = optimizer.endOfFront(t, &definition);
+  ASSERT_TRUE(end.converged()) << definition;
+  EXPECT_NE(definition.find("below tolerance"), std::string::npos) << definition;
+  const double tolerance = ShiftSolveOptions{}.jerk_tolerance_relative * t.shiftJerkIntegral();
+  EXPECT_LE(end.shiftJerkIntegral(), tolerance);
+  EXPECT_GT(end.duration, 10.0 * t.duration);
+  // At the end the settle phase's own jerk is still above the tolerance: a criterion on the
+  // total would have ended the front later. And the end is the shortest such shift: 10 %
+  // shorter, the jerk up to synchronisation is above the tolerance.
+  EXPECT_GT(end.jerk_integral, tolerance);
+  const ShiftSolution shorter = optimizer.minJerk(0.9 * end.duration, &end);
+  ASSERT_TRUE(shorter.converged());
+  EXPECT_GT(shorter.shiftJerkIntegral(), tolerance);
 }
 
 TEST(ShiftEndingAtSync, ExactDerivativesOfTheTwoPhaseNlpMatchFiniteDifferences) {

@@ -12,7 +12,7 @@
 namespace atshift {
 
 ShiftOptimizer::ShiftOptimizer(const ShiftProblem& problem, ShiftSolveOptions options)
-    : problem_(problem), options_(std::move(options)) {}
+    : problem_(problem), options_(std::move(options)), duration_upper_(problem.durationUpper()) {}
 
 ocp::GridTrajectory ShiftOptimizer::resample(const ocp::GridTrajectory& coarse, int intervals) {
   const int Nc = static_cast<int>(coarse.U.cols());
@@ -33,8 +33,12 @@ ocp::GridTrajectory ShiftOptimizer::resample(const ocp::GridTrajectory& coarse, 
 
 int ShiftOptimizer::substepsFor(double duration) const {
   if (options_.substeps > 0) return options_.substeps;
-  const double steps = duration / (options_.intervals * problem_.largestSafeStep());
+  const double steps = duration / (options_.intervals * problem_.largestSafeStep(duration));
   return std::max(ShiftSolveOptions::kMinimumSubsteps, static_cast<int>(std::ceil(steps)));
+}
+
+bool ShiftOptimizer::affordable(double duration) const {
+  return options_.substeps > 0 || substepsFor(duration) <= kAffordableSubsteps;
 }
 
 const char* toString(ShiftEnd end) { return end == ShiftEnd::Sync ? "sync" : "steady"; }
@@ -68,14 +72,15 @@ ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objectiv
     const int N1 = options_.settle_intervals;
     // The settle phase's steps resolve the fastest mode up to three settle horizons; a free
     // settle duration is capped there (a solution on the cap is reported as such).
-    const double safe = problem_.largestSafeStep();
     const double settle = std::max(problem_.settleHorizon(), settle_for_min_jerk_);
-    const int M1 = options_.substeps > 0 ? options_.substeps
-                                         : std::max(ShiftSolveOptions::kMinimumSubsteps,
-                                                    static_cast<int>(std::ceil(3.0 * settle / (N1 * safe))));
+    const int M1 = options_.substeps > 0
+                       ? options_.substeps
+                       : std::max(ShiftSolveOptions::kMinimumSubsteps,
+                                  static_cast<int>(std::ceil(3.0 * settle / (N1 * problem_.largestSafeStep(3.0 * settle)))));
     ocp::MultiPhaseProblem p = problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_);
     ocp::OcpProblem& second = p.phases[1].problem;
-    if (second.freeFinalTime()) second.t_final_upper = std::min(second.t_final_upper, N1 * M1 * safe);
+    if (second.freeFinalTime()) second.t_final_upper = std::min(second.t_final_upper, problem_.longestResolvedDuration(N1 * M1));
+    const double safe = problem_.largestSafeStep(second.t_final_upper);
     if (!second.freeFinalTime() && second.t_final_upper / (N1 * M1) > safe * (1.0 + 1e-12))
       throw UnsafeStepError("the settle phase's RK4 step exceeds the largest safe step " + std::to_string(safe) + " s");
     t.multi = std::make_unique<ocp::MultiPhaseShooting>(std::move(p));
@@ -113,9 +118,10 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
                                         const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                                         const std::string& mu_strategy) {
   const int N = options_.intervals;
-  const double safe = problem_.largestSafeStep();
   // A given M caps a free duration where its step would stop resolving the fastest mode.
-  const double longest = options_.substeps > 0 ? N * substeps * safe : ocp::kInfinity;
+  const double resolved = problem_.longestResolvedDuration(N * substeps);
+  const double safe = problem_.largestSafeStep(resolved);
+  const double longest = std::min(duration_upper_, options_.substeps > 0 ? resolved : ocp::kInfinity);
   Transcription transcription = transcribe(objective, duration, longest, substeps);
   ocp::Nlp& nlp = transcription.nlp();
   ocp::IpoptOptions ipopt = options_.ipopt;
@@ -138,7 +144,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   transcription.unpack(solution.solver.primal, solution);
   evaluate(solution);
   const ocp::OcpProblem& p = transcription.inertia().problem();
-  if (!solution.converged() && p.freeFinalTime() && p.t_final_upper < problem_.durationUpper()) {
+  if (!solution.converged() && p.freeFinalTime() && p.t_final_upper < duration_upper_) {
     char text[300];
     std::snprintf(text, sizeof text,
                   "the duration was capped at %.4g s so that %d RK4 steps per interval resolve the fastest mode "
@@ -155,11 +161,13 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
       if (low)
         std::snprintf(text, sizeof text, "the duration %.6g s sits on its lower bound (the time scale %.4g s / %g)", t,
                       problem_.timeScale(), ShiftProblem::kDurationRange);
-      else if (p.t_final_upper < problem_.durationUpper())
+      else if (p.t_final_upper < duration_upper_)
         std::snprintf(text, sizeof text,
                       "the duration %.6g s sits on the longest that %d RK4 steps per interval resolve (largest safe step "
                       "%.4g s for the fastest mode, %.4g 1/s): more substeps needed",
                       t, substeps, safe, problem_.fastestMode());
+      else if (p.t_final_upper > problem_.durationUpper())
+        std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (a feasible min-jerk shift's)", t);
       else
         std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (the time scale %.4g s x %g)", t,
                       problem_.timeScale(), ShiftProblem::kDurationRange);
@@ -185,12 +193,12 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
                                     const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                                     const std::string& mu_strategy) {
   const int N = options_.intervals;
-  const double safe = problem_.largestSafeStep();
   const bool fixed = objective == ShiftObjective::MinJerk;
   // w0's own duration (the inertia phase's variables come first in w either way).
   const double expected =
       fixed ? duration : w0[ocp::MultipleShooting::timeIndexOf(problem_.model().nx(), problem_.model().nu())];
   const int M = substepsFor(expected);
+  const double safe = problem_.largestSafeStep(expected);
   if (fixed && duration / (N * M) > safe * (1.0 + 1e-12)) {
     char text[300];
     std::snprintf(text, sizeof text,
@@ -201,21 +209,67 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
     throw UnsafeStepError(text);
   }
   ShiftSolution s = solveOnce(objective, duration, M, w0, warm, max_iterations, max_seconds, mu_strategy);
-  // With M chosen here, a free duration longer than expected may need more steps: solve again
-  // from the solution until the step resolves the fastest mode.
-  for (int round = 0; round < 3 && options_.substeps == 0 && s.converged() && s.duration / (N * s.substeps) > safe; ++round)
-    s = solveOnce(objective, duration, substepsFor(1.1 * s.duration), s.solver.primal, nullptr, max_iterations, max_seconds,
-                  mu_strategy);
+  // With M chosen here from the duration expected, the solution's own duration decides: a
+  // longer one may need more steps (solve again from the solution until the step resolves the
+  // fastest mode), a shorter one fewer (solve again with them, and keep the converged solution
+  // if that re-solve fails). A fixed duration was expected exactly.
+  for (int round = 0; round < 3 && options_.substeps == 0 && !fixed && s.converged(); ++round) {
+    if (s.duration / (N * s.substeps) > problem_.largestSafeStep(s.duration)) {
+      s = solveOnce(objective, duration, substepsFor(1.1 * s.duration), s.solver.primal, nullptr, max_iterations,
+                    max_seconds, mu_strategy);
+    } else if (substepsFor(s.duration) < s.substeps) {
+      ShiftSolution fewer = solveOnce(objective, duration, substepsFor(s.duration), s.solver.primal, nullptr,
+                                      max_iterations, max_seconds, mu_strategy);
+      if (!fewer.converged()) break;
+      s = std::move(fewer);
+    } else {
+      break;
+    }
+  }
   return s;
 }
 
 ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   const int limit = options_.ipopt.max_iterations;
-  ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, startFrom(warm, 0.0), nullptr, limit);
+  // From nothing, the first attempt gets fewer iterations: the solves that converge from the
+  // linear guess take tens to hundreds, and one that has not after kFirstAttemptIterations is
+  // better restarted from the homotopy below than continued (Ipopt's MUMPS workspace only grows,
+  // and the iterations of a long failing solve become 20 times dearer).
+  ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, startFrom(warm, 0.0), nullptr,
+                          warm ? limit : std::min(limit, kFirstAttemptIterations));
   if (s.converged() || warm || s.solver.status == ocp::SolveStatus::AtArtificialBound) return s;
   int attempts = 1;
   const Eigen::VectorXd last_iterate = s.solver.primal;
   const double T = guessDuration();
+  // A homotopy: a long shift is an easy problem (the slips have time to close, the friction
+  // directions hold with room to spare), and its smoothest solution is a feasible start from
+  // which min T only has to shorten the shift. It also tests the duration's upper bound, which
+  // comes from an estimate of the time scale: where the shortest shift is longer (a converter
+  // near stall must first recover the vehicle speed lost, 7-8 at 1.8 km/h takes 19 time
+  // scales), a feasible min-jerk shift longer than the bound moves the bound to its duration.
+  // A given M resolves the fastest mode up to a duration; the homotopy stays below it.
+  const double resolved = options_.substeps > 0
+                              ? problem_.longestResolvedDuration(options_.intervals * options_.substeps) * (1.0 - 1e-9)
+                              : ocp::kInfinity;
+  for (double d = problem_.durationUpper(); d <= kHomotopyReach * problem_.durationUpper() * (1.0 + 1e-12);
+       d *= kHomotopyGrowth) {
+    const double trial = std::min(d, resolved);
+    if (!affordable(trial)) break;
+    ++attempts;
+    const ShiftSolution smooth = minJerk(trial, nullptr, kFirstAttemptIterations);
+    if (!smooth.converged()) {
+      if (trial < d) break;
+      continue;
+    }
+    duration_upper_ = std::max(problem_.durationUpper(), trial);
+    ++attempts;
+    s = solve(ShiftObjective::MinTime, 0.0, startFrom(&smooth, 0.0), nullptr, limit);
+    if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound) {
+      s.attempts = attempts;
+      return s;
+    }
+    break;
+  }
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
       {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
   for (const auto& [start, mu] : ladder) {
@@ -228,11 +282,16 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
 }
 
 ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm) {
+  return minJerk(duration, warm, options_.ipopt.max_iterations);
+}
+
+ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm, int max_iterations) {
   if (problem_.settleHorizonGiven()) settle_for_min_jerk_ = problem_.settleHorizon();
   else if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
     settle_for_min_jerk_ = warm->settle_grid.t_final;
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
-  return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals, options_.ipopt.max_iterations);
+  return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
+               std::min(max_iterations, options_.ipopt.max_iterations));
 }
 
 ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
@@ -242,20 +301,30 @@ ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
 
 ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition) {
   const double T0 = min_time.duration;
-  const double tolerance = options_.jerk_tolerance_relative * std::max(min_time.jerk_integral, 1e-12);
+  // The shift's own jerk decides (shiftJerkIntegral): with the sync end the settle phase keeps
+  // the jerk of the target gear settling on its own, which no longer shift removes, so the front
+  // ends where the jerk up to synchronisation is below the tolerance (the settle phase's jerk
+  // still counts in every point's objective and value).
+  const double tolerance = options_.jerk_tolerance_relative * std::max(min_time.shiftJerkIntegral(), 1e-12);
+  auto smooth = [&](const ShiftSolution& s) { return s.converged() && s.shiftJerkIntegral() <= tolerance; };
+  // The bracket's and the bisection's min-jerk solves are warm-started and need tens of
+  // iterations; one that needs more than kFirstAttemptIterations counts as not smooth (a
+  // failed trial only moves the bracket) rather than run for minutes.
   // A smooth shift a little longer than min T is the best start for zero-jerk.
-  ShiftSolution upper = minJerk(T0 * 1.05, &min_time);
+  ShiftSolution upper = minJerk(T0 * 1.05, &min_time, kFirstAttemptIterations);
   double hi = T0 * 1.05;
-  for (int grow = 0; grow < 6 && !(upper.converged() && upper.jerk_integral <= tolerance); ++grow) {
+  // Doubling the excess over min T up to the longest duration allowed: with the sync end the
+  // shortest jerk-free synchronisation is far longer than min T's, which needs no settling.
+  while (!smooth(upper) && T0 + 2.0 * (hi - T0) <= duration_upper_ && affordable(T0 + 2.0 * (hi - T0))) {
     hi = T0 + 2.0 * (hi - T0);
-    upper = minJerk(hi, &upper);
+    upper = minJerk(hi, &upper, kFirstAttemptIterations);
   }
   // With the shift ending at synchronisation the settle phase has the fuel alone to hold a = 0,
   // which it cannot in general: the end is then always found by bisection.
   ShiftSolution zero;
   if (options_.end == ShiftEnd::Steady) zero = zeroJerk(&upper);
   else zero.solver.status = ocp::SolveStatus::InvalidProblem;
-  if (options_.end == ShiftEnd::Steady && zero.converged() && zero.jerk_integral <= tolerance && zero.duration <= hi * (1.0 + 1e-9)) {
+  if (options_.end == ShiftEnd::Steady && smooth(zero) && zero.duration <= hi * (1.0 + 1e-9)) {
     *definition = "zero-jerk";
     return zero;
   }
@@ -264,8 +333,8 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   ShiftSolution best = upper;
   for (int step = 0; step < options_.bisection_steps; ++step) {
     const double mid = 0.5 * (lo + hi);
-    ShiftSolution trial = minJerk(mid, &best);
-    if (trial.converged() && trial.jerk_integral <= tolerance) {
+    ShiftSolution trial = minJerk(mid, &best, kFirstAttemptIterations);
+    if (smooth(trial)) {
       hi = mid;
       best = std::move(trial);
     } else {
@@ -274,15 +343,16 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   }
   char text[240];
   const char* zero_word = options_.end == ShiftEnd::Sync ? "not tried with the sync end" : ocp::toString(zero.solver.status);
-  if (best.converged() && best.jerk_integral <= tolerance)
-    std::snprintf(text, sizeof text, "min-jerk below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", tolerance,
-                  options_.jerk_tolerance_relative, zero_word);
+  const char* whose = options_.end == ShiftEnd::Sync ? " up to synchronisation" : "";
+  if (smooth(best))
+    std::snprintf(text, sizeof text, "min-jerk%s below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", whose,
+                  tolerance, options_.jerk_tolerance_relative, zero_word);
   else
-    // No duration tried brought the jerk below the tolerance (with the sync end the settle
-    // phase's own jerk remains): the front ends at the longest one, and says so.
+    // No duration tried brought the jerk below the tolerance: the front ends at the longest
+    // one, and says so.
     std::snprintf(text, sizeof text,
-                  "longest duration tried, %.4g s: its min-jerk value %.3g stays above the tolerance %.3g (zero-jerk %s)",
-                  best.duration, best.jerk_integral, tolerance, zero_word);
+                  "longest duration tried, %.4g s: its jerk%s %.3g stays above the tolerance %.3g (zero-jerk %s)",
+                  best.duration, whose, best.shiftJerkIntegral(), tolerance, zero_word);
   *definition = text;
   return best;
 }
@@ -313,7 +383,9 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   }
   front.points.push_back(end);
   front.complete = std::all_of(front.points.begin(), front.points.end(), [](const ShiftSolution& s) { return s.converged(); });
-  // Knee: farthest from the chord between the normalised end points.
+  // Knee: farthest from the chord between the normalised end points (the paper's reading of
+  // the front). Its top, min T's jerk, is not mesh-converged (README, "Mesh convergence"); the
+  // point it picks did not move between N = 50 and 100 on the reference shifts.
   const double A0 = front.points.front().jerk_integral, A1 = front.points.back().jerk_integral;
   double best = -1.0;
   for (std::size_t i = 0; i < front.points.size(); ++i) {
@@ -335,7 +407,7 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
   const int s = m.state().s;
   const PhaseOutputs& out = m.outputs();
   solution.duration = g.t_final;
-  solution.jerk_integral = 0.0;
+  solution.jerk_integral = solution.settle_jerk_integral = 0.0;
   solution.dissipated_energy.assign(s, 0.0);
   solution.peak_reaction.assign(out.L, 0.0);
   SampledTrajectory& tr = solution.trajectory;
@@ -383,6 +455,7 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
     }
     if (last) record(t0 + grid.t_final, grid.X.col(N), grid.U.col(N - 1));
     solution.jerk_integral += q[0];
+    if (!powers) solution.settle_jerk_integral += q[0];
     for (int k = 0; k < s; ++k) solution.dissipated_energy[k] += q[1 + k];
   };
   auto store = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {

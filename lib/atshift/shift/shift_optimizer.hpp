@@ -42,7 +42,11 @@ const char* toString(ShiftEnd end);
 struct ShiftSolveOptions {
   ShiftEnd end = ShiftEnd::Steady;
   int intervals = 50;
-  int settle_intervals = 25;  ///< intervals of the settle phase (ShiftEnd::Sync)
+  /// Intervals of the settle phase (ShiftEnd::Sync). Its duration in min T is a time-optimal
+  /// settling (the fuel on its bounds), whose switching times converge slowly in N1 (order
+  /// about 1.6, README "--end sync"); 50 costs no more than 25, as the substeps follow from the
+  /// step rule.
+  int settle_intervals = 50;
   /// RK4 steps per interval M. 0 (the default) chooses them: at least kMinimumSubsteps, and
   /// enough that every step resolves the phase's fastest mode (ShiftProblem::largestSafeStep)
   /// at the solution's duration. A given M is kept, and the duration is then capped so that
@@ -84,7 +88,10 @@ struct ShiftSolution {
   /// When the target steady point is reached: t_f with steady ends.
   double settling_time = 0.0;
   static constexpr double kSyncSlipFraction = 1e-2;
-  double jerk_integral = 0.0;
+  double jerk_integral = 0.0;         ///< ∫(da/dt)² dt over the whole solution (both phases with ShiftEnd::Sync)
+  double settle_jerk_integral = 0.0;  ///< its settle phase's part (ShiftEnd::Sync), or zero
+  /// The shift's own jerk: the inertia phase's, up to synchronisation with ShiftEnd::Sync.
+  double shiftJerkIntegral() const { return jerk_integral - settle_jerk_integral; }
   std::vector<double> dissipated_energy;  ///< per slipping element [J]
   /// The controls replayed as prescribed torques by the simulator's adaptive Dormand–Prince
   /// integrator (steps ending at every node, tolerance 1e-10), independent of the NLP's RK4:
@@ -118,10 +125,12 @@ class ShiftOptimizer {
   const ShiftProblem& problem() const { return problem_; }
   const ShiftSolveOptions& options() const { return options_; }
 
-  /// From `warm` when given; otherwise from the linear guess, with a fixed ladder of further
-  /// attempts when Ipopt fails (the two-element swaps are sensitive to the start, MODEL.md):
-  /// the monotone barrier strategy, a restart from the failed attempt's last iterate, and
-  /// guesses of 0.15 s and 0.6 s. The first that converges is returned.
+  /// From `warm` when given (one solve); otherwise from the linear guess (at most
+  /// kFirstAttemptIterations), then a homotopy (min-jerk at durationUpper() and
+  /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
+  /// new upper bound), then a fixed ladder (the two-element swaps are sensitive to the start):
+  /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
+  /// linear guesses of half and twice the guess duration. The first that converges is returned.
   ShiftSolution minTime(const ShiftSolution* warm = nullptr);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm = nullptr);
   ShiftSolution zeroJerk(const ShiftSolution* warm = nullptr);
@@ -148,11 +157,22 @@ class ShiftOptimizer {
   ShiftSolution solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
                           const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                           const std::string& mu_strategy);
+  ShiftSolution minJerk(double duration, const ShiftSolution* warm, int max_iterations);
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
   Eigen::VectorXd linearStart(double duration) const;
   /// The duration of a start from nothing: the shift's time scale, or with ShiftEnd::Sync a few
   /// of the inertia phase's own.
   double guessDuration() const;
+  /// min T's fallback (minTime): min-jerk at durationUpper() × kHomotopyGrowth^k up to
+  /// kHomotopyReach × durationUpper().
+  static constexpr double kHomotopyGrowth = 3.0, kHomotopyReach = 3.0;
+  static constexpr int kFirstAttemptIterations = 400;
+  /// The solves the optimizer starts on its own (the homotopy, the growth of the front's end)
+  /// stay at durations that need at most kAffordableSubsteps RK4 steps per interval: the
+  /// state-only rows grow with M (4M − 1 per interval), and a long shift at M = 300 costs more
+  /// than everything else together while it is only a start or a bracket.
+  static constexpr int kAffordableSubsteps = 16;
+  bool affordable(double duration) const;
   /// The NLP of one solve (one phase, or the inertia and settle phases) and its layout.
   struct Transcription;
   Transcription transcribe(ShiftObjective objective, double duration, double longest, int substeps) const;
@@ -166,6 +186,7 @@ class ShiftOptimizer {
   /// (the front compares shifts over one horizon, the one the fastest shift needs), or over
   /// ShiftProblem::settleHorizon() when it starts from nothing.
   double settle_for_min_jerk_ = 0.0;
+  double duration_upper_;  ///< a free duration's upper bound: the problem's, or a feasible shift's
 };
 
 }  // namespace atshift

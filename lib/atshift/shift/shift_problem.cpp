@@ -248,7 +248,17 @@ ocp::GridTrajectory ShiftProblem::settleGuess(int intervals) const {
   return g;
 }
 
-double ShiftProblem::largestSafeStep() const { return kSafeStepTimesRate / fastest_mode_; }
+double ShiftProblem::largestSafeStep(double duration) const {
+  const double radians = std::max(duration, 0.0) * fastest_mode_;
+  const double theta = radians > 0.0 ? std::pow(144.0 * kModeAmplitudeError / radians, 0.2) : kSafeStepTimesRate;
+  return std::min(kSafeStepTimesRate, theta) / fastest_mode_;
+}
+
+double ShiftProblem::longestResolvedDuration(int steps) const {
+  const double n = steps;
+  const double radians = std::min(n * kSafeStepTimesRate, std::pow(std::pow(n, 5) * 144.0 * kModeAmplitudeError, 1.0 / 6.0));
+  return radians / fastest_mode_;
+}
 
 Eigen::VectorXd ShiftProblem::stateScale() const {
   Eigen::VectorXd scale = x_initial_.cwiseAbs().cwiseMax(x_final_.cwiseAbs());
@@ -303,7 +313,7 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
     case ShiftObjective::MinTime:
       p.time_weight = 1.0;
       p.t_final_lower = durationLower();
-      p.t_final_upper = std::min(durationUpper(), longest);
+      p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
       // A shift lasts tenths of a second: scaled up, the duration's gradient weighs against the
       // constraints' as much as the dynamics do. Measured over the 40 min-T runs of the sweep
       // (N = 50): 1874 iterations in all with 1, 2118 with 3, 1995 with 10; but with 1 the 1-2
@@ -317,7 +327,7 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
     case ShiftObjective::ZeroJerk:
       p.time_weight = 1.0;
       p.t_final_lower = durationLower();
-      p.t_final_upper = std::min(durationUpper(), longest);
+      p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
       p.interior_node_constraints = {{n + y.acceleration(), 0.0, 0.0}};
       break;
   }

@@ -27,7 +27,15 @@
 //           solution on either bound is reported as such, not as an optimum.
 //   step    the RK4 step must resolve the fastest mode of the phase, |lambda|max of df/dx at the
 //           two ends (the drive shaft's, typically): h·|lambda|max <= kSafeStepTimesRate, well
-//           inside RK4's stability limit of 2.8 (MODEL.md §3).
+//           inside RK4's stability limit of 2.8 (MODEL.md §3), and small enough that the mode
+//           keeps its amplitude over the whole duration. On an oscillation, RK4's step
+//           multiplies the amplitude by |R(i·theta)| = sqrt(1 − theta^6/72 + theta^8/576),
+//           theta = h·|lambda|, a loss of about theta^6/144 per step; over t·|lambda| radians
+//           (t·|lambda|/theta steps) that is t·|lambda|·theta^5/144 <= kModeAmplitudeError:
+//               theta <= min(kSafeStepTimesRate, (144·kModeAmplitudeError / (t·|lambda|))^(1/5)).
+//           The jerk integral goes with the amplitude squared: one step size for all durations
+//           (theta = 1 at a stiff shaft's 107 radians over 1-2) lost half the amplitude and 12 %
+//           of the jerk against twice the steps.
 //   objectives  min-time: t_f; min-jerk: ∫(da/dt)² dt at a fixed t_f; zero-jerk: t_f with a = 0
 //           at the interior nodes (the shortest shift without jerk).
 
@@ -72,9 +80,14 @@ class ShiftProblem {
   double timeScale() const { return time_scale_; }
   double durationLower() const { return time_scale_ / kDurationRange; }
   double durationUpper() const { return time_scale_ * kDurationRange; }
-  /// |lambda|max of df/dx at the two ends [1/s], and the largest RK4 step that resolves it [s].
+  /// |lambda|max of df/dx at the two ends [1/s].
   double fastestMode() const { return fastest_mode_; }
-  double largestSafeStep() const;
+  /// The largest RK4 step that resolves the fastest mode over a phase of this duration [s]
+  /// (the step rule of the header).
+  double largestSafeStep(double duration) const;
+  /// The longest duration that this many RK4 steps resolve [s]: the inverse of the step rule,
+  /// t·|lambda| = min(steps·kSafeStepTimesRate, (steps^5·144·kModeAmplitudeError)^(1/6)).
+  double longestResolvedDuration(int steps) const;
   /// The longest settle phase (--end sync, min T): kDurationRange time constants of the target
   /// gear's slowest decaying mode at its steady point, or durationUpper() if that is longer.
   double settleUpper() const { return settle_upper_; }
@@ -86,6 +99,8 @@ class ShiftProblem {
   /// (imaginary); at 1 it damps an undamped oscillation by 0.6 % per step and shifts its phase
   /// by 0.8 %, so a shaft mode keeps its shape over a shift.
   static constexpr double kSafeStepTimesRate = 1.0;
+  /// The fastest mode's relative amplitude error over a phase (about twice that in its jerk).
+  static constexpr double kModeAmplitudeError = 1e-2;
   double speedKmh() const { return speed_kmh_; }
   double gradePercent() const { return grade_percent_; }
   std::string label() const;
@@ -124,7 +139,9 @@ class ShiftProblem {
   const PowertrainPhaseModel& targetModel() const { return *target_model_; }
 
   /// The OCP for an objective; `duration` fixes t_f for MinJerk (ignored otherwise);
-  /// `longest` caps a free duration below durationUpper() (a step limit of the integrator).
+  /// `longest` is a free duration's upper bound where the caller knows better than
+  /// durationUpper(): a step limit of the integrator below it, or the duration of a shift
+  /// already found feasible above it (ShiftOptimizer::minTime's homotopy).
   ocp::OcpProblem ocp(ShiftObjective objective, double duration = 0.0, double longest = ocp::kInfinity) const;
   /// States interpolated linearly between the end points, controls between the end controls.
   ocp::GridTrajectory linearGuess(int intervals, double t_final) const;

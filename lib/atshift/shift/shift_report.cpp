@@ -85,6 +85,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("sync_time_s").value(s.sync_time).key("settling_time_s").value(s.settling_time);
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(s.jerk_integral);
+  if (options.end == ShiftEnd::Sync) json.key("settle_jerk_integral").value(s.settle_jerk_integral);
   json.key("energy_dissipated_J").beginObject();
   for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.dissipated_energy[k]);
   json.endObject().key("replay").beginObject().key("negative_dissipation_J").beginObject();
