@@ -1,5 +1,5 @@
 // atshift fit GEARBOX --ratios r1,r2,...: the set ratios alpha that best reproduce the given
-// gear ratios (MODEL.md §5), the residuals, and optionally the fitted gearbox file.
+// gear ratios (docs/model.md §7), the residuals, and optionally the fitted gearbox file.
 #include <cmath>
 #include <cstdio>
 #include <iostream>

@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 
 #include <memory>
+#include <string>
 
 #include "atshift/core/allocator_policy.hpp"
 #include "atshift/powertrain/powertrain_loader.hpp"
@@ -89,6 +90,29 @@ void BM_TradeOffFront(benchmark::State& state) {
   state.counters["iterations"] = iterations;
 }
 BENCHMARK(BM_TradeOffFront)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The sweep's hardest min-T cases from nothing (issue 10): converter near stall, where the
+// first attempt fails and the homotopy finds the shift (7-8 at 1.8 and 8.7 km/h), and 6-7 at
+// 1.6 km/h, whose first attempt converges late. Arg: index into the table below.
+void BM_HardMinTime(benchmark::State& state) {
+  struct Case {
+    const char *from, *to;
+    double speed_kmh;
+  };
+  static const Case cases[] = {{"7", "8", 1.8}, {"7", "8", 8.7}, {"6", "7", 1.6}};
+  const Case& c = cases[state.range(0)];
+  const Reference& r = reference();
+  const ShiftProblem problem(r.powertrain, *r.table.findUpshift(r.powertrain.gearbox, c.from, c.to), c.speed_kmh);
+  ShiftSolution solution;
+  for (auto _ : state) solution = ShiftOptimizer(problem, {}).minTime();
+  if (!solution.converged()) state.SkipWithError("min-T solve did not converge");
+  state.SetLabel(std::string(c.from) + "-" + c.to + " at " + std::to_string(c.speed_kmh).substr(0, 3) + " km/h");
+  state.counters["attempts"] = solution.attempts;
+  state.counters["last_iterations"] = solution.solver.iterations;
+  state.counters["duration_s"] = solution.duration;
+  state.counters["time_scales"] = solution.duration / problem.timeScale();
+}
+BENCHMARK(BM_HardMinTime)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace atshift

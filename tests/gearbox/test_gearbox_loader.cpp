@@ -1,4 +1,4 @@
-// Loader validation (FORMAT.md, "What a valid gearbox satisfies"): every file in
+// Loader validation (docs/formats.md §1–§2, the gear checks of §2.6): every file in
 // tests/data/malformed/ has exactly one defect, and loading it throws an InputError that names
 // the file, the exact line of the defect, the offending item and the reason. Plus the positive
 // side: every gearbox in gearboxes/ loads, and a gearbox written by gearboxToYaml loads back

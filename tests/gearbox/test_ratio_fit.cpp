@@ -1,4 +1,4 @@
-// The gearbox parametrisation (MODEL.md §5): exact ratio Jacobian against finite differences,
+// The gearbox parametrisation (docs/model.md §7): exact ratio Jacobian against finite differences,
 // and the fit recovering known alphas from their ratios.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Powertrain loader (FORMAT.md, "Powertrain file"): the reference powertrain loads with every
+// Powertrain loader (docs/formats.md §3): the reference powertrain loads with every
 // value in place; every file in tests/data/malformed_powertrain/ has exactly one defect and
 // loading it throws an InputError naming the file, the exact line, the item and the reason.
 

@@ -1,6 +1,6 @@
 #pragma once
 // The gear table of a gearbox: per gear its ratio, body speeds and statics, and the upshifts
-// with the elements each one swaps (MODEL.md §2).
+// with the elements each one swaps (docs/model.md §7, §13).
 //
 // An upshift is a pair of consecutive gears in file order that are both forward (ratio > 0).
 // In its inertia phase the elements engaged in both gears stay locked, the off-going elements

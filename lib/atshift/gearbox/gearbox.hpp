@@ -1,6 +1,6 @@
 #pragma once
 // Gearbox: the topology and parameters of a planetary transmission, as declared in a gearbox
-// file (FORMAT.md, "Gearbox file"). A plain value type; everything derived from it (the
+// file (docs/formats.md §2). A plain value type; everything derived from it (the
 // matrices of (17), phases, kinematics) lives in other files.
 //
 // Indices: bodies, gearsets, shift elements and gears are numbered in file order. A gearset
@@ -22,7 +22,7 @@ struct Body {
 
 enum class GearsetType { Simple, DoublePinion };
 
-/// A planetary gearset. Kinematic constraint (FORMAT.md, the paper's (6) times R):
+/// A planetary gearset. Kinematic constraint (docs/model.md §2, the paper's (6) times R):
 ///   simple:        S·w_sun + R·w_ring − (S+R)·w_carrier = 0
 ///   double pinion: R·w_ring − S·w_sun − (R−S)·w_carrier = 0
 struct Gearset {

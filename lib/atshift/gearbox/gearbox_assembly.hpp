@@ -9,7 +9,7 @@
 // on its first body, −tau_e on the second body of a clutch) and T_f the final-drive load on
 // the output body (entering with −1, as in the paper's kappa).
 //
-// Column j of K holds the lever arms of set j (FORMAT.md):
+// Column j of K holds the lever arms of set j (docs/model.md §3):
 //   simple:        sun −S, ring −R, carrier S+R        (K_j'·w = 0 is (6) times −R)
 //   double pinion: sun −S, ring +R, carrier −(R−S)
 // A member on the housing contributes no entry (its speed is zero). For the paper's box these

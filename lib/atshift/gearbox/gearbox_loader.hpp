@@ -1,9 +1,9 @@
 #pragma once
-// Loading and validating gearbox files (FORMAT.md, "Gearbox file", format atshift-gearbox/1).
+// Loading and validating gearbox files (docs/formats.md §2, format atshift-gearbox/1).
 //
-// Every check listed in FORMAT.md is made on load; each failure is an InputError naming the
-// file, the line, the item and what was expected. The per-gear checks (exactly one degree of
-// freedom, independent locks, a turning output) use the kinematic analysis of
+// Every check listed in docs/formats.md §1–§2 is made on load; each failure is an InputError
+// naming the file, the line, the item and what was expected. The per-gear checks (exactly one
+// degree of freedom, independent locks, a turning output) use the kinematic analysis of
 // gear_kinematics.hpp and report the rank found.
 
 #include <string>

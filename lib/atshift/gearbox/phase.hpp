@@ -1,6 +1,6 @@
 #pragma once
 // A phase of the transmission: a set of locked (engaged) shift elements, either all elements
-// of a gear or the elements common to the two gears of a shift (MODEL.md §1–2).
+// of a gear or the elements common to the two gears of a shift (docs/model.md §5, §13).
 //
 // With the locked bodies eliminated (locked_body_reduction.hpp) the phase's equations of
 // motion are the reduced KKT system of (17)–(18):

@@ -1,5 +1,5 @@
 #pragma once
-// Gearbox parametrisation (the paper's §2.3, MODEL.md §5): the set ratios alpha_j = S_j/R_j
+// Gearbox parametrisation (the paper's §2.3, docs/model.md §7): the set ratios alpha_j = S_j/R_j
 // that best reproduce given gear ratios.
 //
 // The ratio of gear g is a function of alpha through the topology: gamma_g = 1 / w_out with

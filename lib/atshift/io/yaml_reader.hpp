@@ -5,7 +5,7 @@
 // 1-based line (from yaml-cpp's marks), the item (a dotted path such as "gearsets.P1.sun")
 // and what was expected. Maps reject unknown and duplicate keys: yaml-cpp keeps duplicates
 // silently and indexing would return the first one, so a typo or a pasted twice key would
-// otherwise go unnoticed (FORMAT.md: "keys not listed here are errors").
+// otherwise go unnoticed (unknown and duplicate keys are errors: docs/formats.md §1.1).
 
 #include <yaml-cpp/yaml.h>
 

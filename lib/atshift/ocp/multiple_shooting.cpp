@@ -35,10 +35,10 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   for (int j = 0; j < np_; ++j) {
     end_path_all_.push_back(j);
     if (!problem_.path_constraints[j].state_only) end_path_control_.push_back(j);
-    else step_path_.push_back(j);
+    else stage_path_.push_back(j);
   }
   ni_ = static_cast<int>(problem_.interior_node_constraints.size());
-  nc_ = static_cast<int>(step_path_.size());
+  nc_ = static_cast<int>(stage_path_.size());
   interval_row_.resize(N_);
   int row = 0;
   for (int k = 0; k < N_; ++k) {
@@ -73,7 +73,7 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   q_ = Eigen::VectorXd::Zero(N_);
   weights_ = Eigen::VectorXd::Zero(nh_);
   start_weights_ = Eigen::VectorXd::Zero(nh_);
-  step_weights_ = Eigen::VectorXd::Zero(nc_ * innerPoints());
+  stage_weights_ = Eigen::VectorXd::Zero(nc_ * innerPoints());
   Y_ = Eigen::VectorXd::Zero(ny);
   x_scratch_ = Eigen::VectorXd::Zero(nx_);
   SY_ = Eigen::MatrixXd::Zero(ny, nz_);
@@ -116,7 +116,7 @@ void MultipleShooting::buildPatterns() {
     dense(path + np_, ne, stateIndex(k + 1), nx_);
     dense(path + np_, ne, controlIndex(k), nu_);
     if (k >= 1) dense(path + np_ + ne, ni_, stateIndex(k), nx_ + nu_);
-    dense(stepRow(k), innerPoints() * nc_, stateIndex(k), nz_);  // state-only constraints at the inner RK4 stage points
+    dense(stageRow(k), innerPoints() * nc_, stateIndex(k), nz_);  // state-only constraints at the inner RK4 stage points
   }
 
   // Hessian: lower triangle of the union of the interval blocks {x_k, u_k, t_k} and the end
@@ -222,9 +222,9 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
       }
     for (int q = 0; q < innerPoints(); ++q)
       for (int c = 0; c < nc_; ++c) {
-        const OutputBound& b = problem_.path_constraints[step_path_[c]];
-        gl[stepRow(k) + q * nc_ + c] = b.lower;
-        gu[stepRow(k) + q * nc_ + c] = b.upper;
+        const OutputBound& b = problem_.path_constraints[stage_path_[c]];
+        gl[stageRow(k) + q * nc_ + c] = b.lower;
+        gu[stageRow(k) + q * nc_ + c] = b.upper;
       }
   }
 }
@@ -284,7 +284,7 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
         if (s == 0 && i == 0) start_jacobians_[k] = stage_data_->jacobian;
         if (s > 0 || i > 0)
           for (int c = 0; c < nc_; ++c)
-            r.Jc.row(c) = stage_data_->jacobian.row(problem_.path_constraints[step_path_[c]].index).head(nx_);
+            r.Jc.row(c) = stage_data_->jacobian.row(problem_.path_constraints[stage_path_[c]].index).head(nx_);
         r.SK.noalias() = r.J.leftCols(nx_).lazyProduct(r.SX);  // tiny: no blocked GEMM
         r.SK.middleCols(nx_, nu_) += r.J.rightCols(nu_);
       }
@@ -341,7 +341,7 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
         g[path + np_ + ne + j] = startValues(k)[problem_.interior_node_constraints[j].index];
     for (int q = 0; q < innerPoints(); ++q) {
       const StageRecord& r = innerPoint(k, q);
-      for (int c = 0; c < nc_; ++c) g[stepRow(k) + q * nc_ + c] = r.h[problem_.path_constraints[step_path_[c]].index];
+      for (int c = 0; c < nc_; ++c) g[stageRow(k) + q * nc_ + c] = r.h[problem_.path_constraints[stage_path_[c]].index];
     }
   }
 }
@@ -424,7 +424,7 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       if (s == 0 && i == 0) weights_ += start_weights_;
       const int q = s * 4 + i - 1;  // inner point index (the start node, q = -1, is not one)
       if (q >= 0)
-        for (int c = 0; c < nc_; ++c) weights_[problem_.path_constraints[step_path_[c]].index] += step_weights_[q * nc_ + c];
+        for (int c = 0; c < nc_; ++c) weights_[problem_.path_constraints[stage_path_[c]].index] += stage_weights_[q * nc_ + c];
       // calcDiff first: the integrand's outer products need the Jacobian at this stage point.
       if (wq != 0.0) problem_.stage->calcDiff(*stage_data_, r.X, u);
       problem_.stage->calcHessian(*stage_data_, r.X, u, weights_);
@@ -437,7 +437,7 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       dZ_.bottomRows(nu_).setZero();
       dZ_.bottomRightCorner(nu_, nu_ + 1).leftCols(nu_).setIdentity();
       Xbar_[i].noalias() = r.J.transpose().lazyProduct(Kbar_[i]);
-      if (q >= 0) Xbar_[i].head(nx_).noalias() += r.Jc.transpose() * step_weights_.segment(q * nc_, nc_);
+      if (q >= 0) Xbar_[i].head(nx_).noalias() += r.Jc.transpose() * stage_weights_.segment(q * nc_, nc_);
       dXbar_[i].noalias() = H_stage_.lazyProduct(dZ_);
       dXbar_[i].noalias() += r.J.transpose().lazyProduct(dKbar_[i]);
       dubar += dXbar_[i].bottomRows(nu_);
@@ -471,7 +471,7 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         start_weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
-    step_weights_ = lambda.segment(stepRow(k), innerPoints() * nc_);
+    stage_weights_ = lambda.segment(stageRow(k), innerPoints() * nc_);
     intervalHessian(k, w, lambda.segment(row, nx_), sigma, H_local_);
     const std::vector<int>& index = interval_hessian_index_[k];
     for (int i = 0; i < nz_; ++i)

@@ -1,5 +1,5 @@
 #pragma once
-// Direct multiple shooting (the paper's transcription, MODEL.md §3) of an OcpProblem into an
+// Direct multiple shooting (the paper's transcription, docs/model.md §16) of an OcpProblem into an
 // Nlp with exact sparse derivatives.
 //
 // Grid: N intervals of length h = t_f/N, piecewise-constant controls u_k, and on each interval
@@ -29,7 +29,7 @@
 //     state-only path constraints at every RK4 stage point of the interval but its start node
 //         (4M − 1 points: the step points Y_1..Y_{M-1} and the stages between them, where the
 //         integrator evaluates the model): a slip direction or a speed ratio imposed at the
-//         nodes only can be violated in between (MODEL.md §2). At the step points alone a slip
+//         nodes only can be violated in between (docs/model.md §16). At the step points alone a slip
 //         still crossed zero inside a step (2-3 min T: 9.7e-3 of an element's dissipation in a
 //         replay); with the stage points too, 1e-5.
 // Objective: c_T·t_0 + Σ_k q_k(end).
@@ -142,7 +142,7 @@ class MultipleShooting : public Nlp {
     return stages_[static_cast<std::size_t>(interval) * M_ * 4 + q + 1];
   }
   /// First row of interval k's state-only constraints at its inner points (innerPoints()·nc rows).
-  int stepRow(int interval) const {
+  int stageRow(int interval) const {
     return pathRow(interval) + np_ + static_cast<int>(endPath(interval).size()) + (interval >= 1 ? ni_ : 0);
   }
   /// h at the start node (x_k, u_k), the first RK4 stage point of interval k.
@@ -162,7 +162,7 @@ class MultipleShooting : public Nlp {
   int N_, M_, nx_, nu_, nh_, nz_, n_, m_;
   int np_, ni_, nc_;
   std::vector<int> end_path_all_, end_path_control_;  // indices into problem_.path_constraints
-  std::vector<int> step_path_;      // the state-only ones, imposed at the inner stage points too
+  std::vector<int> stage_path_;      // the state-only ones, imposed at the inner stage points too
   std::vector<int> interval_row_;   // first row of each interval's block
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
   std::vector<std::vector<int>> interval_hessian_index_;  // per interval, nz×nz local → nnz (or -1)
@@ -178,7 +178,7 @@ class MultipleShooting : public Nlp {
   Eigen::VectorXd cached_w_;
   bool cache_valid_ = false;
   // scratch
-  Eigen::VectorXd weights_, start_weights_, step_weights_, Y_, x_scratch_;
+  Eigen::VectorXd weights_, start_weights_, stage_weights_, Y_, x_scratch_;
   Eigen::MatrixXd SY_, H_local_, H_node_, H_stage_;
   std::vector<Eigen::VectorXd> Kbar_, Xbar_;
   std::vector<Eigen::MatrixXd> dKbar_, dXbar_;

@@ -1,7 +1,7 @@
 #pragma once
 // CubicSpline: a natural cubic spline through a table (x_i, y_i), i = 0..n−1.
 //
-// The powertrain tables (full-load curve, MP1000, torque ratio; FORMAT.md) must be
+// The powertrain tables (full-load curve, MP1000, torque ratio; docs/formats.md §3.4) must be
 // interpolated with a twice continuously differentiable curve, because the optimiser uses
 // exact second derivatives. The natural cubic spline is the C2 piecewise cubic through the
 // points with s''(x_0) = s''(x_{n−1}) = 0; it is found once, at construction, by solving

@@ -26,9 +26,9 @@ struct Derivatives {
   Eigen::Matrix<double, N, N> hessian = Eigen::Matrix<double, N, N>::Zero();
 };
 
-/// What a table lookup does with a query outside the table (FORMAT.md: "a query outside
-/// the table is an error during simulation and a bound during optimisation, never a
-/// silent extrapolation").
+/// What a table lookup does with a query outside the table: an error during simulation, a
+/// constraint on the range during optimisation, never a silent extrapolation
+/// (docs/formats.md §3.4).
 enum class TableBounds {
   Check,   ///< throw std::domain_error naming the table, the query and the range (simulation)
   Extend,  ///< extend the end cubic (optimiser: the range is imposed as a bound elsewhere,

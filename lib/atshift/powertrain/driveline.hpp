@@ -1,5 +1,5 @@
 #pragma once
-// DrivelineModel: final drive and flexible drive shaft, MODEL.md §1 (the paper's (19)–(21)).
+// DrivelineModel: final drive and flexible drive shaft, docs/model.md §10 (the paper's (19)–(21)).
 //
 // Variables and units: shaft torsion x_flex [rad], transmission output speed w_out [rad/s]
 // (the paper's w_7), wheel speed w_w [rad/s], torques [N·m].
@@ -12,7 +12,7 @@
 // Everything is linear: gradients are constant and Hessians zero. In steady operation
 // (dx_flex/dt = 0) w_out = gamma_fd·w_w, the damping term vanishes and x_flex = T_w/k.
 // The shaft mode is the stiff part of the powertrain: it bounds the integrator step of the
-// shift optimiser (MODEL.md §3). No workspace, no allocation.
+// shift optimiser (docs/model.md §16). No workspace, no allocation.
 
 #include "atshift/powertrain/derivatives.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// EngineModel: the mean-value engine of MODEL.md §1 (the paper's (2a), (2b), (3)).
+// EngineModel: the mean-value engine of docs/model.md §8 (the paper's (2a), (2b), (3)).
 //
 // Variables and units: engine speed w_e [rad/s], fuel mass per cycle and cylinder u_f [mg],
 // torques [N·m].

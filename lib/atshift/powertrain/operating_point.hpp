@@ -1,5 +1,5 @@
 #pragma once
-// Steady operating point of the powertrain in a gear (MODEL.md §3): every time derivative of
+// Steady operating point of the powertrain in a gear (docs/model.md §12): every time derivative of
 // the gear's phase model zero.
 //
 //   w_w = v / r_w,  T_w = T_load(w_w, theta)              wheel torque carries the road load (22)

@@ -1,6 +1,6 @@
 #pragma once
-// The ranges a powertrain parameter must lie in to be accepted (FORMAT.md, "Powertrain
-// file"). One table serves both the file loader (which reports an InputError at the
+// The ranges a powertrain parameter must lie in to be accepted (docs/formats.md
+// §3.2–§3.7). One table serves both the file loader (which reports an InputError at the
 // offending line) and the model constructors (which throw std::invalid_argument for
 // parameters built in code), so the two can never disagree.
 //

@@ -1,9 +1,8 @@
 #pragma once
-// Powertrain: everything a powertrain file (FORMAT.md, "Powertrain file",
-// atshift-powertrain/1) declares, parsed and validated: the component models of MODEL.md §1
-// (engine, torque converter, driveline, vehicle), the gearbox the file names, and the shift
-// scenarios of interest. A value type; models inside are constant and allocation-free to
-// evaluate.
+// Powertrain: everything a powertrain file (docs/formats.md §3, atshift-powertrain/1) declares,
+// parsed and validated: the component models of docs/model.md §8–§10 (engine, torque
+// converter, driveline, vehicle), the gearbox the file names, and the shift scenarios of
+// interest. A value type; models inside are constant and allocation-free to evaluate.
 
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Loading and validating powertrain files (FORMAT.md, "Powertrain file", format
+// Loading and validating powertrain files (docs/formats.md §3, format
 // atshift-powertrain/1).
 //
 // Checked on load, each failure an InputError naming the file, the line, the item (a dotted

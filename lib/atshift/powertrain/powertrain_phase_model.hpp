@@ -1,6 +1,6 @@
 #pragma once
 // PowertrainPhaseModel: the powertrain's dynamics dx/dt = f(x, u) and outputs y(x, u) in one
-// phase (a gear, or the inertia phase of a shift), MODEL.md §1–2, the paper's (2)–(5) and
+// phase (a gear, or the inertia phase of a shift), docs/model.md §11, the paper's (2)–(5) and
 // (17)–(22).
 //
 // State  x = [ w_e, q_0 .. q_{d-1}, x_flex, w_w ]      (nx = d + 3)
@@ -10,7 +10,8 @@
 // of off-going elements in a shift). The coordinates are picked in the order input, output,
 // then the first bodies of the slipping elements, then any body: the turbine speed w_t = q_0
 // always, and in a shift q_1 is the output speed (the paper's w_in, w_out). The paper's (25)
-// uses every free body speed instead; any minimal set is equally valid and smaller (MODEL.md).
+// uses every free body speed instead; any minimal set is equally valid and smaller
+// (docs/model.md §11).
 // tau are the torques of the slipping elements, off-going first, then on-coming.
 //
 //   (J_e + J_tc,p)·dw_e/dt = T_i(u_f) − T_fr(w_e) − T_p(w_e, w_t)                  (2), (3), (4)

@@ -1,5 +1,5 @@
 #pragma once
-// Simulation of the powertrain for a given control history (MODEL.md §2), phase by phase.
+// Simulation of the powertrain for a given control history (docs/model.md §18), phase by phase.
 //
 // A phase is a set of locked elements (PowertrainPhaseModel); the others of the setup slip
 // and carry torques. The simulation integrates the phase model's dx/dt = f(x, u) with
@@ -12,7 +12,7 @@
 //
 // Friction law (SimulationOptions::friction)
 // ------------------------------------------
-// Sign convention (MODEL.md §1–2): an element carries tau on its first body and −tau on its
+// Sign convention (docs/model.md §1): an element carries tau on its first body and −tau on its
 // second, so the power it puts into the bodies is tau·slip with slip = w_first − w_second
 // (w_body for a brake), and it dissipates P = −tau·slip. Friction must have P >= 0. The
 // holding torque `hold` of a locked element is its reaction torque in the phase with it

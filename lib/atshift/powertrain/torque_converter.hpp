@@ -1,5 +1,5 @@
 #pragma once
-// TorqueConverterModel: the static torque converter of MODEL.md §1 (the paper's (4), (5)).
+// TorqueConverterModel: the static torque converter of docs/model.md §9 (the paper's (4), (5)).
 //
 // Variables and units: engine (pump) speed w_e [rad/s], turbine speed w_t [rad/s], torques
 // [N·m]. With n_e = w_e·30/pi [rpm]:

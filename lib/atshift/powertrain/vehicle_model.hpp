@@ -1,5 +1,5 @@
 #pragma once
-// VehicleModel: longitudinal vehicle dynamics at the wheels, MODEL.md §1 (the paper's (22)),
+// VehicleModel: longitudinal vehicle dynamics at the wheels, docs/model.md §10 (the paper's (22)),
 // extended with a road grade theta (the paper drives on a level road, theta = 0).
 //
 // Variables and units: wheel speed w_w [rad/s], wheel torque T_w [N·m] (from the drive

@@ -310,7 +310,7 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   // The bracket's and the bisection's min-jerk solves are warm-started and need tens of
   // iterations; one that needs more than kFirstAttemptIterations counts as not smooth (a
   // failed trial only moves the bracket) rather than run for minutes.
-  // A smooth shift a little longer than min T is the best start for zero-jerk.
+  // A smooth shift a little longer than min T starts the bracket (and zero-jerk).
   ShiftSolution upper = minJerk(T0 * 1.05, &min_time, kFirstAttemptIterations);
   double hi = T0 * 1.05;
   // Doubling the excess over min T up to the longest duration allowed: with the sync end the
@@ -319,12 +319,14 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
     hi = T0 + 2.0 * (hi - T0);
     upper = minJerk(hi, &upper, kFirstAttemptIterations);
   }
-  // With the shift ending at synchronisation the settle phase has the fuel alone to hold a = 0,
-  // which it cannot in general: the end is then always found by bisection.
+  // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
+  // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold
+  // a = 0, which it cannot in general): the end is otherwise found by bisection.
+  const bool try_zero = options_.zero_jerk_end && options_.end == ShiftEnd::Steady;
   ShiftSolution zero;
-  if (options_.end == ShiftEnd::Steady) zero = zeroJerk(&upper);
+  if (try_zero) zero = zeroJerk(&upper);
   else zero.solver.status = ocp::SolveStatus::InvalidProblem;
-  if (options_.end == ShiftEnd::Steady && smooth(zero) && zero.duration <= hi * (1.0 + 1e-9)) {
+  if (try_zero && smooth(zero) && zero.duration <= hi * (1.0 + 1e-9)) {
     *definition = "zero-jerk";
     return zero;
   }
@@ -342,7 +344,8 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
     }
   }
   char text[240];
-  const char* zero_word = options_.end == ShiftEnd::Sync ? "not tried with the sync end" : ocp::toString(zero.solver.status);
+  const char* zero_word = try_zero ? ocp::toString(zero.solver.status)
+                         : options_.end == ShiftEnd::Sync ? "not tried with the sync end" : "not tried";
   const char* whose = options_.end == ShiftEnd::Sync ? " up to synchronisation" : "";
   if (smooth(best))
     std::snprintf(text, sizeof text, "min-jerk%s below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", whose,

@@ -1,12 +1,14 @@
 #pragma once
-// Solving the shift problems of shift_problem.hpp and the paper's trade-off (§3, MODEL.md §3):
+// Solving the shift problems of shift_problem.hpp and the paper's trade-off (its §3), as in
+// docs/model.md §15:
 //
 //   minTime()      min t_f
 //   minJerk(T)     min ∫(da/dt)² dt at t_f = T
-//   endOfFront()   the shortest shift without jerk: min t_f with a = 0 at the interior nodes;
-//                  where that is infeasible or degenerate (it can be, for a discretised shift),
-//                  the shortest duration whose min-jerk value is below a tolerance, by bisection
-//                  over warm-started min-jerk solves. The definition used is reported.
+//   endOfFront()   the shortest shift without jerk: the shortest duration whose min-jerk value
+//                  is below a tolerance, by bisection over warm-started min-jerk solves; or,
+//                  with ShiftSolveOptions::zero_jerk_end, first the paper's min t_f with a = 0
+//                  at the interior nodes (degenerate for a discretised shift). The definition
+//                  used is reported.
 //   tradeOff(K)    min T, the end, and min-jerk at durations between them, each warm-started
 //                  from its neighbour; the compromise is the point farthest from the chord of
 //                  the normalised front (its knee).
@@ -33,7 +35,7 @@ struct UnsafeStepError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// Where the shift ends (MODEL.md §3): at the target gear's steady point (the paper's
+/// Where the shift ends (docs/model.md §14): at the target gear's steady point (the paper's
 /// x(t_f) = x_T), or at synchronisation, followed by the target gear locked and settling to its
 /// steady point over ShiftProblem::settleHorizon(); min T then minimises the synchronisation time.
 enum class ShiftEnd { Steady, Sync };
@@ -55,8 +57,14 @@ struct ShiftSolveOptions {
   int substeps = 0;
   static constexpr int kMinimumSubsteps = 4;
   ocp::IpoptOptions ipopt;
+  /// Try the paper's zero-jerk problem (a = 0 at the interior nodes) for the front's end before
+  /// the bisection. Off by default: it is degenerate (N − 1 rows on one output), with the
+  /// state-only rows at every RK4 stage point its KKT factorisations take seconds (a time
+  /// limit cannot interrupt one), it hit its limit on both reference shifts, and a = 0 at the
+  /// nodes does not make the jerk between them zero.
+  bool zero_jerk_end = false;
   int zero_jerk_max_iterations = 300;
-  /// The zero-jerk problem can be degenerate (MODEL.md): its attempt is capped in time too.
+  /// The zero-jerk problem can be degenerate (docs/model.md §15): its attempt is capped in time too.
   double zero_jerk_max_seconds = 3.0;
   /// End of the front by bisection: min-jerk value below this fraction of the min-T jerk.
   double jerk_tolerance_relative = 1e-4;

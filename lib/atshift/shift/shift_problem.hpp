@@ -1,5 +1,5 @@
 #pragma once
-// The optimal-control problem of a shift's inertia phase (MODEL.md §2–3, the paper's (26)),
+// The optimal-control problem of a shift's inertia phase (docs/model.md §13–§16, the paper's (26)),
 // built for any upshift of any powertrain file.
 //
 //   state   x = [w_e, q, x_flex, w_w] and controls u = [u_f, tau_off..., tau_on...] of the
@@ -9,7 +9,7 @@
 //           on-coming slip is zero)
 //   ends    nothing on the first and last interval's controls: the end states are steady
 //           under their holding controls, applied before t = 0 and after t_f, and the controls
-//           may jump at both ends (MODEL.md §3; stationarity rows there would idle the two end
+//           may jump at both ends (docs/model.md §14; stationarity rows there would idle the two end
 //           intervals and inflate min T by N/(N−2))
 //   bounds  u_f in [0, fuel_max]; |tau| <= capacity; engine speed in its range
 //   path    T_i − T_fr <= T_e,max(w_e); phi in the converter table; |reaction| <= capacity of
@@ -27,7 +27,7 @@
 //           solution on either bound is reported as such, not as an optimum.
 //   step    the RK4 step must resolve the fastest mode of the phase, |lambda|max of df/dx at the
 //           two ends (the drive shaft's, typically): h·|lambda|max <= kSafeStepTimesRate, well
-//           inside RK4's stability limit of 2.8 (MODEL.md §3), and small enough that the mode
+//           inside RK4's stability limit of 2.8 (docs/model.md §16), and small enough that the mode
 //           keeps its amplitude over the whole duration. On an oscillation, RK4's step
 //           multiplies the amplitude by |R(i·theta)| = sqrt(1 − theta^6/72 + theta^8/576),
 //           theta = h·|lambda|, a loss of about theta^6/144 per step; over t·|lambda| radians

@@ -2,7 +2,7 @@
 // The shift phase model seen by the OCP layer: PowertrainPhaseModel as an ocp::StageFunction,
 // h = [f; y] with the layouts of PhaseState and PhaseOutputs. Table lookups extend their end
 // cubics (TableBounds::Extend): the optimiser's iterates may step outside a table, and the
-// table ranges are imposed as path constraints instead (FORMAT.md).
+// table ranges are imposed as path constraints instead (docs/formats.md §3.4).
 
 #include <memory>
 
