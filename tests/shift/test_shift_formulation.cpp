@@ -131,6 +131,23 @@ TEST(ShiftFormulation, MinTimeFindsAShiftLongerThanItsTimeScalesBound) {
   EXPECT_TRUE(longer.converged());
 }
 
+TEST(ShiftFormulation, AFrontEndNotReachedIsNotReportedOptimal) {
+  // A tolerance no shift can meet: the search for the end stops at its own limit, and the
+  // smoothest shift it found is returned as at an artificial bound, saying so, never optimal.
+  const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
+  ShiftSolveOptions options = withIntervals(20);
+  options.jerk_tolerance_relative = 1e-30;
+  ShiftOptimizer optimizer(problem, options);
+  const ShiftSolution t = optimizer.minTime();
+  ASSERT_TRUE(t.converged());
+  std::string definition;
+  const ShiftSolution end = optimizer.endOfFront(t, &definition);
+  EXPECT_EQ(end.solver.status, ocp::SolveStatus::AtArtificialBound) << ocp::toString(end.solver.status);
+  EXPECT_NE(definition.find("end not found"), std::string::npos) << definition;
+  EXPECT_EQ(end.message, definition);
+  EXPECT_LT(end.jerk_integral, 1e-2 * t.jerk_integral);
+}
+
 TEST(ShiftFormulation, ASolutionOnAnArtificialBoundIsNotReportedOptimal) {
   // Five intervals of one RK4 step cap the car's duration at 5 × the largest safe step, below
   // its minimum time: the solver lands on that cap, which is no optimum of the shift.

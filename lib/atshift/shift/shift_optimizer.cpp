@@ -312,12 +312,18 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   // failed trial only moves the bracket) rather than run for minutes.
   // A smooth shift a little longer than min T starts the bracket (and zero-jerk).
   ShiftSolution upper = minJerk(T0 * 1.05, &min_time, kFirstAttemptIterations);
+  ShiftSolution lowest = upper.converged() ? upper : min_time;  // the smoothest converged shift tried
   double hi = T0 * 1.05;
-  // Doubling the excess over min T up to the longest duration allowed: with the sync end the
-  // shortest jerk-free synchronisation is far longer than min T's, which needs no settling.
-  while (!smooth(upper) && T0 + 2.0 * (hi - T0) <= duration_upper_ && affordable(T0 + 2.0 * (hi - T0))) {
+  // Doubling the excess over min T up to kDurationRange times min T or the longest duration
+  // min T could have had: the jerk-free end can be far longer than min T (with the sync end,
+  // or where the converter's slow mode must be eased: 6-7 at 26 km/h ends at 27 min T).
+  const double longest = std::max(duration_upper_, ShiftProblem::kDurationRange * T0);
+  while (!smooth(upper) && T0 + 2.0 * (hi - T0) <= longest && affordable(T0 + 2.0 * (hi - T0))) {
     hi = T0 + 2.0 * (hi - T0);
-    upper = minJerk(hi, &upper, kFirstAttemptIterations);
+    // From the last converged shift: a failed solve is no start.
+    ShiftSolution next = minJerk(hi, upper.converged() ? &upper : &lowest, kFirstAttemptIterations);
+    upper = std::move(next);
+    if (upper.converged() && upper.shiftJerkIntegral() < lowest.shiftJerkIntegral()) lowest = upper;
   }
   // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
   // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold
@@ -332,8 +338,8 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   }
   // Bisection over warm-started min-jerk solves for the shortest duration below the tolerance.
   double lo = T0;
-  ShiftSolution best = upper;
-  for (int step = 0; step < options_.bisection_steps; ++step) {
+  ShiftSolution best = smooth(upper) ? upper : lowest;
+  for (int step = 0; step < options_.bisection_steps && smooth(best); ++step) {
     const double mid = 0.5 * (lo + hi);
     ShiftSolution trial = minJerk(mid, &best, kFirstAttemptIterations);
     if (smooth(trial)) {
@@ -343,19 +349,26 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
       lo = mid;
     }
   }
-  char text[240];
+  char text[320];
   const char* zero_word = try_zero ? ocp::toString(zero.solver.status)
                          : options_.end == ShiftEnd::Sync ? "not tried with the sync end" : "not tried";
   const char* whose = options_.end == ShiftEnd::Sync ? " up to synchronisation" : "";
-  if (smooth(best))
+  if (smooth(best)) {
     std::snprintf(text, sizeof text, "min-jerk%s below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", whose,
                   tolerance, options_.jerk_tolerance_relative, zero_word);
-  else
-    // No duration tried brought the jerk below the tolerance: the front ends at the longest
-    // one, and says so.
+  } else {
+    // No duration tried brought the jerk below the tolerance: the front ends at the smoothest
+    // shift found, and says so.
     std::snprintf(text, sizeof text,
-                  "longest duration tried, %.4g s: its jerk%s %.3g stays above the tolerance %.3g (zero-jerk %s)",
-                  best.duration, whose, best.shiftJerkIntegral(), tolerance, zero_word);
+                  "end not found: the smoothest converged shift of those tried up to %.4g s lasts %.4g s, its jerk%s "
+                  "%.3g above the tolerance %.3g (zero-jerk %s)",
+                  hi, best.duration, whose, best.shiftJerkIntegral(), tolerance, zero_word);
+    // The end was not found: this duration is the search's limit, not the shift's.
+    if (best.converged()) {
+      best.solver.status = ocp::SolveStatus::AtArtificialBound;
+      best.message = text;
+    }
+  }
   *definition = text;
   return best;
 }
