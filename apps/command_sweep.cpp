@@ -119,7 +119,10 @@ int run(const Options& o) {
           std::string definition;
           if (objective == "zero-jerk" && s.converged()) s = optimizer.endOfFront(s, &definition);
           row.status = ocp::toString(s.solver.status);
-          row.message = s.message.empty() ? definition : definition.empty() ? s.message : definition + "; " + s.message;
+          // An end of the front that was not found carries the definition as its message too.
+          row.message = s.message.empty() || s.message == definition ? definition
+                        : definition.empty()                         ? s.message
+                                                                     : definition + "; " + s.message;
           row.duration = s.duration;
           row.jerk = s.jerk_integral;
           row.iterations = s.solver.iterations;

@@ -37,6 +37,10 @@ int ShiftOptimizer::substepsFor(double duration) const {
   return std::max(ShiftSolveOptions::kMinimumSubsteps, static_cast<int>(std::ceil(steps)));
 }
 
+double ShiftOptimizer::longestForGivenSubsteps() const {
+  return options_.substeps > 0 ? problem_.longestResolvedDuration(options_.intervals * options_.substeps) : ocp::kInfinity;
+}
+
 bool ShiftOptimizer::affordable(double duration) const {
   return options_.substeps > 0 || substepsFor(duration) <= kAffordableSubsteps;
 }
@@ -121,7 +125,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   // A given M caps a free duration where its step would stop resolving the fastest mode.
   const double resolved = problem_.longestResolvedDuration(N * substeps);
   const double safe = problem_.largestSafeStep(resolved);
-  const double longest = std::min(duration_upper_, options_.substeps > 0 ? resolved : ocp::kInfinity);
+  const double longest = std::min(duration_upper_, longestForGivenSubsteps());
   Transcription transcription = transcribe(objective, duration, longest, substeps);
   ocp::Nlp& nlp = transcription.nlp();
   ocp::IpoptOptions ipopt = options_.ipopt;
@@ -214,12 +218,13 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
   // fastest mode), a shorter one fewer (solve again with them, and keep the converged solution
   // if that re-solve fails). A fixed duration was expected exactly.
   for (int round = 0; round < 3 && options_.substeps == 0 && !fixed && s.converged(); ++round) {
-    if (s.duration / (N * s.substeps) > problem_.largestSafeStep(s.duration)) {
+    const int needed = substepsFor(s.duration);
+    if (needed > s.substeps) {
       s = solveOnce(objective, duration, substepsFor(1.1 * s.duration), s.solver.primal, nullptr, max_iterations,
                     max_seconds, mu_strategy);
-    } else if (substepsFor(s.duration) < s.substeps) {
-      ShiftSolution fewer = solveOnce(objective, duration, substepsFor(s.duration), s.solver.primal, nullptr,
-                                      max_iterations, max_seconds, mu_strategy);
+    } else if (needed < s.substeps) {
+      ShiftSolution fewer = solveOnce(objective, duration, needed, s.solver.primal, nullptr, max_iterations, max_seconds,
+                                      mu_strategy);
       if (!fewer.converged()) break;
       s = std::move(fewer);
     } else {
@@ -248,9 +253,7 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   // near stall must first recover the vehicle speed lost, 7-8 at 1.8 km/h takes 19 time
   // scales), a feasible min-jerk shift longer than the bound moves the bound to its duration.
   // A given M resolves the fastest mode up to a duration; the homotopy stays below it.
-  const double resolved = options_.substeps > 0
-                              ? problem_.longestResolvedDuration(options_.intervals * options_.substeps) * (1.0 - 1e-9)
-                              : ocp::kInfinity;
+  const double resolved = longestForGivenSubsteps() * (1.0 - 1e-9);
   for (double d = problem_.durationUpper(); d <= kHomotopyReach * problem_.durationUpper() * (1.0 + 1e-12);
        d *= kHomotopyGrowth) {
     const double trial = std::min(d, resolved);

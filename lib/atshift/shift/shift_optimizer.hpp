@@ -181,6 +181,9 @@ class ShiftOptimizer {
   /// than everything else together while it is only a start or a bracket.
   static constexpr int kAffordableSubsteps = 16;
   bool affordable(double duration) const;
+  /// The longest duration a given --substeps M resolves (ShiftProblem::longestResolvedDuration
+  /// of N·M), or infinity when M is chosen.
+  double longestForGivenSubsteps() const;
   /// The NLP of one solve (one phase, or the inertia and settle phases) and its layout.
   struct Transcription;
   Transcription transcribe(ShiftObjective objective, double duration, double longest, int substeps) const;

@@ -267,7 +267,6 @@ Eigen::VectorXd ShiftProblem::stateScale() const {
   return scale;
 }
 
-
 std::string ShiftProblem::label() const {
   const Gearbox& box = powertrain_->gearbox;
   return box.gears[shift_.from].name + "-" + box.gears[shift_.to].name;
