@@ -132,20 +132,71 @@ TEST(ShiftFormulation, MinTimeFindsAShiftLongerThanItsTimeScalesBound) {
 }
 
 TEST(ShiftFormulation, AFrontEndNotReachedIsNotReportedOptimal) {
-  // A tolerance no shift can meet: the search for the end stops at its own limit, and the
-  // smoothest shift it found is returned as at an artificial bound, saying so, never optimal.
+  // A tolerance no shift can meet, and a given M that resolves the fastest mode only up to a
+  // little more than min T: the widening stops at that limit with min A still falling, and the
+  // smoothest shift found is returned as at an artificial bound, saying so, never optimal.
   const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
+  const ShiftSolution t = ShiftOptimizer(problem, withIntervals(20)).minTime();
+  ASSERT_TRUE(t.converged());
   ShiftSolveOptions options = withIntervals(20);
   options.jerk_tolerance_relative = 1e-30;
+  for (int M = 1; M < 100 && options.substeps == 0; ++M)
+    if (problem.longestResolvedDuration(20 * M) > 1.15 * t.duration) options.substeps = M;
+  const double longest = problem.longestResolvedDuration(20 * options.substeps);
+  ASSERT_LT(longest, 1.6 * t.duration);
   ShiftOptimizer optimizer(problem, options);
-  const ShiftSolution t = optimizer.minTime();
-  ASSERT_TRUE(t.converged());
+  const ShiftSolution fixed = optimizer.minTime();
+  ASSERT_TRUE(fixed.converged());
   std::string definition;
-  const ShiftSolution end = optimizer.endOfFront(t, &definition);
+  const ShiftSolution end = optimizer.endOfFront(fixed, &definition);
   EXPECT_EQ(end.solver.status, ocp::SolveStatus::AtArtificialBound) << ocp::toString(end.solver.status);
   EXPECT_NE(definition.find("end not found"), std::string::npos) << definition;
   EXPECT_EQ(end.message, definition);
-  EXPECT_LT(end.jerk_integral, 1e-2 * t.jerk_integral);
+  EXPECT_LE(end.duration, longest);
+  EXPECT_LT(end.jerk_integral, 0.8 * fixed.jerk_integral);
+}
+
+TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtTheJerkFloor) {
+  // 6-7 at 13.875 km/h: the off-going element's holding torque in gear 6 has the sign of a motor
+  // for the slip it must take, so without a torque phase it drops to zero at t = 0, and the
+  // shift starts with a jerk that no duration removes. The front then ends at the shortest
+  // shift within the tolerance of that floor, not at the search's limit.
+  const ShiftProblem problem(reference().powertrain, reference().shift("6", "7"), 13.875);
+  ASSERT_GT(problem.slipSigns()[0] * problem.initialControl()[1], 0.0);
+  ShiftOptimizer optimizer(problem, withIntervals(20));
+  const ShiftSolution t = optimizer.minTime();
+  ASSERT_TRUE(t.converged()) << t.message;
+  std::string definition;
+  const ShiftSolution end = optimizer.endOfFront(t, &definition);
+  ASSERT_EQ(end.solver.status, ocp::SolveStatus::Optimal) << definition;
+  EXPECT_NE(definition.find("within tolerance of its floor"), std::string::npos) << definition;
+  const double tolerance = ShiftSolveOptions{}.jerk_tolerance_relative * t.jerk_integral;
+  EXPECT_GT(end.jerk_integral, 3.0 * tolerance);
+  // The floor is no matter of duration: four times longer, on a grid of the same step (longer
+  // intervals would stretch the start), min A keeps most of the jerk. (The floor's value falls
+  // with N, about 20 % from N = 20 to 200, at order one; the end's duration much less.)
+  const ShiftSolution longer = ShiftOptimizer(problem, withIntervals(80)).minJerk(4.0 * end.duration);
+  ASSERT_TRUE(longer.converged());
+  EXPECT_GT(longer.jerk_integral, 0.7 * end.jerk_integral);
+  EXPECT_GT(longer.jerk_integral, 10.0 * tolerance);
+  // The end is where more time stops counting, not the smoothest shift: 20 % longer (about where
+  // the floor lies) the jerk is lower by most of the tolerance, and by no more than it.
+  const ShiftSolution later = optimizer.minJerk(1.2 * end.duration, &end);
+  ASSERT_TRUE(later.converged());
+  EXPECT_GT(end.jerk_integral, later.jerk_integral + 0.5 * tolerance);
+  EXPECT_LE(end.jerk_integral, later.jerk_integral + 1.01 * tolerance);
+  // And it is the shortest such shift: 10 % shorter, the jerk is higher.
+  const ShiftSolution shorter = optimizer.minJerk(0.9 * end.duration, &end);
+  ASSERT_TRUE(shorter.converged());
+  EXPECT_GT(shorter.jerk_integral, end.jerk_integral);
+  // The floor is the start: most of the jerk integral lies in the first tenth of the shift.
+  const int jerk = problem.model().outputs().jerk();
+  double start = 0.0;
+  for (std::size_t j = 1; j < end.trajectory.t.size() && end.trajectory.t[j] <= 0.1 * end.duration; ++j) {
+    const double a = end.trajectory.y(jerk, j - 1), b = end.trajectory.y(jerk, j);
+    start += 0.5 * (a * a + b * b) * (end.trajectory.t[j] - end.trajectory.t[j - 1]);
+  }
+  EXPECT_GT(start, 0.7 * end.jerk_integral);
 }
 
 TEST(ShiftFormulation, ASolutionOnAnArtificialBoundIsNotReportedOptimal) {

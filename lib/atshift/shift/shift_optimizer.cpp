@@ -309,63 +309,147 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   // ends where the jerk up to synchronisation is below the tolerance (the settle phase's jerk
   // still counts in every point's objective and value).
   const double tolerance = options_.jerk_tolerance_relative * std::max(min_time.shiftJerkIntegral(), 1e-12);
-  auto smooth = [&](const ShiftSolution& s) { return s.converged() && s.shiftJerkIntegral() <= tolerance; };
-  // The bracket's and the bisection's min-jerk solves are warm-started and need tens of
-  // iterations; one that needs more than kFirstAttemptIterations counts as not smooth (a
-  // failed trial only moves the bracket) rather than run for minutes.
-  // A smooth shift a little longer than min T starts the bracket (and zero-jerk).
-  ShiftSolution upper = minJerk(T0 * 1.05, &min_time, kFirstAttemptIterations);
-  ShiftSolution lowest = upper.converged() ? upper : min_time;  // the smoothest converged shift tried
+  auto jerk = [](const ShiftSolution& s) {
+    return s.converged() ? s.shiftJerkIntegral() : std::numeric_limits<double>::infinity();
+  };
+  auto smooth = [&](const ShiftSolution& s) { return jerk(s) <= tolerance; };
+  // Every converged min-A solve, by duration: the starts of later solves (the nearest one) and
+  // the brackets of the floor and of the end. The bracket's and the bisection's solves are
+  // warm-started and need tens of iterations; one that needs more than kFirstAttemptIterations
+  // counts as not smooth (a failed trial only moves a bracket) rather than run for minutes.
+  std::vector<ShiftSolution> tried;
+  auto nearest = [&](double T) -> const ShiftSolution* {
+    const ShiftSolution* best = &min_time;
+    for (const ShiftSolution& s : tried)
+      if (std::abs(s.duration - T) < std::abs(best->duration - T)) best = &s;
+    return best;
+  };
+  auto solveAt = [&](double T) {
+    ShiftSolution s = minJerk(T, nearest(T), kFirstAttemptIterations);
+    if (s.converged()) {
+      auto at = std::lower_bound(tried.begin(), tried.end(), T,
+                                 [](const ShiftSolution& a, double d) { return a.duration < d; });
+      tried.insert(at, s);
+    }
+    return s;
+  };
+  // 1. Widen: a smooth shift a little longer than min T, then doubling the excess over min T up
+  // to kDurationRange times min T or the longest duration min T could have had (the jerk-free
+  // end can be far longer than min T: with the sync end, or where the converter's slow mode
+  // must be eased, 6-7 at 26 km/h ends at 27 min T). The widening also stops where doubling
+  // the excess lowers min A by less than the tolerance: more time then buys no smoothness that
+  // counts (a jerk floor, below).
   double hi = T0 * 1.05;
-  // Doubling the excess over min T up to kDurationRange times min T or the longest duration
-  // min T could have had: the jerk-free end can be far longer than min T (with the sync end,
-  // or where the converter's slow mode must be eased: 6-7 at 26 km/h ends at 27 min T).
-  const double longest = std::max(duration_upper_, ShiftProblem::kDurationRange * T0);
-  while (!smooth(upper) && T0 + 2.0 * (hi - T0) <= longest && affordable(T0 + 2.0 * (hi - T0))) {
+  ShiftSolution upper = solveAt(hi);
+  double previous_jerk = min_time.shiftJerkIntegral();
+  bool floor_passed = false;
+  // A given M resolves the fastest mode up to a duration; the widening stays below it.
+  const double longest =
+      std::min(std::max(duration_upper_, ShiftProblem::kDurationRange * T0), longestForGivenSubsteps());
+  while (!smooth(upper) && !floor_passed && T0 + 2.0 * (hi - T0) <= longest &&
+         affordable(T0 + 2.0 * (hi - T0))) {
+    if (upper.converged()) previous_jerk = jerk(upper);
     hi = T0 + 2.0 * (hi - T0);
-    // From the last converged shift: a failed solve is no start.
-    ShiftSolution next = minJerk(hi, upper.converged() ? &upper : &lowest, kFirstAttemptIterations);
-    upper = std::move(next);
-    if (upper.converged() && upper.shiftJerkIntegral() < lowest.shiftJerkIntegral()) lowest = upper;
+    upper = solveAt(hi);
+    floor_passed = upper.converged() && jerk(upper) > previous_jerk - tolerance;
   }
   // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
   // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold
   // a = 0, which it cannot in general): the end is otherwise found by bisection.
   const bool try_zero = options_.zero_jerk_end && options_.end == ShiftEnd::Steady;
   ShiftSolution zero;
-  if (try_zero) zero = zeroJerk(&upper);
+  if (try_zero) zero = zeroJerk(upper.converged() ? &upper : nearest(hi));
   else zero.solver.status = ocp::SolveStatus::InvalidProblem;
   if (try_zero && smooth(zero) && zero.duration <= hi * (1.0 + 1e-9)) {
     *definition = "zero-jerk";
     return zero;
   }
-  // Bisection over warm-started min-jerk solves for the shortest duration below the tolerance.
+  // 2. A jerk floor: no duration tried is smooth and min A has levelled off (or risen: on a
+  // uniform grid a longer shift stretches the first interval, see below). The shift has no torque
+  // phase (docs/model.md §14): where the off-going element's holding reaction has the sign it
+  // cannot carry while slipping the upshift's way, it must drop to zero at t = 0, and the start
+  // keeps a jerk no duration removes (docs/model.md §15). The floor is the lowest min A over the
+  // duration: the lowest point tried, refined by golden-section search where min A rose on
+  // both sides of it; the end is the shortest shift within the tolerance of it.
+  double level = tolerance;
+  double floor_jerk = 0.0, floor_duration = 0.0;
+  const bool has_floor = !smooth(upper) && floor_passed;
+  if (has_floor) {
+    auto lowest = std::min_element(tried.begin(), tried.end(),
+                                   [&](const ShiftSolution& a, const ShiftSolution& b) { return jerk(a) < jerk(b); });
+    const std::size_t i = static_cast<std::size_t>(lowest - tried.begin());
+    double a = i > 0 ? tried[i - 1].duration : T0, b = tried[i].duration;
+    const bool interior = i + 1 < tried.size();
+    double c = interior ? tried[i + 1].duration : b;
+    double fb = jerk(tried[i]);
+    const double golden = 0.5 * (3.0 - std::sqrt(5.0));  // 0.382
+    for (int step = 0; interior && step < kFloorSearchSteps; ++step) {
+      // Probe the larger side of b, at the golden fraction of it.
+      const bool right = c - b > b - a;
+      const double x = right ? b + golden * (c - b) : b - golden * (b - a);
+      const double fx = jerk(solveAt(x));
+      if (fx < fb) {
+        (right ? a : c) = b;
+        b = x;
+        fb = fx;
+      } else {
+        (right ? c : a) = x;
+      }
+    }
+    floor_jerk = fb;
+    floor_duration = b;
+    level = floor_jerk + tolerance;
+  }
+  // 3. Bisection over warm-started min-jerk solves for the shortest duration at or below the
+  // level, between the longest shift tried above it and the shortest one at or below it.
+  const double widest = hi;
   double lo = T0;
-  ShiftSolution best = smooth(upper) ? upper : lowest;
-  for (int step = 0; step < options_.bisection_steps && smooth(best); ++step) {
+  hi = 0.0;
+  for (const ShiftSolution& s : tried) {
+    if (jerk(s) <= level) {
+      hi = s.duration;
+      break;
+    }
+    lo = s.duration;
+  }
+  const bool found = hi > 0.0;
+  ShiftSolution best;
+  if (found) {
+    best = *std::find_if(tried.begin(), tried.end(), [&](const ShiftSolution& s) { return s.duration == hi; });
+  } else {
+    auto lowest = std::min_element(tried.begin(), tried.end(),
+                                   [&](const ShiftSolution& a, const ShiftSolution& b) { return jerk(a) < jerk(b); });
+    best = lowest != tried.end() ? *lowest : min_time;  // the smoothest converged shift tried
+  }
+  for (int step = 0; found && step < options_.bisection_steps; ++step) {
     const double mid = 0.5 * (lo + hi);
-    ShiftSolution trial = minJerk(mid, &best, kFirstAttemptIterations);
-    if (smooth(trial)) {
+    ShiftSolution trial = solveAt(mid);
+    if (jerk(trial) <= level) {
       hi = mid;
       best = std::move(trial);
     } else {
       lo = mid;
     }
   }
-  char text[320];
+  char text[400];
   const char* zero_word = try_zero ? ocp::toString(zero.solver.status)
                          : options_.end == ShiftEnd::Sync ? "not tried with the sync end" : "not tried";
   const char* whose = options_.end == ShiftEnd::Sync ? " up to synchronisation" : "";
-  if (smooth(best)) {
+  if (found && has_floor) {
+    std::snprintf(text, sizeof text,
+                  "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value found, at %.4g s: more "
+                  "time gains less than the tolerance %.3g, %.0e of the min-T jerk; zero-jerk %s)",
+                  whose, floor_jerk, floor_duration, tolerance, options_.jerk_tolerance_relative, zero_word);
+  } else if (found) {
     std::snprintf(text, sizeof text, "min-jerk%s below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", whose,
                   tolerance, options_.jerk_tolerance_relative, zero_word);
   } else {
-    // No duration tried brought the jerk below the tolerance: the front ends at the smoothest
-    // shift found, and says so.
+    // No duration tried brought the jerk below the tolerance, and min A was still falling at
+    // the longest one: the front ends at the smoothest shift found, and says so.
     std::snprintf(text, sizeof text,
                   "end not found: the smoothest converged shift of those tried up to %.4g s lasts %.4g s, its jerk%s "
                   "%.3g above the tolerance %.3g (zero-jerk %s)",
-                  hi, best.duration, whose, best.shiftJerkIntegral(), tolerance, zero_word);
+                  widest, best.duration, whose, best.shiftJerkIntegral(), tolerance, zero_word);
     // The end was not found: this duration is the search's limit, not the shift's.
     if (best.converged()) {
       best.solver.status = ocp::SolveStatus::AtArtificialBound;

@@ -5,10 +5,12 @@
 //   minTime()      min t_f
 //   minJerk(T)     min ∫(da/dt)² dt at t_f = T
 //   endOfFront()   the shortest shift without jerk: the shortest duration whose min-jerk value
-//                  is below a tolerance, by bisection over warm-started min-jerk solves; or,
-//                  with ShiftSolveOptions::zero_jerk_end, first the paper's min t_f with a = 0
-//                  at the interior nodes (degenerate for a discretised shift). The definition
-//                  used is reported.
+//                  is below a tolerance, by bisection over warm-started min-jerk solves; where
+//                  min A levels off above the tolerance (a jerk floor, docs/model.md §15), the
+//                  shortest within the tolerance of that floor; or, with
+//                  ShiftSolveOptions::zero_jerk_end, first the paper's min t_f with a = 0 at the
+//                  interior nodes (degenerate for a discretised shift). The definition used is
+//                  reported.
 //   tradeOff(K)    min T, the end, and min-jerk at durations between them, each warm-started
 //                  from its neighbour; the compromise is the point farthest from the chord of
 //                  the normalised front (its knee).
@@ -121,7 +123,7 @@ struct ShiftSolution {
 struct TradeOffFront {
   ShiftSolution min_time;
   std::vector<ShiftSolution> points;  ///< increasing duration; points.front() is min T, points.back() the end
-  std::string end_definition;         ///< "zero-jerk" or "min-jerk below tolerance"
+  std::string end_definition;         ///< how the end was defined (endOfFront), e.g. "min-jerk below tolerance ..."
   int compromise = 0;                 ///< index into points
   bool complete = false;              ///< every point converged
 };
@@ -175,6 +177,9 @@ class ShiftOptimizer {
   /// kHomotopyReach × durationUpper().
   static constexpr double kHomotopyGrowth = 3.0, kHomotopyReach = 3.0;
   static constexpr int kFirstAttemptIterations = 400;
+  /// Golden-section steps of the search for a jerk floor (endOfFront): the bracket shrinks to
+  /// 0.618^6 = 6 % of the widening step around the lowest point.
+  static constexpr int kFloorSearchSteps = 6;
   /// The solves the optimizer starts on its own (the homotopy, the growth of the front's end)
   /// stay at durations that need at most kAffordableSubsteps RK4 steps per interval: the
   /// state-only rows grow with M (4M − 1 per interval), and a long shift at M = 300 costs more
