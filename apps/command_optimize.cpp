@@ -135,7 +135,11 @@ int runOptimize(const Options& o) {
         // from the linear guess where it did not (min T failing says nothing of a longer shift).
         if (o.objective == "min-jerk") solution = optimizer.minJerk(o.duration, min_time.converged() ? &min_time : nullptr);
         else if (!min_time.converged()) solution = min_time;
-        else solution = optimizer.endOfFront(min_time, &definition);
+        else
+          solution = optimizer.endOfFront(min_time, &definition, [](const std::string& line) {
+            std::printf("  %s\n", line.c_str());
+            std::fflush(stdout);
+          });
       }
     });
     if (interruptRequested())

@@ -302,7 +302,8 @@ ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
                options_.zero_jerk_max_seconds);
 }
 
-ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition) {
+ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition,
+                                         const std::function<void(const std::string&)>& progress) {
   const double T0 = min_time.duration;
   // The shift's own jerk decides (shiftJerkIntegral): with the sync end the settle phase keeps
   // the jerk of the target gear settling on its own, which no longer shift removes, so the front
@@ -326,6 +327,12 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   };
   auto solveAt = [&](double T) {
     ShiftSolution s = minJerk(T, nearest(T), kFirstAttemptIterations);
+    if (progress && s.solver.status != ocp::SolveStatus::Interrupted) {
+      char line[200];
+      std::snprintf(line, sizeof line, "end search T = %.5f s  A = %-10.4g  %s, %d iterations, %.2f s", T,
+                    s.shiftJerkIntegral(), ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
+      progress(line);
+    }
     if (s.converged()) {
       auto at = std::lower_bound(tried.begin(), tried.end(), T,
                                  [](const ShiftSolution& a, double d) { return a.duration < d; });
@@ -343,15 +350,35 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   ShiftSolution upper = solveAt(hi);
   double previous_jerk = min_time.shiftJerkIntegral();
   bool floor_passed = false;
-  // A given M resolves the fastest mode up to a duration; the widening stays below it.
-  const double longest =
-      std::min(std::max(duration_upper_, ShiftProblem::kDurationRange * T0), longestForGivenSubsteps());
-  while (!smooth(upper) && !floor_passed && T0 + 2.0 * (hi - T0) <= longest &&
-         affordable(T0 + 2.0 * (hi - T0))) {
-    if (upper.converged()) previous_jerk = jerk(upper);
-    hi = T0 + 2.0 * (hi - T0);
+  // A given M resolves the fastest mode up to a duration, a chosen one affords
+  // kAffordableSubsteps: the widening stays below both, and its last step is cut to the limit
+  // rather than skipped (a floor can lie between the last doubling and the limit).
+  const double affordable_limit = options_.substeps > 0
+                                      ? longestForGivenSubsteps()
+                                      : problem_.longestResolvedDuration(options_.intervals * kAffordableSubsteps);
+  const double longest = (1.0 - 1e-9) * std::min(std::max(duration_upper_, ShiftProblem::kDurationRange * T0),
+                                                 affordable_limit);
+  // A step that fails is a continuation step too long for its start (a long shift from one
+  // half as long), not the end of the shifts: it is halved, from the last converged duration,
+  // and the widening stops only after kWideningFailures of them. (Going on to double from a
+  // failed step starts the next solve farther still from anything converged; on 7-8 at 8.7
+  // km/h that solve spent minutes in single MUMPS factorisations.)
+  double increment = hi - T0;
+  for (int failures = 0; !smooth(upper) && !floor_passed && hi < longest * (1.0 - 1e-6);) {
+    if (upper.converged()) {
+      previous_jerk = jerk(upper);
+      increment = hi - T0;
+    }
+    const double from = tried.empty() ? T0 : tried.back().duration;
+    const double next = std::min(from + increment, longest);
+    if (!affordable(next)) break;
+    hi = next;
     upper = solveAt(hi);
     floor_passed = upper.converged() && jerk(upper) > previous_jerk - tolerance;
+    if (!upper.converged()) {
+      if (++failures == kWideningFailures) break;
+      increment *= 0.5;
+    }
   }
   // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
   // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold
@@ -365,10 +392,11 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
     return zero;
   }
   // 2. A jerk floor: no duration tried is smooth and min A has levelled off (or risen: on a
-  // uniform grid a longer shift stretches the first interval, see below). The shift has no torque
-  // phase (docs/model.md §14): where the off-going element's holding reaction has the sign it
-  // cannot carry while slipping the upshift's way, it must drop to zero at t = 0, and the start
-  // keeps a jerk no duration removes (docs/model.md §15). The floor is the lowest min A over the
+  // uniform grid a longer shift has longer intervals). A slipping element carries only a friction
+  // torque, and the steady-end shift has no torque phase: where an element's holding reaction at
+  // its end of the shift (the off-going's at t = 0, the on-coming's at t_f) has the sign of a
+  // motor for its slip, its torque must jump there, and the jerk around that jump stays whatever
+  // the duration (docs/model.md §15). The floor is the lowest min A over the
   // duration: the lowest point tried, refined by golden-section search where min A rose on
   // both sides of it; the end is the shortest shift within the tolerance of it.
   double level = tolerance;
@@ -473,7 +501,7 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   front.min_time = minTime();
   tell("min T", front.min_time);
   if (!front.min_time.converged()) return front;
-  ShiftSolution end = endOfFront(front.min_time, &front.end_definition);
+  ShiftSolution end = endOfFront(front.min_time, &front.end_definition, progress);
   tell("end", end);
   const double T0 = front.min_time.duration, T1 = end.duration;
   front.points.push_back(front.min_time);

@@ -144,8 +144,9 @@ class ShiftOptimizer {
   ShiftSolution minTime(const ShiftSolution* warm = nullptr);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm = nullptr);
   ShiftSolution zeroJerk(const ShiftSolution* warm = nullptr);
-  /// The end of the front and how it was defined.
-  ShiftSolution endOfFront(const ShiftSolution& min_time, std::string* definition);
+  /// The end of the front and how it was defined; `progress` is told each min-jerk solve of the search.
+  ShiftSolution endOfFront(const ShiftSolution& min_time, std::string* definition,
+                           const std::function<void(const std::string&)>& progress = {});
   /// `points` >= 3; `progress` is told each point as it is solved.
   TradeOffFront tradeOff(int points, const std::function<void(const std::string&)>& progress = {});
 
@@ -180,6 +181,8 @@ class ShiftOptimizer {
   /// Golden-section steps of the search for a jerk floor (endOfFront): the bracket shrinks to
   /// 0.618^6 = 6 % of the widening step around the lowest point.
   static constexpr int kFloorSearchSteps = 6;
+  /// Failed widening steps (each halving the step) after which endOfFront stops widening.
+  static constexpr int kWideningFailures = 2;
   /// The solves the optimizer starts on its own (the homotopy, the growth of the front's end)
   /// stay at durations that need at most kAffordableSubsteps RK4 steps per interval: the
   /// state-only rows grow with M (4M − 1 per interval), and a long shift at M = 300 costs more
