@@ -6,6 +6,7 @@
 #include <complex>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "atshift/ocp/multi_phase_shooting.hpp"
@@ -197,6 +198,36 @@ TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtThe
     start += 0.5 * (a * a + b * b) * (end.trajectory.t[j] - end.trajectory.t[j - 1]);
   }
   EXPECT_GT(start, 0.7 * end.jerk_integral);
+}
+
+TEST(ShiftFormulation, AFailedWideningStepOfTheEndSearchIsHalvedNotDoubled) {
+  // The end search widens the duration by doubling its excess over min T. A step whose solve
+  // fails is too long a continuation step: the next one is shorter, from the longest converged
+  // shift, never twice the failed one (which would start farther still from anything
+  // converged). Few Ipopt iterations make some warm-started steps fail.
+  const ShiftProblem problem(reference().powertrain, reference().shift("6", "7"), 13.875);
+  const ShiftSolution t = ShiftOptimizer(problem, withIntervals(20)).minTime();
+  ASSERT_TRUE(t.converged());
+  ShiftSolveOptions options = withIntervals(20);
+  options.ipopt.max_iterations = 12;
+  ShiftOptimizer optimizer(problem, options);
+  std::vector<std::pair<double, bool>> trials;  // duration, converged
+  std::string definition;
+  optimizer.endOfFront(t, &definition, [&](const std::string& line) {
+    double T = 0.0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "end search T = %lf", &T), 1) << line;
+    trials.emplace_back(T, line.find(", optimal,") != std::string::npos);
+  });
+  double longest = t.duration;  // the longest converged shift so far
+  int failures = 0;
+  for (const auto& [T, converged] : trials) {
+    if (T <= longest) continue;  // inside the converged range: a floor or bisection solve
+    const double first_step = 0.05 * t.duration;
+    EXPECT_LE(T - t.duration, std::max(first_step, 2.0 * (longest - t.duration)) * (1.0 + 1e-5)) << T;
+    if (converged) longest = T;
+    else ++failures;
+  }
+  ASSERT_GE(failures, 1) << "no widening step failed: the test shows nothing";
 }
 
 TEST(ShiftFormulation, ASolutionOnAnArtificialBoundIsNotReportedOptimal) {

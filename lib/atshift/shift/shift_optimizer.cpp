@@ -329,7 +329,7 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
     ShiftSolution s = minJerk(T, nearest(T), kFirstAttemptIterations);
     if (progress && s.solver.status != ocp::SolveStatus::Interrupted) {
       char line[200];
-      std::snprintf(line, sizeof line, "end search T = %.5f s  A = %-10.4g  %s, %d iterations, %.2f s", T,
+      std::snprintf(line, sizeof line, "end search T = %.6g s  A = %-10.4g  %s, %d iterations, %.2f s", T,
                     s.shiftJerkIntegral(), ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
       progress(line);
     }
@@ -364,21 +364,21 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   // failed step starts the next solve farther still from anything converged; on 7-8 at 8.7
   // km/h that solve spent minutes in single MUMPS factorisations.)
   double increment = hi - T0;
-  for (int failures = 0; !smooth(upper) && !floor_passed && hi < longest * (1.0 - 1e-6);) {
+  for (int failures = 0;;) {
     if (upper.converged()) {
       previous_jerk = jerk(upper);
       increment = hi - T0;
+    } else {
+      ++failures;
+      increment *= 0.5;
     }
+    if (failures == kWideningFailures || smooth(upper) || floor_passed || hi >= longest * (1.0 - 1e-6)) break;
     const double from = tried.empty() ? T0 : tried.back().duration;
     const double next = std::min(from + increment, longest);
     if (!affordable(next)) break;
     hi = next;
     upper = solveAt(hi);
     floor_passed = upper.converged() && jerk(upper) > previous_jerk - tolerance;
-    if (!upper.converged()) {
-      if (++failures == kWideningFailures) break;
-      increment *= 0.5;
-    }
   }
   // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
   // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold
