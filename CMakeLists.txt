@@ -17,6 +17,21 @@ option(ATSHIFT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ATSHIFT_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(ATSHIFT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ATSHIFT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; ASan+UBSan; see scripts/fuzz.sh)" OFF)
+# Debug checks: atshift's own contracts (sizes, data objects used with the model that made them;
+# core/debug_check.hpp), and assert() and Eigen's size and index checks, which need NDEBUG
+# undefined. On in Debug builds; scripts/test.sh turns them on in the sanitizer build.
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set(ATSHIFT_DEBUG_CHECKS_DEFAULT ON)
+else()
+  set(ATSHIFT_DEBUG_CHECKS_DEFAULT OFF)
+endif()
+option(ATSHIFT_DEBUG_CHECKS "Keep debug checks (ATSHIFT_DEBUG_CHECK, assert, Eigen's checks) on" ${ATSHIFT_DEBUG_CHECKS_DEFAULT})
+if(ATSHIFT_DEBUG_CHECKS)
+  add_compile_definitions(ATSHIFT_DEBUG_CHECKS)
+  foreach(flags CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO CMAKE_CXX_FLAGS_MINSIZEREL)
+    string(REGEX REPLACE "(^| )[-/]DNDEBUG( |$)" " " ${flags} "${${flags}}")
+  endforeach()
+endif()
 
 if(ATSHIFT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -62,7 +77,10 @@ install(TARGETS atshift EXPORT atshiftTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY lib/atshift DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+# Not the *_internal.hpp headers: they include private dependencies (Ipopt) that an installed
+# consumer does not get.
+install(DIRECTORY lib/atshift DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp"
+        PATTERN "*_internal.hpp" EXCLUDE)
 install(EXPORT atshiftTargets NAMESPACE atshift:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/atshift)
 install(FILES cmake/SuiteSparse.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/atshift)
 configure_package_config_file(cmake/atshiftConfig.cmake.in

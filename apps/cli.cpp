@@ -6,6 +6,7 @@
 #include <iostream>
 #include <string>
 
+#include "atshift/core/domain_error.hpp"
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
 #include "commands.hpp"
@@ -60,6 +61,9 @@ int runAtshift(int argc, char** argv) {
     return run();
   } catch (const atshift::InputError& e) {
     std::cerr << e.what() << '\n';
+    return kExitInvalidInput;
+  } catch (const atshift::DomainError& e) {  // one a command did not map onto its input
+    std::cerr << "atshift: " << e.what() << '\n';
     return kExitInvalidInput;
   } catch (const std::exception& e) {
     std::cerr << "atshift: internal error: " << e.what() << '\n';

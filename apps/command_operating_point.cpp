@@ -11,6 +11,7 @@
 #include "atshift/powertrain/powertrain_phase_model.hpp"
 #include "atshift/powertrain/units.hpp"
 #include "commands.hpp"
+#include "domain_errors.hpp"
 
 namespace atshift::cli {
 namespace {
@@ -27,7 +28,8 @@ int run(const Options& options) {
   const Powertrain powertrain = loadPowertrain(options.powertrain);
   const int gear = powertrain.gearbox.findGear(options.gear);
   if (gear < 0) throw InputError("command line", 0, "--gear", "unknown gear '" + options.gear + "' in " + powertrain.gearbox_file);
-  const OperatingPoint op = steadyOperatingPoint(powertrain, gear, options.speed_kmh, options.grade);
+  const OperatingPoint op =
+      aboutPowertrainFile(powertrain, [&] { return steadyOperatingPoint(powertrain, gear, options.speed_kmh, options.grade); });
   const PowertrainPhaseModel model = PowertrainPhaseModel::inGear(powertrain, gear, options.grade);
   const Gearbox& box = powertrain.gearbox;
   const std::vector<int>& engaged = box.gears[gear].engaged;

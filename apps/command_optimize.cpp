@@ -20,6 +20,7 @@
 #include "atshift/shift/shift_optimizer.hpp"
 #include "atshift/shift/shift_report.hpp"
 #include "commands.hpp"
+#include "domain_errors.hpp"
 #include "shift_arguments.hpp"
 
 namespace atshift::cli {
@@ -121,7 +122,7 @@ int runOptimize(const Options& o) {
   bool all_converged = true;
   std::size_t done = 0;
   for (const ShiftCase& c : cases) {
-    ShiftProblem problem(pt, *c.shift, c.speed_kmh, o.grade);
+    ShiftProblem problem = aboutPowertrainFile(pt, [&] { return ShiftProblem(pt, *c.shift, c.speed_kmh, o.grade); });
     if (o.settle_option->count() > 0) problem.setSettleHorizon(o.settle);
     ShiftOptimizer optimizer(problem, options);
     std::string definition;

@@ -24,6 +24,7 @@
 #include "atshift/powertrain/shift_simulator.hpp"
 #include "atshift/powertrain/units.hpp"
 #include "commands.hpp"
+#include "domain_errors.hpp"
 #include "shift_arguments.hpp"
 
 namespace atshift::cli {
@@ -184,7 +185,8 @@ int run(const Options& options) {
   const Powertrain powertrain = loadPowertrain(options.powertrain);
   const GearTable table = buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox));
   const Upshift& shift = parseShift(powertrain, table, options.shift);
-  const OperatingPoint start = steadyOperatingPoint(powertrain, shift.from, options.speed_kmh, options.grade);
+  const OperatingPoint start = aboutPowertrainFile(
+      powertrain, [&] { return steadyOperatingPoint(powertrain, shift.from, options.speed_kmh, options.grade); });
   ShiftProfileOptions profile = options.profile;
   profile.cut_fuel = options.fuel == "cut";
   const ControlHistory history = options.controls.empty() ? shiftProfile(powertrain, shift, start, profile)

@@ -17,9 +17,11 @@
 #include <sstream>
 #include <string>
 
+#include "atshift/core/domain_error.hpp"
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
 #include "atshift/io/atomic_file.hpp"
+#include "atshift/powertrain/operating_point.hpp"
 #include "atshift/io/json_writer.hpp"
 #include "atshift/powertrain/powertrain_loader.hpp"
 #include "atshift/shift/shift_optimizer.hpp"
@@ -52,7 +54,7 @@ std::pair<double, double> reachableRange(const Powertrain& pt, const Upshift& sh
       steadyOperatingPoint(pt, shift.to, v);
       if (lo == 0.0) lo = v;
       hi = v;
-    } catch (const InputError&) {
+    } catch (const NoSteadyOperatingPoint&) {
       if (lo != 0.0) break;
     }
   }
@@ -131,9 +133,11 @@ int run(const Options& o) {
           row.replay_error = s.replay_state_error;
           if (!s.replay_message.empty()) row.message += (row.message.empty() ? "" : "; ") + ("replay: " + s.replay_message);
           row.finite = s.solver.status == ocp::SolveStatus::Interrupted || allFinite(s);
-        } catch (const InputError& e) {
+        } catch (const NoSteadyOperatingPoint& e) {
           row.status = "no_operating_point";
           row.message = e.what();
+        } catch (const DomainError& e) {  // a shift the model cannot make at any speed
+          throw InputError(pt.source_file, 0, e.item(), e.detail());
         }
         if (interruptRequested())
           return reportInterrupted("during " + label + " at " + numberText(v) + " km/h; nothing written to " + o.out);

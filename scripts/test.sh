@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds atshift (Release, and ASan+UBSan), and runs the test suite
-# in both builds, then runs the fuzz targets (scripts/fuzz.sh, FUZZ_SECONDS each, default 60).
+# Installs what is missing, builds atshift (Release, and ASan+UBSan with the debug checks on:
+# ATSHIFT_DEBUG_CHECKS, assert and Eigen's size and index checks), and runs the test suite in
+# both builds, then runs the fuzz targets (scripts/fuzz.sh, FUZZ_SECONDS each, default 60).
 # This is the README's test command and what .ci/run calls.
 # BUILD_DIR, SANITIZE_BUILD_DIR and FUZZ_BUILD_DIR override build/, build-sanitize/ and
 # build-fuzz/.
@@ -18,8 +19,9 @@ cmake --build "$build" -j"$jobs"
 ctest --test-dir "$build" --output-on-failure -j"$jobs"
 echo "   ($((SECONDS - started)) s so far)"
 
-echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
-cmake -S . -B "$build_sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATSHIFT_SANITIZE=ON -DATSHIFT_BUILD_BENCHMARKS=OFF >/dev/null
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build with debug checks, and tests"
+cmake -S . -B "$build_sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATSHIFT_SANITIZE=ON -DATSHIFT_BUILD_BENCHMARKS=OFF \
+  -DATSHIFT_DEBUG_CHECKS=ON >/dev/null
 cmake --build "$build_sanitize" -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir "$build_sanitize" --output-on-failure -j"$jobs"

@@ -4,7 +4,7 @@
 // Oracle: the loader throws only InputError (one line naming the input or the gearbox file),
 // never another exception, never crashes or hangs. A powertrain it accepts is then used as
 // `atshift operating-point` uses it: the steady operating point of every scenario's lower
-// gear, which may fail only with an InputError ("no steady operating point: ...").
+// gear, which may fail only with a NoSteadyOperatingPoint ("no steady operating point: ...").
 //
 // The `gearbox:` path is the one thing the fuzzer must not steer freely (a path such as
 // /dev/zero or a FIFO would read forever): inputs whose top-level gearbox value contains a
@@ -53,6 +53,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       label, [&] { powertrain.emplace(parsePowertrain(text, label, ATSHIFT_GEARBOX_DIR)); }, ATSHIFT_GEARBOX_DIR);
   if (!powertrain) return 0;
   for (const ShiftScenario& scenario : powertrain->scenarios)
-    fuzz::expectOnlyInputErrors(label, [&] { steadyOperatingPoint(*powertrain, scenario.from_index, scenario.speed_kmh); });
+    fuzz::expectOnlyInputErrors(label, [&] {
+      // The library's domain error, mapped onto the file as the CLI maps it (apps/domain_errors.hpp).
+      try {
+        steadyOperatingPoint(*powertrain, scenario.from_index, scenario.speed_kmh);
+      } catch (const NoSteadyOperatingPoint& e) {
+        throw InputError(powertrain->source_file, 0, e.item(), e.detail());
+      }
+    });
   return 0;
 }

@@ -30,8 +30,11 @@ TEST(PowertrainFuzzRegressions, OnlyInputErrorsComeOut) {
     } catch (const InputError& e) {
       ++input_errors;
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    } catch (const NoSteadyOperatingPoint& e) {  // the library's domain error (the CLI names the file)
+      ++input_errors;
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
     } catch (const std::exception& e) {
-      ADD_FAILURE() << "not an InputError: " << e.what();
+      ADD_FAILURE() << "not an InputError or a NoSteadyOperatingPoint: " << e.what();
     }
   }
   EXPECT_GE(files, 1);

@@ -66,14 +66,16 @@ TEST_F(OperatingPointTest, ImpossiblePointsAreClearErrors) {
   // Gear 1 at 40 km/h: the turbine would turn far above the engine's speed range.
   try {
     steadyOperatingPoint(*powertrain, gear("1"), 40.0);
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no steady operating point"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("gear 1 at 40 km/h"), std::string::npos) << e.what();
+    FAIL() << "expected a NoSteadyOperatingPoint";
+  } catch (const NoSteadyOperatingPoint& e) {
+    // The library's own terms: the gear and the speed, the limit; no file (the CLI adds it).
+    EXPECT_EQ(e.item(), "gear 1 at 40 km/h");
+    EXPECT_EQ(e.detail().rfind("no steady operating point: ", 0), 0u) << e.detail();
+    EXPECT_EQ(std::string(e.what()), e.item() + ": " + e.detail());
   }
   // A 60 % grade in gear 9 at 10 km/h: beyond what the engine can deliver.
-  EXPECT_THROW(steadyOperatingPoint(*powertrain, gear("9"), 10.0, 60.0), InputError);
-  EXPECT_THROW(steadyOperatingPoint(*powertrain, gear("1"), -3.0), InputError);
+  EXPECT_THROW(steadyOperatingPoint(*powertrain, gear("9"), 10.0, 60.0), NoSteadyOperatingPoint);
+  EXPECT_THROW(steadyOperatingPoint(*powertrain, gear("1"), -3.0), NoSteadyOperatingPoint);
 }
 
 }  // namespace

@@ -158,6 +158,7 @@ PhaseSolveMethod Phase::automaticSolveMethod(int kkt_size, int free_torques, int
 PhaseData Phase::createData() const {
   const int size = kkt_.rows();
   PhaseData data;
+  data.phase = tag_;
   data.rhs = Eigen::VectorXd::Zero(size);
   data.solution = Eigen::VectorXd::Zero(size);
   data.work = Eigen::VectorXd::Zero(size);
@@ -168,6 +169,8 @@ PhaseData Phase::createData() const {
 }
 
 void Phase::solve(const Eigen::Ref<const Eigen::VectorXd>& torques, PhaseData& data) const {
+  ATSHIFT_DEBUG_CHECK(data.phase == tag_, "PhaseData made by another Phase");
+  ATSHIFT_DEBUG_CHECK(torques.size() == numTorques(), "torques: one per shift element");
   if (method_ == PhaseSolveMethod::DenseMap) {
     // solution = sum_k T_k·M(:, k) over the nonzero torques (open elements usually carry
     // none; the sparse path's right-hand side skips them too), two columns per pass over the
@@ -212,6 +215,8 @@ void Phase::solve(const Eigen::Ref<const Eigen::VectorXd>& torques, PhaseData& d
 
 void Phase::computeReactionTorques(const Eigen::Ref<const Eigen::VectorXd>& torques,
                                    PhaseData& data) const {
+  ATSHIFT_DEBUG_CHECK(data.phase == tag_, "PhaseData made by another Phase");
+  ATSHIFT_DEBUG_CHECK(torques.size() == numTorques(), "torques: one per shift element");
   const int r = numReduced();
   // residual = I·dw/dt + K·F − kappa_free·T, body by body (9)–(16).
   data.residual = inertia_.cwiseProduct(data.body_accelerations);
@@ -234,6 +239,7 @@ void Phase::computeReactionTorques(const Eigen::Ref<const Eigen::VectorXd>& torq
 
 void Phase::expandSpeeds(const Eigen::Ref<const Eigen::VectorXd>& reduced,
                          Eigen::Ref<Eigen::VectorXd> bodies) const {
+  ATSHIFT_DEBUG_CHECK(reduced.size() == numReduced() && bodies.size() == numBodies(), "speeds: r reduced, n bodies");
   for (int i = 0; i < numBodies(); ++i) {
     const int c = reduction_.reduced_index[i];
     bodies[i] = c == kHousing ? 0.0 : reduced[c];

@@ -20,13 +20,12 @@
 // phase is built. solve() allocates nothing and takes one of two paths (solveMethod()):
 //
 //   SparseLdl  rhs = [kappa_r·T; 0], then LDL's triangular solves: about 2·nnz(L) + 4·(r+m)
-//              dependent loads and stores, latency-bound (1–1.5 ns each on the benchmark
-//              machine; 47–80 ns for the gearbox files).
+//              dependent loads and stores, latency-bound.
 //   DenseMap   M = KKT⁻¹·[kappa_r; 0] restricted to the free torques (the columns of kappa_r
 //              that are not empty), computed with the factorisation when the phase is built
 //              (one solve per column). solve() is solution = M·T_free, skipping zero torques:
-//              (r+m)·free multiply-adds at worst, streamed (0.16–0.25 ns each; 12–26 ns for
-//              the gearbox files).
+//              (r+m)·free multiply-adds at worst, streamed, so each costs a fraction of one of
+//              LDL's dependent loads.
 //
 // Automatic (the default) takes the dense map when it is no slower than LDL even with every
 // free torque nonzero (its worst case; with the usual inputs, where open elements carry no
@@ -34,16 +33,14 @@
 //
 //     (r+m)·free <= kDenseMapCostRatio·(2·nnz(L) + 4·(r+m))   and   (r+m)·free <= 2^20.
 //
-// kDenseMapCostRatio = 6 is the measured ratio of the two per-entry costs above
-// (benchmarks/bench_kkt.cpp, benchmarks/RESULTS.md): on synthetic chains the worst-case
-// break-even lies between KKT sizes 81 and 101 (n = 40..50 sets, map entries 3400–5300; the
-// two are within 10 % of each other from size 61 to 101), and the rule switches between 62
-// and 81. Every phase of every gearbox file (KKT sizes 7–13) gets the dense map, which is
-// there 3–5× faster than the LDL solve. The cap of 2^20 entries
+// kDenseMapCostRatio is the measured ratio of the two per-entry costs above, so that the rule
+// switches where the two methods' worst cases break even on synthetic chains; the gearbox
+// files' phases are all far below it and get the dense map (benchmarks/bench_kkt.cpp; the
+// measurements, the break-even and the check of the rule on every phase are in
+// benchmarks/RESULTS.md, "The automatic choice" and "Crossover"). The cap of 2^20 entries
 // (8 MB) bounds the memory for phases whose L fills in badly. With inputs sparser than the
-// worst case the map would win at any size measured (2000 sets: 4 µs against 32 µs), but its
-// memory and set-up grow like (r+m)·free (64 MB and 60 ms there): a caller that knows its
-// inputs are few can force PhaseSolveMethod::DenseMap.
+// worst case the map is faster at every size, but its memory and set-up grow like
+// (r+m)·free: a caller that knows its inputs are few can force PhaseSolveMethod::DenseMap.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -52,6 +49,7 @@
 #include "atshift/gearbox/gearbox.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
 #include "atshift/gearbox/locked_body_reduction.hpp"
+#include "atshift/core/debug_check.hpp"
 #include "atshift/gearbox/sparse_ldl.hpp"
 
 namespace atshift {
@@ -64,6 +62,7 @@ struct PhaseData {
   Eigen::VectorXd body_accelerations;///< n: dw/dt of every body (grounded: 0)
   Eigen::VectorXd residual;          ///< n: scratch for the reactions
   Eigen::VectorXd reaction_torques;  ///< per locked element, in Phase::locked() order
+  ModelTag phase;                    ///< the Phase that made it (debug checks)
 
   Eigen::Ref<const Eigen::VectorXd> reducedAccelerations(int r) const { return solution.head(r); }
 };
@@ -136,6 +135,7 @@ class Phase {
     double parent_sign;
   };
 
+  ModelTag tag_;
   std::vector<int> locked_;
   std::vector<char> is_locked_torque_;  // per torque index
   LockedBodyReduction reduction_;

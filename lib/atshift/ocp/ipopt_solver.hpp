@@ -26,19 +26,19 @@ struct IpoptOptions {
   double max_wall_time = 1e6;   ///< [s]
   std::string mu_strategy = "adaptive";
   /// How the adaptive strategy picks mu: Ipopt's quality function or Mehrotra's "probing".
-  /// Measured over the 40 min-T runs of `atshift sweep` on the reference powertrain (N = 50):
-  /// 2657 iterations in all with the quality function, 5057 with probing (mu_min 1e-9).
+  /// The quality function took half the iterations over the min-T runs of `atshift sweep`
+  /// (benchmarks/RESULTS.md, "Solver settings").
   std::string mu_oracle = "quality-function";
   /// Floor of the barrier parameter (Ipopt's default 1e-11). A min-T shift ends on degenerate
   /// bounds (controls that do not move the duration); with mu at 1e-11 the last iterations
-  /// crawl along them with steps cut to a few percent. Same sweep: 2508 iterations with
-  /// 1e-11, 1995 with 1e-10, 2657 with 1e-9; 1e-10 is still well below the tolerance.
+  /// crawl along them with steps cut to a few percent. 1e-10 took the fewest iterations of the
+  /// three floors measured (benchmarks/RESULTS.md, "Solver settings") and is still well below
+  /// the tolerance.
   double mu_min = 1e-10;
   /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 0 AMD, 2 AMF, 5 METIS,
-  /// 7 MUMPS's automatic choice. AMD by default: on the banded KKT matrices of multiple
-  /// shooting it was 1.6–1.7× faster per iteration than the automatic choice (1-2 min T at
-  /// N = 400 and 800, measured when this was chosen), which at N = 800 picks an ordering
-  /// whose time per iteration grows faster than N.
+  /// 7 MUMPS's automatic choice. AMD by default: the KKT matrices of multiple shooting are
+  /// banded, which AMD orders well, while the automatic choice picked at large N an ordering
+  /// whose time per iteration grows faster than N (benchmarks/RESULTS.md, "Solver settings").
   int mumps_ordering = 0;
   bool warm_start = false;      ///< start from `warm` primal and duals
   /// An Ipopt options file read after the settings above (and so overriding them), or empty for

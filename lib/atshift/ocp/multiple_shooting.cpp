@@ -4,6 +4,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "atshift/core/debug_check.hpp"
+
 namespace atshift::ocp {
 namespace {
 // Classical RK4: stage i is evaluated at Y_s + h·a_i·K_{i-1} (a_0 = 0); weights b_i.
@@ -256,6 +258,7 @@ void MultipleShooting::evaluateAugmented(const Eigen::Ref<const Eigen::VectorXd>
 }
 
 void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
+  ATSHIFT_DEBUG_CHECK(w.size() == numVariables(), "w: one entry per NLP variable");
   if (cache_valid_ && cached_w_.size() == w.size() && cached_w_ == w) return;
   const double dhs = 1.0 / (N_ * M_);
   const int t_col = nz_ - 1;
@@ -316,6 +319,7 @@ double MultipleShooting::objective(const Eigen::Ref<const Eigen::VectorXd>& w) {
 }
 
 void MultipleShooting::objectiveGradient(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> g) {
+  ATSHIFT_DEBUG_CHECK(g.size() == numVariables(), "gradient: one entry per NLP variable");
   sweep(w);
   g.setZero();
   for (int k = 0; k < N_; ++k) {
@@ -326,6 +330,7 @@ void MultipleShooting::objectiveGradient(const Eigen::Ref<const Eigen::VectorXd>
 }
 
 void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> g) {
+  ATSHIFT_DEBUG_CHECK(g.size() == numConstraints(), "g: one entry per constraint");
   sweep(w);
   for (int k = 0; k < N_; ++k) {
     const int row = interval_row_[k];
@@ -347,6 +352,7 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
 }
 
 void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> v) {
+  ATSHIFT_DEBUG_CHECK(v.size() == static_cast<Eigen::Index>(jacobianRows().size()), "Jacobian: one value per pattern entry");
   sweep(w);
   int p = 0;
   for (int k = 0; k < N_; ++k) {
@@ -458,6 +464,8 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
 
 void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w, double sigma,
                                      const Eigen::Ref<const Eigen::VectorXd>& lambda, Eigen::Ref<Eigen::VectorXd> v) {
+  ATSHIFT_DEBUG_CHECK(lambda.size() == numConstraints(), "lambda: one multiplier per constraint");
+  ATSHIFT_DEBUG_CHECK(v.size() == static_cast<Eigen::Index>(hessianRows().size()), "Hessian: one value per pattern entry");
   sweep(w);
   v.setZero();
   const int ne = nx_ + nu_;

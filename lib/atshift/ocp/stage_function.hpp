@@ -13,6 +13,8 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "atshift/core/debug_check.hpp"
+
 namespace atshift::ocp {
 
 /// Buffers of one evaluation; implementations derive from it to keep their own.
@@ -21,6 +23,7 @@ struct StageData {
   Eigen::VectorXd values;    ///< h, size nh
   Eigen::MatrixXd jacobian;  ///< nh × (nx+nu)
   Eigen::MatrixXd hessian;   ///< (nx+nu) × (nx+nu), of w'h
+  ModelTag function;         ///< the StageFunction that made it (its createData sets it; debug checks)
 };
 
 class StageFunction {
@@ -41,6 +44,12 @@ class StageFunction {
   virtual void calcHessian(StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& u,
                            const Eigen::Ref<const Eigen::VectorXd>& weights) const = 0;
+  /// Stamped on the data this function makes, so that implementations can check that a data
+  /// object is theirs before they cast it to their own type.
+  const ModelTag& tag() const { return tag_; }
+
+ private:
+  ModelTag tag_;
 };
 
 }  // namespace atshift::ocp

@@ -7,7 +7,6 @@
 #include <string>
 #include <utility>
 
-#include "atshift/core/input_error.hpp"
 #include "atshift/gearbox/gear_kinematics.hpp"
 #include "atshift/powertrain/powertrain_phase_model.hpp"
 #include "atshift/powertrain/units.hpp"
@@ -34,7 +33,7 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
   const std::string item = "gear " + gearbox.gears[gear].name + format(" at %g km/h", speed_kmh) +
                            (grade_percent != 0.0 ? format(" on a %g %% grade", grade_percent) : "");
   auto fail = [&](const std::string& message) -> void {
-    throw InputError(powertrain.source_file, 0, item, "no steady operating point: " + message);
+    throw NoSteadyOperatingPoint(item, "no steady operating point: " + message);
   };
   if (!(std::isfinite(speed_kmh) && speed_kmh > 0.0 && speed_kmh <= 500.0))
     fail(format("vehicle speed %g km/h, expected in (0, 500]", speed_kmh));

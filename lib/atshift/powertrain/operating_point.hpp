@@ -12,12 +12,13 @@
 // the root is unique there; it is bracketed on the engine's speed range and the converter
 // table's phi range, then found by bisection and polished by Newton steps, so that f = 0 to
 // round-off. A point the powertrain cannot hold (engine speed out of range, phi outside the
-// converter table, fuel above its maximum or below zero, the full-load curve exceeded) is an
-// InputError naming the scenario and the violated limit.
+// converter table, fuel above its maximum or below zero, the full-load curve exceeded) is a
+// NoSteadyOperatingPoint naming the gear, the speed and the violated limit.
 
 #include <Eigen/Core>
 #include <string>
 
+#include "atshift/core/domain_error.hpp"
 #include "atshift/powertrain/powertrain.hpp"
 
 namespace atshift {
@@ -34,6 +35,12 @@ struct OperatingPoint {
   Eigen::VectorXd reaction_torques;  ///< per engaged element, in the gear's order [N·m]
   Eigen::VectorXd state;             ///< x of the gear's phase model
   Eigen::VectorXd control;           ///< u of the gear's phase model: [u_f]
+};
+
+/// The gear cannot hold the vehicle at that speed and grade: item() is "gear G at V km/h",
+/// detail() "no steady operating point: " and the limit.
+struct NoSteadyOperatingPoint : DomainError {
+  using DomainError::DomainError;
 };
 
 OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, double speed_kmh,

@@ -207,6 +207,7 @@ void PowertrainPhaseModel::buildLinearStructure() {
 
 PhaseModelData PowertrainPhaseModel::createData() const {
   PhaseModelData data;
+  data.model = tag_;
   const int np = static_cast<int>(feature_a_.size());
   data.z = Eigen::VectorXd::Zero(nz());
   data.features = Eigen::VectorXd::Zero(B_.rows());
@@ -272,6 +273,8 @@ void PowertrainPhaseModel::evaluatePrimitives(PhaseModelData& data, TableBounds 
 
 void PowertrainPhaseModel::evaluateFeatures(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                                             const Eigen::Ref<const Eigen::VectorXd>& u, TableBounds bounds) const {
+  ATSHIFT_DEBUG_CHECK(data.model == tag_, "PhaseModelData made by another PowertrainPhaseModel");
+  ATSHIFT_DEBUG_CHECK(x.size() == nx() && u.size() == nu(), "x: nx states, u: nu controls");
   data.z.head(nx()) = x;
   data.z.tail(nu()) = u;
   for (std::size_t f = 0; f < B_rows_.size(); ++f) {
@@ -314,6 +317,7 @@ void PowertrainPhaseModel::calcDiff(PhaseModelData& data, const Eigen::Ref<const
 void PowertrainPhaseModel::calcHessian(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                                        const Eigen::Ref<const Eigen::VectorXd>& u,
                                        const Eigen::Ref<const Eigen::VectorXd>& weights, TableBounds bounds) const {
+  ATSHIFT_DEBUG_CHECK(weights.size() == nx() + ny(), "weights: one per value of [f; y]");
   evaluateFeatures(data, x, u, bounds);  // the values are not needed: only p'' enters
   for (std::size_t k = 0; k < C_columns_.size(); ++k) {
     double sum = 0.0;

@@ -41,6 +41,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "atshift/core/debug_check.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
 #include "atshift/gearbox/phase.hpp"
@@ -94,6 +95,7 @@ struct PhaseModelData {
   Eigen::MatrixXd jacobian;   ///< d[f; y]/dz, (nx+ny) × (nx+nu)
   Eigen::MatrixXd hessian;    ///< of w'[f; y] with respect to z, (nx+nu) × (nx+nu)
   Eigen::VectorXd weights_c;  ///< scratch: C'·w
+  ModelTag model;             ///< the PowertrainPhaseModel that made it (debug checks)
 
   Eigen::Ref<const Eigen::VectorXd> f(int nx) const { return values.head(nx); }
   Eigen::Ref<const Eigen::VectorXd> y(int nx) const { return values.tail(values.size() - nx); }
@@ -147,6 +149,7 @@ class PowertrainPhaseModel {
   double storedEnergy(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
  private:
+  ModelTag tag_;
   enum Primitive { kPump, kTurbine, kFriction, kRoadLoad, kRoadRate, kPhi, kFullLoad, kFirstDissipation };
   /// z = [x; u], the features s = B·z and the primitives p(s) with their derivatives.
   void evaluateFeatures(PhaseModelData& data, const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "atshift/core/input_error.hpp"
+#include "atshift/core/domain_error.hpp"
 
 namespace atshift {
 
@@ -22,13 +22,13 @@ SimulationSetup shiftSetup(const Upshift& shift, const OperatingPoint& start) {
 ControlHistory shiftProfile(const Powertrain& powertrain, const Upshift& shift, const OperatingPoint& start,
                             const ShiftProfileOptions& options) {
   const Gearbox& gearbox = powertrain.gearbox;
-  auto check = [](bool ok, const char* option, const std::string& expected) {
-    if (!ok) throw InputError("command line", 0, option, expected);
+  auto check = [](bool ok, const char* field, const std::string& expected) {
+    if (!ok) throw DomainError(std::string("ShiftProfileOptions::") + field, expected);
   };
-  check(std::isfinite(options.release_at) && options.release_at >= 0.0, "--release-at", "expected a time >= 0 s");
-  check(std::isfinite(options.release_time) && options.release_time > 0.0, "--release-time", "expected a time > 0 s");
-  check(std::isfinite(options.ramp_time) && options.ramp_time > 0.0, "--ramp", "expected a time > 0 s");
-  check(std::isfinite(options.oncoming_torque) && options.oncoming_torque >= 0.0, "--oncoming-torque",
+  check(std::isfinite(options.release_at) && options.release_at >= 0.0, "release_at", "expected a time >= 0 s");
+  check(std::isfinite(options.release_time) && options.release_time > 0.0, "release_time", "expected a time > 0 s");
+  check(std::isfinite(options.ramp_time) && options.ramp_time > 0.0, "ramp_time", "expected a time > 0 s");
+  check(std::isfinite(options.oncoming_torque) && options.oncoming_torque >= 0.0, "oncoming_torque",
         "expected a torque magnitude >= 0 N·m");
 
   ControlHistory history;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "atshift/core/domain_error.hpp"
 #include "atshift/shift/shift_stage_function.hpp"
 
 namespace atshift {
@@ -100,9 +101,9 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, d
     const OperatingPoint& where = off_going ? end_ : start_;
     const double per_unit = element.slip(gearKinematics(box, box.gears[gear].engaged).body_speeds);
     if (!(std::abs(per_unit) > 1e-12))
-      throw std::invalid_argument("shift " + label() + ": element " + element.name + " does not slip in gear " +
-                                  box.gears[gear].name + " (its two sides turn together there), so it cannot be " +
-                                  (off_going ? "released" : "engaged") + " by friction in this shift");
+      throw DomainError("shift " + label(), "element " + element.name + " does not slip in gear " +
+                                                box.gears[gear].name + " (its two sides turn together there), so it cannot be " +
+                                                (off_going ? "released" : "engaged") + " by friction in this shift");
     const double input = where.body_speeds[box.input];
     sigma_[k] = (per_unit >= 0.0) == (input >= 0.0) ? 1.0 : -1.0;
   }

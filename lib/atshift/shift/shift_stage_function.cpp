@@ -9,6 +9,7 @@ struct Data : ocp::StageData {
 
 std::unique_ptr<ocp::StageData> ShiftStageFunction::createData() const {
   auto data = std::make_unique<Data>();
+  data->function = tag();
   data->model = model_->createData();
   data->values = Eigen::VectorXd::Zero(nh());
   data->jacobian = Eigen::MatrixXd::Zero(nh(), nx() + nu());
@@ -33,8 +34,12 @@ struct LendMatrix {
 };
 }  // namespace
 
+// Data of another StageFunction would be cast to the wrong type: checked first.
+#define ATSHIFT_CHECK_OWN_DATA(data) ATSHIFT_DEBUG_CHECK((data).function == tag(), "StageData made by another StageFunction")
+
 void ShiftStageFunction::calc(ocp::StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                               const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  ATSHIFT_CHECK_OWN_DATA(data);
   Data& d = static_cast<Data&>(data);
   Lend values(d.values, d.model.values);
   model_->calc(d.model, x, u, TableBounds::Extend);
@@ -42,6 +47,7 @@ void ShiftStageFunction::calc(ocp::StageData& data, const Eigen::Ref<const Eigen
 
 void ShiftStageFunction::calcDiff(ocp::StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                                   const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  ATSHIFT_CHECK_OWN_DATA(data);
   Data& d = static_cast<Data&>(data);
   Lend values(d.values, d.model.values);
   LendMatrix jacobian(d.jacobian, d.model.jacobian);
@@ -51,6 +57,7 @@ void ShiftStageFunction::calcDiff(ocp::StageData& data, const Eigen::Ref<const E
 void ShiftStageFunction::calcHessian(ocp::StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                                      const Eigen::Ref<const Eigen::VectorXd>& u,
                                      const Eigen::Ref<const Eigen::VectorXd>& weights) const {
+  ATSHIFT_CHECK_OWN_DATA(data);
   Data& d = static_cast<Data&>(data);
   Lend values(d.values, d.model.values);
   LendMatrix hessian(d.hessian, d.model.hessian);

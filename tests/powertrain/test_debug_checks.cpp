@@ -1,0 +1,80 @@
+// The debug checks (core/debug_check.hpp): in a build with ATSHIFT_DEBUG_CHECKS (Debug, and the
+// sanitizer build of scripts/test.sh) a data object used with a model that did not make it, or
+// a vector of the wrong size, aborts with a message that names the contract. Without the checks
+// these tests skip: the Release build compiles them out. A copy of a model is the same model:
+// its data fit, and no check fires.
+
+#include <gtest/gtest.h>
+
+#include "atshift/core/debug_check.hpp"
+#include "atshift/gearbox/gear_table.hpp"
+#include "atshift/powertrain/powertrain_loader.hpp"
+#include "atshift/powertrain/powertrain_phase_model.hpp"
+#include "support/test_paths.hpp"
+
+namespace atshift {
+namespace {
+
+struct Models {
+  Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
+  GearTable table = buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox));
+};
+
+const Models& models() {
+  static const Models loaded;
+  return loaded;
+}
+
+TEST(DebugChecks, AreOnWhereTheBuildSaysSo) {
+#ifdef ATSHIFT_DEBUG_CHECKS
+  EXPECT_TRUE(debugChecksEnabled());
+#else
+  EXPECT_FALSE(debugChecksEnabled());
+#endif
+}
+
+TEST(DebugChecks, APhaseModelRefusesAnotherModelsData) {
+  if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
+  const PowertrainPhaseModel first = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
+  const PowertrainPhaseModel second = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
+  PhaseModelData data = second.createData();
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(first.nx(), 100.0), u = Eigen::VectorXd::Zero(first.nu());
+  EXPECT_DEATH(first.calc(data, x, u, TableBounds::Extend), "PhaseModelData made by another PowertrainPhaseModel");
+}
+
+TEST(DebugChecks, APhaseModelRefusesVectorsOfTheWrongSize) {
+  if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
+  const PowertrainPhaseModel model = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
+  PhaseModelData data = model.createData();
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(model.nx() - 1, 100.0), u = Eigen::VectorXd::Zero(model.nu());
+  EXPECT_DEATH(model.calc(data, x, u, TableBounds::Extend), "x: nx states, u: nu controls");
+  const Eigen::VectorXd good = Eigen::VectorXd::Constant(model.nx(), 100.0);
+  const Eigen::VectorXd weights = Eigen::VectorXd::Zero(model.nx());
+  EXPECT_DEATH(model.calcHessian(data, good, u, weights, TableBounds::Extend), "weights: one per value");
+}
+
+TEST(DebugChecks, AGearboxPhaseRefusesAnotherPhasesData) {
+  if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
+  const PowertrainPhaseModel first = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
+  const PowertrainPhaseModel second = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[1]);
+  PhaseData data = second.phase().createData();
+  const Eigen::VectorXd torques = Eigen::VectorXd::Zero(first.phase().numTorques());
+  EXPECT_DEATH(first.phase().solve(torques, data), "PhaseData made by another Phase");
+  PhaseData own = first.phase().createData();
+  const Eigen::VectorXd short_torques = Eigen::VectorXd::Zero(first.phase().numTorques() - 1);
+  EXPECT_DEATH(first.phase().solve(short_torques, own), "torques: one per shift element");
+}
+
+TEST(DebugChecks, ACopyOfAModelTakesTheOriginalsData) {
+  const PowertrainPhaseModel model = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
+  PhaseModelData data = model.createData();
+  const PowertrainPhaseModel copy = model;  // NOLINT(performance-unnecessary-copy-initialization)
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(model.nx(), 100.0), u = Eigen::VectorXd::Zero(model.nu());
+  copy.calc(data, x, u, TableBounds::Extend);
+  const Eigen::VectorXd copied = data.values;
+  model.calc(data, x, u, TableBounds::Extend);
+  EXPECT_EQ(copied, data.values);
+}
+
+}  // namespace
+}  // namespace atshift
