@@ -1,0 +1,102 @@
+#include "shift_command_options.hpp"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cmath>
+
+#include "atshift/core/interrupt.hpp"
+#include "atshift/io/atomic_file.hpp"
+#include "atshift/io/json_writer.hpp"
+#include "atshift/shift/shift_report.hpp"
+
+namespace atshift::cli {
+namespace {
+
+void makeDirectory(const std::string& path) {
+  if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
+    throw InputError("command line", 0, "--out", "cannot create directory '" + path + "'");
+}
+
+}  // namespace
+
+ShiftSolveOptions solveOptions(const ShiftCommandOptions& o) {
+  if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
+  if (o.substeps_option->count() > 0 && (o.substeps < 1 || o.substeps > 100))
+    throw InputError("command line", 0, "--substeps", "expected 1..100");
+  if (o.ipopt_print < 0 || o.ipopt_print > 12) throw InputError("command line", 0, "--ipopt-print", "expected 0..12");
+  if (o.max_iterations < 1) throw InputError("command line", 0, "--max-iterations", "expected a positive count");
+  if (!(o.jerk_tolerance > 0.0 && o.jerk_tolerance < 1.0))
+    throw InputError("command line", 0, "--jerk-tolerance", "expected a fraction in (0, 1)");
+  ShiftSolveOptions s;
+  if (o.end != "steady" && o.end != "sync")
+    throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
+  s.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
+  if (o.settle_option->count() > 0 && !(std::isfinite(o.settle) && o.settle > 0.0 && o.settle <= 10.0))
+    throw InputError("command line", 0, "--settle", "expected a settle horizon in (0, 10] s");
+  if (!o.ipopt_options.empty()) {
+    const std::string problem = ocp::checkIpoptOptionsFile(o.ipopt_options);
+    if (!problem.empty()) throw InputError("command line", 0, "--ipopt-options", problem);
+    s.ipopt.options_file = o.ipopt_options;
+  }
+  s.intervals = o.intervals;
+  s.substeps = o.substeps;
+  s.ipopt.print_level = o.ipopt_print;
+  s.ipopt.max_iterations = o.max_iterations;
+  s.jerk_tolerance_relative = o.jerk_tolerance;
+  s.ipopt.stop_requested = [] { return interruptRequested(); };  // Ctrl-C ends the running solve
+  return s;
+}
+
+std::string caseDirectory(const ShiftCommandOptions& o, const ShiftCase& c, std::size_t cases) {
+  makeDirectory(o.out);
+  if (cases == 1) return o.out;
+  const std::string dir = o.out + "/" + c.label;
+  makeDirectory(dir);
+  return dir;
+}
+
+void writeSolution(const std::string& dir, const std::string& stem, const ShiftProblem& problem, const ShiftSolution& s,
+                   const ShiftSolveOptions& options, const std::string& end_definition, bool plots) {
+  // A solve that did not converge leaves its status in summary.json and its last iterate under
+  // a name that says so; no plots, nothing that looks like an optimal transient.
+  const std::string trajectory = s.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv";
+  writeShiftTrajectoryCsv(dir + "/" + stem + trajectory, problem, s);
+  writeFileAtomically(dir + "/" + stem + "summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    if (end_definition.empty()) {
+      writeShiftSummary(json, problem, s, options);
+    } else {
+      json.beginObject().key("end_definition").value(end_definition).key("solution");
+      writeShiftSummary(json, problem, s, options);
+      json.endObject();
+    }
+  });
+  if (s.converged() && plots)
+    plotShiftSolutions(dir + "/" + stem, problem, {dir + "/" + stem + trajectory}, {""}, {{s.sync_time, "sync"}});
+}
+
+void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o) {
+  command->add_option("POWERTRAIN", o.powertrain, "powertrain file (atshift-powertrain/1)")->required();
+  command->add_option("--shift", o.shift, "upshift FROM-TO (default: the file's scenarios)");
+  o.speed_option = command->add_option("--speed-kmh", o.speed_kmh, "vehicle speed [km/h] (with --shift)");
+  command->add_option("--grade", o.grade, "road grade [%] (default 0)");
+  command->add_option("--intervals", o.intervals, "multiple-shooting intervals N (default 50)");
+  o.substeps_option = command->add_option(
+      "--substeps", o.substeps, "RK4 steps per interval M (default: at least 4, and enough for the fastest mode)");
+  command->add_option("--ipopt-print", o.ipopt_print, "Ipopt log level 0..12 (default 0)");
+  command->add_option("--ipopt-options", o.ipopt_options,
+                      "an Ipopt options file, read after atshift's settings (default: none; ./ipopt.opt is never read)");
+  command->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 3000)");
+  command->add_option("--jerk-tolerance", o.jerk_tolerance,
+                      "end of the front by bisection: min-jerk below this fraction of the min-T jerk (default 1e-4)");
+  command->add_option("--end", o.end,
+                      "steady: the shift ends at the target gear's steady point (default, the paper's); "
+                      "sync: it ends at synchronisation, then the target gear settles (see --settle)");
+  o.settle_option = command->add_option("--settle", o.settle,
+                                        "with --end sync: the settle horizon after synchronisation [s] (default: the shift's time scale)");
+  command->add_option("--out", o.out, "output directory")->required();
+  command->add_flag("--no-plots", o.no_plots, "write CSV and JSON only (no gnuplot PNGs)");
+}
+
+}  // namespace atshift::cli

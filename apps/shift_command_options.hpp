@@ -1,0 +1,50 @@
+#pragma once
+// What `optimize` and `pareto` share: their options, the solver options made from them, and
+// how a solution is written (trajectory CSV, summary.json, plots).
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "atshift/core/input_error.hpp"
+#include "atshift/shift/shift_optimizer.hpp"
+#include "shift_arguments.hpp"
+
+namespace atshift::cli {
+
+struct ShiftCommandOptions {
+  std::string powertrain, shift, out, objective = "min-time", ipopt_options, end = "steady";
+  double settle = 0.0;
+  CLI::Option* settle_option = nullptr;
+  double speed_kmh = 0.0, grade = 0.0, duration = 0.0;
+  int intervals = 50, substeps = 0, points = 8, ipopt_print = 0, max_iterations = 3000;
+  double jerk_tolerance = 1e-4;
+  bool no_plots = false;
+  CLI::Option* speed_option = nullptr;
+  CLI::Option* substeps_option = nullptr;
+};
+
+/// The command-line options of both commands (not --objective, --duration, --points).
+void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o);
+
+/// The solver options, each option checked (InputError naming it).
+ShiftSolveOptions solveOptions(const ShiftCommandOptions& o);
+
+// A fixed duration that the --substeps given cannot resolve is the user's request to change.
+template <class Solve>
+void withSubstepsChecked(Solve&& solve) {
+  try {
+    solve();
+  } catch (const UnsafeStepError& e) {
+    throw InputError("command line", 0, "--substeps", e.what());
+  }
+}
+
+/// --out, or --out/<case> when several cases run; created.
+std::string caseDirectory(const ShiftCommandOptions& o, const ShiftCase& c, std::size_t cases);
+
+/// trajectory.csv (last-iterate-trajectory.csv when it did not converge), summary.json (with
+/// the end's definition when given) and, when converged and asked for, the plots.
+void writeSolution(const std::string& dir, const std::string& stem, const ShiftProblem& problem, const ShiftSolution& s,
+                   const ShiftSolveOptions& options, const std::string& end_definition, bool plots);
+
+}  // namespace atshift::cli
