@@ -5,12 +5,14 @@
 #include <stdexcept>
 
 #include "atshift/core/debug_check.hpp"
+#include "atshift/core/runge_kutta.hpp"
 
 namespace atshift::ocp {
 namespace {
-// Classical RK4: stage i is evaluated at Y_s + h·a_i·K_{i-1} (a_0 = 0); weights b_i.
-constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};
-constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+// Classical RK4 (core/runge_kutta.hpp): stage i is evaluated at Y_s + h·a_i·K_{i-1} (a_0 = 0);
+// weights b_i.
+constexpr const double (&kA)[4] = rk4::kStageOffset;
+constexpr const double (&kB)[4] = rk4::kWeight;
 }  // namespace
 
 MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOptions& options)

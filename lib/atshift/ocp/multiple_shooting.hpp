@@ -55,6 +55,7 @@
 #include <memory>
 #include <vector>
 
+#include "atshift/core/runge_kutta.hpp"
 #include "atshift/ocp/nlp.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
 
@@ -112,6 +113,25 @@ class MultipleShooting : public Nlp {
 
   /// The integral term Σ_k q_k at w (without c_T·t_f).
   double integralObjective(const Eigen::Ref<const Eigen::VectorXd>& w);
+
+  /// One RK4 step of the forward sweep at w, as the transcription took it: its start time
+  /// (from the phase's start), its length, its start point x and the interval's control u, and
+  /// the stage function's values h_i at its four stage points (h_0 at x), with RK4's weights
+  /// b_i = 1/6, 1/3, 1/3, 1/6, so that Σ_i step·b_i·g(h_i) is the sweep's own quadrature of
+  /// any integrand g of the values.
+  struct Step {
+    double t = 0.0, length = 0.0;
+    const Eigen::VectorXd* x = nullptr;
+    Eigen::Ref<const Eigen::VectorXd> u;
+    const Eigen::VectorXd* h[4] = {nullptr, nullptr, nullptr, nullptr};
+    static constexpr const double (&kWeights)[4] = rk4::kWeight;
+  };
+  /// Calls `visit` for every RK4 step of every interval at w, in time order, from the cached
+  /// forward sweep (the samples and quadratures of a solution then come from the very steps
+  /// the NLP integrated, not from an integration written again). `last` gets h at the last
+  /// node (x_N, u_{N-1}).
+  template <class Visit>
+  void visitSteps(const Eigen::Ref<const Eigen::VectorXd>& w, Visit&& visit, Eigen::VectorXd* last = nullptr);
 
  private:
   struct StageRecord {      // one RK4 stage of one step of one interval
@@ -184,5 +204,20 @@ class MultipleShooting : public Nlp {
   std::vector<Eigen::MatrixXd> dKbar_, dXbar_;
   Eigen::MatrixXd dZ_;
 };
+
+template <class Visit>
+void MultipleShooting::visitSteps(const Eigen::Ref<const Eigen::VectorXd>& w, Visit&& visit, Eigen::VectorXd* last) {
+  sweep(w);
+  for (int k = 0; k < N_; ++k) {
+    const double length = w[timeIndex(k)] / (N_ * M_);
+    for (int s = 0; s < M_; ++s) {
+      const StageRecord* rec = &stages_[(static_cast<std::size_t>(k) * M_ + s) * 4];
+      Step step{(k * M_ + s) * length, length, &rec[0].X, w.segment(controlIndex(k), nu_), {}};
+      for (int i = 0; i < 4; ++i) step.h[i] = &rec[i].h;
+      visit(static_cast<const Step&>(step));
+    }
+  }
+  if (last) *last = end_nodes_[N_ - 1].h;
+}
 
 }  // namespace atshift::ocp

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "atshift/core/interrupt.hpp"
+#include "atshift/core/runge_kutta.hpp"
 
 namespace atshift {
 namespace {
@@ -41,10 +42,7 @@ class PhaseIntegrator {
         u_(model.nu()) {
     for (int e : model.slipping()) columns_.push_back(controls.columnOf(e));
     const int n = size();
-    k1_.resize(n);
-    k2_.resize(n);
-    k3_.resize(n);
-    k4_.resize(n);
+    rk4_.resize(n);
     stage_.resize(n);
     stages_.resize(n, 7);
   }
@@ -99,17 +97,10 @@ class PhaseIntegrator {
     dX[nx + 5] = road * w_w;
   }
 
-  /// Classical RK4 step of size h; allocates nothing (out has the phase's size).
+  /// Classical RK4 step of size h (core/runge_kutta.hpp); allocates nothing (out has the phase's size).
   void rk4(double t, const Eigen::VectorXd& X, double h, Eigen::VectorXd& out) {
     const HoldControls hold(*this, t, h);
-    rhs(t, X, k1_);
-    stage_ = X + 0.5 * h * k1_;
-    rhs(t + 0.5 * h, stage_, k2_);
-    stage_ = X + 0.5 * h * k2_;
-    rhs(t + 0.5 * h, stage_, k3_);
-    stage_ = X + h * k3_;
-    rhs(t + h, stage_, k4_);
-    out = X + (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+    rk4::step([this](double ts, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) { rhs(ts, xs, dx); }, t, X, h, rk4_, out);
   }
 
   /// Dormand–Prince 5(4) step: the fifth-order solution and the error estimate.
@@ -178,7 +169,8 @@ class PhaseIntegrator {
   std::vector<int> columns_;
   Eigen::VectorXd history_values_;
   Eigen::VectorXd u_;
-  Eigen::VectorXd k1_, k2_, k3_, k4_, stage_;
+  rk4::Workspace rk4_;
+  Eigen::VectorXd stage_;  // Dormand–Prince's stage point
   Eigen::MatrixXd stages_;
 };
 

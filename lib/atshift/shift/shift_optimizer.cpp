@@ -146,7 +146,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   }
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
   transcription.unpack(solution.solver.primal, solution);
-  evaluate(solution);
+  evaluate(solution, transcription);
   const ocp::OcpProblem& p = transcription.inertia().problem();
   if (!solution.converged() && p.freeFinalTime() && p.t_final_upper < duration_upper_) {
     char text[300];
@@ -531,7 +531,7 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   return front;
 }
 
-void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
+void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcription) const {
   const PowertrainPhaseModel& m = problem_.model();
   const ocp::GridTrajectory& g = solution.grid;
   const bool settles = solution.settle_grid.U.cols() > 0;
@@ -551,43 +551,32 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
   tr.y.resize(m.ny(), samples);
   PhaseModelData data = m.createData();
   int sample = 0;
-  // The same RK4 steps as the NLP, phase by phase, with quadratures of jerk² and of each
-  // element's power; `record` stores a sample in the inertia phase's layout.
-  auto integrate = [&](const PowertrainPhaseModel& model, const ocp::GridTrajectory& grid, int M, double t0,
+  // The NLP's own RK4 steps, phase by phase (MultipleShooting::visitSteps), with quadratures
+  // of jerk² and of each element's power by the steps' weights; `record` stores a sample in the
+  // inertia phase's layout.
+  auto integrate = [&](ocp::MultipleShooting& phase, const Eigen::Ref<const Eigen::VectorXd>& w,
+                       const PowertrainPhaseModel& model, const ocp::GridTrajectory& grid, double t0,
                        const std::function<void(double, const Eigen::VectorXd&, const Eigen::VectorXd&)>& record,
                        bool last) {
     const int nx = model.nx(), N = static_cast<int>(grid.U.cols());
-    const PhaseOutputs& y = model.outputs();
-    PhaseModelData d = model.createData();
-    const double h = grid.t_final / (N * M);
+    const int jerk = nx + model.outputs().jerk();
     const bool powers = &model == &m;  // the settle phase has no slipping element
-    const int nq = 1 + s;
-    auto rhs = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::VectorXd& dx, Eigen::VectorXd& dq) {
-      model.calc(d, x, u, TableBounds::Extend);
-      dx = d.values.head(nx);
-      dq.setZero();
-      dq[0] = std::pow(d.values[nx + y.jerk()], 2);
-      if (powers)
-        for (int k = 0; k < s; ++k) dq[1 + k] = d.values[nx + y.dissipatedPower(k)];
-    };
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(nq), k1(nx), k2(nx), k3(nx), k4(nx), q1(nq), q2(nq), q3(nq), q4(nq);
-    for (int k = 0; k < N; ++k) {
-      Eigen::VectorXd x = grid.X.col(k);
-      const Eigen::VectorXd u = grid.U.col(k);
-      for (int step = 0; step < M; ++step) {
-        record(t0 + (k * M + step) * h, x, u);
-        rhs(x, u, k1, q1);
-        rhs(x + 0.5 * h * k1, u, k2, q2);
-        rhs(x + 0.5 * h * k2, u, k3, q3);
-        rhs(x + h * k3, u, k4, q4);
-        x += (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4);
-        q += (h / 6.0) * (q1 + 2 * q2 + 2 * q3 + q4);
+    double jerk_integral = 0.0;
+    Eigen::VectorXd u(model.nu());
+    phase.visitSteps(w, [&](const ocp::MultipleShooting::Step& step) {
+      u = step.u;
+      record(t0 + step.t, *step.x, u);
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::VectorXd& h = *step.h[i];
+        const double weight = step.length * step.kWeights[i];
+        jerk_integral += weight * h[jerk] * h[jerk];
+        if (powers)
+          for (int k = 0; k < s; ++k) solution.dissipated_energy[k] += weight * h[nx + model.outputs().dissipatedPower(k)];
       }
-    }
+    });
     if (last) record(t0 + grid.t_final, grid.X.col(N), grid.U.col(N - 1));
-    solution.jerk_integral += q[0];
-    if (!powers) solution.settle_jerk_integral += q[0];
-    for (int k = 0; k < s; ++k) solution.dissipated_energy[k] += q[1 + k];
+    solution.jerk_integral += jerk_integral;
+    if (!powers) solution.settle_jerk_integral += jerk_integral;
   };
   auto store = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
     m.calc(data, x, u, TableBounds::Extend);
@@ -599,7 +588,14 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
       solution.peak_reaction[l] = std::max(solution.peak_reaction[l], std::abs(tr.y(out.reactionTorque(l), sample)));
     ++sample;
   };
-  integrate(m, g, M0, 0.0, store, !settles);
+  const Eigen::VectorXd& w = solution.solver.primal;
+  if (transcription.single) {
+    integrate(*transcription.single, w, m, g, 0.0, store, true);
+  } else {
+    ocp::MultiPhaseShooting& multi = *transcription.multi;
+    integrate(multi.phase(0), w.segment(multi.stateIndex(0, 0), multi.phase(0).numVariables()), m, g, 0.0, store,
+              !settles);
+  }
   if (settles) {
     // The target gear's samples in the inertia phase's layout: its state from the body speeds,
     // the off-going torques zero (released) and the on-coming ones their holding torques.
@@ -617,7 +613,9 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution) const {
           if (target.locked()[l] == m.slipping()[k]) us[1 + k] = gear.values[target.nx() + target.outputs().reactionTorque(l)];
       store(t, xs, us);
     };
-    integrate(target, solution.settle_grid, M1, g.t_final, store_settle, true);
+    ocp::MultiPhaseShooting& multi = *transcription.multi;
+    integrate(multi.phase(1), w.segment(multi.stateIndex(1, 0), multi.phase(1).numVariables()), target,
+              solution.settle_grid, g.t_final, store_settle, true);
   }
   solution.settling_time = g.t_final + (settles ? solution.settle_grid.t_final : 0.0);
   solution.sync_time = settles ? g.t_final : synchronisationTime(tr, m, static_cast<int>(problem_.shift().off_going.size()));

@@ -153,8 +153,6 @@ class ShiftOptimizer {
   /// The grid trajectory `coarse` on `intervals` intervals: states linear between the coarse
   /// nodes, each fine interval taking the control of the coarse interval holding its midpoint.
   static ocp::GridTrajectory resample(const ocp::GridTrajectory& coarse, int intervals);
-  /// Metrics and samples of a primal solution w (any objective), and its replay.
-  void evaluate(ShiftSolution& solution) const;
   /// The replay of ShiftSolution::replay_negative_dissipation.
   void replay(ShiftSolution& solution) const;
   /// The synchronisation time of a sampled trajectory (ShiftSolution::sync_time); the on-coming
@@ -194,6 +192,9 @@ class ShiftOptimizer {
   double longestForGivenSubsteps() const;
   /// The NLP of one solve (one phase, or the inertia and settle phases) and its layout.
   struct Transcription;
+  /// Metrics and samples of the solve's primal solution (any objective), from the steps its
+  /// transcription took, and its replay.
+  void evaluate(ShiftSolution& solution, Transcription& transcription) const;
   Transcription transcribe(ShiftObjective objective, double duration, double longest, int substeps) const;
   Eigen::VectorXd pack(const ocp::GridTrajectory& inertia, const ocp::GridTrajectory* settle) const;
   /// M for a shift of this duration (options_.substeps when given).
