@@ -10,3 +10,18 @@ target_link_libraries(atshift
   PRIVATE yaml-cpp SuiteSparse::ldl SuiteSparse::camd SuiteSparse::cholmod SuiteSparse::suitesparseconfig
           PkgConfig::IPOPT)
 set_target_properties(atshift PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The layers are enforced before the library compiles (cmake/CheckLayers.cmake): an include of a
+# higher layer (the OCP layer including a gearbox header, say) fails the build. The check runs
+# again whenever a source or header of the library changes.
+file(GLOB_RECURSE ATSHIFT_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/*.hpp)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/layer_check.stamp
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/atshift -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/layer_check.stamp
+          -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake
+  DEPENDS ${ATSHIFT_SOURCES} ${ATSHIFT_HEADERS} ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake
+  COMMENT "Checking the library's layers (cmake/CheckLayers.cmake)"
+  VERBATIM)
+add_custom_target(atshift_layer_check DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/layer_check.stamp)
+add_dependencies(atshift atshift_layer_check)
+

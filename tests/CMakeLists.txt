@@ -33,6 +33,11 @@ foreach(layer ${ATSHIFT_TEST_LAYERS})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The build's layer check (cmake/CheckLayers.cmake) passes on the tree and fails on a copy of it
+# with one seeded violation (the OCP layer including a gearbox header).
+add_test(NAME LayerCheckRejectsAnUpwardInclude
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data/layer_check/check.sh ${PROJECT_SOURCE_DIR})
+
 # The library installs and works through find_package(atshift) (not in sanitizer builds: the
 # consumer would link an instrumented library without the sanitizer runtime).
 if(NOT ATSHIFT_SANITIZE)

@@ -1,0 +1,55 @@
+# The library's layers, enforced: every #include "atshift/<layer>/..." in lib/atshift/<layer>/
+# must name a layer below it (or itself). Run by the build before the library compiles
+# (lib/CMakeLists.txt), so that a forbidden include fails the build, and by CTest on a seeded
+# violation (tests/CMakeLists.txt) to show that it would.
+#
+#   cmake -DROOT=<dir with one folder per layer> [-DSTAMP=<file to touch on success>] -P CheckLayers.cmake
+#
+#   core        -> nothing
+#   io          -> core
+#   gearbox     -> core, io
+#   powertrain  -> core, io, gearbox
+#   ocp         -> core                 (the optimal-control layer knows no gearbox)
+#   shift       -> everything below
+cmake_minimum_required(VERSION 3.20)
+
+set(allowed_core core)
+set(allowed_io core io)
+set(allowed_gearbox core io gearbox)
+set(allowed_powertrain core io gearbox powertrain)
+set(allowed_ocp core ocp)
+set(allowed_shift core io gearbox powertrain ocp shift)
+
+if(NOT ROOT OR NOT IS_DIRECTORY "${ROOT}")
+  message(FATAL_ERROR "CheckLayers: -DROOT=<lib/atshift> expected, got '${ROOT}'")
+endif()
+file(GLOB layers RELATIVE "${ROOT}" "${ROOT}/*")
+set(errors "")
+foreach(layer IN LISTS layers)
+  if(NOT IS_DIRECTORY "${ROOT}/${layer}")
+    continue()
+  endif()
+  if(NOT DEFINED allowed_${layer})
+    list(APPEND errors "lib/atshift/${layer}/: a layer without a rule in cmake/CheckLayers.cmake")
+    continue()
+  endif()
+  file(GLOB_RECURSE files "${ROOT}/${layer}/*.hpp" "${ROOT}/${layer}/*.cpp")
+  foreach(file IN LISTS files)
+    file(STRINGS "${file}" includes REGEX "^[ \t]*#[ \t]*include[ \t]*\"atshift/")
+    foreach(line IN LISTS includes)
+      string(REGEX REPLACE "^[^\"]*\"atshift/([A-Za-z0-9_]+)/.*$" "\\1" included "${line}")
+      if(NOT included IN_LIST allowed_${layer})
+        file(RELATIVE_PATH where "${ROOT}" "${file}")
+        string(REPLACE ";" ", " may "${allowed_${layer}}")  # no ";" in a list item
+        list(APPEND errors "lib/atshift/${where}: the ${layer} layer includes ${included} (${line}), but ${layer} may include only ${may}")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+if(errors)
+  list(JOIN errors "\n  " text)
+  message(FATAL_ERROR "layer violations:\n  ${text}")
+endif()
+if(STAMP)
+  file(TOUCH "${STAMP}")
+endif()
