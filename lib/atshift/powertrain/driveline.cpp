@@ -18,4 +18,11 @@ Derivatives<3> DrivelineModel::wheelTorqueDerivatives(double x_flex, double w_ou
   return out;  // hessian stays zero
 }
 
+Derivatives<2> DrivelineModel::torsionRateDerivatives(double w_out, double w_w) const {
+  Derivatives<2> out;
+  out.value = torsionRate(w_out, w_w);
+  out.gradient << 1.0 / p_.final_drive, -1.0;
+  return out;  // hessian stays zero
+}
+
 }  // namespace atshift

@@ -48,6 +48,8 @@ class DrivelineModel {
   }
   /// dx_flex/dt (21); d/d(w_out, w_w) = (1/gamma_fd, −1).
   double torsionRate(double w_out, double w_w) const { return w_out / p_.final_drive - w_w; }
+  /// The same, with its gradient with respect to (w_out, w_w); the Hessian is zero.
+  Derivatives<2> torsionRateDerivatives(double w_out, double w_w) const;
 
   /// Steady operation: the output speed that turns the wheels at w_w, and the torsion that
   /// carries wheel torque T_w.

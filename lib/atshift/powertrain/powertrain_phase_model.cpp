@@ -93,8 +93,11 @@ void PowertrainPhaseModel::buildLinearStructure() {
   const int n = gearbox.numBodies();
   const int d = state_.d, s = state_.s, nx = state_.nx(), nz = this->nz();
   const double gamma = pt.driveline.finalDrive();
-  const double k = pt.driveline.stiffness();
-  const double c = pt.driveline.damping();
+  // The drive shaft's equations are linear, so the phase model takes their coefficients from the
+  // component itself (driveline.hpp): T_w (19) = shaft·(x_flex, w_out, w_w), gradient
+  // (k, c/gamma_fd, −c), and dx_flex/dt (21) = twist·(w_out, w_w), gradient (1/gamma_fd, −1).
+  const Eigen::Vector3d shaft = pt.driveline.wheelTorqueDerivatives(0.0, 0.0, 0.0).gradient;
+  const Eigen::Vector2d twist = pt.driveline.torsionRateDerivatives(0.0, 0.0).gradient;
   const double M = pt.vehicle.effectiveInertia();
   const double Je = pt.engine.inertia() + pt.torque_converter.pumpInertia();
   const double Tpf = pt.engine.indicatedTorquePerFuel();
@@ -110,9 +113,9 @@ void PowertrainPhaseModel::buildLinearStructure() {
   B_(feature_we_, PhaseState::engineSpeed()) = 1.0;
   B_.row(feature_wt_).segment(1, d) = G_.row(gearbox.input);
   B_(feature_ww_, state_.wheelSpeed()) = 1.0;
-  B_(feature_tw_, state_.torsion()) = k;
-  B_.row(feature_tw_).segment(1, d) += (c / gamma) * G_.row(gearbox.output);
-  B_(feature_tw_, state_.wheelSpeed()) -= c;
+  B_(feature_tw_, state_.torsion()) = shaft[0];
+  B_.row(feature_tw_).segment(1, d) += shaft[1] * G_.row(gearbox.output);
+  B_(feature_tw_, state_.wheelSpeed()) += shaft[2];
   feature_tau_.resize(s);
   feature_slip_.resize(s);
   for (int j = 0; j < s; ++j) {
@@ -170,8 +173,8 @@ void PowertrainPhaseModel::buildLinearStructure() {
   C_(0, kPump) = -1.0 / Je;
   C_(0, kFriction) = -1.0 / Je;
   for (int q = 0; q < d; ++q) addTorqueMap(state_.transmissionSpeed(q), accelerations.row(coordinate_bodies_[q]), 1.0);
-  L_.row(state_.torsion()).segment(1, d) = G_.row(gearbox.output) / gamma;
-  L_(state_.torsion(), state_.wheelSpeed()) = -1.0;
+  L_.row(state_.torsion()).segment(1, d) = twist[0] * G_.row(gearbox.output);
+  L_(state_.torsion(), state_.wheelSpeed()) = twist[1];
   L_.row(state_.wheelSpeed()) = B_.row(feature_tw_) / M;
   C_(state_.wheelSpeed(), kRoadLoad) = -1.0 / M;
 
@@ -194,13 +197,14 @@ void PowertrainPhaseModel::buildLinearStructure() {
   }
   L_.row(nx + y.acceleration()) = B_.row(feature_tw_) / M;
   C_(nx + y.acceleration(), kRoadLoad) = -1.0 / M;
-  // da/dt = [k·(w_out/gamma − w_w) + (c/gamma)·dw_out/dt − c·a − h'(w_w)·a] / M
+  // da/dt = [dT_w/dt − h'(w_w)·a] / M, with dT_w/dt the chain rule through T_w's gradient:
+  //   k·dx_flex/dt + (c/gamma)·dw_out/dt − c·a = [k·(w_out/gamma − w_w) + (c/gamma)·dw_out/dt − c·a].
   const int jerk = nx + y.jerk();
-  L_.row(jerk).segment(1, d) += (k / (gamma * M)) * G_.row(gearbox.output);
-  L_(jerk, state_.wheelSpeed()) -= k / M;
-  addTorqueMap(jerk, accelerations.row(gearbox.output), c / (gamma * M));
-  L_.row(jerk) -= (c / (M * M)) * B_.row(feature_tw_);
-  C_(jerk, kRoadLoad) += c / (M * M);
+  L_.row(jerk).segment(1, d) += (shaft[0] * twist[0] / M) * G_.row(gearbox.output);
+  L_(jerk, state_.wheelSpeed()) += shaft[0] * twist[1] / M;
+  addTorqueMap(jerk, accelerations.row(gearbox.output), shaft[1] / M);
+  L_.row(jerk) += (shaft[2] / (M * M)) * B_.row(feature_tw_);
+  C_(jerk, kRoadLoad) -= shaft[2] / (M * M);
   C_(jerk, kRoadRate) = -1.0 / M;
 }
 
