@@ -257,11 +257,7 @@ void PowertrainPhaseModel::evaluatePrimitives(PhaseModelData& data, TableBounds 
   rate.gradient << (road.second * (tw - road.value) - road.first * road.first) / M, road.first / M;
   rate.hessian << -3.0 * road.first * road.second / M, road.second / M, road.second / M, 0.0;
   set2(kRoadRate, rate);
-  Derivatives<2> phi;
-  phi.value = wt / we;
-  phi.gradient << -wt / (we * we), 1.0 / we;
-  phi.hessian << 2.0 * wt / (we * we * we), -1.0 / (we * we), -1.0 / (we * we), 0.0;
-  set2(kPhi, phi);
+  set2(kPhi, TorqueConverterModel::speedRatio(we, wt));
   set1(kFullLoad, pt.engine.maxNetTorque(we, bounds));
   for (int j = 0; j < state_.s; ++j) {
     const int k = kFirstDissipation + j;

@@ -48,9 +48,17 @@ void TorqueConverterModel::checkPumpSpeed(double w_e, TableBounds bounds) const 
   }
 }
 
+Derivatives<2> TorqueConverterModel::speedRatio(double w_e, double w_t) {
+  Derivatives<2> phi;
+  phi.value = w_t / w_e;
+  phi.gradient << -w_t / (w_e * w_e), 1.0 / w_e;
+  phi.hessian << 2.0 * w_t / (w_e * w_e * w_e), -1.0 / (w_e * w_e), -1.0 / (w_e * w_e), 0.0;
+  return phi;
+}
+
 Derivatives<2> TorqueConverterModel::pumpTorque(double w_e, double w_t, TableBounds bounds) const {
   checkPumpSpeed(w_e, bounds);
-  const double phi = w_t / w_e;
+  const double phi = speedRatio(w_e, w_t).value;
   return homogeneousQuadratic(w_e, phi, mp1000_.evaluate(phi, bounds));
 }
 
@@ -64,7 +72,7 @@ Derivatives1D TorqueConverterModel::turbineTorqueAt1000(double phi, TableBounds 
 Derivatives<2> TorqueConverterModel::turbineTorque(double w_e, double w_t,
                                                    TableBounds bounds) const {
   checkPumpSpeed(w_e, bounds);
-  const double phi = w_t / w_e;
+  const double phi = speedRatio(w_e, w_t).value;
   return homogeneousQuadratic(w_e, phi, turbineTorqueAt1000(phi, bounds));
 }
 

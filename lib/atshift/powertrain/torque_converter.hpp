@@ -63,6 +63,10 @@ class TorqueConverterModel {
   double phiMax() const;
   bool phiInRange(double phi) const { return phi >= phiMin() && phi <= phiMax(); }
 
+  /// The speed ratio phi = w_t/w_e with its derivatives in (w_e, w_t): the one definition the
+  /// converter's torques and the phase model's speed-ratio output share (w_e > 0).
+  static Derivatives<2> speedRatio(double w_e, double w_t);
+
   /// T_p(w_e, w_t) (4); variables (w_e, w_t).
   Derivatives<2> pumpTorque(double w_e, double w_t, TableBounds bounds = TableBounds::Check) const;
   /// T_t(w_e, w_t) = xi(phi)·T_p (5, corrected); variables (w_e, w_t).
