@@ -19,7 +19,9 @@ option(ATSHIFT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(ATSHIFT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; ASan+UBSan; see scripts/fuzz.sh)" OFF)
 # Debug checks: atshift's own contracts (sizes, data objects used with the model that made them;
 # core/debug_check.hpp), and assert() and Eigen's size and index checks, which need NDEBUG
-# undefined. On in Debug builds; scripts/test.sh turns them on in the sanitizer build.
+# undefined. On by default when a build tree is first configured as Debug (the option is cached
+# then: a tree reconfigured to another type keeps its value); scripts/test.sh turns them on in
+# the sanitizer build.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set(ATSHIFT_DEBUG_CHECKS_DEFAULT ON)
 else()

@@ -346,25 +346,31 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   // must be eased, 6-7 at 26 km/h ends at 27 min T). The widening also stops where doubling
   // the excess lowers min A by less than the tolerance: more time then buys no smoothness that
   // counts (a jerk floor, below).
-  double hi = T0 * 1.05;
-  ShiftSolution upper = solveAt(hi);
-  double previous_jerk = min_time.shiftJerkIntegral();
-  bool floor_passed = false;
   // A given M resolves the fastest mode up to a duration, a chosen one affords
-  // kAffordableSubsteps: the widening stays below both, and its last step is cut to the limit
-  // rather than skipped (a floor can lie between the last doubling and the limit).
+  // kAffordableSubsteps: the widening stays below both, its first step included, and its last
+  // step is cut to the limit rather than skipped (a floor can lie between the last doubling and
+  // the limit).
   const double affordable_limit = options_.substeps > 0
                                       ? longestForGivenSubsteps()
                                       : problem_.longestResolvedDuration(options_.intervals * kAffordableSubsteps);
   const double longest = (1.0 - 1e-9) * std::min(std::max(duration_upper_, ShiftProblem::kDurationRange * T0),
                                                  affordable_limit);
+  double hi = std::min(T0 * 1.05, longest);
+  ShiftSolution upper;
+  if (hi > T0 && affordable(hi)) upper = solveAt(hi);
+  else upper.solver.status = ocp::SolveStatus::InvalidProblem;  // no longer shift can be solved here
+  double previous_jerk = min_time.shiftJerkIntegral();
+  bool floor_passed = false;
   // A step that fails is a continuation step too long for its start (a long shift from one
   // half as long), not the end of the shifts: it is halved, from the last converged duration,
   // and the widening stops only after kWideningFailures of them. (Going on to double from a
   // failed step starts the next solve farther still from anything converged; on 7-8 at 8.7
   // km/h that solve spent minutes in single MUMPS factorisations.)
+  // The floor test compares a doubling with the shift before it; a halved step (after a failure)
+  // gains less by being shorter, and says nothing of a floor.
   double increment = hi - T0;
-  for (int failures = 0;;) {
+  bool halved = false;
+  for (int failures = 0; hi > T0;) {
     if (upper.converged()) {
       previous_jerk = jerk(upper);
       increment = hi - T0;
@@ -372,13 +378,17 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
       ++failures;
       increment *= 0.5;
     }
-    if (failures == kWideningFailures || smooth(upper) || floor_passed || hi >= longest * (1.0 - 1e-6)) break;
+    // A failed step at the limit is retried halved, like any other; a converged one ends it.
+    if (failures == kWideningFailures || smooth(upper) || floor_passed ||
+        (upper.converged() && hi >= longest * (1.0 - 1e-6)))
+      break;
     const double from = tried.empty() ? T0 : tried.back().duration;
     const double next = std::min(from + increment, longest);
-    if (!affordable(next)) break;
+    if (!affordable(next) || next <= from) break;
+    halved = !upper.converged();
     hi = next;
     upper = solveAt(hi);
-    floor_passed = upper.converged() && jerk(upper) > previous_jerk - tolerance;
+    floor_passed = !halved && upper.converged() && jerk(upper) > previous_jerk - tolerance;
   }
   // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
   // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold

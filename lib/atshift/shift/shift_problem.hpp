@@ -59,7 +59,8 @@ const char* toString(ShiftObjective objective);
 
 class ShiftProblem {
  public:
-  /// Throws InputError when either steady point does not exist.
+  /// Throws NoSteadyOperatingPoint (operating_point.hpp) when either steady point does not
+  /// exist, and DomainError when an element of the shift cannot slip.
   ShiftProblem(const Powertrain& powertrain, const Upshift& shift, double speed_kmh, double grade_percent = 0.0);
 
   const Powertrain& powertrain() const { return *powertrain_; }
