@@ -366,8 +366,8 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   // and the widening stops only after kWideningFailures of them. (Going on to double from a
   // failed step starts the next solve farther still from anything converged; on 7-8 at 8.7
   // km/h that solve spent minutes in single MUMPS factorisations.)
-  // The floor test compares a doubling with the shift before it; a halved step (after a failure)
-  // gains less by being shorter, and says nothing of a floor.
+  // The floor test compares a doubling with the shift before it. A halved step (after a failure)
+  // gains less by being shorter, so there only a rise of min A counts as a floor.
   double increment = hi - T0;
   bool halved = false;
   for (int failures = 0; hi > T0;) {
@@ -388,7 +388,7 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
     halved = !upper.converged();
     hi = next;
     upper = solveAt(hi);
-    floor_passed = !halved && upper.converged() && jerk(upper) > previous_jerk - tolerance;
+    floor_passed = upper.converged() && jerk(upper) > previous_jerk - (halved ? 0.0 : tolerance);
   }
   // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
   // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold
