@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 
 #include "atshift/ocp/multi_phase_shooting.hpp"
@@ -314,6 +315,7 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
     return s.converged() ? s.shiftJerkIntegral() : std::numeric_limits<double>::infinity();
   };
   auto smooth = [&](const ShiftSolution& s) { return jerk(s) <= tolerance; };
+  auto smoother = [&](const ShiftSolution& a, const ShiftSolution& b) { return jerk(a) < jerk(b); };
   // Every converged min-A solve, by duration: the starts of later solves (the nearest one) and
   // the brackets of the floor and of the end. The bracket's and the bisection's solves are
   // warm-started and need tens of iterations; one that needs more than kFirstAttemptIterations
@@ -413,8 +415,7 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   double floor_jerk = 0.0, floor_duration = 0.0;
   const bool has_floor = !smooth(upper) && floor_passed;
   if (has_floor) {
-    auto lowest = std::min_element(tried.begin(), tried.end(),
-                                   [&](const ShiftSolution& a, const ShiftSolution& b) { return jerk(a) < jerk(b); });
+    const auto lowest = std::min_element(tried.begin(), tried.end(), smoother);
     const std::size_t i = static_cast<std::size_t>(lowest - tried.begin());
     double a = i > 0 ? tried[i - 1].duration : T0, b = tried[i].duration;
     const bool interior = i + 1 < tried.size();
@@ -441,22 +442,15 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
   // 3. Bisection over warm-started min-jerk solves for the shortest duration at or below the
   // level, between the longest shift tried above it and the shortest one at or below it.
   const double widest = hi;
-  double lo = T0;
-  hi = 0.0;
-  for (const ShiftSolution& s : tried) {
-    if (jerk(s) <= level) {
-      hi = s.duration;
-      break;
-    }
-    lo = s.duration;
-  }
-  const bool found = hi > 0.0;
+  const auto first = std::find_if(tried.begin(), tried.end(), [&](const ShiftSolution& s) { return jerk(s) <= level; });
+  const bool found = first != tried.end();
+  double lo = found && first != tried.begin() ? std::prev(first)->duration : T0;
+  hi = found ? first->duration : 0.0;
   ShiftSolution best;
   if (found) {
-    best = *std::find_if(tried.begin(), tried.end(), [&](const ShiftSolution& s) { return s.duration == hi; });
+    best = *first;
   } else {
-    auto lowest = std::min_element(tried.begin(), tried.end(),
-                                   [&](const ShiftSolution& a, const ShiftSolution& b) { return jerk(a) < jerk(b); });
+    const auto lowest = std::min_element(tried.begin(), tried.end(), smoother);
     best = lowest != tried.end() ? *lowest : min_time;  // the smoothest converged shift tried
   }
   for (int step = 0; found && step < options_.bisection_steps; ++step) {
