@@ -75,7 +75,7 @@ endif()
 # Installation and find_package(atshift) support.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS atshift EXPORT atshiftTargets
+install(TARGETS atshift atshift_reporting EXPORT atshiftTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

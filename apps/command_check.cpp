@@ -5,7 +5,7 @@
 #include "atshift/gearbox/gear_kinematics.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
 #include "commands.hpp"
 
 namespace atshift::cli {

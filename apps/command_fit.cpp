@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "atshift/core/input_error.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
-#include "atshift/gearbox/gearbox_writer.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_writer.hpp"
 #include "atshift/gearbox/ratio_fit.hpp"
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/io/json_writer.hpp"

@@ -7,9 +7,9 @@
 #include "atshift/core/input_error.hpp"
 #include "atshift/io/json_writer.hpp"
 #include "atshift/powertrain/operating_point.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/powertrain/powertrain_phase_model.hpp"
-#include "atshift/powertrain/units.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
+#include "atshift/numerics/units.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
 
@@ -30,7 +30,7 @@ int run(const Options& options) {
   if (gear < 0) throw InputError("command line", 0, "--gear", "unknown gear '" + options.gear + "' in " + powertrain.gearbox_file);
   const OperatingPoint op =
       aboutPowertrainFile(powertrain, [&] { return steadyOperatingPoint(powertrain, gear, options.speed_kmh, options.grade); });
-  const PowertrainPhaseModel model = PowertrainPhaseModel::inGear(powertrain, gear, options.grade);
+  const PowertrainDynamics model = PowertrainDynamics::inGear(powertrain, gear, options.grade);
   const Gearbox& box = powertrain.gearbox;
   const std::vector<int>& engaged = box.gears[gear].engaged;
   if (options.json) {

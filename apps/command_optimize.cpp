@@ -8,8 +8,8 @@
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/shift/shift_optimizer.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
 #include "shift_arguments.hpp"

@@ -11,9 +11,9 @@
 #include "atshift/core/interrupt.hpp"
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/io/json_writer.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/shift/shift_optimizer.hpp"
-#include "atshift/shift/shift_report.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/reporting/shift_report.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
 #include "shift_arguments.hpp"
@@ -34,7 +34,7 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
     const TradeOffFront& f = rows[r].front;
     if (f.points.empty()) continue;
     const Gearbox& box = problems[r]->powertrain().gearbox;
-    const PowertrainPhaseModel& m = problems[r]->model();
+    const PowertrainDynamics& m = problems[r]->model();
     const std::pair<const char*, const ShiftSolution*> lines[] = {
         {"min T", &f.points.front()}, {"compromise", &f.points[f.compromise]}, {"min A", &f.points.back()}};
     for (const auto& [name, s] : lines) {

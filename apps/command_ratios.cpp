@@ -6,7 +6,7 @@
 
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
 #include "atshift/io/json_writer.hpp"
 #include "commands.hpp"
 

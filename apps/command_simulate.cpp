@@ -19,10 +19,11 @@
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/io/json_writer.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/powertrain/shift_profile.hpp"
-#include "atshift/powertrain/shift_simulator.hpp"
-#include "atshift/powertrain/units.hpp"
+#include "atshift/formats/control_history_csv.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/simulation/shift_profile.hpp"
+#include "atshift/simulation/simulator.hpp"
+#include "atshift/numerics/units.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
 #include "shift_arguments.hpp"
@@ -190,7 +191,7 @@ int run(const Options& options) {
   ShiftProfileOptions profile = options.profile;
   profile.cut_fuel = options.fuel == "cut";
   const ControlHistory history = options.controls.empty() ? shiftProfile(powertrain, shift, start, profile)
-                                                          : ControlHistory::fromCsv(options.controls, powertrain.gearbox,
+                                                          : readControlHistoryCsv(options.controls, powertrain.gearbox,
                                                                                     powertrain.engine.fuelMax());
   SimulationOptions sim;
   sim.integrator = options.integrator == "rk4" ? Integrator::RK4 : Integrator::Adaptive;

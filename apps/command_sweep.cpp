@@ -23,8 +23,8 @@
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/powertrain/operating_point.hpp"
 #include "atshift/io/json_writer.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/shift/shift_optimizer.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
 #include "commands.hpp"
 #include "shift_arguments.hpp"
 

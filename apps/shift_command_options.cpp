@@ -8,7 +8,7 @@
 #include "atshift/core/interrupt.hpp"
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/io/json_writer.hpp"
-#include "atshift/shift/shift_report.hpp"
+#include "atshift/reporting/shift_report.hpp"
 
 namespace atshift::cli {
 namespace {

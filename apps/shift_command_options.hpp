@@ -6,7 +6,7 @@
 #include <string>
 
 #include "atshift/core/input_error.hpp"
-#include "atshift/shift/shift_optimizer.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
 #include "shift_arguments.hpp"
 
 namespace atshift::cli {

@@ -1,4 +1,4 @@
-// The powertrain phase model (powertrain_phase_model.hpp) on the reference powertrain,
+// The powertrain phase model (powertrain_dynamics.hpp) on the reference powertrain,
 // gearboxes/a40g-hauler.yaml: calc (f and y), calcDiff (and the Jacobian d[f; y]/d[x; u])
 // and calcHessian (the Hessian of w'[f; y]) in every gear and every upshift's inertia phase,
 // in ns per call. These are the NLP callbacks' inner work, once per shooting node and
@@ -9,7 +9,7 @@
 // SkipWithError, and every benchmark reports heap_allocs_per_iter.
 //
 // Inputs: a pool of 64 points (x, u, w) drawn around phi = 0.8 and 1430 rpm, inside every
-// table (as tests/powertrain/test_phase_model.cpp does), cycled through so that no call can
+// table (as tests/powertrain/test_powertrain_dynamics.cpp does), cycled through so that no call can
 // reuse the previous result. Fixture: model, data and inputs are built once per phase,
 // outside the timed loops.
 
@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "atshift/gearbox/gear_table.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/powertrain/powertrain_phase_model.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace atshift::bench {
@@ -33,7 +33,7 @@ namespace {
 constexpr int kPool = 64;
 
 struct DynamicsFixture {
-  DynamicsFixture(std::string label_, PowertrainPhaseModel model_)
+  DynamicsFixture(std::string label_, PowertrainDynamics model_)
       : label(std::move(label_)), model(std::move(model_)), data(model.createData()) {
     std::mt19937 generator(99);
     std::uniform_real_distribution<double> jitter(-1.0, 1.0);
@@ -52,8 +52,8 @@ struct DynamicsFixture {
     }
   }
   std::string label;
-  PowertrainPhaseModel model;
-  PhaseModelData data;
+  PowertrainDynamics model;
+  PowertrainDynamicsData data;
   Eigen::MatrixXd xs, us, ws;
 };
 
@@ -107,11 +107,11 @@ int main(int argc, char** argv) {
   const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
   for (int g = 0; g < pt.gearbox.numGears(); ++g)
     g_fixtures.push_back(std::make_unique<DynamicsFixture>("gear" + pt.gearbox.gears[g].name,
-                                                           PowertrainPhaseModel::inGear(pt, g)));
+                                                           PowertrainDynamics::inGear(pt, g)));
   for (const Upshift& shift : table.upshifts)
     g_fixtures.push_back(std::make_unique<DynamicsFixture>(
         "shift" + pt.gearbox.gears[shift.from].name + "-" + pt.gearbox.gears[shift.to].name,
-        PowertrainPhaseModel::inShift(pt, shift)));
+        PowertrainDynamics::inShift(pt, shift)));
   const std::pair<const char*, Kind> kinds[] = {
       {"calc", Kind::Calc}, {"calcDiff", Kind::CalcDiff}, {"calcHessian", Kind::CalcHessian}};
   for (const auto& fixture : g_fixtures)

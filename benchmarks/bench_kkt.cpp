@@ -5,15 +5,15 @@
 //
 // for every phase (every gear, every upshift's inertia phase) of every gearbox file and for
 // synthetic planetary chains (synthetic_gearbox.hpp) of growing size. Each method goes from
-// the torque vector T to [dw_r/dt; F] (and, where Phase::solve does, the body accelerations):
+// the torque vector T to [dw_r/dt; F] (and, where ReducedGearbox::solve does, the body accelerations):
 //
-//   ldl_solve           (a) SuiteSparse LDL' under CAMD, factorised once (Phase, SparseLdl)
+//   ldl_solve           (a) SuiteSparse LDL' under CAMD, factorised once (ReducedGearbox, SparseLdl)
 //   ldl_refactor_solve  (b) numeric refactorisation before every solve
 //   dense_ldlt_solve    (c) Eigen LDLT of the dense KKT matrix, factorised once
 //   schur_llt_solve     (c) Eigen LLT of the dense Schur complement S = K_r'·I_r⁻¹·K_r:
 //                           S·F = K_r'·I_r⁻¹·b, a = I_r⁻¹·(b − K_r·F) (K_r products sparse)
-//   map_solve           (d) precomputed dense map from the free torques (Phase, DenseMap)
-//   auto_solve              Phase with PhaseSolveMethod::Automatic (the choice it makes is
+//   map_solve           (d) precomputed dense map from the free torques (ReducedGearbox, DenseMap)
+//   auto_solve              ReducedGearbox with KktSolveMethod::Automatic (the choice it makes is
 //                           the counter auto_is_dense_map)
 //   *_solve_full            (a), (d) and automatic with every free torque nonzero: the worst
 //                           case of the zero-skipping kernels, which the automatic rule uses
@@ -55,9 +55,9 @@
 
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
-#include "atshift/gearbox/phase.hpp"
-#include "atshift/gearbox/sparse_ldl.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/gearbox/reduced_gearbox.hpp"
+#include "atshift/numerics/sparse_ldl.hpp"
 #include "atshift/gearbox/synthetic_gearbox.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -114,7 +114,7 @@ std::vector<PhaseCase> allPhases() {
   return cases;
 }
 
-/// rhs = [kappa_r·T; 0], the loop of Phase::solve.
+/// rhs = [kappa_r·T; 0], the loop of ReducedGearbox::solve.
 void assembleRhs(const Eigen::SparseMatrix<double>& kappa_r, const Eigen::Ref<const Eigen::VectorXd>& T,
                  Eigen::VectorXd& rhs) {
   rhs.setZero();
@@ -135,9 +135,9 @@ struct DenseParts {
 struct KktFixture {
   explicit KktFixture(const PhaseCase& c)
       : spec(&c),
-        ldl_phase(*c.gearbox, *c.assembly, c.locked, PhaseSolveMethod::SparseLdl),
-        map_phase(*c.gearbox, *c.assembly, c.locked, PhaseSolveMethod::DenseMap),
-        auto_phase(*c.gearbox, *c.assembly, c.locked, PhaseSolveMethod::Automatic) {
+        ldl_phase(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::SparseLdl),
+        map_phase(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::DenseMap),
+        auto_phase(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::Automatic) {
     r = ldl_phase.numReduced();
     m = ldl_phase.numGearsets();
     size = r + m;
@@ -217,8 +217,8 @@ struct KktFixture {
 
   const PhaseCase* spec;
   int r = 0, m = 0, size = 0;
-  Phase ldl_phase, map_phase, auto_phase;
-  PhaseData ldl_data, map_data, auto_data;
+  ReducedGearbox ldl_phase, map_phase, auto_phase;
+  ReducedGearboxData ldl_data, map_data, auto_data;
   std::vector<int> group;
   SparseLdl ldl;
   Eigen::SparseMatrix<double> K_r;
@@ -248,7 +248,7 @@ void setCounters(benchmark::State& state, KktFixture& f, int rhs_per_iter, long 
   state.counters["free_torques"] = static_cast<double>(f.map_phase.freeTorques().size());
   state.counters["factor_nnz"] = f.ldl.factorNonzeros();
   state.counters["rhs_per_iter"] = rhs_per_iter;
-  state.counters["auto_is_dense_map"] = f.auto_phase.solveMethod() == PhaseSolveMethod::DenseMap ? 1 : 0;
+  state.counters["auto_is_dense_map"] = f.auto_phase.solveMethod() == KktSolveMethod::DenseMap ? 1 : 0;
   state.counters["heap_allocs_per_iter"] =
       state.iterations() > 0 ? static_cast<double>(allocations) / static_cast<double>(state.iterations()) : 0.0;
   state.SetItemsProcessed(state.iterations() * rhs_per_iter);
@@ -321,8 +321,8 @@ void mapBuild(benchmark::State& state, KktFixture& f) {
 }
 
 // ---- one right-hand side per solve ----
-// Phase::solve with realistic inputs (full = false) or every free torque nonzero.
-void timePhaseSolve(benchmark::State& state, KktFixture& f, const Phase& phase, PhaseData& data, bool full) {
+// ReducedGearbox::solve with realistic inputs (full = false) or every free torque nonzero.
+void timePhaseSolve(benchmark::State& state, KktFixture& f, const ReducedGearbox& phase, ReducedGearboxData& data, bool full) {
   int k = 0;
   const long before = testing::heapAllocations();
   for (auto _ : state) {

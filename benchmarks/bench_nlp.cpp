@@ -8,8 +8,8 @@
 #include <string>
 
 #include "atshift/core/allocator_policy.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/shift/shift_optimizer.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
 
 namespace atshift {
 namespace {

@@ -5,20 +5,31 @@
 #
 #   cmake -DROOT=<dir with one folder per layer> [-DSTAMP=<file to touch on success>] -P CheckLayers.cmake
 #
-#   core        -> nothing
-#   io          -> core
-#   gearbox     -> core, io
-#   powertrain  -> core, io, gearbox
-#   ocp         -> core                 (the optimal-control layer knows no gearbox)
-#   shift       -> everything below
+#   core          -> nothing          errors, debug checks, interruption
+#   numerics      -> core             sparse LDL', splines, derivative types, units, RK4
+#   io            -> core             YAML and JSON primitives, atomic files
+#   gearbox       -> core, numerics   topology, K and kappa, kinematics, reduced gearboxes
+#   powertrain    -> + gearbox        components/ (engine, converter, driveline, vehicle)
+#                                     and the powertrain's dynamics per locked set
+#   simulation    -> + powertrain     the simulator, control histories, built-in profiles
+#   formats       -> + io, simulation the gearbox and powertrain files, the control CSV
+#   ocp           -> core, numerics   the optimal-control layer: it knows no gearbox
+#   optimization  -> + ocp            the shift's optimal control problems and their solution
+#   reporting     -> everything       reports and plots (the apps' layer; a separate target)
+# A layer never includes one of its own level or above that is not listed: formats (files)
+# and optimization (solvers) are siblings, so neither can reach the other.
 cmake_minimum_required(VERSION 3.20)
 
 set(allowed_core core)
+set(allowed_numerics core numerics)
 set(allowed_io core io)
-set(allowed_gearbox core io gearbox)
-set(allowed_powertrain core io gearbox powertrain)
-set(allowed_ocp core ocp)
-set(allowed_shift core io gearbox powertrain ocp shift)
+set(allowed_gearbox core numerics gearbox)
+set(allowed_powertrain core numerics gearbox powertrain)
+set(allowed_simulation core numerics gearbox powertrain simulation)
+set(allowed_formats core numerics io gearbox powertrain simulation formats)
+set(allowed_ocp core numerics ocp)
+set(allowed_optimization core numerics gearbox powertrain simulation ocp optimization)
+set(allowed_reporting core numerics io gearbox powertrain simulation formats ocp optimization reporting)
 
 if(NOT ROOT OR NOT IS_DIRECTORY "${ROOT}")
   message(FATAL_ERROR "CheckLayers: -DROOT=<lib/atshift> expected, got '${ROOT}'")

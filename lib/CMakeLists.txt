@@ -1,4 +1,9 @@
+# Two targets: atshift (every layer from core to optimization) and atshift_reporting (reports and
+# plots, lib/atshift/reporting/, which shells out to gnuplot): the library does not need it, the
+# apps do. The layers within atshift are enforced by the check below.
 file(GLOB_RECURSE ATSHIFT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/*.cpp)
+file(GLOB_RECURSE ATSHIFT_REPORTING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/reporting/*.cpp)
+list(REMOVE_ITEM ATSHIFT_SOURCES ${ATSHIFT_REPORTING_SOURCES})
 add_library(atshift ${ATSHIFT_SOURCES})
 add_library(atshift::atshift ALIAS atshift)
 target_include_directories(atshift PUBLIC
@@ -10,6 +15,12 @@ target_link_libraries(atshift
   PRIVATE yaml-cpp SuiteSparse::ldl SuiteSparse::camd SuiteSparse::cholmod SuiteSparse::suitesparseconfig
           PkgConfig::IPOPT)
 set_target_properties(atshift PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(atshift_reporting ${ATSHIFT_REPORTING_SOURCES})
+add_library(atshift::reporting ALIAS atshift_reporting)
+target_compile_options(atshift_reporting PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(atshift_reporting PUBLIC atshift)
+set_target_properties(atshift_reporting PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME reporting)
 
 # The layers are enforced before the library compiles (cmake/CheckLayers.cmake): an include of a
 # higher layer (the OCP layer including a gearbox header, say) fails the build. The check runs
@@ -24,4 +35,5 @@ add_custom_command(
   VERBATIM)
 add_custom_target(atshift_layer_check DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/layer_check.stamp)
 add_dependencies(atshift atshift_layer_check)
+add_dependencies(atshift_reporting atshift_layer_check)
 

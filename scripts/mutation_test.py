@@ -34,12 +34,16 @@ MUTATIONS = os.path.join(ROOT, "scripts", "mutations.txt")
 COPIED = ["CMakeLists.txt", "cmake", "lib", "apps", "tests", "gearboxes"]
 # Test binaries per layer of lib/atshift/<layer>/, run in this order (fastest first).
 LAYER_TESTS = {
-    "core": ["gearbox", "powertrain", "ocp", "shift", "cli"],
-    "io": ["gearbox", "powertrain", "cli"],
-    "gearbox": ["gearbox", "powertrain", "shift"],
-    "powertrain": ["powertrain", "shift"],
-    "ocp": ["ocp", "shift"],
-    "shift": ["shift", "cli"],
+    "core": ["gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "cli"],
+    "numerics": ["gearbox", "powertrain", "simulation", "formats", "ocp", "optimization"],
+    "io": ["formats", "gearbox", "powertrain", "cli"],
+    "gearbox": ["gearbox", "powertrain", "simulation", "optimization"],
+    "powertrain": ["powertrain", "simulation", "optimization"],
+    "simulation": ["simulation", "optimization", "cli"],
+    "formats": ["formats", "gearbox", "powertrain", "cli"],
+    "ocp": ["ocp", "optimization"],
+    "optimization": ["optimization", "cli"],
+    "reporting": ["cli"],
 }
 
 

@@ -188,7 +188,7 @@ def render(kkt_path, dyn_path, out_path, cpu, cores, date, repetitions, compiler
         L.append("")
         L.append(f"- (a) the SuiteSparse LDL' solve reusing the factorisation: {summary(r_ldl)} — "
                  + ("**met**" if min(r_ldl) >= 10 else "**not met**") + ".")
-        L.append(f"- `Phase::solve` with the automatic choice (the dense map here): {summary(r_auto)} — "
+        L.append(f"- `ReducedGearbox::solve` with the automatic choice (the dense map here): {summary(r_auto)} — "
                  + ("**met in every phase**" if min(r_auto) >= 10 else
                     f"**met in {sum(r >= 10 for r in r_auto)} of {len(r_auto)} phases**") + ".")
         L.append(f"- (d) the dense map forced: {summary(r_map)}.")
@@ -211,11 +211,11 @@ def render(kkt_path, dyn_path, out_path, cpu, cores, date, repetitions, compiler
         L.append("")
 
     # ---- automatic choice ----
-    L.append("## The automatic choice (`Phase::solveMethod()`)")
+    L.append("## The automatic choice (`ReducedGearbox::solveMethod()`)")
     L.append("")
-    L.append("`PhaseSolveMethod::Automatic` picks the dense map when it is no slower than the sparse "
+    L.append("`KktSolveMethod::Automatic` picks the dense map when it is no slower than the sparse "
              "LDL' solve even with every free torque nonzero (the worst case for the map); the rule "
-             "and its constants are in `lib/atshift/gearbox/phase.hpp`. Check against the measurements, "
+             "and its constants are in `lib/atshift/gearbox/reduced_gearbox.hpp`. Check against the measurements, "
              "every phase of every gearbox file and of the synthetic chains:")
     L.append("")
     L.append("| phases | inputs | phases | choice within 5 % of the faster of (a), (d) | worst ratio chosen/faster |")
@@ -251,7 +251,7 @@ def render(kkt_path, dyn_path, out_path, cpu, cores, date, repetitions, compiler
              "With realistic inputs (two to six nonzero torques) the zero-skipping map is faster than "
              "LDL' at every size measured, so for large chains the worst-case rule gives up speed for "
              "memory: the map has (r+m)·free entries (64 MB for 2000 sets), the LDL' factor O(r+m). "
-             "A caller that knows its inputs are few can force `PhaseSolveMethod::DenseMap`.")
+             "A caller that knows its inputs are few can force `KktSolveMethod::DenseMap`.")
     L.append("")
     L.append("(Within 5 %: timing noise on the shared machine is of that order.)")
     L.append("")
@@ -293,10 +293,10 @@ def render(kkt_path, dyn_path, out_path, cpu, cores, date, repetitions, compiler
     # ---- real gearboxes ----
     L.append("## Solve per right-hand side, gearbox files (ns)")
     L.append("")
-    L.append("(a) `Phase::solve` with SuiteSparse LDL' reusing the factorisation; (b) numeric "
+    L.append("(a) `ReducedGearbox::solve` with SuiteSparse LDL' reusing the factorisation; (b) numeric "
              "refactorisation before each solve; (c) Eigen dense LDLT of the KKT matrix, and LLT of the "
-             "Schur complement K_r'·I_r⁻¹·K_r; (d) `Phase::solve` with the precomputed dense map; "
-             "automatic: `Phase::solve` as built by default. Realistic inputs: turbine torque, "
+             "Schur complement K_r'·I_r⁻¹·K_r; (d) `ReducedGearbox::solve` with the precomputed dense map; "
+             "automatic: `ReducedGearbox::solve` as built by default. Realistic inputs: turbine torque, "
              "final-drive load and slipping torques vary, open elements carry none.")
     L.append("")
     for box in kkt.real_boxes():
@@ -371,7 +371,7 @@ def render(kkt_path, dyn_path, out_path, cpu, cores, date, repetitions, compiler
     # ---- dynamics ----
     L.append("## Powertrain phase model, reference powertrain `a40g-hauler.yaml` (ns per call)")
     L.append("")
-    L.append("`PowertrainPhaseModel::calc`, `calcDiff` (values and Jacobian) and `calcHessian` ("
+    L.append("`PowertrainDynamics::calc`, `calcDiff` (values and Jacobian) and `calcHessian` ("
              "the Hessian of w'[f; y], without the values). Heap allocations inside the timed loops (malloc and operator "
              "new, counted in the binary): a benchmark that allocated fails.")
     L.append("")

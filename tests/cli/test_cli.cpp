@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "atshift/gearbox/gear_kinematics.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
 #include "support/cli_runner.hpp"
 
 namespace atshift {

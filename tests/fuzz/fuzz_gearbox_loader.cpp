@@ -14,9 +14,9 @@
 #include "atshift/gearbox/gear_kinematics.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
-#include "atshift/gearbox/gearbox_writer.hpp"
-#include "atshift/gearbox/phase.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_writer.hpp"
+#include "atshift/gearbox/reduced_gearbox.hpp"
 #include "fuzz_support.hpp"
 
 namespace {
@@ -28,7 +28,7 @@ void useGearbox(const Gearbox& box) {
     const GearboxAssembly assembly = assembleGearbox(box);
     const GearTable table = buildGearTable(box, assembly);
     analyseLocks(box, {});
-    for (const Upshift& shift : table.upshifts) Phase phase(box, assembly, shift.locked);
+    for (const Upshift& shift : table.upshifts) ReducedGearbox phase(box, assembly, shift.locked);
     const Gearbox again = parseGearbox(gearboxToYaml(box, "round trip"), "round-trip.yaml");
     if (again.numBodies() != box.numBodies() || again.numGearsets() != box.numGearsets() ||
         again.numElements() != box.numElements() || again.numGears() != box.numGears())

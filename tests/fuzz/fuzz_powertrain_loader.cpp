@@ -18,7 +18,7 @@
 #include <string>
 
 #include "atshift/powertrain/operating_point.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
 #include "fuzz_support.hpp"
 
 namespace {

@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "atshift/gearbox/gearbox_assembly.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {

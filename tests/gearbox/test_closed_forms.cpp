@@ -6,7 +6,7 @@
 #include <random>
 
 #include "atshift/gearbox/gear_kinematics.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
 #include "atshift/gearbox/ratio_fit.hpp"
 #include "support/test_paths.hpp"
 

@@ -10,9 +10,9 @@
 #include "atshift/core/input_error.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
-#include "atshift/gearbox/gearbox_writer.hpp"
-#include "atshift/gearbox/phase.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_writer.hpp"
+#include "atshift/gearbox/reduced_gearbox.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -30,7 +30,7 @@ TEST(GearboxFuzzRegressions, OnlyInputErrorsComeOut) {
       const Gearbox box = parseGearbox(testing::readText(path), name);
       const GearboxAssembly assembly = assembleGearbox(box);
       const GearTable table = buildGearTable(box, assembly);
-      for (const Upshift& shift : table.upshifts) Phase phase(box, assembly, shift.locked);
+      for (const Upshift& shift : table.upshifts) ReducedGearbox phase(box, assembly, shift.locked);
       EXPECT_NO_THROW(parseGearbox(gearboxToYaml(box, "round trip"), "round-trip.yaml"));
     } catch (const InputError& e) {
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "atshift/core/input_error.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
 #include "support/numeric_fields.hpp"
 #include "support/test_paths.hpp"
 

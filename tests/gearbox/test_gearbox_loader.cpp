@@ -18,8 +18,8 @@
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/gearbox/gear_kinematics.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
-#include "atshift/gearbox/gearbox_writer.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_writer.hpp"
 #include "support/malformed_file.hpp"
 
 namespace atshift {

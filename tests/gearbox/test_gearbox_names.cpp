@@ -10,8 +10,8 @@
 #include "atshift/core/input_error.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox_assembly.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
-#include "atshift/gearbox/gearbox_writer.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_writer.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {

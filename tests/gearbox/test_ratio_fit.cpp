@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "atshift/gearbox/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
 #include "atshift/gearbox/ratio_fit.hpp"
 #include "support/finite_difference.hpp"
 #include "support/test_paths.hpp"

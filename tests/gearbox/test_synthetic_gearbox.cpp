@@ -10,9 +10,9 @@
 
 #include "atshift/gearbox/gear_kinematics.hpp"
 #include "atshift/gearbox/gear_table.hpp"
-#include "atshift/gearbox/gearbox_loader.hpp"
-#include "atshift/gearbox/gearbox_writer.hpp"
-#include "atshift/gearbox/phase.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/formats/gearbox_writer.hpp"
+#include "atshift/gearbox/reduced_gearbox.hpp"
 #include "atshift/gearbox/synthetic_gearbox.hpp"
 
 namespace atshift {
@@ -89,13 +89,13 @@ TEST_P(SyntheticChainTest, PhaseKktSolveEqualsDenseSolve) {
   std::uniform_real_distribution<double> uniform(-500.0, 500.0);
   for (std::size_t p = 0; p < phases.size(); ++p) {
     SCOPED_TRACE("phase " + std::to_string(p));
-    for (PhaseSolveMethod method : {PhaseSolveMethod::Automatic, PhaseSolveMethod::SparseLdl,
-                                    PhaseSolveMethod::DenseMap}) {
-      const Phase phase(gearbox, assembly, phases[p], method);
+    for (KktSolveMethod method : {KktSolveMethod::Automatic, KktSolveMethod::SparseLdl,
+                                    KktSolveMethod::DenseMap}) {
+      const ReducedGearbox phase(gearbox, assembly, phases[p], method);
       const int r = phase.numReduced();
       const int m = phase.numGearsets();
       EXPECT_EQ(r + m, p < static_cast<std::size_t>(gearbox.numGears()) ? 2 * n + 1 : 2 * n + 2);
-      PhaseData data = phase.createData();
+      ReducedGearboxData data = phase.createData();
       Eigen::VectorXd T(assembly.numTorques());
       for (Eigen::Index t = 0; t < T.size(); ++t) T[t] = uniform(generator);
       phase.solve(T, data);
@@ -119,10 +119,10 @@ TEST(SyntheticChain, BenchmarkSizeBuildsAndSolvesSparsely) {
   const GearboxAssembly assembly = assembleGearbox(gearbox);
   const Upshift shift = makeShift(gearbox, 0, 1);
   for (const std::vector<int>& locked : {gearbox.gears[0].engaged, shift.locked}) {
-    const Phase phase(gearbox, assembly, locked);
-    EXPECT_EQ(phase.solveMethod(), PhaseSolveMethod::SparseLdl);
+    const ReducedGearbox phase(gearbox, assembly, locked);
+    EXPECT_EQ(phase.solveMethod(), KktSolveMethod::SparseLdl);
     EXPECT_LE(phase.factorization().factorNonzeros(), 4 * phase.kktMatrix().rows());  // O(n) fill
-    PhaseData data = phase.createData();
+    ReducedGearboxData data = phase.createData();
     Eigen::VectorXd T = Eigen::VectorXd::Zero(assembly.numTorques());
     T[GearboxAssembly::turbineTorqueIndex()] = 400.0;
     T[assembly.finalDriveTorqueIndex()] = 1000.0;

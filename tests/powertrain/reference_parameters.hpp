@@ -2,10 +2,10 @@
 // The reference powertrain (gearboxes/a40g-hauler.yaml) as parameters built in code, so the
 // component tests do not depend on the loader.
 
-#include "atshift/powertrain/driveline.hpp"
-#include "atshift/powertrain/engine_model.hpp"
-#include "atshift/powertrain/torque_converter.hpp"
-#include "atshift/powertrain/vehicle_model.hpp"
+#include "atshift/powertrain/components/driveline.hpp"
+#include "atshift/powertrain/components/engine_model.hpp"
+#include "atshift/powertrain/components/torque_converter.hpp"
+#include "atshift/powertrain/components/vehicle_model.hpp"
 
 namespace atshift::testing {
 

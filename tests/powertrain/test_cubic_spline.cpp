@@ -1,7 +1,7 @@
 // CubicSpline: exact reproduction where a natural spline must be exact, C2 continuity at
 // knots, derivatives against finite differences, range handling and table validation.
 
-#include "atshift/powertrain/cubic_spline.hpp"
+#include "atshift/numerics/cubic_spline.hpp"
 
 #include <gtest/gtest.h>
 

@@ -8,8 +8,8 @@
 
 #include "atshift/core/debug_check.hpp"
 #include "atshift/gearbox/gear_table.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/powertrain/powertrain_phase_model.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -35,17 +35,17 @@ TEST(DebugChecks, AreOnWhereTheBuildSaysSo) {
 
 TEST(DebugChecks, APhaseModelRefusesAnotherModelsData) {
   if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
-  const PowertrainPhaseModel first = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
-  const PowertrainPhaseModel second = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
-  PhaseModelData data = second.createData();
+  const PowertrainDynamics first = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
+  const PowertrainDynamics second = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
+  PowertrainDynamicsData data = second.createData();
   const Eigen::VectorXd x = Eigen::VectorXd::Constant(first.nx(), 100.0), u = Eigen::VectorXd::Zero(first.nu());
-  EXPECT_DEATH(first.calc(data, x, u, TableBounds::Extend), "PhaseModelData made by another PowertrainPhaseModel");
+  EXPECT_DEATH(first.calc(data, x, u, TableBounds::Extend), "PowertrainDynamicsData made by another PowertrainDynamics");
 }
 
 TEST(DebugChecks, APhaseModelRefusesVectorsOfTheWrongSize) {
   if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
-  const PowertrainPhaseModel model = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
-  PhaseModelData data = model.createData();
+  const PowertrainDynamics model = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
+  PowertrainDynamicsData data = model.createData();
   const Eigen::VectorXd x = Eigen::VectorXd::Constant(model.nx() - 1, 100.0), u = Eigen::VectorXd::Zero(model.nu());
   EXPECT_DEATH(model.calc(data, x, u, TableBounds::Extend), "x: nx states, u: nu controls");
   const Eigen::VectorXd good = Eigen::VectorXd::Constant(model.nx(), 100.0);
@@ -55,20 +55,20 @@ TEST(DebugChecks, APhaseModelRefusesVectorsOfTheWrongSize) {
 
 TEST(DebugChecks, AGearboxPhaseRefusesAnotherPhasesData) {
   if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
-  const PowertrainPhaseModel first = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
-  const PowertrainPhaseModel second = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[1]);
-  PhaseData data = second.phase().createData();
+  const PowertrainDynamics first = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
+  const PowertrainDynamics second = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[1]);
+  ReducedGearboxData data = second.phase().createData();
   const Eigen::VectorXd torques = Eigen::VectorXd::Zero(first.phase().numTorques());
-  EXPECT_DEATH(first.phase().solve(torques, data), "PhaseData made by another Phase");
-  PhaseData own = first.phase().createData();
+  EXPECT_DEATH(first.phase().solve(torques, data), "ReducedGearboxData made by another ReducedGearbox");
+  ReducedGearboxData own = first.phase().createData();
   const Eigen::VectorXd short_torques = Eigen::VectorXd::Zero(first.phase().numTorques() - 1);
   EXPECT_DEATH(first.phase().solve(short_torques, own), "torques: one per shift element");
 }
 
 TEST(DebugChecks, ACopyOfAModelTakesTheOriginalsData) {
-  const PowertrainPhaseModel model = PowertrainPhaseModel::inShift(models().powertrain, models().table.upshifts[0]);
-  PhaseModelData data = model.createData();
-  const PowertrainPhaseModel copy = model;  // NOLINT(performance-unnecessary-copy-initialization)
+  const PowertrainDynamics model = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
+  PowertrainDynamicsData data = model.createData();
+  const PowertrainDynamics copy = model;  // NOLINT(performance-unnecessary-copy-initialization)
   const Eigen::VectorXd x = Eigen::VectorXd::Constant(model.nx(), 100.0), u = Eigen::VectorXd::Zero(model.nu());
   copy.calc(data, x, u, TableBounds::Extend);
   const Eigen::VectorXd copied = data.values;

@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "atshift/powertrain/driveline.hpp"
-#include "atshift/powertrain/driveline_dynamics.hpp"
-#include "atshift/powertrain/units.hpp"
-#include "atshift/powertrain/vehicle_model.hpp"
+#include "atshift/powertrain/components/driveline.hpp"
+#include "atshift/powertrain/components/driveline_dynamics.hpp"
+#include "atshift/numerics/units.hpp"
+#include "atshift/powertrain/components/vehicle_model.hpp"
 #include "reference_parameters.hpp"
 #include "support/finite_difference.hpp"
 

@@ -1,12 +1,12 @@
 // EngineModel: equations (2a), (2b), the full-load curve and their derivatives.
 
-#include "atshift/powertrain/engine_model.hpp"
+#include "atshift/powertrain/components/engine_model.hpp"
 
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 
-#include "atshift/powertrain/units.hpp"
+#include "atshift/numerics/units.hpp"
 #include "reference_parameters.hpp"
 #include "support/finite_difference.hpp"
 

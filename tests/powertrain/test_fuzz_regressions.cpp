@@ -10,7 +10,7 @@
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/powertrain/operating_point.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {

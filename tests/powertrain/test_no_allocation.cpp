@@ -6,14 +6,14 @@
 #include <gtest/gtest.h>
 
 
-#include "atshift/powertrain/cubic_spline.hpp"
-#include "atshift/powertrain/driveline_dynamics.hpp"
-#include "atshift/powertrain/engine_model.hpp"
-#include "atshift/powertrain/torque_converter.hpp"
-#include "atshift/powertrain/units.hpp"
+#include "atshift/numerics/cubic_spline.hpp"
+#include "atshift/powertrain/components/driveline_dynamics.hpp"
+#include "atshift/powertrain/components/engine_model.hpp"
+#include "atshift/powertrain/components/torque_converter.hpp"
+#include "atshift/numerics/units.hpp"
 #include "atshift/gearbox/gear_table.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/powertrain/powertrain_phase_model.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
 #include "reference_parameters.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/test_paths.hpp"
@@ -60,9 +60,9 @@ TEST(NoAllocation, PhaseModelAndPhaseSolvesDoNotAllocate) {
   const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
   const GearTable table = buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox));
   for (const Upshift& shift : table.upshifts) {
-    const PowertrainPhaseModel model = PowertrainPhaseModel::inShift(powertrain, shift);
-    PhaseModelData data = model.createData();
-    PhaseData phase_data = model.phase().createData();
+    const PowertrainDynamics model = PowertrainDynamics::inShift(powertrain, shift);
+    PowertrainDynamicsData data = model.createData();
+    ReducedGearboxData phase_data = model.phase().createData();
     Eigen::VectorXd x = Eigen::VectorXd::Constant(model.nx(), 100.0);
     x[0] = 150.0;
     x[1] = 120.0;
@@ -88,10 +88,10 @@ TEST(NoAllocation, PhaseSolvesDoNotAllocateWithEitherMethod) {
   const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
   const Gearbox& gearbox = powertrain.gearbox;
   const GearboxAssembly assembly = assembleGearbox(gearbox);
-  for (PhaseSolveMethod method : {PhaseSolveMethod::SparseLdl, PhaseSolveMethod::DenseMap}) {
+  for (KktSolveMethod method : {KktSolveMethod::SparseLdl, KktSolveMethod::DenseMap}) {
     for (const Gear& gear : gearbox.gears) {
-      const Phase phase(gearbox, assembly, gear.engaged, method);
-      PhaseData data = phase.createData();
+      const ReducedGearbox phase(gearbox, assembly, gear.engaged, method);
+      ReducedGearboxData data = phase.createData();
       Eigen::VectorXd torques = Eigen::VectorXd::Ones(phase.numTorques());
       const long before = testing::heapAllocations();
       for (int k = 0; k < 10; ++k) {

@@ -7,9 +7,9 @@
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/powertrain/operating_point.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
-#include "atshift/powertrain/powertrain_phase_model.hpp"
-#include "atshift/powertrain/units.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
+#include "atshift/numerics/units.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -23,8 +23,8 @@ class OperatingPointTest : public ::testing::Test {
 };
 
 void expectStationary(const Powertrain& powertrain, const OperatingPoint& op) {
-  const PowertrainPhaseModel model = PowertrainPhaseModel::inGear(powertrain, op.gear, op.grade_percent);
-  PhaseModelData data = model.createData();
+  const PowertrainDynamics model = PowertrainDynamics::inGear(powertrain, op.gear, op.grade_percent);
+  PowertrainDynamicsData data = model.createData();
   model.calc(data, op.state, op.control);
   const Eigen::VectorXd f = data.values.head(model.nx());
   EXPECT_LE(f.cwiseAbs().maxCoeff(), 1e-9) << f.transpose();

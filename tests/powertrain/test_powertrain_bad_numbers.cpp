@@ -10,7 +10,7 @@
 #include <string>
 
 #include "atshift/core/input_error.hpp"
-#include "atshift/powertrain/powertrain_loader.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
 #include "support/numeric_fields.hpp"
 #include "support/test_paths.hpp"
 

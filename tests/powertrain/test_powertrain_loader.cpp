@@ -2,7 +2,7 @@
 // value in place; every file in tests/data/malformed_powertrain/ has exactly one defect and
 // loading it throws an InputError naming the file, the exact line, the item and the reason.
 
-#include "atshift/powertrain/powertrain_loader.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@
 #include <string>
 
 #include "atshift/core/input_error.hpp"
-#include "atshift/powertrain/units.hpp"
+#include "atshift/numerics/units.hpp"
 #include "support/malformed_file.hpp"
 #include "support/test_paths.hpp"
 

@@ -1,12 +1,12 @@
 // TorqueConverterModel: equations (4), (5) with the erratum, and their derivatives.
 
-#include "atshift/powertrain/torque_converter.hpp"
+#include "atshift/powertrain/components/torque_converter.hpp"
 
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 
-#include "atshift/powertrain/units.hpp"
+#include "atshift/numerics/units.hpp"
 #include "reference_parameters.hpp"
 #include "support/finite_difference.hpp"
 

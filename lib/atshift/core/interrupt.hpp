@@ -1,7 +1,7 @@
 #pragma once
 // Clean interruption of long runs (Ctrl-C, `kill`): a SIGINT/SIGTERM handler that only sets
 // an atomic flag, and the query that long loops poll (the simulator checks it once per step,
-// shift_simulator.hpp). The handler does nothing else, so it is async-signal-safe; the loop
+// simulator.hpp). The handler does nothing else, so it is async-signal-safe; the loop
 // that sees the flag stops at its next step and its caller decides what to keep.
 //
 // The handler is installed with SA_RESETHAND: the first signal asks for a clean stop, a

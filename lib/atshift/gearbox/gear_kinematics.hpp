@@ -16,7 +16,7 @@
 // is square (n = m + |L| + 1) for a valid gear. Lossless: T_f = gamma (power balance).
 //
 // These are load-time analyses with dense factorisations (the gearboxes are small); the
-// per-evaluation path uses Phase.
+// per-evaluation path uses ReducedGearbox.
 
 #include <Eigen/Core>
 #include <string>

@@ -9,7 +9,7 @@
 //     I_r = P'·I·P (diagonal),  K_r = P'·K,  kappa_r = P'·kappa.
 // The columns of kappa_r that belong to engaged elements vanish: a clutch's +1 and −1 land in
 // one reduced body, a brake's row is dropped. Their torques become reactions, recovered by
-// Phase::computeReactionTorques (phase.hpp).
+// ReducedGearbox::computeReactionTorques (reduced_gearbox.hpp).
 
 #include <vector>
 

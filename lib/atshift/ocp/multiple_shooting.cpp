@@ -5,11 +5,11 @@
 #include <stdexcept>
 
 #include "atshift/core/debug_check.hpp"
-#include "atshift/core/runge_kutta.hpp"
+#include "atshift/numerics/runge_kutta.hpp"
 
 namespace atshift::ocp {
 namespace {
-// Classical RK4 (core/runge_kutta.hpp): stage i is evaluated at Y_s + h·a_i·K_{i-1} (a_0 = 0);
+// Classical RK4 (numerics/runge_kutta.hpp): stage i is evaluated at Y_s + h·a_i·K_{i-1} (a_0 = 0);
 // weights b_i.
 constexpr const double (&kA)[4] = rk4::kStageOffset;
 constexpr const double (&kB)[4] = rk4::kWeight;

@@ -55,7 +55,7 @@
 #include <memory>
 #include <vector>
 
-#include "atshift/core/runge_kutta.hpp"
+#include "atshift/numerics/runge_kutta.hpp"
 #include "atshift/ocp/nlp.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
 

@@ -8,8 +8,8 @@
 #include <utility>
 
 #include "atshift/gearbox/gear_kinematics.hpp"
-#include "atshift/powertrain/powertrain_phase_model.hpp"
-#include "atshift/powertrain/units.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
+#include "atshift/numerics/units.hpp"
 
 namespace atshift {
 namespace {
@@ -129,10 +129,10 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
                 we * kRadPerSecondToRpm));
 
   op.body_speeds = kinematics.body_speeds * op.turbine_speed;
-  const PowertrainPhaseModel model = PowertrainPhaseModel::inGear(powertrain, gear, grade_percent);
+  const PowertrainDynamics model = PowertrainDynamics::inGear(powertrain, gear, grade_percent);
   op.state = model.stateFromBodySpeeds(we, op.body_speeds, op.torsion, op.wheel_speed);
   op.control = Eigen::VectorXd::Constant(1, op.fuel);
-  PhaseModelData data = model.createData();
+  PowertrainDynamicsData data = model.createData();
   try {
     model.calc(data, op.state, op.control);
   } catch (const std::domain_error& e) {  // a table or the pump speed left its domain

@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "atshift/gearbox/gearbox.hpp"
-#include "atshift/powertrain/driveline.hpp"
-#include "atshift/powertrain/engine_model.hpp"
-#include "atshift/powertrain/torque_converter.hpp"
-#include "atshift/powertrain/vehicle_model.hpp"
+#include "atshift/powertrain/components/driveline.hpp"
+#include "atshift/powertrain/components/engine_model.hpp"
+#include "atshift/powertrain/components/torque_converter.hpp"
+#include "atshift/powertrain/components/vehicle_model.hpp"
 
 namespace atshift {
 

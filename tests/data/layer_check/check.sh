@@ -7,7 +7,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cmake -DROOT="$source_dir/lib/atshift" -P "$source_dir/cmake/CheckLayers.cmake"
 cp -r "$source_dir/lib/atshift" "$work/atshift"
-echo '#include "atshift/gearbox/phase.hpp"' >> "$work/atshift/ocp/nlp.hpp"
+echo '#include "atshift/gearbox/reduced_gearbox.hpp"' >> "$work/atshift/ocp/nlp.hpp"
 if cmake -DROOT="$work/atshift" -P "$source_dir/cmake/CheckLayers.cmake" > "$work/out.txt" 2>&1; then
   echo "the seeded violation passed the layer check" >&2
   exit 1

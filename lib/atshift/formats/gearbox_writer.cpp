@@ -1,0 +1,57 @@
+#include "atshift/formats/gearbox_writer.hpp"
+
+#include <sstream>
+
+#include "atshift/io/json_writer.hpp"
+
+namespace atshift {
+namespace {
+// YAML flow scalars: JSON-quoted strings are valid YAML and keep names like "1" as strings.
+std::string quoted(const std::string& text) { return JsonWriter::escape(text); }
+std::string body(const Gearbox& gearbox, int index) {
+  return index == kHousing ? std::string("housing") : quoted(gearbox.bodies[index].name);
+}
+}  // namespace
+
+std::string gearboxToYaml(const Gearbox& gearbox, const std::string& header) {
+  std::ostringstream out;
+  std::istringstream lines(header);
+  for (std::string line; std::getline(lines, line);) out << "# " << line << '\n';
+  out << "format: atshift-gearbox/1\n";
+  out << "name: " << quoted(gearbox.name) << '\n';
+  out << "input: " << body(gearbox, gearbox.input) << '\n';
+  out << "output: " << body(gearbox, gearbox.output) << '\n';
+  out << "bodies:\n";
+  for (const Body& b : gearbox.bodies) out << "  " << quoted(b.name) << ": " << JsonWriter::number(b.inertia) << '\n';
+  out << "gearsets:\n";
+  for (const Gearset& set : gearbox.gearsets) {
+    out << "  " << quoted(set.name) << ": {";
+    if (set.type == GearsetType::DoublePinion) out << "type: double_pinion, ";
+    out << "sun: " << body(gearbox, set.sun) << ", ring: " << body(gearbox, set.ring)
+        << ", carrier: " << body(gearbox, set.carrier) << ", ";
+    if (set.given_as_teeth)
+      out << "teeth: {sun: " << set.sun_teeth << ", ring: " << set.ring_teeth << "}}\n";
+    else
+      out << "sun_radius: " << JsonWriter::number(set.sun_radius)
+          << ", ring_radius: " << JsonWriter::number(set.ring_radius) << "}\n";
+  }
+  out << "shift_elements:\n";
+  for (const ShiftElement& e : gearbox.elements) {
+    out << "  " << quoted(e.name) << ": {";
+    if (e.kind == ElementKind::Clutch)
+      out << "clutch: [" << body(gearbox, e.first) << ", " << body(gearbox, e.second) << "]";
+    else
+      out << "brake: " << body(gearbox, e.first);
+    out << ", capacity: " << JsonWriter::number(e.capacity) << "}\n";
+  }
+  out << "gears:\n";
+  for (const Gear& gear : gearbox.gears) {
+    out << "  " << quoted(gear.name) << ": [";
+    for (std::size_t i = 0; i < gear.engaged.size(); ++i)
+      out << (i ? ", " : "") << quoted(gearbox.elements[gear.engaged[i]].name);
+    out << "]\n";
+  }
+  return out.str();
+}
+
+}  // namespace atshift

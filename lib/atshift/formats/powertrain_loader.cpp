@@ -1,0 +1,339 @@
+#include "atshift/formats/powertrain_loader.hpp"
+
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "atshift/core/input_error.hpp"
+#include "atshift/gearbox/gear_table.hpp"
+#include "atshift/gearbox/gearbox_assembly.hpp"
+#include "atshift/formats/gearbox_loader.hpp"
+#include "atshift/io/yaml_reader.hpp"
+#include "atshift/numerics/cubic_spline.hpp"
+#include "atshift/powertrain/components/parameter_limits.hpp"
+
+namespace atshift {
+namespace {
+
+constexpr const char* kFormat = "atshift-powertrain/1";
+
+/// Reads a table given in a file as a mapping of two equally long lists, {x_key: [...],
+/// y_key: [...]}, such as `mp1000: {phi: [...], torque: [...]}`. Entries outside the
+/// optional limits are rejected too. Every failure is an InputError naming the file, the
+/// line of the offending entry, the item (e.g. "torque_converter.mp1000.phi[3]") and what
+/// was expected.
+CubicSpline readSplineTable(const YamlNode& table, const std::string& x_key, const std::string& y_key,
+                            const ParameterLimit* x_limit = nullptr, const ParameterLimit* y_limit = nullptr) {
+  YamlMap map(table);
+  const YamlNode x_node = map.required(x_key);
+  const YamlNode y_node = map.required(y_key);
+  map.finish({x_key, y_key});
+  const std::vector<YamlNode> x_items = x_node.elements();
+  const std::vector<YamlNode> y_items = y_node.elements();
+  std::vector<double> x, y;
+  const auto read = [](const std::vector<YamlNode>& items, const ParameterLimit* limit,
+                       std::vector<double>* out) {
+    for (const YamlNode& item : items) {
+      const double value = item.asFinite();
+      if (limit) {
+        const std::string why = checkLimit(value, *limit);
+        if (!why.empty()) item.fail(why);
+      }
+      out->push_back(value);
+    }
+  };
+  read(x_items, x_limit, &x);
+  read(y_items, y_limit, &y);
+  int bad = -1;
+  bool in_y = false;
+  const std::string why = CubicSpline::checkTable(x, y, &bad, &in_y);
+  if (!why.empty()) {
+    if (bad >= 0) (in_y ? y_items : x_items)[static_cast<std::size_t>(bad)].fail(why);
+    // Length problems: point at the shorter list, where an entry is missing.
+    if (x.size() != y.size())
+      (x.size() < y.size() ? x_node : y_node)
+          .fail("'" + x_key + "' and '" + y_key + "' must have the same length, got " +
+                std::to_string(x.size()) + " " + x_key + " and " + std::to_string(y.size()) +
+                " " + y_key + " entries");
+    x_node.fail(why);
+  }
+  return CubicSpline(std::move(x), std::move(y), table.item());
+}
+
+double readLimited(YamlMap& map, const std::string& key, const ParameterLimit& limit) {
+  const YamlNode node = map.required(key);
+  const double value = node.asFinite();
+  const std::string why = checkLimit(value, limit);
+  if (!why.empty()) node.fail(why);
+  return value;
+}
+
+/// A list of exactly `count` entries, `what` describing them in the message.
+std::vector<YamlNode> exactList(const YamlNode& node, std::size_t count, const std::string& what) {
+  std::vector<YamlNode> items = node.elements();
+  if (items.size() != count)
+    node.fail("expected exactly " + std::to_string(count) + " entries " + what + ", got " +
+              std::to_string(items.size()));
+  return items;
+}
+
+void checkFormat(YamlMap& root) {
+  const YamlNode node = root.required("format");
+  const std::string format = node.asString();
+  if (format == kFormat) return;
+  const std::string base = "unsupported format '" + format + "': expected " + kFormat;
+  if (format.rfind("atshift-gearbox/", 0) == 0)
+    node.fail(base + " (this is a gearbox file; a powertrain file names its gearbox under 'gearbox')");
+  if (format.rfind("atshift-powertrain/", 0) == 0) node.fail(base + " (a different version)");
+  node.fail(base);
+}
+
+/// Resolves `gearbox:` relative to `base_dir` (the powertrain file's directory) and checks that
+/// the file is there.
+std::string resolveGearboxPath(const YamlNode& node, const std::string& base_dir) {
+  const std::string written = node.asName();
+  namespace fs = std::filesystem;
+  fs::path resolved(written);
+  if (resolved.is_relative()) resolved = fs::path(base_dir) / resolved;
+  resolved = resolved.lexically_normal();
+  std::error_code ec;
+  const fs::file_status status = fs::status(resolved, ec);
+  if (ec || !fs::exists(status))
+    node.fail("gearbox file '" + written + "' not found (looked for '" + resolved.string() +
+              "'; a relative path is taken relative to this powertrain file)");
+  if (!fs::is_regular_file(status))
+    node.fail("gearbox '" + written + "' ('" + resolved.string() + "') is not a regular file");
+  return resolved.string();
+}
+
+EngineParameters readEngine(const YamlNode& section) {
+  YamlMap map(section);
+  EngineParameters p;
+  {
+    const YamlNode node = map.required("cylinders");
+    p.cylinders = node.asInteger();
+    if (p.cylinders < 1 || p.cylinders > limits::kMaxCylinders)
+      node.fail("expected a whole number of cylinders from 1 to " +
+                std::to_string(limits::kMaxCylinders) + ", got " + std::to_string(p.cylinders));
+  }
+  p.indicated_efficiency = readLimited(map, "indicated_efficiency", limits::kIndicatedEfficiency);
+  p.heating_value = readLimited(map, "heating_value", limits::kHeatingValue);
+  p.inertia = readLimited(map, "inertia", limits::kEngineInertia);
+  {
+    const YamlNode node = map.required("friction");
+    const std::vector<YamlNode> items = exactList(node, 3, "[c_f1, c_f2, c_f3] (T_fr = c_f1*w^2 + c_f2*w + c_f3)");
+    for (std::size_t i = 0; i < 3; ++i) {
+      p.friction[i] = items[i].asFinite();
+      const std::string why = checkLimit(p.friction[i], limits::kFrictionCoefficient);
+      if (!why.empty()) items[i].fail(why);
+    }
+  }
+  p.fuel_max = readLimited(map, "fuel_max", limits::kFuelMax);
+  const YamlNode range = map.required("speed_range_rpm");
+  {
+    const std::vector<YamlNode> items = exactList(range, 2, "[lowest, highest] in rpm");
+    double ends[2];
+    for (std::size_t i = 0; i < 2; ++i) {
+      ends[i] = items[i].asFinite();
+      const std::string why = checkLimit(ends[i], limits::kEngineSpeedRpm);
+      if (!why.empty()) items[i].fail(why);
+    }
+    if (!(ends[0] < ends[1]))
+      range.fail("expected [lowest, highest] with lowest < highest, got [" + formatNumber(ends[0]) +
+                 ", " + formatNumber(ends[1]) + "]");
+    p.speed_min_rpm = ends[0];
+    p.speed_max_rpm = ends[1];
+  }
+  {
+    const YamlNode node = map.required("max_torque");
+    const CubicSpline curve = readSplineTable(node, "rpm", "torque", &limits::kTableSpeedRpm,
+                                                    &limits::kFullLoadTorque);
+    if (curve.xMin() > p.speed_min_rpm || curve.xMax() < p.speed_max_rpm)
+      node.fail("the full-load table spans " + formatNumber(curve.xMin()) + " to " +
+                formatNumber(curve.xMax()) + " rpm but must cover the engine speed range " +
+                formatNumber(p.speed_min_rpm) + " to " + formatNumber(p.speed_max_rpm) +
+                " rpm (speed_range_rpm)");
+    p.max_torque_rpm = curve.x();
+    p.max_torque = curve.y();
+  }
+  map.finish({"cylinders", "indicated_efficiency", "heating_value", "inertia", "friction",
+              "fuel_max", "speed_range_rpm", "max_torque"});
+  return p;
+}
+
+TorqueConverterParameters readTorqueConverter(const YamlNode& section) {
+  YamlMap map(section);
+  TorqueConverterParameters p;
+  p.pump_inertia = readLimited(map, "pump_inertia", limits::kPumpInertia);
+  {
+    const CubicSpline mp1000 = readSplineTable(map.required("mp1000"), "phi", "torque",
+                                                     &limits::kSpeedRatio, &limits::kMp1000Torque);
+    p.mp1000_phi = mp1000.x();
+    p.mp1000_torque = mp1000.y();
+  }
+  {
+    const CubicSpline xi = readSplineTable(map.required("torque_ratio"), "phi", "xi",
+                                                 &limits::kSpeedRatio, &limits::kTorqueRatio);
+    p.xi_phi = xi.x();
+    p.xi = xi.y();
+  }
+  map.finish({"pump_inertia", "mp1000", "torque_ratio"});
+  return p;
+}
+
+DrivelineParameters readDriveline(const YamlNode& section) {
+  YamlMap map(section);
+  DrivelineParameters p;
+  p.final_drive = readLimited(map, "final_drive", limits::kFinalDrive);
+  p.shaft_stiffness = readLimited(map, "shaft_stiffness", limits::kShaftStiffness);
+  p.shaft_damping = readLimited(map, "shaft_damping", limits::kShaftDamping);
+  map.finish({"final_drive", "shaft_stiffness", "shaft_damping"});
+  return p;
+}
+
+VehicleParameters readVehicle(const YamlNode& section) {
+  YamlMap map(section);
+  VehicleParameters p;
+  p.mass = readLimited(map, "mass", limits::kVehicleMass);
+  p.wheel_radius = readLimited(map, "wheel_radius", limits::kWheelRadius);
+  p.wheel_inertia = readLimited(map, "wheel_inertia", limits::kWheelInertia);
+  p.frontal_area = readLimited(map, "frontal_area", limits::kFrontalArea);
+  p.drag_coefficient = readLimited(map, "drag_coefficient", limits::kDragCoefficient);
+  p.rolling_resistance = readLimited(map, "rolling_resistance", limits::kRollingResistance);
+  p.air_density = readLimited(map, "air_density", limits::kAirDensity);
+  p.gravity = readLimited(map, "gravity", limits::kGravity);
+  map.finish({"mass", "wheel_radius", "wheel_inertia", "frontal_area", "drag_coefficient",
+              "rolling_resistance", "air_density", "gravity"});
+  return p;
+}
+
+/// A scenario as written, with the nodes of its gear names kept for the later gear checks.
+struct ScenarioEntry {
+  ShiftScenario scenario;
+  YamlNode from_node, to_node;
+};
+
+std::vector<ScenarioEntry> readScenarios(const YamlNode& section) {
+  std::vector<ScenarioEntry> out;
+  for (const YamlNode& item : section.elements()) {
+    YamlMap map(item);
+    const YamlNode shift = map.required("shift");
+    const std::vector<YamlNode> gears = exactList(shift, 2, "[from gear, to gear]");
+    ShiftScenario s;
+    s.from_gear = gears[0].asName();
+    s.to_gear = gears[1].asName();
+    if (s.from_gear == s.to_gear)
+      gears[1].fail("a shift needs two different gears, got '" + s.from_gear + "' twice");
+    s.speed_kmh = readLimited(map, "speed_kmh", limits::kScenarioSpeedKmh);
+    s.line = item.line();
+    map.finish({"shift", "speed_kmh"});
+    out.push_back(ScenarioEntry{s, gears[0], gears[1]});
+  }
+  return out;
+}
+
+std::string gearList(const Gearbox& gearbox) {
+  std::string list;
+  for (const Gear& gear : gearbox.gears) list += (list.empty() ? "" : ", ") + gear.name;
+  return list;
+}
+
+std::string ratioText(const GearTable& table, int gear) {
+  return formatNumber(table.gears[static_cast<std::size_t>(gear)].kinematics.ratio);
+}
+
+/// Names exist, and [from, to] is an upshift of the gear table (gear_table.hpp: consecutive
+/// in file order, both forward). Each failure says which of these it is.
+void checkScenarioGears(const Gearbox& gearbox, const GearTable& table,
+                        const std::string& gearbox_file, ScenarioEntry* entry) {
+  ShiftScenario& s = entry->scenario;
+  s.from_index = gearbox.findGear(s.from_gear);
+  if (s.from_index < 0)
+    entry->from_node.fail("unknown gear '" + s.from_gear + "': gearbox '" + gearbox_file +
+                          "' has gears " + gearList(gearbox));
+  s.to_index = gearbox.findGear(s.to_gear);
+  if (s.to_index < 0)
+    entry->to_node.fail("unknown gear '" + s.to_gear + "': gearbox '" + gearbox_file +
+                        "' has gears " + gearList(gearbox));
+  if (table.findUpshift(gearbox, s.from_gear, s.to_gear)) return;
+  const std::string shift = "[" + s.from_gear + ", " + s.to_gear + "] is not an upshift: ";
+  const auto& gears = table.gears;
+  if (!gears[static_cast<std::size_t>(s.from_index)].forward())
+    entry->from_node.fail(shift + "gear '" + s.from_gear + "' is a reverse gear (ratio " +
+                          ratioText(table, s.from_index) + ")");
+  if (!gears[static_cast<std::size_t>(s.to_index)].forward())
+    entry->to_node.fail(shift + "gear '" + s.to_gear + "' is a reverse gear (ratio " +
+                        ratioText(table, s.to_index) + ")");
+  const std::string next = s.from_index + 1 < gearbox.numGears()
+                               ? "the gear after '" + s.from_gear + "' is '" +
+                                     gearbox.gears[static_cast<std::size_t>(s.from_index) + 1].name + "'"
+                               : "'" + s.from_gear + "' is the last gear";
+  entry->to_node.fail(shift + "an upshift goes to the next gear of the gear table of '" +
+                      gearbox_file + "', and " + next);
+}
+
+/// Model constructors re-validate what the loader has checked with lines; if one still
+/// objects, say so at the section rather than escape as a non-InputError.
+template <class Model, class Parameters>
+Model build(const YamlNode& section, Parameters parameters) {
+  try {
+    return Model(std::move(parameters));
+  } catch (const std::invalid_argument& e) {
+    section.fail(e.what());
+  }
+}
+
+Powertrain parsePowertrainNode(const YamlNode& root_node, const std::string& base_dir) {
+  const std::string& path = root_node.file();
+  YamlMap root(root_node);
+  checkFormat(root);
+  const std::string name = root.required("name").asString();
+  const YamlNode gearbox_node = root.required("gearbox");
+  const std::string gearbox_file = resolveGearboxPath(gearbox_node, base_dir);
+  const YamlNode engine_node = root.required("engine");
+  const YamlNode converter_node = root.required("torque_converter");
+  const YamlNode driveline_node = root.required("driveline");
+  const YamlNode vehicle_node = root.required("vehicle");
+  const YamlNode scenarios_node = root.required("scenarios");
+  root.finish({"format", "name", "gearbox", "engine", "torque_converter", "driveline", "vehicle",
+               "scenarios"});
+
+  EngineModel engine = build<EngineModel>(engine_node, readEngine(engine_node));
+  TorqueConverterModel converter =
+      build<TorqueConverterModel>(converter_node, readTorqueConverter(converter_node));
+  DrivelineModel driveline = build<DrivelineModel>(driveline_node, readDriveline(driveline_node));
+  VehicleModel vehicle = build<VehicleModel>(vehicle_node, readVehicle(vehicle_node));
+  std::vector<ScenarioEntry> entries = readScenarios(scenarios_node);
+
+  // The powertrain's own content is valid; now the gearbox it names (its errors name it).
+  Gearbox gearbox = loadGearbox(gearbox_file);
+  const GearTable table = buildGearTable(gearbox, assembleGearbox(gearbox));
+  std::vector<ShiftScenario> scenarios;
+  for (ScenarioEntry& entry : entries) {
+    checkScenarioGears(gearbox, table, gearbox_node.asName(), &entry);
+    scenarios.push_back(entry.scenario);
+  }
+
+  return Powertrain{name,
+                    path,
+                    gearbox_file,
+                    std::move(gearbox),
+                    std::move(engine),
+                    std::move(converter),
+                    std::move(driveline),
+                    std::move(vehicle),
+                    std::move(scenarios)};
+}
+
+}  // namespace
+
+Powertrain loadPowertrain(const std::string& path) {
+  return parsePowertrainNode(YamlNode::loadFile(path), std::filesystem::path(path).parent_path().string());
+}
+
+Powertrain parsePowertrain(const std::string& yaml_text, const std::string& file_label, const std::string& base_dir) {
+  return parsePowertrainNode(YamlNode::parse(yaml_text, file_label), base_dir);
+}
+
+}  // namespace atshift

@@ -1,0 +1,711 @@
+#include "atshift/optimization/shift_optimizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iterator>
+#include <limits>
+
+#include "atshift/ocp/multi_phase_shooting.hpp"
+#include "atshift/simulation/shift_profile.hpp"
+#include "atshift/simulation/simulator.hpp"
+
+namespace atshift {
+
+ShiftOptimizer::ShiftOptimizer(const ShiftProblem& problem, ShiftSolveOptions options)
+    : problem_(problem), options_(std::move(options)), duration_upper_(problem.durationUpper()) {}
+
+ocp::GridTrajectory ShiftOptimizer::resample(const ocp::GridTrajectory& coarse, int intervals) {
+  const int Nc = static_cast<int>(coarse.U.cols());
+  ocp::GridTrajectory fine;
+  fine.t_final = coarse.t_final;
+  fine.X.resize(coarse.X.rows(), intervals + 1);
+  fine.U.resize(coarse.U.rows(), intervals);
+  for (int k = 0; k <= intervals; ++k) {
+    const double s = static_cast<double>(k) * Nc / intervals;  // position on the coarse grid
+    const int i = std::min(static_cast<int>(s), Nc - 1);
+    const double a = s - i;
+    fine.X.col(k) = (1.0 - a) * coarse.X.col(i) + a * coarse.X.col(i + 1);
+  }
+  for (int k = 0; k < intervals; ++k)
+    fine.U.col(k) = coarse.U.col(std::min(static_cast<int>((k + 0.5) * Nc / intervals), Nc - 1));
+  return fine;
+}
+
+int ShiftOptimizer::substepsFor(double duration) const {
+  if (options_.substeps > 0) return options_.substeps;
+  const double steps = duration / (options_.intervals * problem_.largestSafeStep(duration));
+  return std::max(ShiftSolveOptions::kMinimumSubsteps, static_cast<int>(std::ceil(steps)));
+}
+
+double ShiftOptimizer::longestForGivenSubsteps() const {
+  return options_.substeps > 0 ? problem_.longestResolvedDuration(options_.intervals * options_.substeps) : ocp::kInfinity;
+}
+
+bool ShiftOptimizer::affordable(double duration) const {
+  return options_.substeps > 0 || substepsFor(duration) <= kAffordableSubsteps;
+}
+
+const char* toString(ShiftEnd end) { return end == ShiftEnd::Sync ? "sync" : "steady"; }
+
+struct ShiftOptimizer::Transcription {
+  std::unique_ptr<ocp::MultipleShooting> single;   // steady ends
+  std::unique_ptr<ocp::MultiPhaseShooting> multi;  // inertia phase, then settle phase
+  ocp::Nlp& nlp() { return single ? static_cast<ocp::Nlp&>(*single) : static_cast<ocp::Nlp&>(*multi); }
+  /// The inertia phase; its variables come first in w either way.
+  const ocp::MultipleShooting& inertia() const { return single ? *single : multi->phase(0); }
+  void unpack(const Eigen::VectorXd& w, ShiftSolution& solution) const {
+    if (single) {
+      solution.grid = single->unpack(w);
+      solution.settle_grid = ocp::GridTrajectory{};
+      return;
+    }
+    std::vector<ocp::GridTrajectory> grids = multi->unpack(w);
+    solution.grid = std::move(grids[0]);
+    solution.settle_grid = std::move(grids[1]);
+    solution.settle_substeps = multi->phase(1).substeps();
+  }
+};
+
+ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objective, double duration, double longest,
+                                                         int substeps) const {
+  Transcription t;
+  const ocp::MultipleShootingOptions inertia{options_.intervals, substeps};
+  if (options_.end == ShiftEnd::Steady) {
+    t.single = std::make_unique<ocp::MultipleShooting>(problem_.ocp(objective, duration, longest), inertia);
+  } else {
+    const int N1 = options_.settle_intervals;
+    // The settle phase's steps resolve the fastest mode up to three settle horizons; a free
+    // settle duration is capped there (a solution on the cap is reported as such).
+    const double settle = std::max(problem_.settleHorizon(), settle_for_min_jerk_);
+    const int M1 = options_.substeps > 0
+                       ? options_.substeps
+                       : std::max(ShiftSolveOptions::kMinimumSubsteps,
+                                  static_cast<int>(std::ceil(3.0 * settle / (N1 * problem_.largestSafeStep(3.0 * settle)))));
+    ocp::MultiPhaseProblem p = problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_);
+    ocp::OcpProblem& second = p.phases[1].problem;
+    if (second.freeFinalTime()) second.t_final_upper = std::min(second.t_final_upper, problem_.longestResolvedDuration(N1 * M1));
+    const double safe = problem_.largestSafeStep(second.t_final_upper);
+    if (!second.freeFinalTime() && second.t_final_upper / (N1 * M1) > safe * (1.0 + 1e-12))
+      throw UnsafeStepError("the settle phase's RK4 step exceeds the largest safe step " + std::to_string(safe) + " s");
+    t.multi = std::make_unique<ocp::MultiPhaseShooting>(std::move(p));
+  }
+  return t;
+}
+
+Eigen::VectorXd ShiftOptimizer::pack(const ocp::GridTrajectory& inertia, const ocp::GridTrajectory* settle) const {
+  // The layout of w does not depend on M or on the objective.
+  const Transcription layout = transcribe(ShiftObjective::MinTime, 0.0, ocp::kInfinity, 1);
+  if (layout.single) return layout.single->pack(inertia);
+  const int N1 = options_.settle_intervals;
+  ocp::GridTrajectory second = settle && settle->U.cols() > 0 ? *settle : problem_.settleGuess(N1);
+  if (second.U.cols() != N1) second = resample(second, N1);
+  if (!(settle && settle->U.cols() > 0)) second.t_final = problem_.settleHorizon();
+  return layout.multi->pack({inertia, second});
+}
+
+double ShiftOptimizer::guessDuration() const {
+  return options_.end == ShiftEnd::Sync ? 3.0 * std::min(problem_.syncScale(), problem_.timeScale()) : problem_.timeScale();
+}
+
+Eigen::VectorXd ShiftOptimizer::startFrom(const ShiftSolution* warm, double duration) const {
+  ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, guessDuration());
+  if (guess.U.cols() != options_.intervals) guess = resample(guess, options_.intervals);
+  if (duration > 0.0) guess.t_final = duration;
+  return pack(guess, warm ? &warm->settle_grid : nullptr);
+}
+
+Eigen::VectorXd ShiftOptimizer::linearStart(double duration) const {
+  return pack(problem_.linearGuess(options_.intervals, duration), nullptr);
+}
+
+ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
+                                        const ocp::SolverResult* warm, int max_iterations, double max_seconds,
+                                        const std::string& mu_strategy) {
+  const int N = options_.intervals;
+  // A given M caps a free duration where its step would stop resolving the fastest mode.
+  const double resolved = problem_.longestResolvedDuration(N * substeps);
+  const double safe = problem_.largestSafeStep(resolved);
+  const double longest = std::min(duration_upper_, longestForGivenSubsteps());
+  Transcription transcription = transcribe(objective, duration, longest, substeps);
+  ocp::Nlp& nlp = transcription.nlp();
+  ocp::IpoptOptions ipopt = options_.ipopt;
+  ipopt.max_iterations = std::min(ipopt.max_iterations, max_iterations);
+  ipopt.max_wall_time = std::min(ipopt.max_wall_time, max_seconds);
+  if (!mu_strategy.empty()) ipopt.mu_strategy = mu_strategy;
+  const bool same_structure = warm && warm->constraint_multipliers.size() == nlp.numConstraints();
+  ipopt.warm_start = same_structure;
+  ShiftSolution solution;
+  solution.objective = objective;
+  solution.substeps = substeps;
+  if (ipopt.stop_requested && ipopt.stop_requested()) {
+    // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
+    solution.solver.status = ocp::SolveStatus::Interrupted;
+    solution.solver.primal = w0;
+    transcription.unpack(w0, solution);
+    return solution;
+  }
+  solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
+  transcription.unpack(solution.solver.primal, solution);
+  evaluate(solution, transcription);
+  const ocp::OcpProblem& p = transcription.inertia().problem();
+  if (!solution.converged() && p.freeFinalTime() && p.t_final_upper < duration_upper_) {
+    char text[300];
+    std::snprintf(text, sizeof text,
+                  "the duration was capped at %.4g s so that %d RK4 steps per interval resolve the fastest mode "
+                  "(%.4g 1/s, largest safe step %.4g s); more substeps may make the shift feasible",
+                  p.t_final_upper, substeps, problem_.fastestMode(), safe);
+    solution.message = text;
+  }
+  if (solution.converged() && p.freeFinalTime()) {
+    // A duration on one of its bounds is the bound's answer, not the shift's.
+    const double t = solution.duration, tolerance = 1e-6;
+    const bool low = t <= p.t_final_lower * (1.0 + tolerance), high = t >= p.t_final_upper * (1.0 - tolerance);
+    if (low || high) {
+      char text[300];
+      if (low)
+        std::snprintf(text, sizeof text, "the duration %.6g s sits on its lower bound (the time scale %.4g s / %g)", t,
+                      problem_.timeScale(), ShiftProblem::kDurationRange);
+      else if (p.t_final_upper < duration_upper_)
+        std::snprintf(text, sizeof text,
+                      "the duration %.6g s sits on the longest that %d RK4 steps per interval resolve (largest safe step "
+                      "%.4g s for the fastest mode, %.4g 1/s): more substeps needed",
+                      t, substeps, safe, problem_.fastestMode());
+      else if (p.t_final_upper > problem_.durationUpper())
+        std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (a feasible min-jerk shift's)", t);
+      else
+        std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (the time scale %.4g s x %g)", t,
+                      problem_.timeScale(), ShiftProblem::kDurationRange);
+      solution.solver.status = ocp::SolveStatus::AtArtificialBound;
+      solution.message = text;
+    }
+  }
+  if (solution.converged() && transcription.multi && transcription.multi->phase(1).problem().freeFinalTime()) {
+    const ocp::OcpProblem& q = transcription.multi->phase(1).problem();
+    const double t = solution.settle_grid.t_final, tolerance = 1e-6;
+    if (t <= q.t_final_lower * (1.0 + tolerance) || t >= q.t_final_upper * (1.0 - tolerance)) {
+      char text[200];
+      std::snprintf(text, sizeof text, "the settle phase's duration %.6g s sits on a bound of [%.4g, %.4g] s", t,
+                    q.t_final_lower, q.t_final_upper);
+      solution.solver.status = ocp::SolveStatus::AtArtificialBound;
+      solution.message = text;
+    }
+  }
+  return solution;
+}
+
+ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
+                                    const ocp::SolverResult* warm, int max_iterations, double max_seconds,
+                                    const std::string& mu_strategy) {
+  const int N = options_.intervals;
+  const bool fixed = objective == ShiftObjective::MinJerk;
+  // w0's own duration (the inertia phase's variables come first in w either way).
+  const double expected =
+      fixed ? duration : w0[ocp::MultipleShooting::timeIndexOf(problem_.model().nx(), problem_.model().nu())];
+  const int M = substepsFor(expected);
+  const double safe = problem_.largestSafeStep(expected);
+  if (fixed && duration / (N * M) > safe * (1.0 + 1e-12)) {
+    char text[300];
+    std::snprintf(text, sizeof text,
+                  "RK4 step %.4g s (duration %.4g s / (%d intervals x %d substeps)) exceeds the largest safe step %.4g s "
+                  "for the fastest mode of the shift (%.4g 1/s): use at least %d substeps",
+                  duration / (N * M), duration, N, M, safe, problem_.fastestMode(),
+                  static_cast<int>(std::ceil(duration / (N * safe))));
+    throw UnsafeStepError(text);
+  }
+  ShiftSolution s = solveOnce(objective, duration, M, w0, warm, max_iterations, max_seconds, mu_strategy);
+  // With M chosen here from the duration expected, the solution's own duration decides: a
+  // longer one may need more steps (solve again from the solution until the step resolves the
+  // fastest mode), a shorter one fewer (solve again with them, and keep the converged solution
+  // if that re-solve fails). A fixed duration was expected exactly.
+  for (int round = 0; round < 3 && options_.substeps == 0 && !fixed && s.converged(); ++round) {
+    const int needed = substepsFor(s.duration);
+    if (needed > s.substeps) {
+      s = solveOnce(objective, duration, substepsFor(1.1 * s.duration), s.solver.primal, nullptr, max_iterations,
+                    max_seconds, mu_strategy);
+    } else if (needed < s.substeps) {
+      ShiftSolution fewer = solveOnce(objective, duration, needed, s.solver.primal, nullptr, max_iterations, max_seconds,
+                                      mu_strategy);
+      if (!fewer.converged()) break;
+      s = std::move(fewer);
+    } else {
+      break;
+    }
+  }
+  return s;
+}
+
+ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
+  const int limit = options_.ipopt.max_iterations;
+  // From nothing, the first attempt gets fewer iterations: the solves that converge from the
+  // linear guess take tens to hundreds, and one that has not after kFirstAttemptIterations is
+  // better restarted from the homotopy below than continued (Ipopt's MUMPS workspace only grows,
+  // and the iterations of a long failing solve become 20 times dearer).
+  ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, startFrom(warm, 0.0), nullptr,
+                          warm ? limit : std::min(limit, kFirstAttemptIterations));
+  if (s.converged() || warm || s.solver.status == ocp::SolveStatus::AtArtificialBound) return s;
+  int attempts = 1;
+  const Eigen::VectorXd last_iterate = s.solver.primal;
+  const double T = guessDuration();
+  // A homotopy: a long shift is an easy problem (the slips have time to close, the friction
+  // directions hold with room to spare), and its smoothest solution is a feasible start from
+  // which min T only has to shorten the shift. It also tests the duration's upper bound, which
+  // comes from an estimate of the time scale: where the shortest shift is longer (a converter
+  // near stall must first recover the vehicle speed lost, 7-8 at 1.8 km/h takes 19 time
+  // scales), a feasible min-jerk shift longer than the bound moves the bound to its duration.
+  // A given M resolves the fastest mode up to a duration; the homotopy stays below it.
+  const double resolved = longestForGivenSubsteps() * (1.0 - 1e-9);
+  for (double d = problem_.durationUpper(); d <= kHomotopyReach * problem_.durationUpper() * (1.0 + 1e-12);
+       d *= kHomotopyGrowth) {
+    const double trial = std::min(d, resolved);
+    if (!affordable(trial)) break;
+    ++attempts;
+    const ShiftSolution smooth = minJerk(trial, nullptr, kFirstAttemptIterations);
+    if (!smooth.converged()) {
+      if (trial < d) break;
+      continue;
+    }
+    duration_upper_ = std::max(problem_.durationUpper(), trial);
+    ++attempts;
+    s = solve(ShiftObjective::MinTime, 0.0, startFrom(&smooth, 0.0), nullptr, limit);
+    if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound) {
+      s.attempts = attempts;
+      return s;
+    }
+    break;
+  }
+  const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
+      {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
+  for (const auto& [start, mu] : ladder) {
+    ++attempts;
+    s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, limit, 1e6, mu);
+    if (s.converged()) break;
+  }
+  s.attempts = attempts;
+  return s;
+}
+
+ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm) {
+  return minJerk(duration, warm, options_.ipopt.max_iterations);
+}
+
+ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm, int max_iterations) {
+  if (problem_.settleHorizonGiven()) settle_for_min_jerk_ = problem_.settleHorizon();
+  else if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
+    settle_for_min_jerk_ = warm->settle_grid.t_final;
+  const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
+  return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
+               std::min(max_iterations, options_.ipopt.max_iterations));
+}
+
+ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
+  return solve(ShiftObjective::ZeroJerk, 0.0, startFrom(warm, 0.0), nullptr, options_.zero_jerk_max_iterations,
+               options_.zero_jerk_max_seconds);
+}
+
+ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition,
+                                         const std::function<void(const std::string&)>& progress) {
+  const double T0 = min_time.duration;
+  // The shift's own jerk decides (shiftJerkIntegral): with the sync end the settle phase keeps
+  // the jerk of the target gear settling on its own, which no longer shift removes, so the front
+  // ends where the jerk up to synchronisation is below the tolerance (the settle phase's jerk
+  // still counts in every point's objective and value).
+  const double tolerance = options_.jerk_tolerance_relative * std::max(min_time.shiftJerkIntegral(), 1e-12);
+  auto jerk = [](const ShiftSolution& s) {
+    return s.converged() ? s.shiftJerkIntegral() : std::numeric_limits<double>::infinity();
+  };
+  auto smooth = [&](const ShiftSolution& s) { return jerk(s) <= tolerance; };
+  auto smoother = [&](const ShiftSolution& a, const ShiftSolution& b) { return jerk(a) < jerk(b); };
+  // Every converged min-A solve, by duration: the starts of later solves (the nearest one) and
+  // the brackets of the floor and of the end. The bracket's and the bisection's solves are
+  // warm-started and need tens of iterations; one that needs more than kFirstAttemptIterations
+  // counts as not smooth (a failed trial only moves a bracket) rather than run for minutes.
+  std::vector<ShiftSolution> tried;
+  auto nearest = [&](double T) -> const ShiftSolution* {
+    const ShiftSolution* best = &min_time;
+    for (const ShiftSolution& s : tried)
+      if (std::abs(s.duration - T) < std::abs(best->duration - T)) best = &s;
+    return best;
+  };
+  auto solveAt = [&](double T) {
+    ShiftSolution s = minJerk(T, nearest(T), kFirstAttemptIterations);
+    if (progress && s.solver.status != ocp::SolveStatus::Interrupted) {
+      char line[200];
+      std::snprintf(line, sizeof line, "end search T = %.6g s  A = %-10.4g  %s, %d iterations, %.2f s", T,
+                    s.shiftJerkIntegral(), ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
+      progress(line);
+    }
+    if (s.converged()) {
+      auto at = std::lower_bound(tried.begin(), tried.end(), T,
+                                 [](const ShiftSolution& a, double d) { return a.duration < d; });
+      tried.insert(at, s);
+    }
+    return s;
+  };
+  // 1. Widen: a smooth shift a little longer than min T, then doubling the excess over min T up
+  // to kDurationRange times min T or the longest duration min T could have had (the jerk-free
+  // end can be far longer than min T: with the sync end, or where the converter's slow mode
+  // must be eased, 6-7 at 26 km/h ends at 27 min T). The widening also stops where doubling
+  // the excess lowers min A by less than the tolerance: more time then buys no smoothness that
+  // counts (a jerk floor, below).
+  // A given M resolves the fastest mode up to a duration, a chosen one affords
+  // kAffordableSubsteps: the widening stays below both, its first step included, and its last
+  // step is cut to the limit rather than skipped (a floor can lie between the last doubling and
+  // the limit).
+  const double affordable_limit = options_.substeps > 0
+                                      ? longestForGivenSubsteps()
+                                      : problem_.longestResolvedDuration(options_.intervals * kAffordableSubsteps);
+  const double longest = (1.0 - 1e-9) * std::min(std::max(duration_upper_, ShiftProblem::kDurationRange * T0),
+                                                 affordable_limit);
+  double hi = std::min(T0 * 1.05, longest);
+  ShiftSolution upper;
+  if (hi > T0 && affordable(hi)) upper = solveAt(hi);
+  else upper.solver.status = ocp::SolveStatus::InvalidProblem;  // no longer shift can be solved here
+  double previous_jerk = min_time.shiftJerkIntegral();
+  bool floor_passed = false;
+  // A step that fails is a continuation step too long for its start (a long shift from one
+  // half as long), not the end of the shifts: it is halved, from the last converged duration,
+  // and the widening stops only after kWideningFailures of them. (Going on to double from a
+  // failed step starts the next solve farther still from anything converged; on 7-8 at 8.7
+  // km/h that solve spent minutes in single MUMPS factorisations.)
+  // The floor test compares a doubling with the shift before it. A halved step (after a failure)
+  // gains less by being shorter, so there only a rise of min A counts as a floor.
+  double increment = hi - T0;
+  bool halved = false;
+  for (int failures = 0; hi > T0;) {
+    if (upper.converged()) {
+      previous_jerk = jerk(upper);
+      increment = hi - T0;
+    } else {
+      ++failures;
+      increment *= 0.5;
+    }
+    // A failed step at the limit is retried halved, like any other; a converged one ends it.
+    if (failures == kWideningFailures || smooth(upper) || floor_passed ||
+        (upper.converged() && hi >= longest * (1.0 - 1e-6)))
+      break;
+    const double from = tried.empty() ? T0 : tried.back().duration;
+    const double next = std::min(from + increment, longest);
+    if (!affordable(next) || next <= from) break;
+    halved = !upper.converged();
+    hi = next;
+    upper = solveAt(hi);
+    floor_passed = upper.converged() && jerk(upper) > previous_jerk - (halved ? 0.0 : tolerance);
+  }
+  // The paper's zero-jerk problem only where asked for (ShiftSolveOptions::zero_jerk_end), and
+  // never with the shift ending at synchronisation (the settle phase has the fuel alone to hold
+  // a = 0, which it cannot in general): the end is otherwise found by bisection.
+  const bool try_zero = options_.zero_jerk_end && options_.end == ShiftEnd::Steady;
+  ShiftSolution zero;
+  if (try_zero) zero = zeroJerk(upper.converged() ? &upper : nearest(hi));
+  else zero.solver.status = ocp::SolveStatus::InvalidProblem;
+  if (try_zero && smooth(zero) && zero.duration <= hi * (1.0 + 1e-9)) {
+    *definition = "zero-jerk";
+    return zero;
+  }
+  // 2. A jerk floor: no duration tried is smooth and min A has levelled off (or risen: on a
+  // uniform grid a longer shift has longer intervals). A slipping element carries only a friction
+  // torque, and the steady-end shift has no torque phase: where an element's holding reaction at
+  // its end of the shift (the off-going's at t = 0, the on-coming's at t_f) has the sign of a
+  // motor for its slip, its torque must jump there, and the jerk around that jump stays whatever
+  // the duration (docs/model.md §15). The floor is the lowest min A over the
+  // duration: the lowest point tried, refined by golden-section search where min A rose on
+  // both sides of it; the end is the shortest shift within the tolerance of it.
+  double level = tolerance;
+  double floor_jerk = 0.0, floor_duration = 0.0;
+  const bool has_floor = !smooth(upper) && floor_passed;
+  if (has_floor) {
+    const auto lowest = std::min_element(tried.begin(), tried.end(), smoother);
+    const std::size_t i = static_cast<std::size_t>(lowest - tried.begin());
+    double a = i > 0 ? tried[i - 1].duration : T0, b = tried[i].duration;
+    const bool interior = i + 1 < tried.size();
+    double c = interior ? tried[i + 1].duration : b;
+    double fb = jerk(tried[i]);
+    const double golden = 0.5 * (3.0 - std::sqrt(5.0));  // 0.382
+    for (int step = 0; interior && step < kFloorSearchSteps; ++step) {
+      // Probe the larger side of b, at the golden fraction of it.
+      const bool right = c - b > b - a;
+      const double x = right ? b + golden * (c - b) : b - golden * (b - a);
+      const double fx = jerk(solveAt(x));
+      if (fx < fb) {
+        (right ? a : c) = b;
+        b = x;
+        fb = fx;
+      } else {
+        (right ? c : a) = x;
+      }
+    }
+    floor_jerk = fb;
+    floor_duration = b;
+    level = floor_jerk + tolerance;
+  }
+  // 3. Bisection over warm-started min-jerk solves for the shortest duration at or below the
+  // level, between the longest shift tried above it and the shortest one at or below it.
+  const double widest = hi;
+  const auto first = std::find_if(tried.begin(), tried.end(), [&](const ShiftSolution& s) { return jerk(s) <= level; });
+  const bool found = first != tried.end();
+  double lo = found && first != tried.begin() ? std::prev(first)->duration : T0;
+  hi = found ? first->duration : 0.0;
+  ShiftSolution best;
+  if (found) {
+    best = *first;
+  } else {
+    const auto lowest = std::min_element(tried.begin(), tried.end(), smoother);
+    best = lowest != tried.end() ? *lowest : min_time;  // the smoothest converged shift tried
+  }
+  for (int step = 0; found && step < options_.bisection_steps; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    ShiftSolution trial = solveAt(mid);
+    if (jerk(trial) <= level) {
+      hi = mid;
+      best = std::move(trial);
+    } else {
+      lo = mid;
+    }
+  }
+  char text[400];
+  const char* zero_word = try_zero ? ocp::toString(zero.solver.status)
+                         : options_.end == ShiftEnd::Sync ? "not tried with the sync end" : "not tried";
+  const char* whose = options_.end == ShiftEnd::Sync ? " up to synchronisation" : "";
+  if (found && has_floor) {
+    std::snprintf(text, sizeof text,
+                  "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value found, at %.4g s: more "
+                  "time gains less than the tolerance %.3g, %.0e of the min-T jerk; zero-jerk %s)",
+                  whose, floor_jerk, floor_duration, tolerance, options_.jerk_tolerance_relative, zero_word);
+  } else if (found) {
+    std::snprintf(text, sizeof text, "min-jerk%s below tolerance (%.3g, %.0e of the min-T jerk; zero-jerk %s)", whose,
+                  tolerance, options_.jerk_tolerance_relative, zero_word);
+  } else {
+    // No duration tried brought the jerk below the tolerance, and min A was still falling at
+    // the longest one: the front ends at the smoothest shift found, and says so.
+    std::snprintf(text, sizeof text,
+                  "end not found: the smoothest converged shift of those tried up to %.4g s lasts %.4g s, its jerk%s "
+                  "%.3g above the tolerance %.3g (zero-jerk %s)",
+                  widest, best.duration, whose, best.shiftJerkIntegral(), tolerance, zero_word);
+    // The end was not found: this duration is the search's limit, not the shift's.
+    if (best.converged()) {
+      best.solver.status = ocp::SolveStatus::AtArtificialBound;
+      best.message = text;
+    }
+  }
+  *definition = text;
+  return best;
+}
+
+TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(const std::string&)>& progress) {
+  TradeOffFront front;
+  auto tell = [&](const std::string& what, const ShiftSolution& s) {
+    if (!progress || s.solver.status == ocp::SolveStatus::Interrupted) return;
+    char line[200];
+    std::snprintf(line, sizeof line, "%-10s T = %.5f s  sync %.5f s  A = %-10.4g  %s %s, %d iterations, %.2f s",
+                  what.c_str(), s.duration, s.sync_time, s.jerk_integral, toString(s.objective),
+                  ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
+    progress(line);
+  };
+  front.min_time = minTime();
+  tell("min T", front.min_time);
+  if (!front.min_time.converged()) return front;
+  ShiftSolution end = endOfFront(front.min_time, &front.end_definition, progress);
+  tell("end", end);
+  const double T0 = front.min_time.duration, T1 = end.duration;
+  front.points.push_back(front.min_time);
+  const ShiftSolution* previous = &front.min_time;
+  for (int i = 1; i + 1 < points; ++i) {
+    const double T = T0 + (T1 - T0) * i / (points - 1);
+    front.points.push_back(minJerk(T, previous));
+    previous = &front.points.back();
+    tell("point " + std::to_string(i), front.points.back());
+  }
+  front.points.push_back(end);
+  front.complete = std::all_of(front.points.begin(), front.points.end(), [](const ShiftSolution& s) { return s.converged(); });
+  // Knee: farthest from the chord between the normalised end points (the paper's reading of
+  // the front). Its top, min T's jerk, is not mesh-converged (README, "Mesh convergence"); the
+  // point it picks did not move between N = 50 and 100 on the reference shifts.
+  const double A0 = front.points.front().jerk_integral, A1 = front.points.back().jerk_integral;
+  double best = -1.0;
+  for (std::size_t i = 0; i < front.points.size(); ++i) {
+    const double x = (front.points[i].duration - T0) / std::max(T1 - T0, 1e-12);
+    const double y = (front.points[i].jerk_integral - A1) / std::max(A0 - A1, 1e-12);
+    const double distance = (1.0 - x - y) / std::sqrt(2.0);  // below the chord from (0,1) to (1,0)
+    if (distance > best) {
+      best = distance;
+      front.compromise = static_cast<int>(i);
+    }
+  }
+  return front;
+}
+
+void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcription) const {
+  const PowertrainDynamics& m = problem_.model();
+  const ocp::GridTrajectory& g = solution.grid;
+  const bool settles = solution.settle_grid.U.cols() > 0;
+  const int s = m.state().s;
+  const OutputLayout& out = m.outputs();
+  solution.duration = g.t_final;
+  solution.jerk_integral = solution.settle_jerk_integral = 0.0;
+  solution.dissipated_energy.assign(s, 0.0);
+  solution.peak_reaction.assign(out.L, 0.0);
+  SampledTrajectory& tr = solution.trajectory;
+  const int N0 = static_cast<int>(g.U.cols()), M0 = solution.substeps;
+  const int N1 = static_cast<int>(solution.settle_grid.U.cols()), M1 = solution.settle_substeps;
+  const int samples = N0 * M0 + (settles ? N1 * M1 : 0) + 1;
+  tr.t.assign(samples, 0.0);
+  tr.x.resize(m.nx(), samples);
+  tr.u.resize(m.nu(), samples);
+  tr.y.resize(m.ny(), samples);
+  PowertrainDynamicsData data = m.createData();
+  int sample = 0;
+  // The NLP's own RK4 steps, phase by phase (MultipleShooting::visitSteps), with quadratures
+  // of jerk² and of each element's power by the steps' weights; `record` stores a sample in the
+  // inertia phase's layout.
+  auto integrate = [&](ocp::MultipleShooting& phase, const Eigen::Ref<const Eigen::VectorXd>& w,
+                       const PowertrainDynamics& model, const ocp::GridTrajectory& grid, double t0,
+                       const std::function<void(double, const Eigen::VectorXd&, const Eigen::VectorXd&)>& record,
+                       bool last) {
+    const int nx = model.nx(), N = static_cast<int>(grid.U.cols());
+    const int jerk = nx + model.outputs().jerk();
+    const bool powers = &model == &m;  // the settle phase has no slipping element
+    double jerk_integral = 0.0;
+    Eigen::VectorXd u(model.nu());
+    phase.visitSteps(w, [&](const ocp::MultipleShooting::Step& step) {
+      u = step.u;
+      record(t0 + step.t, *step.x, u);
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::VectorXd& h = *step.h[i];
+        const double weight = step.length * step.kWeights[i];
+        jerk_integral += weight * h[jerk] * h[jerk];
+        if (powers)
+          for (int k = 0; k < s; ++k) solution.dissipated_energy[k] += weight * h[nx + model.outputs().dissipatedPower(k)];
+      }
+    });
+    if (last) record(t0 + grid.t_final, grid.X.col(N), grid.U.col(N - 1));
+    solution.jerk_integral += jerk_integral;
+    if (!powers) solution.settle_jerk_integral += jerk_integral;
+  };
+  auto store = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+    m.calc(data, x, u, TableBounds::Extend);
+    tr.t[sample] = t;
+    tr.x.col(sample) = x;
+    tr.u.col(sample) = u;
+    tr.y.col(sample) = data.values.tail(m.ny());
+    for (int l = 0; l < out.L; ++l)
+      solution.peak_reaction[l] = std::max(solution.peak_reaction[l], std::abs(tr.y(out.reactionTorque(l), sample)));
+    ++sample;
+  };
+  const Eigen::VectorXd& w = solution.solver.primal;
+  if (transcription.single) {
+    integrate(*transcription.single, w, m, g, 0.0, store, true);
+  } else {
+    ocp::MultiPhaseShooting& multi = *transcription.multi;
+    integrate(multi.phase(0), w.segment(multi.stateIndex(0, 0), multi.phase(0).numVariables()), m, g, 0.0, store,
+              !settles);
+  }
+  if (settles) {
+    // The target gear's samples in the inertia phase's layout: its state from the body speeds,
+    // the off-going torques zero (released) and the on-coming ones their holding torques.
+    const PowertrainDynamics& target = problem_.targetModel();
+    PowertrainDynamicsData gear = target.createData();
+    const int n_off = static_cast<int>(problem_.shift().off_going.size());
+    auto store_settle = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+      target.calc(gear, x, u, TableBounds::Extend);
+      const Eigen::VectorXd speeds = target.speedMap() * x.segment(1, target.state().d);
+      const Eigen::VectorXd xs = m.stateFromBodySpeeds(x[0], speeds, x[target.state().torsion()], x[target.state().wheelSpeed()]);
+      Eigen::VectorXd us = Eigen::VectorXd::Zero(m.nu());
+      us[0] = u[0];
+      for (int k = n_off; k < s; ++k)
+        for (int l = 0; l < target.outputs().L; ++l)
+          if (target.locked()[l] == m.slipping()[k]) us[1 + k] = gear.values[target.nx() + target.outputs().reactionTorque(l)];
+      store(t, xs, us);
+    };
+    ocp::MultiPhaseShooting& multi = *transcription.multi;
+    integrate(multi.phase(1), w.segment(multi.stateIndex(1, 0), multi.phase(1).numVariables()), target,
+              solution.settle_grid, g.t_final, store_settle, true);
+  }
+  solution.settling_time = g.t_final + (settles ? solution.settle_grid.t_final : 0.0);
+  solution.sync_time = settles ? g.t_final : synchronisationTime(tr, m, static_cast<int>(problem_.shift().off_going.size()));
+  replay(solution);
+}
+
+double ShiftSolution::worstNegativeDissipationFraction() const {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < replay_negative_dissipation.size() && k < dissipated_energy.size(); ++k)
+    worst = std::max(worst, -replay_negative_dissipation[k] / std::max(dissipated_energy[k], 1e-300));
+  return worst;
+}
+
+void ShiftOptimizer::replay(ShiftSolution& solution) const {
+  const PowertrainDynamics& m = problem_.model();
+  const ocp::GridTrajectory& g = solution.grid;
+  const int N = static_cast<int>(g.U.cols());
+  ControlHistory history;
+  history.elements = m.slipping();
+  history.zero_order_hold = true;
+  history.values.resize(N, m.nu());
+  for (int k = 0; k < N; ++k) {
+    history.times.push_back(g.t_final * k / N);
+    history.values.row(k) = g.U.col(k).transpose();
+  }
+  SimulationSetup setup = shiftSetup(problem_.shift(), problem_.start());
+  setup.lock_on_sync.clear();  // a replay of the torques as they are, through the whole shift
+  SimulationOptions options;
+  options.integrator = Integrator::Adaptive;
+  options.friction = FrictionLaw::Prescribed;
+  options.duration = g.t_final;
+  options.step = g.t_final / (N * 16.0);
+  options.max_step = g.t_final / N;
+  options.relative_tolerance = options.absolute_tolerance = 1e-10;
+  options.grade_percent = problem_.gradePercent();
+  options.stop_on_interrupt = false;
+  solution.replay_negative_dissipation.assign(m.state().s, 0.0);
+  solution.replay_state_error = 0.0;
+  solution.replay_message.clear();
+  if (!(g.t_final > 0.0)) return;
+  try {
+    const SimulationResult result = simulate(problem_.powertrain(), setup, history, options);
+    const Eigen::VectorXd negative = negativeDissipation(result);
+    for (int k = 0; k < m.state().s; ++k) solution.replay_negative_dissipation[k] = negative[m.slipping()[k]];
+    // The node states of the replay (every node is a step end) against the NLP's.
+    const Eigen::VectorXd scale = problem_.initialState().cwiseAbs().cwiseMax(problem_.finalState().cwiseAbs()).cwiseMax(1e-6);
+    int node = 0;
+    for (const SimulationSample& s : result.samples) {
+      const double node_time = g.t_final * node / N;
+      if (node > N || std::abs(s.t - node_time) > 1e-9 * g.t_final) continue;
+      const Eigen::VectorXd x = m.stateFromBodySpeeds(s.engine_speed, s.body_speeds, s.torsion, s.wheel_speed);
+      solution.replay_state_error =
+          std::max(solution.replay_state_error, (x - g.X.col(node)).cwiseQuotient(scale).cwiseAbs().maxCoeff());
+      ++node;
+    }
+    if (node != N + 1) solution.replay_message = "the replay met " + std::to_string(node) + " of the nodes";
+  } catch (const std::exception& e) {
+    solution.replay_message = e.what();
+    solution.replay_state_error = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+double ShiftOptimizer::synchronisationTime(const SampledTrajectory& tr, const PowertrainDynamics& m, int off_going) {
+  const OutputLayout& out = m.outputs();
+  const int samples = static_cast<int>(tr.t.size());
+  double sync = 0.0;
+  for (int k = off_going; k < m.state().s; ++k) {
+    const auto slip = tr.y.row(out.slip(k));
+    const double band = ShiftSolution::kSyncSlipFraction * std::abs(slip[0]);
+    // The last sample outside the band; the slip enters it for good between that sample and the next.
+    int last = -1;
+    for (int i = samples - 1; i >= 0; --i)
+      if (std::abs(slip[i]) > band) {
+        last = i;
+        break;
+      }
+    double t = 0.0;
+    if (last >= 0 && last + 1 < samples) {
+      const double a = std::abs(slip[last]) - band, b = std::abs(slip[last + 1]) - band;  // a > 0 >= b
+      t = tr.t[last] + (tr.t[last + 1] - tr.t[last]) * a / (a - b);
+    } else if (last + 1 >= samples) {
+      t = tr.t.back();
+    }
+    sync = std::max(sync, t);
+  }
+  return sync;
+}
+
+}  // namespace atshift

@@ -1,0 +1,212 @@
+#pragma once
+// Solving the shift problems of shift_problem.hpp and the paper's trade-off (its §3), as in
+// docs/model.md §15:
+//
+//   minTime()      min t_f
+//   minJerk(T)     min ∫(da/dt)² dt at t_f = T
+//   endOfFront()   the shortest shift without jerk: the shortest duration whose min-jerk value
+//                  is below a tolerance, by bisection over warm-started min-jerk solves; where
+//                  min A levels off above the tolerance (a jerk floor, docs/model.md §15), the
+//                  shortest within the tolerance of that floor; or, with
+//                  ShiftSolveOptions::zero_jerk_end, first the paper's min t_f with a = 0 at the
+//                  interior nodes (degenerate for a discretised shift). The definition used is
+//                  reported.
+//   tradeOff(K)    min T, the end, and min-jerk at durations between them, each warm-started
+//                  from its neighbour; the compromise is the point farthest from the chord of
+//                  the normalised front (its knee).
+//
+// Every solution carries its metrics, computed on the same RK4 grid the NLP uses: duration,
+// jerk integral, energy dissipated per slipping element (∫ −tau·slip dt), peak |reaction| per
+// locked element, and the trajectory sampled at every RK4 step.
+
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "atshift/ocp/ipopt_solver.hpp"
+#include "atshift/ocp/multiple_shooting.hpp"
+#include "atshift/optimization/shift_problem.hpp"
+
+namespace atshift {
+
+/// A fixed duration whose RK4 step, with the substeps asked for, would not resolve the shift's
+/// fastest mode; the message gives the largest safe step and the substeps needed.
+struct UnsafeStepError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Where the shift ends (docs/model.md §14): at the target gear's steady point (the paper's
+/// x(t_f) = x_T), or at synchronisation, followed by the target gear locked and settling to its
+/// steady point over ShiftProblem::settleHorizon(); min T then minimises the synchronisation time.
+enum class ShiftEnd { Steady, Sync };
+const char* toString(ShiftEnd end);
+
+struct ShiftSolveOptions {
+  ShiftEnd end = ShiftEnd::Steady;
+  int intervals = 50;
+  /// Intervals of the settle phase (ShiftEnd::Sync). Its duration in min T is a time-optimal
+  /// settling (the fuel on its bounds), whose switching times converge slowly in N1 (order
+  /// about 1.6, README "--end sync"); 50 costs no more than 25, as the substeps follow from the
+  /// step rule.
+  int settle_intervals = 50;
+  /// RK4 steps per interval M. 0 (the default) chooses them: at least kMinimumSubsteps, and
+  /// enough that every step resolves the phase's fastest mode (ShiftProblem::largestSafeStep)
+  /// at the solution's duration. A given M is kept, and the duration is then capped so that
+  /// the step stays safe (a solution on that cap is reported as at an artificial bound); a
+  /// fixed duration whose step would be unsafe is rejected (std::invalid_argument).
+  int substeps = 0;
+  static constexpr int kMinimumSubsteps = 4;
+  ocp::IpoptOptions ipopt;
+  /// Try the paper's zero-jerk problem (a = 0 at the interior nodes) for the front's end before
+  /// the bisection. Off by default: it is degenerate (N − 1 rows on one output), with the
+  /// state-only rows at every RK4 stage point its KKT factorisations take seconds (a time
+  /// limit cannot interrupt one), it hit its limit on both reference shifts, and a = 0 at the
+  /// nodes does not make the jerk between them zero.
+  bool zero_jerk_end = false;
+  int zero_jerk_max_iterations = 300;
+  /// The zero-jerk problem can be degenerate (docs/model.md §15): its attempt is capped in time too.
+  double zero_jerk_max_seconds = 3.0;
+  /// End of the front by bisection: min-jerk value below this fraction of the min-T jerk.
+  double jerk_tolerance_relative = 1e-4;
+  int bisection_steps = 8;
+};
+
+/// The optimal trajectory sampled at every RK4 step (and the nodes), with the model's outputs.
+struct SampledTrajectory {
+  std::vector<double> t;
+  Eigen::MatrixXd x, u, y;  ///< columns are samples
+};
+
+struct ShiftSolution {
+  ShiftObjective objective = ShiftObjective::MinTime;
+  ocp::SolverResult solver;
+  ocp::GridTrajectory grid;          ///< the inertia phase
+  ocp::GridTrajectory settle_grid;   ///< the settle phase in the target gear (ShiftEnd::Sync), or empty
+  int settle_substeps = 0;
+  /// The inertia phase's duration t_f: with steady ends (the paper's x(t_f) = x_T), the time at which
+  /// the whole powertrain has reached the target gear's steady point.
+  double duration = 0.0;
+  /// Synchronisation: from this time on every on-coming element's slip stays within
+  /// kSyncSlipFraction of its slip at the start (linear between RK4 samples). The rest of the
+  /// duration is the engine and converter settling to the steady point. Why a band of 1 % (a
+  /// few rpm, the order of a controller's synchronisation threshold) rather than zero: once the
+  /// slip has reached zero, a piecewise-constant torque cannot follow the holding torque, so
+  /// the slip returns to zero at every node and dips by a fraction of a per cent between them.
+  double sync_time = 0.0;
+  /// When the target steady point is reached: t_f with steady ends.
+  double settling_time = 0.0;
+  static constexpr double kSyncSlipFraction = 1e-2;
+  double jerk_integral = 0.0;         ///< ∫(da/dt)² dt over the whole solution (both phases with ShiftEnd::Sync)
+  double settle_jerk_integral = 0.0;  ///< its settle phase's part (ShiftEnd::Sync), or zero
+  /// The shift's own jerk: the inertia phase's, up to synchronisation with ShiftEnd::Sync.
+  double shiftJerkIntegral() const { return jerk_integral - settle_jerk_integral; }
+  std::vector<double> dissipated_energy;  ///< per slipping element [J]
+  /// The controls replayed as prescribed torques by the simulator's adaptive Dormand–Prince
+  /// integrator (steps ending at every node, tolerance 1e-10), independent of the NLP's RK4:
+  /// per slipping element, ∫min(0, −tau·slip) dt [J] (<= 0; zero when friction never motors)
+  /// and the largest node-state error of the replay relative to the states' scales.
+  std::vector<double> replay_negative_dissipation;
+  double replay_state_error = 0.0;
+  std::string replay_message;  ///< why there is no replay (it left a table), or empty
+  /// max over elements of −replay_negative_dissipation / dissipated_energy.
+  double worstNegativeDissipationFraction() const;
+  std::vector<double> peak_reaction;      ///< per locked element [N·m]
+  SampledTrajectory trajectory;
+  int substeps = 0;  ///< M used
+  int attempts = 1;  ///< solves tried before this one converged (or the last one failed)
+  std::string message;  ///< why the status is what it is, where the solver's word is not enough
+  bool converged() const { return ocp::converged(solver.status); }
+};
+
+struct TradeOffFront {
+  ShiftSolution min_time;
+  std::vector<ShiftSolution> points;  ///< increasing duration; points.front() is min T, points.back() the end
+  std::string end_definition;         ///< how the end was defined (endOfFront), e.g. "min-jerk below tolerance ..."
+  int compromise = 0;                 ///< index into points
+  bool complete = false;              ///< every point converged
+};
+
+class ShiftOptimizer {
+ public:
+  ShiftOptimizer(const ShiftProblem& problem, ShiftSolveOptions options);
+
+  const ShiftProblem& problem() const { return problem_; }
+  const ShiftSolveOptions& options() const { return options_; }
+
+  /// From `warm` when given (one solve); otherwise from the linear guess (at most
+  /// kFirstAttemptIterations), then a homotopy (min-jerk at durationUpper() and
+  /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
+  /// new upper bound), then a fixed ladder (the two-element swaps are sensitive to the start):
+  /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
+  /// linear guesses of half and twice the guess duration. The first that converges is returned.
+  ShiftSolution minTime(const ShiftSolution* warm = nullptr);
+  ShiftSolution minJerk(double duration, const ShiftSolution* warm = nullptr);
+  ShiftSolution zeroJerk(const ShiftSolution* warm = nullptr);
+  /// The end of the front and how it was defined; `progress` is told each min-jerk solve of the search.
+  ShiftSolution endOfFront(const ShiftSolution& min_time, std::string* definition,
+                           const std::function<void(const std::string&)>& progress = {});
+  /// `points` >= 3; `progress` is told each point as it is solved.
+  TradeOffFront tradeOff(int points, const std::function<void(const std::string&)>& progress = {});
+
+  /// The grid trajectory `coarse` on `intervals` intervals: states linear between the coarse
+  /// nodes, each fine interval taking the control of the coarse interval holding its midpoint.
+  static ocp::GridTrajectory resample(const ocp::GridTrajectory& coarse, int intervals);
+  /// The replay of ShiftSolution::replay_negative_dissipation.
+  void replay(ShiftSolution& solution) const;
+  /// The synchronisation time of a sampled trajectory (ShiftSolution::sync_time); the on-coming
+  /// elements are the model's slipping elements after the first `off_going`.
+  static double synchronisationTime(const SampledTrajectory& trajectory, const PowertrainDynamics& model, int off_going);
+
+ private:
+  ShiftSolution solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
+                      const ocp::SolverResult* warm, int max_iterations, double max_seconds = 1e6,
+                      const std::string& mu_strategy = "");
+  ShiftSolution solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
+                          const ocp::SolverResult* warm, int max_iterations, double max_seconds,
+                          const std::string& mu_strategy);
+  ShiftSolution minJerk(double duration, const ShiftSolution* warm, int max_iterations);
+  Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
+  Eigen::VectorXd linearStart(double duration) const;
+  /// The duration of a start from nothing: the shift's time scale, or with ShiftEnd::Sync a few
+  /// of the inertia phase's own.
+  double guessDuration() const;
+  /// min T's fallback (minTime): min-jerk at durationUpper() × kHomotopyGrowth^k up to
+  /// kHomotopyReach × durationUpper().
+  static constexpr double kHomotopyGrowth = 3.0, kHomotopyReach = 3.0;
+  static constexpr int kFirstAttemptIterations = 400;
+  /// Golden-section steps of the search for a jerk floor (endOfFront): the bracket shrinks to
+  /// 0.618^6 = 6 % of the widening step around the lowest point.
+  static constexpr int kFloorSearchSteps = 6;
+  /// Failed widening steps (each halving the step) after which endOfFront stops widening.
+  static constexpr int kWideningFailures = 2;
+  /// The solves the optimizer starts on its own (the homotopy, the growth of the front's end)
+  /// stay at durations that need at most kAffordableSubsteps RK4 steps per interval: the
+  /// state-only rows grow with M (4M − 1 per interval), and a long shift at M = 300 costs more
+  /// than everything else together while it is only a start or a bracket.
+  static constexpr int kAffordableSubsteps = 16;
+  bool affordable(double duration) const;
+  /// The longest duration a given --substeps M resolves (ShiftProblem::longestResolvedDuration
+  /// of N·M), or infinity when M is chosen.
+  double longestForGivenSubsteps() const;
+  /// The NLP of one solve (one phase, or the inertia and settle phases) and its layout.
+  struct Transcription;
+  /// Metrics and samples of the solve's primal solution (any objective), from the steps its
+  /// transcription took, and its replay.
+  void evaluate(ShiftSolution& solution, Transcription& transcription) const;
+  Transcription transcribe(ShiftObjective objective, double duration, double longest, int substeps) const;
+  Eigen::VectorXd pack(const ocp::GridTrajectory& inertia, const ocp::GridTrajectory* settle) const;
+  /// M for a shift of this duration (options_.substeps when given).
+  int substepsFor(double duration) const;
+
+  const ShiftProblem& problem_;
+  ShiftSolveOptions options_;
+  /// With ShiftEnd::Sync, min A settles over the settle duration of the min T it starts from
+  /// (the front compares shifts over one horizon, the one the fastest shift needs), or over
+  /// ShiftProblem::settleHorizon() when it starts from nothing.
+  double settle_for_min_jerk_ = 0.0;
+  double duration_upper_;  ///< a free duration's upper bound: the problem's, or a feasible shift's
+};
+
+}  // namespace atshift

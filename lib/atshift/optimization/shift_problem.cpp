@@ -1,0 +1,359 @@
+#include "atshift/optimization/shift_problem.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "atshift/core/domain_error.hpp"
+#include "atshift/optimization/shift_stage_function.hpp"
+
+namespace atshift {
+
+const char* toString(ShiftObjective objective) {
+  switch (objective) {
+    case ShiftObjective::MinTime: return "min-time";
+    case ShiftObjective::MinJerk: return "min-jerk";
+    case ShiftObjective::ZeroJerk: return "zero-jerk";
+  }
+  return "unknown";
+}
+
+namespace {
+// The eigenvalues of df/dx of a phase model at (x, u): its modes there.
+Eigen::VectorXcd modes(const PowertrainDynamics& model, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+  PowertrainDynamicsData data = model.createData();
+  model.calcDiff(data, x, u, TableBounds::Extend);
+  return Eigen::EigenSolver<Eigen::MatrixXd>(data.jacobian.topLeftCorner(model.nx(), model.nx()), false).eigenvalues();
+}
+
+// The controls that make the rows `rows` of f vanish at x (least squares on the phase model's
+// Jacobian; the rows are affine in u). Used for the steady controls at the two ends.
+Eigen::VectorXd holdingControls(const PowertrainDynamics& model, const Eigen::VectorXd& x, const Eigen::VectorXd& u_guess,
+                                const std::vector<int>& rows, const std::vector<int>& fixed) {
+  PowertrainDynamicsData data = model.createData();
+  Eigen::VectorXd u = u_guess;
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    model.calcDiff(data, x, u);
+    std::vector<int> free;
+    for (int j = 0; j < model.nu(); ++j)
+      if (std::find(fixed.begin(), fixed.end(), j) == fixed.end()) free.push_back(j);
+    Eigen::MatrixXd A(rows.size(), free.size());
+    Eigen::VectorXd b(rows.size());
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      b[r] = -data.values[rows[r]];
+      for (std::size_t c = 0; c < free.size(); ++c) A(r, c) = data.jacobian(rows[r], model.nx() + free[c]);
+    }
+    const Eigen::VectorXd step = A.completeOrthogonalDecomposition().solve(b);
+    for (std::size_t c = 0; c < free.size(); ++c) u[free[c]] += step[c];
+  }
+  return u;
+}
+}  // namespace
+
+ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, double speed_kmh, double grade_percent)
+    : powertrain_(&powertrain), shift_(shift), speed_kmh_(speed_kmh), grade_percent_(grade_percent) {
+  model_ = std::make_shared<PowertrainDynamics>(PowertrainDynamics::inShift(powertrain, shift, grade_percent));
+  start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);
+  end_ = steadyOperatingPoint(powertrain, shift.to, speed_kmh, grade_percent);
+  const PowertrainDynamics& m = *model_;
+  x_initial_ = m.stateFromBodySpeeds(start_.engine_speed, start_.body_speeds, start_.torsion, start_.wheel_speed);
+  x_final_ = m.stateFromBodySpeeds(end_.engine_speed, end_.body_speeds, end_.torsion, end_.wheel_speed);
+
+  const Gearbox& box = powertrain.gearbox;
+  const int s = m.state().s;
+  const int n_off = static_cast<int>(shift.off_going.size());
+  // Holding controls: at the start the off-going elements carry their steady reactions and the
+  // on-coming ones nothing; at the end the reverse.
+  auto reactionIn = [&](const OperatingPoint& op, int gear, int element) {
+    const std::vector<int>& engaged = box.gears[gear].engaged;
+    for (std::size_t l = 0; l < engaged.size(); ++l)
+      if (engaged[l] == element) return op.reaction_torques[l];
+    return 0.0;
+  };
+  u_initial_ = Eigen::VectorXd::Zero(m.nu());
+  u_final_ = Eigen::VectorXd::Zero(m.nu());
+  u_initial_[0] = start_.fuel;
+  u_final_[0] = end_.fuel;
+  for (int k = 0; k < s; ++k) {
+    const int e = m.slipping()[k];
+    if (k < n_off) u_initial_[1 + k] = reactionIn(start_, shift.from, e);
+    else u_final_[1 + k] = reactionIn(end_, shift.to, e);
+  }
+  std::vector<int> rows{StateLayout::engineSpeed()};
+  for (int q = 0; q < m.state().d; ++q) rows.push_back(m.state().transmissionSpeed(q));
+  std::vector<int> on_fixed{0}, off_fixed{0};
+  for (int k = 0; k < s; ++k) (k < n_off ? off_fixed : on_fixed).push_back(1 + k);
+  u_initial_ = holdingControls(m, x_initial_, u_initial_, rows, on_fixed);   // solve for the off-going torques
+  u_final_ = holdingControls(m, x_final_, u_final_, rows, off_fixed);        // solve for the on-coming torques
+
+  // Slip signs: on-coming from the start, off-going from the target gear: the sign of the
+  // element's slip in the gear where it slips, per unit input speed of that gear's kinematics
+  // (so a slip that happens to be zero at this speed, e.g. at standstill, still has the sign the
+  // shift gives it), times the sign of the input speed there.
+  sigma_.resize(s);
+  for (int k = 0; k < s; ++k) {
+    const ShiftElement& element = box.elements[m.slipping()[k]];
+    const bool off_going = k < n_off;
+    const int gear = off_going ? shift.to : shift.from;
+    const OperatingPoint& where = off_going ? end_ : start_;
+    const double per_unit = element.slip(gearKinematics(box, box.gears[gear].engaged).body_speeds);
+    if (!(std::abs(per_unit) > 1e-12))
+      throw DomainError("shift " + label(), "element " + element.name + " does not slip in gear " +
+                                                box.gears[gear].name + " (its two sides turn together there), so it cannot be " +
+                                                (off_going ? "released" : "engaged") + " by friction in this shift");
+    const double input = where.body_speeds[box.input];
+    sigma_[k] = (per_unit >= 0.0) == (input >= 0.0) ? 1.0 : -1.0;
+  }
+
+  target_model_ = std::make_shared<PowertrainDynamics>(PowertrainDynamics::inGear(powertrain, shift.to, grade_percent));
+  // The fastest mode over the inertia phase's two ends and the target gear's steady point (the
+  // settle phase of --end sync runs there); the slowest decaying mode of the target gear.
+  const Eigen::VectorXcd target = modes(*target_model_, end_.state, end_.control);
+  double slowest = ocp::kInfinity;
+  for (const Eigen::VectorXcd& lambda : {modes(m, x_initial_, u_initial_), modes(m, x_final_, u_final_), target})
+    for (Eigen::Index i = 0; i < lambda.size(); ++i) fastest_mode_ = std::max(fastest_mode_, std::abs(lambda[i]));
+  for (Eigen::Index i = 0; i < target.size(); ++i)
+    if (target[i].real() < -1e-9) slowest = std::min(slowest, -target[i].real());
+  time_scale_ = estimateTimeScale();
+  settle_horizon_ = time_scale_;
+  // The target gear settles at the pace of its slowest decaying mode (the engine and
+  // converter, typically): kDurationRange of its time constants, or the shift's own range.
+  settle_upper_ = std::max(durationUpper(), std::isfinite(slowest) ? kDurationRange / slowest : 0.0);
+}
+
+double ShiftProblem::estimateTimeScale() {
+  // Two time scales of the shift, from the model at the start: the inertia phase, each
+  // on-coming slip closed by its element at full capacity with the off-going elements open and
+  // the fuel cut; and the engine's way to its target speed at its fastest (no fuel when it must
+  // slow down, full fuel when it must speed up). The larger one is the scale of the duration.
+  const PowertrainDynamics& m = *model_;
+  const OutputLayout& y = m.outputs();
+  const int s = m.state().s, n_off = static_cast<int>(shift_.off_going.size()), nx = m.nx();
+  PowertrainDynamicsData data = m.createData();
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(m.nu());
+  for (int k = n_off; k < s; ++k) u[1 + k] = -sigma_[k] * powertrain_->gearbox.elements[m.slipping()[k]].capacity;
+  double scale = 0.0;
+  // The slips are linear in the state: their rate is their Jacobian row times f.
+  m.calcDiff(data, x_initial_, u, TableBounds::Extend);
+  const Eigen::VectorXd f = data.values.head(nx);
+  for (int k = n_off; k < s; ++k) {
+    const double slip = data.values[nx + y.slip(k)];
+    const double rate = data.jacobian.row(nx + y.slip(k)).head(nx).dot(f);
+    if (slip * rate < 0.0) scale = std::max(scale, -slip / rate);
+  }
+  sync_scale_ = scale;
+  const double dw_e = x_final_[StateLayout::engineSpeed()] - x_initial_[StateLayout::engineSpeed()];
+  u[0] = dw_e < 0.0 ? 0.0 : powertrain_->engine.fuelMax();
+  m.calc(data, x_initial_, u, TableBounds::Extend);
+  const double rate = data.values[StateLayout::engineSpeed()];
+  if (dw_e * rate > 0.0) scale = std::max(scale, dw_e / rate);
+  // Neither moves the right way at the start (a shift the estimates cannot see into): the
+  // drive shaft's period is then the only time scale at hand.
+  if (!(scale > 0.0)) scale = 2.0 * M_PI / fastest_mode_;
+  if (!(sync_scale_ > 0.0)) sync_scale_ = scale;
+  return scale;
+}
+
+ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settle) const {
+  // The target gear, locked, from synchronisation to its steady point: fuel is the only
+  // control, and every engaged element (the on-coming ones included) must hold.
+  const PowertrainDynamics& g = *target_model_;
+  const Powertrain& pt = *powertrain_;
+  const Gearbox& box = pt.gearbox;
+  const OutputLayout& y = g.outputs();
+  const int nx = g.nx();
+  ocp::OcpProblem p;
+  p.stage = std::make_shared<ShiftStageFunction>(target_model_);
+  p.x_lower = Eigen::VectorXd::Constant(nx, -ocp::kInfinity);
+  p.x_upper = Eigen::VectorXd::Constant(nx, ocp::kInfinity);
+  p.x_lower[StateLayout::engineSpeed()] = pt.engine.speedMin();
+  p.x_upper[StateLayout::engineSpeed()] = pt.engine.speedMax();
+  p.u_lower = Eigen::VectorXd::Zero(1);
+  p.u_upper = Eigen::VectorXd::Constant(1, pt.engine.fuelMax());
+  p.path_constraints.push_back({nx + y.fullLoadMargin(), -ocp::kInfinity, 0.0});
+  p.path_constraints.push_back({nx + y.speedRatio(), pt.torque_converter.phiMin(), pt.torque_converter.phiMax(), true});
+  for (int l = 0; l < y.L; ++l) {
+    const double cap = box.elements[g.locked()[l]].capacity;
+    p.path_constraints.push_back({nx + y.reactionTorque(l), -cap, cap});
+  }
+  p.x_initial = Eigen::VectorXd::Constant(nx, std::numeric_limits<double>::quiet_NaN());
+  p.x_final = end_.state;
+  if (objective == ShiftObjective::MinJerk) {
+    // min A compares shifts over the same horizon: a fixed one (a longer settle would always
+    // have less jerk).
+    p.integrand = {{nx + y.jerk(), 1.0}};
+    p.t_final_lower = p.t_final_upper = settle > 0.0 ? settle : settle_horizon_;
+  } else {
+    // min T minimises the synchronisation time; the settle phase takes what it needs, and a
+    // tie-break makes that as short as it can be without trading sync time for it.
+    p.time_weight = kSettleTieBreak;
+    p.t_final_lower = durationLower();
+    p.t_final_upper = settleUpper();
+  }
+  p.x_scale = end_.state.cwiseAbs().cwiseMax(1e-6);
+  for (int i = 0; i < nx; ++i)
+    if (!(p.x_scale[i] > 1e-6)) p.x_scale[i] = 1.0;
+  p.u_scale = Eigen::VectorXd::Constant(1, pt.engine.fuelMax() / 3.0);
+  p.t_scale = settle_horizon_;
+  return p;
+}
+
+ocp::LinearJunction ShiftProblem::synchronisation() const {
+  // At the switch every on-coming slip is zero (rows of the slips' constant state gradient) and
+  // the target gear's state takes the inertia phase's: x_gear = P·x_shift, with P read off
+  // stateFromBodySpeeds, which is linear in the speeds (w = G·q in the inertia phase).
+  const PowertrainDynamics& m = *model_;
+  const PowertrainDynamics& g = *target_model_;
+  const int nx = m.nx(), n_off = static_cast<int>(shift_.off_going.size()), s = m.state().s;
+  PowertrainDynamicsData data = m.createData();
+  m.calcDiff(data, x_initial_, u_initial_, TableBounds::Extend);
+  Eigen::MatrixXd slips(s - n_off, nx);
+  for (int k = n_off; k < s; ++k) slips.row(k - n_off) = data.jacobian.row(nx + m.outputs().slip(k)).head(nx);
+  ocp::LinearJunction junction = ocp::endCondition(slips, Eigen::VectorXd::Zero(s - n_off), g.nx());
+  Eigen::MatrixXd P(g.nx(), nx);
+  for (int j = 0; j < nx; ++j) {
+    const Eigen::VectorXd e = Eigen::VectorXd::Unit(nx, j);
+    const Eigen::VectorXd speeds = m.speedMap() * e.segment(1, m.state().d);
+    P.col(j) = g.stateFromBodySpeeds(e[StateLayout::engineSpeed()], speeds, e[m.state().torsion()], e[m.state().wheelSpeed()]);
+  }
+  return junction.append(ocp::stateMap(P, Eigen::VectorXd::Zero(g.nx())));
+}
+
+ocp::MultiPhaseProblem ShiftProblem::syncEnded(ShiftObjective objective, double duration, double longest,
+                                               const ocp::MultipleShootingOptions& inertia,
+                                               const ocp::MultipleShootingOptions& settle_options, double settle) const {
+  ocp::MultiPhaseProblem problem;
+  ocp::OcpProblem first = ocp(objective, duration, longest);
+  first.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
+  if (first.freeFinalTime()) {
+    // Synchronisation alone can be much faster than the whole shift (the turbine is light and
+    // the converter lets the engine lag): its lower bound comes from its own time scale.
+    first.t_final_lower = std::min(sync_scale_, time_scale_) / kDurationRange;
+    first.t_scale = std::min(sync_scale_, time_scale_);
+  }
+  problem.objective_scale = first.objective_scale;
+  problem.phases.push_back({std::move(first), inertia});
+  problem.phases.push_back({settlePhase(objective, settle), settle_options});
+  problem.junctions.push_back(synchronisation());
+  return problem;
+}
+
+ocp::GridTrajectory ShiftProblem::settleGuess(int intervals) const {
+  ocp::GridTrajectory g;
+  g.X = end_.state.replicate(1, intervals + 1);
+  g.U = Eigen::MatrixXd::Constant(1, intervals, end_.fuel);
+  g.t_final = settle_horizon_;
+  return g;
+}
+
+double ShiftProblem::largestSafeStep(double duration) const {
+  const double radians = std::max(duration, 0.0) * fastest_mode_;
+  const double theta = radians > 0.0 ? std::pow(144.0 * kModeAmplitudeError / radians, 0.2) : kSafeStepTimesRate;
+  return std::min(kSafeStepTimesRate, theta) / fastest_mode_;
+}
+
+double ShiftProblem::longestResolvedDuration(int steps) const {
+  const double n = steps;
+  const double radians = std::min(n * kSafeStepTimesRate, std::pow(std::pow(n, 5) * 144.0 * kModeAmplitudeError, 1.0 / 6.0));
+  return radians / fastest_mode_;
+}
+
+Eigen::VectorXd ShiftProblem::stateScale() const {
+  Eigen::VectorXd scale = x_initial_.cwiseAbs().cwiseMax(x_final_.cwiseAbs());
+  for (Eigen::Index i = 0; i < scale.size(); ++i)
+    if (!(scale[i] > 1e-6)) scale[i] = 1.0;
+  return scale;
+}
+
+std::string ShiftProblem::label() const {
+  const Gearbox& box = powertrain_->gearbox;
+  return box.gears[shift_.from].name + "-" + box.gears[shift_.to].name;
+}
+
+ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, double longest) const {
+  const PowertrainDynamics& m = *model_;
+  const Powertrain& pt = *powertrain_;
+  const Gearbox& box = pt.gearbox;
+  const int nx = m.nx(), s = m.state().s;
+  const OutputLayout& y = m.outputs();
+  ocp::OcpProblem p;
+  p.stage = std::make_shared<ShiftStageFunction>(model_);
+  p.x_lower = Eigen::VectorXd::Constant(nx, -ocp::kInfinity);
+  p.x_upper = Eigen::VectorXd::Constant(nx, ocp::kInfinity);
+  p.x_lower[StateLayout::engineSpeed()] = pt.engine.speedMin();
+  p.x_upper[StateLayout::engineSpeed()] = pt.engine.speedMax();
+  p.u_lower = Eigen::VectorXd::Zero(m.nu());
+  p.u_upper = Eigen::VectorXd::Zero(m.nu());
+  p.u_upper[0] = pt.engine.fuelMax();
+  std::vector<double> capacity(s);
+  for (int k = 0; k < s; ++k) {
+    capacity[k] = box.elements[m.slipping()[k]].capacity;
+    // sigma·tau <= 0
+    p.u_lower[1 + k] = sigma_[k] > 0 ? -capacity[k] : 0.0;
+    p.u_upper[1 + k] = sigma_[k] > 0 ? 0.0 : capacity[k];
+  }
+  const int n = nx;  // offset of the outputs in h
+  p.path_constraints.push_back({n + y.fullLoadMargin(), -ocp::kInfinity, 0.0});
+  // The speed ratio and the slips are functions of the speeds alone (state_only).
+  p.path_constraints.push_back({n + y.speedRatio(), pt.torque_converter.phiMin(), pt.torque_converter.phiMax(), true});
+  for (int l = 0; l < y.L; ++l) {
+    const double cap = box.elements[m.locked()[l]].capacity;
+    p.path_constraints.push_back({n + y.reactionTorque(l), -cap, cap});
+  }
+  for (int k = 0; k < s; ++k)
+    p.path_constraints.push_back(sigma_[k] > 0 ? ocp::OutputBound{n + y.slip(k), 0.0, ocp::kInfinity, true}
+                                               : ocp::OutputBound{n + y.slip(k), -ocp::kInfinity, 0.0, true});
+  p.x_initial = x_initial_;
+  p.x_final = x_final_;
+
+  switch (objective) {
+    case ShiftObjective::MinTime:
+      p.time_weight = 1.0;
+      p.t_final_lower = durationLower();
+      p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
+      // A shift lasts tenths of a second: scaled up, the duration's gradient weighs against the
+      // constraints' as much as the dynamics do. Measured over the 40 min-T runs of the sweep
+      // (N = 50): 1874 iterations in all with 1, 2118 with 3, 1995 with 10; but with 1 the 1-2
+      // solve took 267 iterations at N = 200, with 10 it took 23–71 for every N from 25 to 800.
+      p.objective_scale = 10.0;
+      break;
+    case ShiftObjective::MinJerk:
+      p.integrand = {{n + y.jerk(), 1.0}};
+      p.t_final_lower = p.t_final_upper = duration;
+      break;
+    case ShiftObjective::ZeroJerk:
+      p.time_weight = 1.0;
+      p.t_final_lower = durationLower();
+      p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
+      p.interior_node_constraints = {{n + y.acceleration(), 0.0, 0.0}};
+      break;
+  }
+  // Typical magnitudes: the states' sizes at the two ends, a quarter of each torque capacity.
+  p.x_scale = stateScale();
+  p.u_scale = Eigen::VectorXd::Ones(m.nu());
+  p.u_scale[0] = pt.engine.fuelMax() / 3.0;
+  for (int k = 0; k < s; ++k) p.u_scale[1 + k] = capacity[k] / 4.0;
+  p.t_scale = time_scale_;
+  return p;
+}
+
+ocp::GridTrajectory ShiftProblem::linearGuess(int intervals, double t_final) const {
+  ocp::GridTrajectory g;
+  g.X.resize(model_->nx(), intervals + 1);
+  g.U.resize(model_->nu(), intervals);
+  for (int k = 0; k <= intervals; ++k) {
+    const double a = static_cast<double>(k) / intervals;
+    g.X.col(k) = (1.0 - a) * x_initial_ + a * x_final_;
+  }
+  for (int k = 0; k < intervals; ++k) {
+    const double a = (k + 0.5) / intervals;
+    g.U.col(k) = (1.0 - a) * u_initial_ + a * u_final_;
+  }
+  g.t_final = t_final;
+  return g;
+}
+
+}  // namespace atshift

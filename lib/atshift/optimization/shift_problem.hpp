@@ -1,0 +1,165 @@
+#pragma once
+// The optimal-control problem of a shift's inertia phase (docs/model.md §13–§16, the paper's (26)),
+// built for any upshift of any powertrain file.
+//
+//   state   x = [w_e, q, x_flex, w_w] and controls u = [u_f, tau_off..., tau_on...] of the
+//           shift phase's PowertrainDynamics
+//   x(0)    the steady operating point of the lower gear, mapped into the phase's coordinates
+//   x(t_f)  the steady operating point of the higher gear at the same vehicle speed (its
+//           on-coming slip is zero)
+//   ends    nothing on the first and last interval's controls: the end states are steady
+//           under their holding controls, applied before t = 0 and after t_f, and the controls
+//           may jump at both ends (docs/model.md §14; stationarity rows there would idle the two end
+//           intervals and inflate min T by N/(N−2))
+//   bounds  u_f in [0, fuel_max]; |tau| <= capacity; engine speed in its range
+//   path    T_i − T_fr <= T_e,max(w_e); phi in the converter table; |reaction| <= capacity of
+//           every locked element; dissipation in known slip directions on every interval:
+//               sigma·slip >= 0  and  sigma·tau <= 0  (simple bounds)
+//           with sigma the sign of the on-coming slip at the start and of the off-going slip in
+//           the target gear, so that tau·slip <= 0 wherever they hold. The state-only ones (phi,
+//           the slips) hold at every RK4 step, not only at the nodes (multiple_shooting.hpp).
+//           There is no exception at the ends: an off-going element's holding torque in the
+//           first interval, or an on-coming element's in the last one, would have the sign of
+//           a motor while its slip is not zero.
+//   duration  the problem's own time scale T_s (timeScale(): the inertia phase closed at full
+//           on-coming capacity, or the engine's way to its target speed, whichever is longer)
+//           sets the initial guess and the bounds [T_s/kDurationRange, T_s·kDurationRange]; a
+//           solution on either bound is reported as such, not as an optimum.
+//   step    the RK4 step must resolve the fastest mode of the phase, |lambda|max of df/dx at the
+//           two ends (the drive shaft's, typically): h·|lambda|max <= kSafeStepTimesRate, well
+//           inside RK4's stability limit of 2.8 (docs/model.md §16), and small enough that the mode
+//           keeps its amplitude over the whole duration. On an oscillation, RK4's step
+//           multiplies the amplitude by |R(i·theta)| = sqrt(1 − theta^6/72 + theta^8/576),
+//           theta = h·|lambda|, a loss of about theta^6/144 per step; over t·|lambda| radians
+//           (t·|lambda|/theta steps) that is t·|lambda|·theta^5/144 <= kModeAmplitudeError:
+//               theta <= min(kSafeStepTimesRate, (144·kModeAmplitudeError / (t·|lambda|))^(1/5)).
+//           The jerk integral goes with the amplitude squared: one step size for all durations
+//           (theta = 1 at a stiff shaft's 107 radians over 1-2) lost half the amplitude and 12 %
+//           of the jerk against twice the steps.
+//   objectives  min-time: t_f; min-jerk: ∫(da/dt)² dt at a fixed t_f; zero-jerk: t_f with a = 0
+//           at the interior nodes (the shortest shift without jerk).
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "atshift/gearbox/gear_table.hpp"
+#include "atshift/ocp/multi_phase_problem.hpp"
+#include "atshift/ocp/multiple_shooting.hpp"
+#include "atshift/ocp/ocp_problem.hpp"
+#include "atshift/powertrain/operating_point.hpp"
+#include "atshift/powertrain/powertrain.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
+
+namespace atshift {
+
+enum class ShiftObjective { MinTime, MinJerk, ZeroJerk };
+const char* toString(ShiftObjective objective);
+
+class ShiftProblem {
+ public:
+  /// Throws NoSteadyOperatingPoint (operating_point.hpp) when either steady point does not
+  /// exist, and DomainError when an element of the shift cannot slip.
+  ShiftProblem(const Powertrain& powertrain, const Upshift& shift, double speed_kmh, double grade_percent = 0.0);
+
+  const Powertrain& powertrain() const { return *powertrain_; }
+  const Upshift& shift() const { return shift_; }
+  const PowertrainDynamics& model() const { return *model_; }
+  std::shared_ptr<const PowertrainDynamics> sharedModel() const { return model_; }
+  const OperatingPoint& start() const { return start_; }
+  const OperatingPoint& end() const { return end_; }
+  const Eigen::VectorXd& initialState() const { return x_initial_; }
+  const Eigen::VectorXd& finalState() const { return x_final_; }
+  /// Steady controls at the two ends: [u_f, tau...] holding each gear.
+  const Eigen::VectorXd& initialControl() const { return u_initial_; }
+  const Eigen::VectorXd& finalControl() const { return u_final_; }
+  /// sigma per slipping element (model().slipping() order).
+  const std::vector<double>& slipSigns() const { return sigma_; }
+  /// The shift's own time scale [s] (see the header): the initial guess of the duration and
+  /// the centre of its bounds.
+  double timeScale() const { return time_scale_; }
+  double durationLower() const { return time_scale_ / kDurationRange; }
+  double durationUpper() const { return time_scale_ * kDurationRange; }
+  /// |lambda|max of df/dx at the two ends [1/s].
+  double fastestMode() const { return fastest_mode_; }
+  /// The largest RK4 step that resolves the fastest mode over a phase of this duration [s]
+  /// (the step rule of the header).
+  double largestSafeStep(double duration) const;
+  /// The longest duration that this many RK4 steps resolve [s]: the inverse of the step rule,
+  /// t·|lambda| = min(steps·kSafeStepTimesRate, (steps^5·144·kModeAmplitudeError)^(1/6)).
+  double longestResolvedDuration(int steps) const;
+  /// The longest settle phase (--end sync, min T): kDurationRange time constants of the target
+  /// gear's slowest decaying mode at its steady point, or durationUpper() if that is longer.
+  double settleUpper() const { return settle_upper_; }
+  /// Typical magnitude of each state of the inertia phase: its larger size at the two ends (1
+  /// where both are zero).
+  Eigen::VectorXd stateScale() const;
+  static constexpr double kDurationRange = 20.0;
+  /// h·|lambda|max at the largest safe step. RK4 is stable up to 2.79 (real) and 2.83
+  /// (imaginary); at 1 it damps an undamped oscillation by 0.6 % per step and shifts its phase
+  /// by 0.8 %, so a shaft mode keeps its shape over a shift.
+  static constexpr double kSafeStepTimesRate = 1.0;
+  /// The fastest mode's relative amplitude error over a phase (about twice that in its jerk).
+  static constexpr double kModeAmplitudeError = 1e-2;
+  double speedKmh() const { return speed_kmh_; }
+  double gradePercent() const { return grade_percent_; }
+  std::string label() const;
+
+  /// The shift ended at synchronisation (`--end sync`): phase 0 the inertia phase of ocp()
+  /// with a free end, joined at the switch by synchronisation() to phase 1, settlePhase(): the
+  /// target gear locked for settleHorizon() seconds, to its steady point. `duration` fixes the
+  /// synchronisation time for MinJerk; a min T minimises it.
+  /// `settle` fixes the settle phase's duration for MinJerk (0: settleHorizon()).
+  ocp::MultiPhaseProblem syncEnded(ShiftObjective objective, double duration, double longest,
+                                   const ocp::MultipleShootingOptions& inertia,
+                                   const ocp::MultipleShootingOptions& settle_options, double settle = 0.0) const;
+  /// The target gear locked, its reactions within capacity, fuel the control, ending at its
+  /// steady point; MinJerk counts its jerk over a fixed `settle` (0: settleHorizon()).
+  ocp::OcpProblem settlePhase(ShiftObjective objective, double settle = 0.0) const;
+  /// At the switch: every on-coming slip zero, and the target gear's state mapped from the
+  /// inertia phase's (rows A·x_shift + B·x_gear = 0).
+  ocp::LinearJunction synchronisation() const;
+  /// The settle phase's guess: at the target steady point throughout.
+  ocp::GridTrajectory settleGuess(int intervals) const;
+  /// How long the target gear is given to settle after synchronisation in min A [s]: fixed, so
+  /// that min A compares shifts over the same horizon. When given (setSettleHorizon), as
+  /// given; otherwise the optimiser uses the settle duration of the min T it starts from, and
+  /// this default (the shift's time scale) only without one. In min T the settle phase is free
+  /// within its bounds, weighted by kSettleTieBreak behind the synchronisation time.
+  static constexpr double kSettleTieBreak = 1e-5;
+  double settleHorizon() const { return settle_horizon_; }
+  void setSettleHorizon(double seconds) {
+    settle_horizon_ = seconds;
+    settle_horizon_given_ = true;
+  }
+  /// Whether setSettleHorizon() was called (a given horizon is used for min A as it is).
+  bool settleHorizonGiven() const { return settle_horizon_given_; }
+  /// The inertia phase's own time scale: each on-coming slip closed at full capacity [s].
+  double syncScale() const { return sync_scale_; }
+  const PowertrainDynamics& targetModel() const { return *target_model_; }
+
+  /// The OCP for an objective; `duration` fixes t_f for MinJerk (ignored otherwise);
+  /// `longest` is a free duration's upper bound where the caller knows better than
+  /// durationUpper(): a step limit of the integrator below it, or the duration of a shift
+  /// already found feasible above it (ShiftOptimizer::minTime's homotopy).
+  ocp::OcpProblem ocp(ShiftObjective objective, double duration = 0.0, double longest = ocp::kInfinity) const;
+  /// States interpolated linearly between the end points, controls between the end controls.
+  ocp::GridTrajectory linearGuess(int intervals, double t_final) const;
+
+ private:
+  const Powertrain* powertrain_;
+  Upshift shift_;
+  double speed_kmh_, grade_percent_;
+  std::shared_ptr<const PowertrainDynamics> model_;
+  OperatingPoint start_, end_;
+  Eigen::VectorXd x_initial_, x_final_, u_initial_, u_final_;
+  std::vector<double> sigma_;
+  std::shared_ptr<const PowertrainDynamics> target_model_;  // gear `to`, locked
+  double time_scale_ = 0.0, fastest_mode_ = 0.0, settle_horizon_ = 0.0, settle_upper_ = 0.0;
+  bool settle_horizon_given_ = false;
+  double sync_scale_ = 0.0;
+  double estimateTimeScale();
+};
+
+}  // namespace atshift

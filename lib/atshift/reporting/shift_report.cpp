@@ -1,0 +1,163 @@
+#include "atshift/reporting/shift_report.hpp"
+
+#include <cstdio>
+
+#include "atshift/io/atomic_file.hpp"
+#include "atshift/reporting/gnuplot_plot.hpp"
+
+namespace atshift {
+namespace {
+
+struct Column {
+  std::string name;
+  enum Source { State, Control, Output } source;
+  int index;
+};
+
+std::vector<Column> trajectoryColumns(const ShiftProblem& problem) {
+  const PowertrainDynamics& m = problem.model();
+  const Gearbox& box = problem.powertrain().gearbox;
+  const OutputLayout& y = m.outputs();
+  std::vector<Column> c;
+  c.push_back({"w_e", Column::State, 0});
+  for (int k = 0; k < m.state().d; ++k) c.push_back({"q_" + box.bodies[m.coordinateBodies()[k]].name, Column::State, 1 + k});
+  c.push_back({"x_flex", Column::State, m.state().torsion()});
+  c.push_back({"w_w", Column::State, m.state().wheelSpeed()});
+  c.push_back({"u_f", Column::Control, 0});
+  for (int k = 0; k < m.state().s; ++k) c.push_back({"tau_" + box.elements[m.slipping()[k]].name, Column::Control, 1 + k});
+  c.push_back({"w_in", Column::Output, y.bodySpeed(box.input)});
+  c.push_back({"w_out", Column::Output, y.bodySpeed(box.output)});
+  c.push_back({"T_t", Column::Output, y.turbineTorque()});
+  c.push_back({"T_p", Column::Output, y.pumpTorque()});
+  c.push_back({"phi", Column::Output, y.speedRatio()});
+  c.push_back({"T_engine", Column::Output, y.engineNetTorque()});
+  c.push_back({"full_load_margin", Column::Output, y.fullLoadMargin()});
+  c.push_back({"T_w", Column::Output, y.wheelTorque()});
+  for (int l = 0; l < y.L; ++l) c.push_back({"reaction_" + box.elements[m.locked()[l]].name, Column::Output, y.reactionTorque(l)});
+  for (int k = 0; k < y.s; ++k) c.push_back({"slip_" + box.elements[m.slipping()[k]].name, Column::Output, y.slip(k)});
+  for (int k = 0; k < y.s; ++k) c.push_back({"P_" + box.elements[m.slipping()[k]].name, Column::Output, y.dissipatedPower(k)});
+  c.push_back({"a", Column::Output, y.acceleration()});
+  c.push_back({"da_dt", Column::Output, y.jerk()});
+  for (int i = 0; i < box.numBodies(); ++i) c.push_back({"w_" + box.bodies[i].name, Column::Output, y.bodySpeed(i)});
+  return c;
+}
+
+int columnNumber(const std::vector<Column>& columns, const std::string& name) {
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i].name == name) return static_cast<int>(i) + 2;  // 1-based, after t
+  return -1;
+}
+
+}  // namespace
+
+void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& problem, const ShiftSolution& solution) {
+  const std::vector<Column> columns = trajectoryColumns(problem);
+  const SampledTrajectory& tr = solution.trajectory;
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << "t";
+    for (const Column& c : columns) out << ',' << c.name;
+    out << '\n';
+    char cell[32];
+    for (std::size_t k = 0; k < tr.t.size(); ++k) {
+      std::snprintf(cell, sizeof cell, "%.10g", tr.t[k]);
+      out << cell;
+      for (const Column& c : columns) {
+        const double v = c.source == Column::State ? tr.x(c.index, k) : c.source == Column::Control ? tr.u(c.index, k) : tr.y(c.index, k);
+        std::snprintf(cell, sizeof cell, ",%.10g", v);
+        out << cell;
+      }
+      out << '\n';
+    }
+  });
+}
+
+void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& s, const ShiftSolveOptions& options) {
+  const PowertrainDynamics& m = problem.model();
+  const Gearbox& box = problem.powertrain().gearbox;
+  json.beginObject();
+  json.key("shift").value(problem.label()).key("speed_kmh").value(problem.speedKmh()).key("grade_percent").value(problem.gradePercent());
+  json.key("objective").value(toString(s.objective));
+  json.key("status").value(ocp::toString(s.solver.status)).key("converged").value(s.converged());
+  json.key("objective_value").value(s.solver.objective);
+  json.key("shift_duration_s").value(s.duration);
+  json.key("end").value(toString(options.end));
+  if (options.end == ShiftEnd::Sync) json.key("settle_duration_s").value(s.settle_grid.t_final);
+  json.key("sync_time_s").value(s.sync_time).key("settling_time_s").value(s.settling_time);
+  json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
+  json.key("jerk_integral").value(s.jerk_integral);
+  if (options.end == ShiftEnd::Sync) json.key("settle_jerk_integral").value(s.settle_jerk_integral);
+  json.key("energy_dissipated_J").beginObject();
+  for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.dissipated_energy[k]);
+  json.endObject().key("replay").beginObject().key("negative_dissipation_J").beginObject();
+  for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.replay_negative_dissipation[k]);
+  json.endObject().key("worst_negative_fraction").value(s.worstNegativeDissipationFraction());
+  json.key("node_state_error").value(s.replay_state_error);
+  if (!s.replay_message.empty()) json.key("message").value(s.replay_message);
+  json.endObject().key("peak_reaction_torque_Nm").beginObject();
+  for (int l = 0; l < m.outputs().L; ++l) json.key(box.elements[m.locked()[l]].name).value(s.peak_reaction[l]);
+  json.endObject();
+  json.key("ipopt_iterations").value(s.solver.iterations).key("attempts").value(s.attempts).key("solve_wall_time_s").value(s.solver.wall_time);
+  json.key("callback_time_s").value(s.solver.callback_time).key("constraint_violation").value(s.solver.constraint_violation);
+  json.key("intervals").value(options.intervals).key("substeps").value(s.substeps);
+  json.key("substeps_chosen").value(options.substeps == 0);
+  if (!s.message.empty()) json.key("message").value(s.message);
+  json.endObject();
+}
+
+void writeFrontCsv(const std::string& path, const TradeOffFront& front) {
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << "point,duration_s,jerk_integral,status,compromise\n";
+    for (std::size_t i = 0; i < front.points.size(); ++i) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%zu,%.10g,%.10g,%s,%d\n", i, front.points[i].duration, front.points[i].jerk_integral,
+                    ocp::toString(front.points[i].solver.status), static_cast<int>(i) == front.compromise ? 1 : 0);
+      out << line;
+    }
+  });
+}
+
+std::vector<std::string> plotShiftSolutions(const std::string& prefix, const ShiftProblem& problem,
+                                            const std::vector<std::string>& csv, const std::vector<std::string>& labels,
+                                            const std::vector<PlotMarker>& markers) {
+  const std::vector<Column> columns = trajectoryColumns(problem);
+  const PowertrainDynamics& m = problem.model();
+  const Gearbox& box = problem.powertrain().gearbox;
+  auto panel = [&](const std::string& y_label, const std::vector<std::string>& names) {
+    PlotPanel p;
+    p.y_label = y_label;
+    for (std::size_t f = 0; f < csv.size(); ++f)
+      for (const std::string& name : names)
+        p.series.push_back({csv[f], 1, columnNumber(columns, name), name + (labels[f].empty() ? "" : " (" + labels[f] + ")"),
+                            name.rfind("u_", 0) == 0 || name.rfind("tau_", 0) == 0 ? "steps" : "lines", ""});
+    return p;
+  };
+  std::vector<std::string> taus;
+  for (int k = 0; k < m.state().s; ++k) taus.push_back("tau_" + box.elements[m.slipping()[k]].name);
+  const std::string title = problem.powertrain().name + ", " + problem.label() + " upshift at " +
+                            JsonWriter::number(problem.speedKmh()) + " km/h";
+  std::vector<std::string> written;
+  const std::vector<std::pair<std::string, std::vector<PlotPanel>>> plots{
+      {"controls.png", {panel("fuel u_f [mg]", {"u_f"}), panel("element torque [N m]", taus)}},
+      {"states.png",
+       {panel("speed [rad/s]", {"w_e", "w_in", "w_out"}), panel("shaft torsion [rad]", {"x_flex"}), panel("wheel speed [rad/s]", {"w_w"})}},
+      {"torque_acceleration.png",
+       {panel("transmission input torque T_t [N m]", {"T_t"}), panel("vehicle a = dw_w/dt [rad/s^2]", {"a"})}}};
+  for (const auto& [name, panels] : plots) {
+    PlotSpec spec{prefix + name, title, "time [s]", panels, markers};
+    if (renderPlot(spec)) written.push_back(spec.png);
+  }
+  return written;
+}
+
+bool plotFront(const std::string& png, const std::string& front_csv, const std::string& title) {
+  PlotSpec spec{png, title, "shift duration [s]",
+                {{"jerk integral A = int (da/dt)^2 dt",
+                  {{front_csv, 2, 3, "min-jerk front", "linespoints", ""},
+                   {front_csv, 2, 3, "compromise", "points pt 7 ps 2", "$5==1?$3:1/0"}},
+                  true}},
+                {}};
+  spec.height_per_panel = 450;
+  return renderPlot(spec);
+}
+
+}  // namespace atshift

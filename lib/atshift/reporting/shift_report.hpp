@@ -1,0 +1,32 @@
+#pragma once
+// Writing shift solutions for users: trajectory CSV, summary JSON and PNG plots like the
+// paper's Figures 6–11 (controls; states with w_in and w_out; input torque and vehicle
+// acceleration; the time/jerk front). Every file is written to a temporary name and renamed.
+
+#include <string>
+#include <vector>
+
+#include "atshift/reporting/gnuplot_plot.hpp"
+#include "atshift/io/json_writer.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
+
+namespace atshift {
+
+void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& problem, const ShiftSolution& solution);
+/// The summary object of one solution (status, objective, duration, jerk, energies, peaks,
+/// iterations, timings, N, M), written as the current JSON value.
+void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& solution,
+                       const ShiftSolveOptions& options);
+void writeFrontCsv(const std::string& path, const TradeOffFront& front);
+
+/// Plots of one or several solutions (overlaid, labelled), written as
+/// <prefix>controls.png, <prefix>states.png, <prefix>torque_acceleration.png. `csv` are the
+/// trajectory files of the solutions; `markers` are events drawn on every panel (the
+/// synchronisation times). Returns the files written (none without gnuplot).
+std::vector<std::string> plotShiftSolutions(const std::string& prefix, const ShiftProblem& problem,
+                                            const std::vector<std::string>& csv, const std::vector<std::string>& labels,
+                                            const std::vector<PlotMarker>& markers = {});
+/// <path> (PNG) of the front: jerk integral against duration, compromise marked.
+bool plotFront(const std::string& png, const std::string& front_csv, const std::string& title);
+
+}  // namespace atshift

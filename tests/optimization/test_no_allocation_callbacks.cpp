@@ -1,0 +1,45 @@
+// "Hot paths allocate nothing": the NLP callbacks Ipopt calls every iteration (objective,
+// gradient, constraints, Jacobian, Hessian of the Lagrangian) on a real shift problem, with a
+// counting global operator new for this test executable.
+#include <gtest/gtest.h>
+
+
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_problem.hpp"
+#include "support/allocation_counter.hpp"
+#include "support/test_paths.hpp"
+
+
+namespace atshift {
+namespace {
+
+TEST(NoAllocation, NlpCallbacksOfAShiftProblem) {
+  const Powertrain pt = loadPowertrain(testing::referencePowertrain());
+  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
+  for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk, ShiftObjective::ZeroJerk}) {
+    const ShiftProblem problem(pt, *table.findUpshift(pt.gearbox, "1", "2"), 6.0);
+    ocp::MultipleShooting nlp(problem.ocp(objective, 0.25), {20, 4});
+    Eigen::VectorXd w = nlp.pack(problem.linearGuess(20, 0.25));
+    Eigen::VectorXd grad(nlp.numVariables()), g(nlp.numConstraints()), jac(nlp.jacobianRows().size()),
+        hess(nlp.hessianRows().size()), lambda = Eigen::VectorXd::Ones(nlp.numConstraints());
+    double sink = nlp.objective(w);  // first call: every buffer exists afterwards
+    const long before = testing::heapAllocations();
+    for (int k = 0; k < 3; ++k) {
+      w[nlp.timeIndex()] += 1e-3;  // a new point each time: no cache hit
+      sink += nlp.objective(w);
+      nlp.objectiveGradient(w, grad);
+      nlp.constraints(w, g);
+      nlp.jacobianValues(w, jac);
+      nlp.hessianValues(w, 1.0, lambda, hess);
+    }
+    EXPECT_EQ(testing::heapAllocations() - before, 0) << toString(objective) << ": callbacks allocated";
+    EXPECT_TRUE(std::isfinite(sink + grad.sum() + g.sum() + jac.sum() + hess.sum()));
+  }
+  const long probe = testing::heapAllocations();
+  auto* p = new std::vector<double>(3);
+  EXPECT_GT(testing::heapAllocations(), probe);  // the counter works
+  delete p;
+}
+
+}  // namespace
+}  // namespace atshift

@@ -1,0 +1,48 @@
+// The NLP handed to Ipopt for real shift problems: gradient, Jacobian and Hessian of the
+// Lagrangian against finite differences, for a one-element swap (1-2) and a two-element swap
+// (2-3), with every objective (min T, min A, zero jerk), at a perturbed guess.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_problem.hpp"
+#include "support/nlp_finite_difference.hpp"
+#include "support/test_paths.hpp"
+
+namespace atshift {
+namespace {
+
+TEST(ShiftNlpDerivatives, ExactDerivativesMatchFiniteDifferences) {
+  const Powertrain pt = loadPowertrain(testing::referencePowertrain());
+  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
+  std::mt19937 generator(99);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{{"1", "2"}, {"2", "3"}}) {
+    const ShiftProblem problem(pt, *table.findUpshift(pt.gearbox, from, to), 6.0);
+    for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk, ShiftObjective::ZeroJerk}) {
+      SCOPED_TRACE(from + "-" + to + " " + toString(objective));
+      ocp::MultipleShooting nlp(problem.ocp(objective, 0.25), {3, 2});
+      ocp::GridTrajectory guess = problem.linearGuess(3, 0.25);
+      // Perturb states and controls by a few per cent of their scale so that every term is active.
+      for (int k = 0; k < guess.X.cols(); ++k)
+        for (int i = 0; i < guess.X.rows(); ++i) guess.X(i, k) *= 1.0 + 0.02 * uniform(generator);
+      for (int k = 0; k < guess.U.cols(); ++k)
+        for (int i = 0; i < guess.U.rows(); ++i) guess.U(i, k) += (i == 0 ? 5.0 : 300.0) * uniform(generator);
+      const Eigen::VectorXd w = nlp.pack(guess);
+      Eigen::VectorXd lambda(nlp.numConstraints());
+      for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
+      // Steps relative to each state's and control's size over the grid (x_flex ~ 0.01 beside
+      // w_e ~ 150 and tau ~ 1000).
+      const Eigen::VectorXd scales = testing::gridScales(nlp, guess);
+      testing::DifferenceChecker first("gradient and Jacobian"), second("Hessian of the Lagrangian");
+      testing::checkGradientAndJacobian(first, nlp, w, scales);
+      testing::checkHessian(second, nlp, w, 0.7, lambda, scales);
+      EXPECT_TRUE(first.notVacuous());
+      EXPECT_TRUE(second.notVacuous());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace atshift

@@ -1,0 +1,197 @@
+// Honest discretisation of the shift optimum: its piecewise-constant controls, integrated from
+// x_0 by an integrator independent of the NLP's RK4 and of the library's simulator (the
+// adaptive Dormand–Prince 5(4) of support/dormand_prince.hpp on the phase model's f), landing
+// exactly on every node time and never reset to the grid, reproduce the optimal states at
+// EVERY node; and the shift's constraints hold along the whole re-simulation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
+#include "support/dormand_prince.hpp"
+#include "support/test_paths.hpp"
+
+namespace atshift {
+namespace {
+
+TEST(DormandPrince, LandsOnTheRequestedTimesAndMatchesADampedOscillator) {
+  // x'' + 2·zeta·omega·x' + omega²·x = 0, x(0) = 1, x'(0) = 0: closed form below. omega and
+  // the horizon span ~100 steps of the tolerance asked for.
+  const double omega = 300.0, zeta = 0.05, wd = omega * std::sqrt(1 - zeta * zeta);
+  const auto exact = [&](double t) {
+    const double e = std::exp(-zeta * omega * t);
+    return Eigen::Vector2d(e * (std::cos(wd * t) + zeta * omega / wd * std::sin(wd * t)),
+                           -e * omega * omega / wd * std::sin(wd * t));
+  };
+  const auto f = [&](const Eigen::VectorXd& x) {
+    return Eigen::VectorXd(Eigen::Vector2d(x[1], -2 * zeta * omega * x[1] - omega * omega * x[0]));
+  };
+  testing::DormandPrinceOptions options;
+  options.relative_tolerance = 1e-10;
+  options.absolute_tolerance = Eigen::Vector2d(1e-10, 1e-10 * omega);
+  testing::DormandPrinceStats stats;
+  Eigen::VectorXd x = Eigen::Vector2d(1.0, 0.0);
+  double worst = 0.0;
+  const int nodes = 37;
+  for (int k = 0; k < nodes; ++k) {
+    const double t0 = 0.1 * k / nodes, t1 = 0.1 * (k + 1) / nodes;
+    double last_t = t0;
+    x = testing::integrateDormandPrince(f, x, t0, t1, options, [&](double t, const Eigen::VectorXd&) { last_t = t; }, &stats);
+    EXPECT_EQ(last_t, t1);
+    const Eigen::Vector2d e = exact(t1);
+    worst = std::max(worst, std::max(std::abs(x[0] - e[0]), std::abs(x[1] - e[1]) / omega));
+  }
+  EXPECT_LT(worst, 1e-8);
+  EXPECT_GT(stats.accepted, 3 * nodes);  // the step control works, it does not take one step per node
+}
+
+class ShiftResimulationTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    powertrain = new Powertrain(loadPowertrain(testing::referencePowertrain()));
+    table = new GearTable(buildGearTable(powertrain->gearbox, assembleGearbox(powertrain->gearbox)));
+  }
+  static void TearDownTestSuite() {
+    delete table;
+    delete powertrain;
+  }
+  static const Upshift& shift(const std::string& from, const std::string& to) {
+    return *table->findUpshift(powertrain->gearbox, from, to);
+  }
+  static Powertrain* powertrain;
+  static GearTable* table;
+};
+Powertrain* ShiftResimulationTest::powertrain = nullptr;
+GearTable* ShiftResimulationTest::table = nullptr;
+
+// Tolerance of the node comparison, relative to each state's largest |value| over the grid.
+// The grid's states carry the NLP's discretisation error (RK4, 4 steps per interval of
+// 2.2–4.9 ms), which accumulates along the shift; the re-simulation's own error is checked to
+// be below 1e-8 (rtol 1e-10 against 1e-12). Measured worst nodes: 9.7e-8 (1-2 min T),
+// 2.3e-7 (1-2 min A), 2.0e-9 (4-5 min T). For scale (measured by perturbing this test): a time
+// grid 1e-4 too long moves the worst node to 3–5e-5, one interval given its neighbour's
+// controls to 5e-4–9e-3.
+constexpr double kNodeTolerance = 1e-6;
+
+// The states at the N + 1 nodes integrated from x0 under the grid's piecewise-constant
+// controls, landing on every node time t_f·k/N; observe(t, x, k) after every accepted step of
+// interval k (and once at t_k before it).
+template <class Observer>
+Eigen::MatrixXd resimulate(const PowertrainDynamics& m, const Eigen::VectorXd& x0, const ocp::GridTrajectory& g,
+                           double rtol, const Observer& observe, testing::DormandPrinceStats* stats) {
+  const int N = static_cast<int>(g.U.cols()), nx = m.nx();
+  PowertrainDynamicsData data = m.createData();
+  testing::DormandPrinceOptions options;
+  options.relative_tolerance = rtol;
+  options.absolute_tolerance = rtol * g.X.cwiseAbs().rowwise().maxCoeff();
+  Eigen::MatrixXd nodes(nx, N + 1);
+  nodes.col(0) = x0;
+  for (int k = 0; k < N; ++k) {
+    const Eigen::VectorXd u = g.U.col(k);
+    const double t0 = g.t_final * k / N, t1 = g.t_final * (k + 1) / N;
+    const auto f = [&](const Eigen::VectorXd& at) {
+      m.calc(data, at, u, TableBounds::Check);  // leaving a table is an error, as in simulation
+      return Eigen::VectorXd(data.values.head(nx));
+    };
+    observe(t0, nodes.col(k), k);
+    double landed = t0;
+    nodes.col(k + 1) = testing::integrateDormandPrince(
+        f, nodes.col(k), t0, t1, options,
+        [&](double t, const Eigen::VectorXd& at) {
+          landed = t;
+          observe(t, at, k);
+        },
+        stats);
+    EXPECT_EQ(landed, t1) << "interval " << k;
+  }
+  return nodes;
+}
+
+void expectHonestDiscretisation(const Powertrain& pt, const ShiftProblem& problem, const ShiftSolution& s,
+                                const std::string& label) {
+  SCOPED_TRACE(label);
+  const ocp::GridTrajectory& g = s.grid;
+  const PowertrainDynamics& m = problem.model();
+  const int N = static_cast<int>(g.U.cols());
+  ASSERT_EQ(g.X.cols(), N + 1);
+  const Eigen::VectorXd scale = g.X.cwiseAbs().rowwise().maxCoeff();
+  const Gearbox& box = pt.gearbox;
+  const OutputLayout& y = m.outputs();
+  PowertrainDynamicsData data = m.createData();
+  // The slip directions hold at every RK4 step point; between those points a slip can cross
+  // zero by a little: allowed 1e-4 of the largest body speed (measured: 1.6e-5 in 1-2 min T;
+  // with the directions at the nodes only it was 0.137 rad/s, 9e-4).
+  const double slip_tolerance = 1e-4 * (m.speedMap() * g.X.col(0).segment(1, m.state().d)).cwiseAbs().maxCoeff();
+  double worst_slip = 0.0;
+  int samples = 0;
+  // Every constraint of the shift at a re-simulated point of interval k, from the phase model's
+  // outputs and the component models.
+  const auto checkConstraints = [&](double t, const Eigen::VectorXd& x, int k) {
+    const Eigen::VectorXd u = g.U.col(k);
+    m.calc(data, x, u, TableBounds::Check);
+    const Eigen::VectorXd out = data.values.tail(y.size());
+    ++samples;
+    EXPECT_GE(x[0], pt.engine.speedMin() * (1 - 1e-6)) << "t = " << t;
+    EXPECT_LE(x[0], pt.engine.speedMax() * (1 + 1e-6)) << "t = " << t;
+    EXPECT_GE(out[y.speedRatio()], pt.torque_converter.phiMin() - 1e-6) << "t = " << t;
+    EXPECT_LE(out[y.speedRatio()], pt.torque_converter.phiMax() + 1e-6) << "t = " << t;
+    for (int l = 0; l < y.L; ++l) {
+      const ShiftElement& e = box.elements[m.locked()[l]];
+      EXPECT_LE(std::abs(out[y.reactionTorque(l)]), e.capacity * (1 + 1e-3)) << e.name << " at " << t;
+    }
+    for (int j = 0; j < m.state().s; ++j) {
+      const ShiftElement& e = box.elements[m.slipping()[j]];
+      // Simple bounds, which Ipopt relaxes by 1e-8 (bound_relax_factor).
+      EXPECT_LE(std::abs(u[m.state().elementTorque(j)]), e.capacity * (1 + 1e-6)) << e.name;
+      const double directed = problem.slipSigns()[j] * out[y.slip(j)];
+      worst_slip = std::min(worst_slip, directed);
+      EXPECT_GE(directed, -slip_tolerance) << e.name << " at " << t;
+    }
+    EXPECT_GE(pt.engine.fullLoadMargin(x[0], u[0], TableBounds::Extend).value, -1e-3) << "t = " << t;
+  };
+
+  // From x_0 (which the grid's first node must be), never reset to the grid.
+  EXPECT_LE(((g.X.col(0) - problem.initialState()).cwiseAbs().cwiseQuotient(scale)).maxCoeff(), 1e-9);
+  testing::DormandPrinceStats stats;
+  const Eigen::MatrixXd nodes = resimulate(m, problem.initialState(), g, 1e-10, checkConstraints, &stats);
+  // The re-simulation's own error: against one with a hundredfold tighter tolerance.
+  const Eigen::MatrixXd tight = resimulate(m, problem.initialState(), g, 1e-12, [](double, const Eigen::VectorXd&, int) {}, nullptr);
+  double worst = 0.0, own = 0.0;
+  int worst_node = 0, compared = 0;
+  for (int k = 1; k <= N; ++k) {
+    const double error = ((nodes.col(k) - g.X.col(k)).cwiseAbs().cwiseQuotient(scale)).maxCoeff();
+    EXPECT_LE(error, kNodeTolerance) << "node " << k << " of " << N;
+    if (error > worst) {
+      worst = error;
+      worst_node = k;
+    }
+    own = std::max(own, ((nodes.col(k) - tight.col(k)).cwiseAbs().cwiseQuotient(scale)).maxCoeff());
+    ++compared;
+  }
+  EXPECT_EQ(compared, N);  // every node after x_0, which is compared above
+  EXPECT_LE(own, 1e-8) << "the re-simulation's own error";
+  std::printf("re-simulation of %s: %d of %d nodes compared, worst relative state error %.2e at node %d (own error "
+              "%.1e); %ld steps, %d constraint samples, worst wrong-direction slip %.3g rad/s\n",
+              label.c_str(), compared + 1, N + 1, worst, worst_node, own, stats.accepted, samples, -worst_slip);
+}
+
+TEST_F(ShiftResimulationTest, ReSimulationReproducesTheOptimalStatesAtEveryNode) {
+  const ShiftProblem problem(*powertrain, shift("1", "2"), 6.0);
+  ShiftOptimizer optimizer(problem, {});
+  const ShiftSolution min_time = optimizer.minTime();
+  ASSERT_TRUE(min_time.converged());
+  expectHonestDiscretisation(*powertrain, problem, min_time, "1-2 min T");
+  const ShiftSolution smooth = optimizer.minJerk(0.243, &min_time);
+  ASSERT_TRUE(smooth.converged());
+  expectHonestDiscretisation(*powertrain, problem, smooth, "1-2 min A at 0.243 s");
+  const ShiftProblem p45(*powertrain, shift("4", "5"), 15.0);
+  const ShiftSolution s45 = ShiftOptimizer(p45, {}).minTime();
+  ASSERT_TRUE(s45.converged());
+  expectHonestDiscretisation(*powertrain, p45, s45, "4-5 min T");
+}
+
+}  // namespace
+}  // namespace atshift
