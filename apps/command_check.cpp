@@ -3,8 +3,7 @@
 #include <string>
 
 #include "atshift/gearbox/gear_kinematics.hpp"
-#include "atshift/gearbox/gear_table.hpp"
-#include "atshift/gearbox/gearbox_assembly.hpp"
+#include "atshift/gearbox/gearbox_model.hpp"
 #include "atshift/formats/gearbox_loader.hpp"
 #include "commands.hpp"
 
@@ -22,9 +21,9 @@ std::string names(const Gearbox& gearbox, const std::vector<int>& elements) {
 }
 
 int check(const std::string& path) {
-  const Gearbox gearbox = loadGearbox(path);
-  const GearboxAssembly assembly = assembleGearbox(gearbox);
-  const GearTable table = buildGearTable(gearbox, assembly);
+  const GearboxModel model(loadGearbox(path));
+  const Gearbox& gearbox = model.gearbox();
+  const GearTable& table = model.gearTable();
   const LockAnalysis free_box = analyseLocks(gearbox, {});
   std::printf("%s: valid gearbox '%s'\n", path.c_str(), gearbox.name.c_str());
   std::printf("  input %s, output %s\n", bodyName(gearbox, gearbox.input).c_str(),

@@ -26,12 +26,12 @@ int run(const Options& options) {
   checkOption(options.speed_kmh, "--speed-kmh", kVehicleSpeedKmh);
   checkOption(options.grade, "--grade", kGradePercent);
   const Powertrain powertrain = loadPowertrain(options.powertrain);
-  const int gear = powertrain.gearbox.findGear(options.gear);
+  const int gear = powertrain.gearbox().findGear(options.gear);
   if (gear < 0) throw InputError("command line", 0, "--gear", "unknown gear '" + options.gear + "' in " + powertrain.gearbox_file);
   const OperatingPoint op =
       aboutPowertrainFile(powertrain, [&] { return steadyOperatingPoint(powertrain, gear, options.speed_kmh, options.grade); });
   const PowertrainDynamics model = PowertrainDynamics::inGear(powertrain, gear, options.grade);
-  const Gearbox& box = powertrain.gearbox;
+  const Gearbox& box = powertrain.gearbox();
   const std::vector<int>& engaged = box.gears[gear].engaged;
   if (options.json) {
     JsonWriter json(std::cout);

@@ -21,7 +21,7 @@ namespace {
 int runOptimize(const ShiftCommandOptions& o) {
   const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
   const Powertrain pt = loadPowertrain(o.powertrain);
-  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
+  const GearTable table = pt.gearTable();
   if (o.objective != "min-time" && o.objective != "min-jerk" && o.objective != "zero-jerk")
     throw InputError("command line", 0, "--objective", "expected min-time, min-jerk or zero-jerk, got '" + o.objective + "'");
   if (o.objective == "min-jerk" && !(std::isfinite(o.duration) && o.duration > 0.0 && o.duration <= 10.0))

@@ -33,7 +33,7 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const TradeOffFront& f = rows[r].front;
     if (f.points.empty()) continue;
-    const Gearbox& box = problems[r]->powertrain().gearbox;
+    const Gearbox& box = problems[r]->powertrain().gearbox();
     const PowertrainDynamics& m = problems[r]->model();
     const std::pair<const char*, const ShiftSolution*> lines[] = {
         {"min T", &f.points.front()}, {"compromise", &f.points[f.compromise]}, {"min A", &f.points.back()}};
@@ -57,7 +57,7 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
 int runPareto(const ShiftCommandOptions& o) {
   const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
   const Powertrain pt = loadPowertrain(o.powertrain);
-  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
+  const GearTable table = pt.gearTable();
   if (o.points < 3 || o.points > 100) throw InputError("command line", 0, "--points", "expected 3..100 front points");
   const auto cases = shiftCases(pt, table, o.shift, o.speed_kmh, o.speed_option->count() > 0);
   std::vector<std::unique_ptr<ShiftProblem>> problems;

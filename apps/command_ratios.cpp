@@ -5,7 +5,7 @@
 #include <string>
 
 #include "atshift/gearbox/gear_table.hpp"
-#include "atshift/gearbox/gearbox_assembly.hpp"
+#include "atshift/gearbox/gearbox_model.hpp"
 #include "atshift/formats/gearbox_loader.hpp"
 #include "atshift/io/json_writer.hpp"
 #include "commands.hpp"
@@ -74,9 +74,8 @@ void registerRatios(CLI::App& app, Action& run) {
   command->add_flag("--json", options->json, "write JSON (full precision) instead of a table");
   command->callback([options, &run] {
     run = [options] {
-      const Gearbox gearbox = loadGearbox(options->gearbox);
-      const GearTable table = buildGearTable(gearbox, assembleGearbox(gearbox));
-      if (options->json) printJson(gearbox, table); else printTable(gearbox, table);
+      const GearboxModel model(loadGearbox(options->gearbox));
+      if (options->json) printJson(model.gearbox(), model.gearTable()); else printTable(model.gearbox(), model.gearTable());
       return kExitOk;
     };
   });

@@ -17,13 +17,12 @@
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
 #include "atshift/gearbox/gear_table.hpp"
-#include "atshift/io/atomic_file.hpp"
-#include "atshift/io/json_writer.hpp"
 #include "atshift/formats/control_history_csv.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
 #include "atshift/numerics/units.hpp"
+#include "atshift/reporting/simulation_report.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
 #include "shift_arguments.hpp"
@@ -38,123 +37,12 @@ constexpr double kMinStep = 1e-6;        // s
 constexpr double kMaxDuration = 600.0;   // s
 constexpr double kMaxSteps = 2e6;       // about 1 GB of samples and 0.8 GB of CSV
 
-/// Thrown by the trajectory writer when an interrupt arrives while it writes.
-struct WriteInterrupted {};
-
 struct Options {
   std::string powertrain, shift, out, controls, integrator = "rk4", friction = "coulomb";
   double speed_kmh = 0.0, grade = 0.0, step = 1e-4, duration = 1.0;
   ShiftProfileOptions profile;
   std::string fuel = "hold";
 };
-
-void writeTrajectory(std::ostream& out, const Powertrain& pt, const ControlHistory& history, const SimulationResult& result) {
-  const Gearbox& box = pt.gearbox;
-  out << "t,phase,w_e";
-  for (const Body& b : box.bodies) out << ",w_" << b.name;
-  out << ",x_flex,w_w,u_f";
-  for (int e : history.elements) out << ",u_" << box.elements[e].name;
-  for (const ShiftElement& e : box.elements) out << ",T_" << e.name;
-  for (const ShiftElement& e : box.elements) out << ",slip_" << e.name;
-  for (const ShiftElement& e : box.elements) out << ",P_" << e.name;
-  out << ",T_t,T_p,phi,T_w,a,da_dt,E_stored\n";
-  char cell[32];
-  auto put = [&](double v) {
-    std::snprintf(cell, sizeof cell, ",%.10g", v);
-    out << cell;
-  };
-  std::size_t rows = 0;
-  for (const SimulationSample& s : result.samples) {
-    if (++rows % 4096 == 0 && interruptRequested()) throw WriteInterrupted{};
-    std::snprintf(cell, sizeof cell, "%.10g", s.t);
-    out << cell << ',' << s.phase;
-    put(s.engine_speed);
-    for (int i = 0; i < s.body_speeds.size(); ++i) put(s.body_speeds[i]);
-    put(s.torsion);
-    put(s.wheel_speed);
-    for (int c = 0; c < s.controls.size(); ++c) put(s.controls[c]);
-    for (int e = 0; e < s.element_torques.size(); ++e) put(s.element_torques[e]);
-    for (int e = 0; e < s.element_slips.size(); ++e) put(s.element_slips[e]);
-    for (int e = 0; e < s.element_power.size(); ++e) put(s.element_power[e]);
-    for (double v : {s.turbine_torque, s.pump_torque, s.phi, s.wheel_torque, s.acceleration, s.jerk, s.stored_energy}) put(v);
-    out << '\n';
-  }
-}
-
-void writeSummary(std::ostream& out, const Options& options, const Powertrain& pt, const Upshift& shift,
-                  const SimulationResult& result) {
-  const Gearbox& box = pt.gearbox;
-  const auto& samples = result.samples;
-  double jerk_integral = 0.0;
-  const int E = box.numElements();
-  std::vector<double> peak(E, 0.0);
-  std::vector<char> slipped(E, 0), locked(E, 0);
-  for (const SimulationPhase& p : result.phases) {
-    for (int e : p.slipping) slipped[e] = 1;
-    for (int e : p.locked) locked[e] = 1;
-  }
-  for (std::size_t k = 0; k < samples.size(); ++k) {
-    for (int e = 0; e < E; ++e) peak[e] = std::max(peak[e], std::abs(samples[k].element_torques[e]));
-    if (k == 0) continue;
-    const double dt = samples[k].t - samples[k - 1].t;
-    jerk_integral += 0.5 * dt * (samples[k].jerk * samples[k].jerk + samples[k - 1].jerk * samples[k - 1].jerk);
-  }
-  JsonWriter json(out);
-  json.beginObject().key("powertrain").value(pt.name).key("shift").value(options.shift);
-  json.key("speed_kmh").value(options.speed_kmh).key("grade_percent").value(options.grade);
-  json.key("integrator").value(options.integrator).key("step").value(options.step).key("duration").value(options.duration);
-  json.key("friction").value(toString(result.friction));
-  json.key("steps").value(result.steps).key("rejected_steps").value(result.rejected_steps);
-  json.key("synchronised").value(result.synchronised).key("sync_time").beginObject();
-  for (std::size_t k = 0; k < shift.on_coming.size(); ++k) {
-    json.key(box.elements[shift.on_coming[k]].name);
-    if (std::isnan(result.sync_times[k])) json.null(); else json.value(result.sync_times[k]);
-  }
-  json.endObject().key("final_phase").value(result.phases.back().label);
-  auto names = [&](const std::vector<int>& elements) {
-    json.beginArray();
-    for (int e : elements) json.value(box.elements[e].name);
-    json.endArray();
-  };
-  json.key("phases").beginArray();
-  for (const SimulationPhase& p : result.phases) {
-    json.beginObject().key("start").value(p.start_time).key("label").value(p.label).key("locked");
-    names(p.locked);
-    json.key("slipping");
-    names(p.slipping);
-    json.endObject();
-  }
-  json.endArray();
-  json.key("events").beginArray();
-  for (const FrictionEvent& event : result.events)
-    json.beginObject().key("element").value(box.elements[event.element].name).key("kind").value(toString(event.kind))
-        .key("t").value(event.t).key("holding_torque").value(event.holding_torque).key("capacity").value(event.capacity)
-        .endObject();
-  json.endArray();
-  const EnergyAccount& energy = samples.back().energy;
-  json.key("energy_J").beginObject().key("engine_indicated").value(energy.engine).key("engine_friction").value(energy.friction)
-      .key("converter").value(energy.converter).key("shift_elements").value(energy.elements).key("shaft_damping").value(energy.damping)
-      .key("road").value(energy.road).key("stored_change").value(samples.back().stored_energy - samples.front().stored_energy)
-      .key("balance_residual_relative").value(result.energyResidualRelative()).endObject();
-  json.key("jerk_integral").value(jerk_integral);
-  // Per element that slipped at some time: what it dissipated, and what it put in as a motor.
-  const Eigen::VectorXd negative = negativeDissipation(result);
-  json.key("energy_dissipated_J").beginObject();
-  for (int e = 0; e < E; ++e) if (slipped[e]) json.key(box.elements[e].name).value(result.element_dissipation[e]);
-  json.endObject().key("negative_dissipation_J").beginObject();
-  for (int e = 0; e < E; ++e) if (slipped[e]) json.key(box.elements[e].name).value(negative[e]);
-  json.endObject().key("peak_element_torque").beginObject();
-  for (int e = 0; e < E; ++e) if (peak[e] != 0.0) json.key(box.elements[e].name).value(peak[e]);
-  json.endObject().key("locked_reaction").beginObject();
-  for (int e = 0; e < E; ++e)
-    if (locked[e])
-      json.key(box.elements[e].name).beginObject().key("peak").value(result.peak_locked_torque[e])
-          .key("capacity").value(box.elements[e].capacity)
-          .key("exceeds_capacity").value(result.peak_locked_torque[e] > box.elements[e].capacity).endObject();
-  json.endObject().key("capacity_exceeded");
-  names(result.capacity_exceeded);
-  json.endObject();
-}
 
 void checkNumericOptions(const Options& options) {
   checkOption(options.speed_kmh, "--speed-kmh", kVehicleSpeedKmh);
@@ -184,14 +72,14 @@ int run(const Options& options) {
     throw InputError("command line", 0, "--friction", "expected coulomb or prescribed, got '" + options.friction + "'");
   const InterruptScope interrupts;  // from here on Ctrl-C stops the run cleanly (core/interrupt.hpp)
   const Powertrain powertrain = loadPowertrain(options.powertrain);
-  const GearTable table = buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox));
+  const GearTable& table = powertrain.gearTable();
   const Upshift& shift = parseShift(powertrain, table, options.shift);
   const OperatingPoint start = aboutPowertrainFile(
       powertrain, [&] { return steadyOperatingPoint(powertrain, shift.from, options.speed_kmh, options.grade); });
   ShiftProfileOptions profile = options.profile;
   profile.cut_fuel = options.fuel == "cut";
   const ControlHistory history = options.controls.empty() ? shiftProfile(powertrain, shift, start, profile)
-                                                          : readControlHistoryCsv(options.controls, powertrain.gearbox,
+                                                          : readControlHistoryCsv(options.controls, powertrain.gearbox(),
                                                                                     powertrain.engine.fuelMax());
   SimulationOptions sim;
   sim.integrator = options.integrator == "rk4" ? Integrator::RK4 : Integrator::Adaptive;
@@ -223,21 +111,23 @@ int run(const Options& options) {
   if (std::remove(summary_path.c_str()) != 0 && errno != ENOENT)
     throw InputError("command line", 0, "--out", "cannot replace '" + summary_path + "'");
   try {
-    writeFileAtomically(trajectory_path, [&](std::ostream& out) { writeTrajectory(out, powertrain, history, result); });
-  } catch (const WriteInterrupted&) {
+    writeSimulationTrajectoryCsv(trajectory_path, powertrain, history, result);
+  } catch (const SimulationWriteInterrupted&) {
     return reportInterrupted("while writing " + trajectory_path + " (left as it was before this run); no summary.json in " +
                        options.out);
   }
   // From here the run completes: the summary is small and marks the trajectory just written.
-  writeFileAtomically(summary_path, [&](std::ostream& out) { writeSummary(out, options, powertrain, shift, result); });
+  writeSimulationSummary(summary_path,
+                         {options.shift, options.speed_kmh, options.grade, options.integrator, options.step, options.duration},
+                         powertrain, shift, result);
   std::printf("%s %s at %g km/h: %s", powertrain.name.c_str(), options.shift.c_str(), options.speed_kmh,
               result.synchronised ? "synchronised" : "did NOT synchronise");
   for (std::size_t k = 0; k < shift.on_coming.size(); ++k)
     if (!std::isnan(result.sync_times[k]))
-      std::printf(", %s locked at %.4f s", powertrain.gearbox.elements[shift.on_coming[k]].name.c_str(), result.sync_times[k]);
+      std::printf(", %s locked at %.4f s", powertrain.gearbox().elements[shift.on_coming[k]].name.c_str(), result.sync_times[k]);
   std::printf("; ends in %s; %zu stick-slip event%s", result.phases.back().label.c_str(), result.events.size(),
               result.events.size() == 1 ? "" : "s");
-  const Gearbox& box = powertrain.gearbox;
+  const Gearbox& box = powertrain.gearbox();
   const Eigen::VectorXd negative = negativeDissipation(result);
   // Under Coulomb the quadrature's truncation at zero crossings leaves about 1e-8 of the
   // dissipated energy; motoring from prescribed torques is of the order of joules.

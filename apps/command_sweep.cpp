@@ -86,7 +86,7 @@ int run(const Options& o) {
   if (o.end != "steady" && o.end != "sync")
     throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
   const Powertrain pt = loadPowertrain(o.powertrain);
-  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
+  const GearTable table = pt.gearTable();
   std::vector<const Upshift*> shifts;
   if (o.shifts.empty()) {
     for (const Upshift& s : table.upshifts) shifts.push_back(&s);
@@ -102,7 +102,7 @@ int run(const Options& o) {
   options.ipopt.stop_requested = [] { return interruptRequested(); };
   std::vector<Row> rows;
   for (const Upshift* shift : shifts) {
-    const std::string label = pt.gearbox.gears[shift->from].name + "-" + pt.gearbox.gears[shift->to].name;
+    const std::string label = pt.gearbox().gears[shift->from].name + "-" + pt.gearbox().gears[shift->to].name;
     const auto [lo, hi] = reachableRange(pt, *shift);
     if (lo == 0.0) {
       rows.push_back({label, "-", "no_operating_point", "no vehicle speed has steady points in both gears"});

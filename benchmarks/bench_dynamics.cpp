@@ -104,13 +104,13 @@ int main(int argc, char** argv) {
   }
   g_powertrain = std::make_unique<Powertrain>(loadPowertrain(std::string(ATSHIFT_GEARBOX_DIR) + "/a40g-hauler.yaml"));
   const Powertrain& pt = *g_powertrain;
-  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
-  for (int g = 0; g < pt.gearbox.numGears(); ++g)
-    g_fixtures.push_back(std::make_unique<DynamicsFixture>("gear" + pt.gearbox.gears[g].name,
+  const GearTable table = pt.gearTable();
+  for (int g = 0; g < pt.gearbox().numGears(); ++g)
+    g_fixtures.push_back(std::make_unique<DynamicsFixture>("gear" + pt.gearbox().gears[g].name,
                                                            PowertrainDynamics::inGear(pt, g)));
   for (const Upshift& shift : table.upshifts)
     g_fixtures.push_back(std::make_unique<DynamicsFixture>(
-        "shift" + pt.gearbox.gears[shift.from].name + "-" + pt.gearbox.gears[shift.to].name,
+        "shift" + pt.gearbox().gears[shift.from].name + "-" + pt.gearbox().gears[shift.to].name,
         PowertrainDynamics::inShift(pt, shift)));
   const std::pair<const char*, Kind> kinds[] = {
       {"calc", Kind::Calc}, {"calcDiff", Kind::CalcDiff}, {"calcHessian", Kind::CalcHessian}};

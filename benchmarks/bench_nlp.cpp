@@ -19,8 +19,8 @@ const std::string kPowertrain = std::string(ATSHIFT_GEARBOX_DIR) + "/a40g-hauler
 struct Reference {
   Reference()
       : powertrain(loadPowertrain(kPowertrain)),
-        table(buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox))),
-        one_two(powertrain, *table.findUpshift(powertrain.gearbox, "1", "2"), 6.0) {}
+        table(powertrain.gearTable()),
+        one_two(powertrain, *table.findUpshift(powertrain.gearbox(), "1", "2"), 6.0) {}
   Powertrain powertrain;
   GearTable table;
   ShiftProblem one_two;
@@ -102,7 +102,7 @@ void BM_HardMinTime(benchmark::State& state) {
   static const Case cases[] = {{"7", "8", 1.8}, {"7", "8", 8.7}, {"6", "7", 1.6}};
   const Case& c = cases[state.range(0)];
   const Reference& r = reference();
-  const ShiftProblem problem(r.powertrain, *r.table.findUpshift(r.powertrain.gearbox, c.from, c.to), c.speed_kmh);
+  const ShiftProblem problem(r.powertrain, *r.table.findUpshift(r.powertrain.gearbox(), c.from, c.to), c.speed_kmh);
   ShiftSolution solution;
   for (auto _ : state) solution = ShiftOptimizer(problem, {}).minTime();
   if (!solution.converged()) state.SkipWithError("min-T solve did not converge");

@@ -15,9 +15,9 @@ namespace {
 
 TEST(NoAllocation, NlpCallbacksOfAShiftProblem) {
   const Powertrain pt = loadPowertrain(testing::referencePowertrain());
-  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
+  const GearTable& table = pt.gearTable();
   for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk, ShiftObjective::ZeroJerk}) {
-    const ShiftProblem problem(pt, *table.findUpshift(pt.gearbox, "1", "2"), 6.0);
+    const ShiftProblem problem(pt, *table.findUpshift(pt.gearbox(), "1", "2"), 6.0);
     ocp::MultipleShooting nlp(problem.ocp(objective, 0.25), {20, 4});
     Eigen::VectorXd w = nlp.pack(problem.linearGuess(20, 0.25));
     Eigen::VectorXd grad(nlp.numVariables()), g(nlp.numConstraints()), jac(nlp.jacobianRows().size()),

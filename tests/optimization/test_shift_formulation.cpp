@@ -20,9 +20,9 @@ namespace {
 
 struct Loaded {
   explicit Loaded(const std::string& path)
-      : powertrain(loadPowertrain(path)), table(buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox))) {}
+      : powertrain(loadPowertrain(path)), table(powertrain.gearTable()) {}
   const Upshift& shift(const std::string& from, const std::string& to) const {
-    return *table.findUpshift(powertrain.gearbox, from, to);
+    return *table.findUpshift(powertrain.gearbox(), from, to);
   }
   Powertrain powertrain;
   GearTable table;
@@ -79,7 +79,7 @@ TEST(ShiftFormulation, FrictionHoldsAtEveryRk4StepOfEveryUpshift) {
     const PowertrainDynamics& m = problem.model();
     for (int k = 0; k < m.state().s; ++k) {
       const double sigma = problem.slipSigns()[k];
-      const double capacity = reference().powertrain.gearbox.elements[m.slipping()[k]].capacity;
+      const double capacity = reference().powertrain.gearbox().elements[m.slipping()[k]].capacity;
       double worst_slip = 0.0, worst_power = 0.0;
       for (std::size_t j = 0; j < s.trajectory.t.size(); ++j) {
         worst_slip = std::min(worst_slip, sigma * s.trajectory.y(m.outputs().slip(k), static_cast<Eigen::Index>(j)));
@@ -340,7 +340,7 @@ TEST(ShiftFormulation, SynchronisationTimeIsWhereTheOnComingSlipEntersItsBandFor
 TEST(ShiftFormulation, SlipSignsAreThoseOfTheShiftsKinematics) {
   // sigma is the sign of the slip where the element slips (on-coming: the start gear;
   // off-going: the target gear); it must agree with the slips of the two steady points.
-  const Gearbox& box = reference().powertrain.gearbox;
+  const Gearbox& box = reference().powertrain.gearbox();
   const std::vector<double> speeds{6, 6, 8, 15, 15, 20, 25, 30};
   for (std::size_t i = 0; i < reference().table.upshifts.size(); ++i) {
     const Upshift& up = reference().table.upshifts[i];
@@ -394,7 +394,7 @@ TEST(ShiftEndingAtSync, MinTimeSynchronisesThenTheTargetGearHoldsAndSettles) {
                 TableBounds::Extend);
       for (int l = 0; l < gear.outputs().L; ++l)
         EXPECT_LE(std::abs(g.values[gear.nx() + gear.outputs().reactionTorque(l)]),
-                  reference().powertrain.gearbox.elements[gear.locked()[l]].capacity * (1 + 1e-6));
+                  reference().powertrain.gearbox().elements[gear.locked()[l]].capacity * (1 + 1e-6));
     }
     EXPECT_LT((s.settle_grid.X.col(s.settle_grid.X.cols() - 1) - problem.end().state).norm(), 1e-6 * problem.end().state.norm());
     // Continuity across the switch, body by body: the inertia phase's end and the target gear's

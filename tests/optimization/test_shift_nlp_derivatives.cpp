@@ -15,11 +15,11 @@ namespace {
 
 TEST(ShiftNlpDerivatives, ExactDerivativesMatchFiniteDifferences) {
   const Powertrain pt = loadPowertrain(testing::referencePowertrain());
-  const GearTable table = buildGearTable(pt.gearbox, assembleGearbox(pt.gearbox));
+  const GearTable& table = pt.gearTable();
   std::mt19937 generator(99);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{{"1", "2"}, {"2", "3"}}) {
-    const ShiftProblem problem(pt, *table.findUpshift(pt.gearbox, from, to), 6.0);
+    const ShiftProblem problem(pt, *table.findUpshift(pt.gearbox(), from, to), 6.0);
     for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk, ShiftObjective::ZeroJerk}) {
       SCOPED_TRACE(from + "-" + to + " " + toString(objective));
       ocp::MultipleShooting nlp(problem.ocp(objective, 0.25), {3, 2});

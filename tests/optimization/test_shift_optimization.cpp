@@ -17,20 +17,19 @@ class ShiftOptimizationTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     powertrain = new Powertrain(loadPowertrain(testing::referencePowertrain()));
-    table = new GearTable(buildGearTable(powertrain->gearbox, assembleGearbox(powertrain->gearbox)));
+    table = &powertrain->gearTable();
   }
   static void TearDownTestSuite() {
-    delete table;
     delete powertrain;
   }
   static const Upshift& shift(const std::string& from, const std::string& to) {
-    return *table->findUpshift(powertrain->gearbox, from, to);
+    return *table->findUpshift(powertrain->gearbox(), from, to);
   }
   static Powertrain* powertrain;
-  static GearTable* table;
+  static const GearTable* table;  // the powertrain's own
 };
 Powertrain* ShiftOptimizationTest::powertrain = nullptr;
-GearTable* ShiftOptimizationTest::table = nullptr;
+const GearTable* ShiftOptimizationTest::table = nullptr;
 
 TEST_F(ShiftOptimizationTest, MinTimeMatchesTheReferencePoints) {
   // docs/model.md §15, an independent implementation of the same problem (N = 50, 4 RK4 substeps,
@@ -70,7 +69,7 @@ TEST_F(ShiftOptimizationTest, EveryUpshiftOfTheReferenceBoxSolvesMinTime) {
   const std::vector<std::pair<std::string, double>> speeds{{"1", 6}, {"2", 6}, {"3", 8}, {"4", 15},
                                                            {"5", 15}, {"6", 20}, {"7", 25}, {"8", 30}};
   for (const Upshift& up : table->upshifts) {
-    const std::string from = powertrain->gearbox.gears[up.from].name;
+    const std::string from = powertrain->gearbox().gears[up.from].name;
     double speed = 0.0;
     for (const auto& [gear, v] : speeds)
       if (gear == from) speed = v;
@@ -124,7 +123,9 @@ TEST_F(ShiftOptimizationTest, WarmStartFromAnotherGridIsResampled) {
 TEST_F(ShiftOptimizationTest, TooWeakOnComingElementIsReportedInfeasible) {
   // K3 at 300 N·m cannot hold gear 2 at the end of the shift: no feasible shift exists.
   Powertrain weak = *powertrain;
-  weak.gearbox.elements[weak.gearbox.findElement("K3")].capacity = 300.0;
+  Gearbox box = weak.gearbox();
+  box.elements[box.findElement("K3")].capacity = 300.0;
+  weak.setGearbox(box);
   const ShiftProblem problem(weak, shift("1", "2"), 6.0);
   const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();
   EXPECT_FALSE(s.converged());

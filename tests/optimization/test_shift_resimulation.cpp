@@ -52,20 +52,19 @@ class ShiftResimulationTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     powertrain = new Powertrain(loadPowertrain(testing::referencePowertrain()));
-    table = new GearTable(buildGearTable(powertrain->gearbox, assembleGearbox(powertrain->gearbox)));
+    table = &powertrain->gearTable();
   }
   static void TearDownTestSuite() {
-    delete table;
     delete powertrain;
   }
   static const Upshift& shift(const std::string& from, const std::string& to) {
-    return *table->findUpshift(powertrain->gearbox, from, to);
+    return *table->findUpshift(powertrain->gearbox(), from, to);
   }
   static Powertrain* powertrain;
-  static GearTable* table;
+  static const GearTable* table;  // the powertrain's own
 };
 Powertrain* ShiftResimulationTest::powertrain = nullptr;
-GearTable* ShiftResimulationTest::table = nullptr;
+const GearTable* ShiftResimulationTest::table = nullptr;
 
 // Tolerance of the node comparison, relative to each state's largest |value| over the grid.
 // The grid's states carry the NLP's discretisation error (RK4, 4 steps per interval of
@@ -118,7 +117,7 @@ void expectHonestDiscretisation(const Powertrain& pt, const ShiftProblem& proble
   const int N = static_cast<int>(g.U.cols());
   ASSERT_EQ(g.X.cols(), N + 1);
   const Eigen::VectorXd scale = g.X.cwiseAbs().rowwise().maxCoeff();
-  const Gearbox& box = pt.gearbox;
+  const Gearbox& box = pt.gearbox();
   const OutputLayout& y = m.outputs();
   PowertrainDynamicsData data = m.createData();
   // The slip directions hold at every RK4 step point; between those points a slip can cross

@@ -40,15 +40,15 @@ class PhaseModelCases : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
     powertrain = std::make_unique<Powertrain>(loadPowertrain(referencePowertrain()));
-    powertrain->gearbox = loadGearbox(GetParam());
-    const GearTable table = buildGearTable(powertrain->gearbox, assembleGearbox(powertrain->gearbox));
-    for (int g = 0; g < powertrain->gearbox.numGears(); ++g)
-      cases.push_back({"gear " + powertrain->gearbox.gears[g].name, powertrain->gearbox.gears[g].engaged, {}});
+    powertrain->setGearbox(loadGearbox(GetParam()));
+    const GearTable& table = powertrain->gearTable();
+    for (int g = 0; g < powertrain->gearbox().numGears(); ++g)
+      cases.push_back({"gear " + powertrain->gearbox().gears[g].name, powertrain->gearbox().gears[g].engaged, {}});
     for (const Upshift& shift : table.upshifts) {
       std::vector<int> slipping = shift.off_going;
       slipping.insert(slipping.end(), shift.on_coming.begin(), shift.on_coming.end());
-      cases.push_back({"shift " + powertrain->gearbox.gears[shift.from].name + "-" +
-                           powertrain->gearbox.gears[shift.to].name, shift.locked, slipping});
+      cases.push_back({"shift " + powertrain->gearbox().gears[shift.from].name + "-" +
+                           powertrain->gearbox().gears[shift.to].name, shift.locked, slipping});
     }
   }
 

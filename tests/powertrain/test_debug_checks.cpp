@@ -17,7 +17,7 @@ namespace {
 
 struct Models {
   Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
-  GearTable table = buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox));
+  GearTable table = powertrain.gearTable();
 };
 
 const Models& models() {
@@ -57,12 +57,12 @@ TEST(DebugChecks, AGearboxPhaseRefusesAnotherPhasesData) {
   if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
   const PowertrainDynamics first = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
   const PowertrainDynamics second = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[1]);
-  ReducedGearboxData data = second.phase().createData();
-  const Eigen::VectorXd torques = Eigen::VectorXd::Zero(first.phase().numTorques());
-  EXPECT_DEATH(first.phase().solve(torques, data), "ReducedGearboxData made by another ReducedGearbox");
-  ReducedGearboxData own = first.phase().createData();
-  const Eigen::VectorXd short_torques = Eigen::VectorXd::Zero(first.phase().numTorques() - 1);
-  EXPECT_DEATH(first.phase().solve(short_torques, own), "torques: one per shift element");
+  ReducedGearboxData data = second.reducedGearbox().createData();
+  const Eigen::VectorXd torques = Eigen::VectorXd::Zero(first.reducedGearbox().numTorques());
+  EXPECT_DEATH(first.reducedGearbox().solve(torques, data), "ReducedGearboxData made by another ReducedGearbox");
+  ReducedGearboxData own = first.reducedGearbox().createData();
+  const Eigen::VectorXd short_torques = Eigen::VectorXd::Zero(first.reducedGearbox().numTorques() - 1);
+  EXPECT_DEATH(first.reducedGearbox().solve(short_torques, own), "torques: one per shift element");
 }
 
 TEST(DebugChecks, ACopyOfAModelTakesTheOriginalsData) {

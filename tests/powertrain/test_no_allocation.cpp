@@ -58,11 +58,11 @@ TEST(NoAllocation, ComponentEvaluationsDoNotAllocate) {
 
 TEST(NoAllocation, PhaseModelAndPhaseSolvesDoNotAllocate) {
   const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
-  const GearTable table = buildGearTable(powertrain.gearbox, assembleGearbox(powertrain.gearbox));
+  const GearTable& table = powertrain.gearTable();
   for (const Upshift& shift : table.upshifts) {
     const PowertrainDynamics model = PowertrainDynamics::inShift(powertrain, shift);
     PowertrainDynamicsData data = model.createData();
-    ReducedGearboxData phase_data = model.phase().createData();
+    ReducedGearboxData reduced_data = model.reducedGearbox().createData();
     Eigen::VectorXd x = Eigen::VectorXd::Constant(model.nx(), 100.0);
     x[0] = 150.0;
     x[1] = 120.0;
@@ -70,15 +70,15 @@ TEST(NoAllocation, PhaseModelAndPhaseSolvesDoNotAllocate) {
     x[model.state().wheelSpeed()] = 2.0;
     Eigen::VectorXd u = Eigen::VectorXd::Constant(model.nu(), 200.0);
     const Eigen::VectorXd weights = Eigen::VectorXd::Ones(model.nx() + model.ny());
-    const Eigen::VectorXd torques = Eigen::VectorXd::Ones(model.phase().numTorques());
+    const Eigen::VectorXd torques = Eigen::VectorXd::Ones(model.reducedGearbox().numTorques());
     const long before = testing::heapAllocations();
     for (int k = 0; k < 10; ++k) {
       x[0] += 0.1;
       model.calc(data, x, u);
       model.calcDiff(data, x, u, TableBounds::Extend);
       model.calcHessian(data, x, u, weights);
-      model.phase().solve(torques, phase_data);
-      model.phase().computeReactionTorques(torques, phase_data);
+      model.reducedGearbox().solve(torques, reduced_data);
+      model.reducedGearbox().computeReactionTorques(torques, reduced_data);
     }
     EXPECT_EQ(testing::heapAllocations() - before, 0) << "phase model of shift " << shift.from << "-" << shift.to;
   }
@@ -86,7 +86,7 @@ TEST(NoAllocation, PhaseModelAndPhaseSolvesDoNotAllocate) {
 
 TEST(NoAllocation, PhaseSolvesDoNotAllocateWithEitherMethod) {
   const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
-  const Gearbox& gearbox = powertrain.gearbox;
+  const Gearbox& gearbox = powertrain.gearbox();
   const GearboxAssembly assembly = assembleGearbox(gearbox);
   for (KktSolveMethod method : {KktSolveMethod::SparseLdl, KktSolveMethod::DenseMap}) {
     for (const Gear& gear : gearbox.gears) {

@@ -18,7 +18,7 @@ namespace {
 class OperatingPointTest : public ::testing::Test {
  protected:
   void SetUp() override { powertrain = std::make_unique<Powertrain>(loadPowertrain(testing::referencePowertrain())); }
-  int gear(const std::string& name) const { return powertrain->gearbox.findGear(name); }
+  int gear(const std::string& name) const { return powertrain->gearbox().findGear(name); }
   std::unique_ptr<Powertrain> powertrain;
 };
 

@@ -29,7 +29,7 @@ TEST(PowertrainBadNumbers, ParsePowertrainResolvesTheGearboxAgainstBaseDir) {
   const Powertrain pt = parsePowertrain(text, "in memory", ATSHIFT_GEARBOX_DIR);
   EXPECT_EQ(pt.source_file, "in memory");
   EXPECT_TRUE(std::filesystem::equivalent(pt.gearbox_file, testing::referenceGearbox()));
-  EXPECT_EQ(pt.gearbox.numGears(), 9);
+  EXPECT_EQ(pt.gearbox().numGears(), 9);
   try {
     parsePowertrain(text, "in memory", "/nonexistent-dir");
     FAIL() << "found a gearbox in a missing directory";

@@ -101,9 +101,9 @@ TEST_P(PhaseModelTest, OutputsAreConsistentWithDynamics) {
     const OutputLayout& y = model.outputs();
     EXPECT_DOUBLE_EQ(data.values[nx + y.acceleration()], data.values[model.state().wheelSpeed()]);
     const Eigen::VectorXd w = data.values.segment(nx + y.bodySpeed(0), y.n);
-    const GearboxAssembly assembly = assembleGearbox(powertrain->gearbox);
+    const GearboxAssembly assembly = assembleGearbox(powertrain->gearbox());
     EXPECT_LE((assembly.K.transpose() * w).cwiseAbs().maxCoeff(), 1e-10 * w.cwiseAbs().maxCoeff());
-    EXPECT_DOUBLE_EQ(w[powertrain->gearbox.input], x[1]);
+    EXPECT_DOUBLE_EQ(w[powertrain->gearbox().input], x[1]);
     const double phi = x[1] / x[0];
     EXPECT_NEAR(data.values[nx + y.turbineTorque()],
                 powertrain->torque_converter.torqueRatio().value(phi) * data.values[nx + y.pumpTorque()], 1e-9);
@@ -119,7 +119,7 @@ TEST_P(PhaseModelTest, OutputsAreConsistentWithDynamics) {
 TEST_P(PhaseModelTest, FrictionOutputsAndEnergyBalanceFromFirstPrinciples) {
   std::mt19937 generator(31);
   const Powertrain& pt = *powertrain;
-  const Gearbox& box = pt.gearbox;
+  const Gearbox& box = pt.gearbox();
   const double Je = pt.engine.inertia() + pt.torque_converter.pumpInertia();
   const double k = pt.driveline.stiffness(), c_d = pt.driveline.damping(), gamma = pt.driveline.finalDrive();
   const double M = pt.vehicle.effectiveInertia();

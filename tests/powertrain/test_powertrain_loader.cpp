@@ -37,8 +37,8 @@ TEST(PowertrainLoader, LoadsTheReferencePowertrain) {
   EXPECT_EQ(pt.source_file, path);
   // The gearbox path is resolved relative to the powertrain file.
   EXPECT_TRUE(fs::equivalent(pt.gearbox_file, testing::referenceGearbox()));
-  EXPECT_EQ(pt.gearbox.numGears(), 9);
-  EXPECT_EQ(pt.gearbox.gears[0].name, "1");
+  EXPECT_EQ(pt.gearbox().numGears(), 9);
+  EXPECT_EQ(pt.gearbox().gears[0].name, "1");
 
   const EngineParameters& e = pt.engine.parameters();
   EXPECT_EQ(e.cylinders, 6);
@@ -116,12 +116,12 @@ TEST(PowertrainLoader, ResolvesTheGearboxRelativeToThePowertrainFileNotTheWorkin
   const Powertrain pt = loadPowertrain((dir / "pt.yaml").string());
   fs::current_path(cwd);
   EXPECT_TRUE(fs::equivalent(pt.gearbox_file, dir / "boxes" / "box.yaml"));
-  EXPECT_EQ(pt.gearbox.numGears(), 9);
+  EXPECT_EQ(pt.gearbox().numGears(), 9);
   // An absolute path is taken as it is.
   const std::string absolute = "gearbox: " + fs::absolute(testing::referenceGearbox()).string();
   text.replace(text.find("gearbox: boxes/box.yaml"), std::string("gearbox: boxes/box.yaml").size(), absolute);
   std::ofstream(dir / "pt_abs.yaml") << text;
-  EXPECT_EQ(loadPowertrain((dir / "pt_abs.yaml").string()).gearbox.numGears(), 9);
+  EXPECT_EQ(loadPowertrain((dir / "pt_abs.yaml").string()).gearbox().numGears(), 9);
   fs::remove_all(dir);
 }
 

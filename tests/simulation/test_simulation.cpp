@@ -17,24 +17,24 @@ class SimulationTest : public ::testing::Test {
  protected:
   void SetUp() override {
     powertrain = std::make_unique<Powertrain>(loadPowertrain(testing::referencePowertrain()));
-    table = buildGearTable(powertrain->gearbox, assembleGearbox(powertrain->gearbox));
+    table = powertrain->gearTable();
   }
   const Upshift& shift(const std::string& from, const std::string& to) const {
-    return *table.findUpshift(powertrain->gearbox, from, to);
+    return *table.findUpshift(powertrain->gearbox(), from, to);
   }
   std::unique_ptr<Powertrain> powertrain;
   GearTable table;
 };
 
 TEST_F(SimulationTest, InGearSpeedsKeepTheKinematicRatiosOverTenSeconds) {
-  const int gear = powertrain->gearbox.findGear("2");
+  const int gear = powertrain->gearbox().findGear("2");
   const OperatingPoint op = steadyOperatingPoint(*powertrain, gear, 6.0);
   ControlHistory fuel;
   fuel.times = {0.0, 2.0, 6.0};
   fuel.values.resize(3, 1);
   fuel.values << op.fuel, 1.3 * op.fuel, 0.9 * op.fuel;  // accelerate, then coast a little
   SimulationSetup setup;
-  setup.locked = powertrain->gearbox.gears[gear].engaged;
+  setup.locked = powertrain->gearbox().gears[gear].engaged;
   setup.engine_speed = op.engine_speed;
   setup.body_speeds = op.body_speeds;
   setup.torsion = op.torsion;
@@ -46,7 +46,7 @@ TEST_F(SimulationTest, InGearSpeedsKeepTheKinematicRatiosOverTenSeconds) {
   const Eigen::VectorXd& unit = table.gears[gear].kinematics.body_speeds;
   double worst = 0.0;
   for (const SimulationSample& s : result.samples) {
-    const double w_in = s.body_speeds[powertrain->gearbox.input];
+    const double w_in = s.body_speeds[powertrain->gearbox().input];
     worst = std::max(worst, (s.body_speeds - w_in * unit).cwiseAbs().maxCoeff() / std::abs(w_in));
   }
   EXPECT_LE(worst, 1e-10);
@@ -67,10 +67,10 @@ TEST_F(SimulationTest, OneTwoShiftSynchronisesAndEndsInGearTwo) {
   EXPECT_EQ(result.phases.back().label, "gear 2");
   const Eigen::VectorXd& unit = table.gears[up.to].kinematics.body_speeds;
   const SimulationSample& last = result.samples.back();
-  const double w_in = last.body_speeds[powertrain->gearbox.input];
+  const double w_in = last.body_speeds[powertrain->gearbox().input];
   EXPECT_LE((last.body_speeds - w_in * unit).cwiseAbs().maxCoeff(), 1e-9 * w_in);
   // The on-coming element's slip is zero from the synchronisation on.
-  const int K3 = powertrain->gearbox.findElement("K3");
+  const int K3 = powertrain->gearbox().findElement("K3");
   EXPECT_LE(std::abs(last.element_slips[K3]), 1e-9 * w_in);
 }
 

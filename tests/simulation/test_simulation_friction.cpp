@@ -27,12 +27,12 @@ class SimulationFriction : public ::testing::Test {
  protected:
   void SetUp() override {
     powertrain = std::make_unique<Powertrain>(loadPowertrain(testing::referencePowertrain()));
-    table = buildGearTable(powertrain->gearbox, assembleGearbox(powertrain->gearbox));
+    table = powertrain->gearTable();
   }
   const Upshift& shift(const std::string& from, const std::string& to) const {
-    return *table.findUpshift(powertrain->gearbox, from, to);
+    return *table.findUpshift(powertrain->gearbox(), from, to);
   }
-  int element(const std::string& name) const { return powertrain->gearbox.findElement(name); }
+  int element(const std::string& name) const { return powertrain->gearbox().findElement(name); }
   std::unique_ptr<Powertrain> powertrain;
   GearTable table;
 };
@@ -61,7 +61,7 @@ struct FrictionStats {
 /// Checks the Coulomb law at every sample of `result` and returns the worst figures.
 FrictionStats checkCoulomb(const Powertrain& pt, const ControlHistory& history, const SimulationSetup& setup,
                            const SimulationResult& result, double stick_tolerance) {
-  const Gearbox& box = pt.gearbox;
+  const Gearbox& box = pt.gearbox();
   const double scale = powerScale(box, result);
   FrictionStats stats;
   for (const SimulationSample& s : result.samples) {
@@ -153,7 +153,7 @@ TEST_F(SimulationFriction, CoulombNeverMotorsOverRandomHistories) {
           if (sample.t < event.t - 1e-12) before = sample.element_slips[event.element];
           if (after == 0.0 && sample.t > event.t + 1e-12) after = sample.element_slips[event.element];
         }
-        EXPECT_LT(before * after, 0.0) << "reversal of " << powertrain->gearbox.elements[event.element].name << " at " << event.t;
+        EXPECT_LT(before * after, 0.0) << "reversal of " << powertrain->gearbox().elements[event.element].name << " at " << event.t;
       }
       // The same history as prescribed torques, sign included: the same checks see the motoring.
       SimulationOptions prescribed = options;
@@ -198,9 +198,9 @@ struct GearOneWithB5 {
 
 GearOneWithB5 gearOneWithB5(const Powertrain& pt) {
   GearOneWithB5 g;
-  const int gear = pt.gearbox.findGear("1"), B5 = pt.gearbox.findElement("B5");
+  const int gear = pt.gearbox().findGear("1"), B5 = pt.gearbox().findElement("B5");
   g.op = steadyOperatingPoint(pt, gear, 6.0);
-  const std::vector<int>& engaged = pt.gearbox.gears[gear].engaged;
+  const std::vector<int>& engaged = pt.gearbox().gears[gear].engaged;
   for (std::size_t k = 0; k < engaged.size(); ++k) {
     if (engaged[k] == B5) g.hold = g.op.reaction_torques[static_cast<int>(k)];
     else g.setup.locked.push_back(engaged[k]);
@@ -217,7 +217,7 @@ GearOneWithB5 gearOneWithB5(const Powertrain& pt) {
 ControlHistory b5History(const Powertrain& pt, double fuel, const std::vector<double>& times,
                          const std::vector<double>& capacities, double sign = 1.0) {
   ControlHistory h;
-  h.elements = {pt.gearbox.findElement("B5")};
+  h.elements = {pt.gearbox().findElement("B5")};
   h.times = times;
   h.values.resize(static_cast<int>(times.size()), 2);
   for (std::size_t r = 0; r < times.size(); ++r) h.values.row(static_cast<int>(r)) << fuel, sign * capacities[r];
@@ -244,7 +244,7 @@ TEST_F(SimulationFriction, BreakawayWhereTheCapacityFallsToTheSteadyHoldAndStick
   EXPECT_EQ(breakaway.element, B5);
   // Breakaway where the stick threshold C·(1 + tol) + tol·capacity falls below |R|.
   const double tol = options.stick_tolerance;
-  const double C_break = (std::abs(R) - tol * powertrain->gearbox.elements[B5].capacity) / (1.0 + tol);
+  const double C_break = (std::abs(R) - tol * powertrain->gearbox().elements[B5].capacity) / (1.0 + tol);
   const double predicted = 0.1 * (C0 - C_break) / (C0 - C1);
   std::printf("breakaway at %.12f s, predicted %.12f s; hold %.9g N·m, steady %.9g N·m; stick at %.9f s\n", breakaway.t,
               predicted, breakaway.holding_torque, R, stick.t);
@@ -440,7 +440,9 @@ TEST_F(SimulationFriction, ALockedElementAboveItsFileCapacityIsFlagged) {
   const int K1 = element("K1");
   // A copy of the powertrain whose K1 (engaged in both gears) is rated below its steady reaction.
   Powertrain weak = *powertrain;
-  weak.gearbox.elements[K1].capacity = 0.9 * normal.peak_locked_torque[K1];
+  Gearbox box = weak.gearbox();
+  box.elements[K1].capacity = 0.9 * normal.peak_locked_torque[K1];
+  weak.setGearbox(box);
   const SimulationResult flagged = simulate(weak, shiftSetup(up, op), history, options);
   EXPECT_EQ(flagged.capacity_exceeded, std::vector<int>{K1});
   EXPECT_NEAR(flagged.peak_locked_torque[K1], normal.peak_locked_torque[K1], 1e-9 * normal.peak_locked_torque[K1]);

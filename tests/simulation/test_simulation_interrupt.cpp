@@ -26,8 +26,8 @@ class SimulationInterrupt : public ::testing::Test {
   void SetUp() override {
     clearInterrupt();
     powertrain = std::make_unique<Powertrain>(loadPowertrain(testing::referencePowertrain()));
-    table = buildGearTable(powertrain->gearbox, assembleGearbox(powertrain->gearbox));
-    const Upshift& up = *table.findUpshift(powertrain->gearbox, "1", "2");
+    table = powertrain->gearTable();
+    const Upshift& up = *table.findUpshift(powertrain->gearbox(), "1", "2");
     const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
     history = shiftProfile(*powertrain, up, op, ShiftProfileOptions{});
     setup = shiftSetup(up, op);

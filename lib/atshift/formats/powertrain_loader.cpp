@@ -7,7 +7,7 @@
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/gearbox/gear_table.hpp"
-#include "atshift/gearbox/gearbox_assembly.hpp"
+#include "atshift/gearbox/gearbox_model.hpp"
 #include "atshift/formats/gearbox_loader.hpp"
 #include "atshift/io/yaml_reader.hpp"
 #include "atshift/numerics/cubic_spline.hpp"
@@ -307,11 +307,10 @@ Powertrain parsePowertrainNode(const YamlNode& root_node, const std::string& bas
   std::vector<ScenarioEntry> entries = readScenarios(scenarios_node);
 
   // The powertrain's own content is valid; now the gearbox it names (its errors name it).
-  Gearbox gearbox = loadGearbox(gearbox_file);
-  const GearTable table = buildGearTable(gearbox, assembleGearbox(gearbox));
+  std::shared_ptr<const GearboxModel> gearbox = GearboxModel::make(loadGearbox(gearbox_file));
   std::vector<ShiftScenario> scenarios;
   for (ScenarioEntry& entry : entries) {
-    checkScenarioGears(gearbox, table, gearbox_node.asName(), &entry);
+    checkScenarioGears(gearbox->gearbox(), gearbox->gearTable(), gearbox_node.asName(), &entry);
     scenarios.push_back(entry.scenario);
   }
 

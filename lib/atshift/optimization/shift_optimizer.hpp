@@ -200,7 +200,7 @@ class ShiftOptimizer {
   /// M for a shift of this duration (options_.substeps when given).
   int substepsFor(double duration) const;
 
-  const ShiftProblem& problem_;
+  ShiftProblem problem_;  // a copy (cheap: it shares its dynamics)
   ShiftSolveOptions options_;
   /// With ShiftEnd::Sync, min A settles over the settle duration of the min T it starts from
   /// (the front compares shifts over one horizon, the one the fastest shift needs), or over

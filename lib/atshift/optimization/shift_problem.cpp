@@ -54,7 +54,7 @@ Eigen::VectorXd holdingControls(const PowertrainDynamics& model, const Eigen::Ve
 }  // namespace
 
 ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, double speed_kmh, double grade_percent)
-    : powertrain_(&powertrain), shift_(shift), speed_kmh_(speed_kmh), grade_percent_(grade_percent) {
+    : shift_(shift), speed_kmh_(speed_kmh), grade_percent_(grade_percent) {
   model_ = std::make_shared<PowertrainDynamics>(PowertrainDynamics::inShift(powertrain, shift, grade_percent));
   start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);
   end_ = steadyOperatingPoint(powertrain, shift.to, speed_kmh, grade_percent);
@@ -62,7 +62,7 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, d
   x_initial_ = m.stateFromBodySpeeds(start_.engine_speed, start_.body_speeds, start_.torsion, start_.wheel_speed);
   x_final_ = m.stateFromBodySpeeds(end_.engine_speed, end_.body_speeds, end_.torsion, end_.wheel_speed);
 
-  const Gearbox& box = powertrain.gearbox;
+  const Gearbox& box = powertrain.gearbox();
   const int s = m.state().s;
   const int n_off = static_cast<int>(shift.off_going.size());
   // Holding controls: at the start the off-going elements carry their steady reactions and the
@@ -134,7 +134,7 @@ double ShiftProblem::estimateTimeScale() {
   const int s = m.state().s, n_off = static_cast<int>(shift_.off_going.size()), nx = m.nx();
   PowertrainDynamicsData data = m.createData();
   Eigen::VectorXd u = Eigen::VectorXd::Zero(m.nu());
-  for (int k = n_off; k < s; ++k) u[1 + k] = -sigma_[k] * powertrain_->gearbox.elements[m.slipping()[k]].capacity;
+  for (int k = n_off; k < s; ++k) u[1 + k] = -sigma_[k] * model_->powertrain().gearbox().elements[m.slipping()[k]].capacity;
   double scale = 0.0;
   // The slips are linear in the state: their rate is their Jacobian row times f.
   m.calcDiff(data, x_initial_, u, TableBounds::Extend);
@@ -146,7 +146,7 @@ double ShiftProblem::estimateTimeScale() {
   }
   sync_scale_ = scale;
   const double dw_e = x_final_[StateLayout::engineSpeed()] - x_initial_[StateLayout::engineSpeed()];
-  u[0] = dw_e < 0.0 ? 0.0 : powertrain_->engine.fuelMax();
+  u[0] = dw_e < 0.0 ? 0.0 : model_->powertrain().engine.fuelMax();
   m.calc(data, x_initial_, u, TableBounds::Extend);
   const double rate = data.values[StateLayout::engineSpeed()];
   if (dw_e * rate > 0.0) scale = std::max(scale, dw_e / rate);
@@ -161,8 +161,8 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   // The target gear, locked, from synchronisation to its steady point: fuel is the only
   // control, and every engaged element (the on-coming ones included) must hold.
   const PowertrainDynamics& g = *target_model_;
-  const Powertrain& pt = *powertrain_;
-  const Gearbox& box = pt.gearbox;
+  const Powertrain& pt = model_->powertrain();
+  const Gearbox& box = pt.gearbox();
   const OutputLayout& y = g.outputs();
   const int nx = g.nx();
   ocp::OcpProblem p;
@@ -269,14 +269,14 @@ Eigen::VectorXd ShiftProblem::stateScale() const {
 }
 
 std::string ShiftProblem::label() const {
-  const Gearbox& box = powertrain_->gearbox;
+  const Gearbox& box = model_->powertrain().gearbox();
   return box.gears[shift_.from].name + "-" + box.gears[shift_.to].name;
 }
 
 ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, double longest) const {
   const PowertrainDynamics& m = *model_;
-  const Powertrain& pt = *powertrain_;
-  const Gearbox& box = pt.gearbox;
+  const Powertrain& pt = model_->powertrain();
+  const Gearbox& box = pt.gearbox();
   const int nx = m.nx(), s = m.state().s;
   const OutputLayout& y = m.outputs();
   ocp::OcpProblem p;

@@ -63,7 +63,9 @@ class ShiftProblem {
   /// exist, and DomainError when an element of the shift cannot slip.
   ShiftProblem(const Powertrain& powertrain, const Upshift& shift, double speed_kmh, double grade_percent = 0.0);
 
-  const Powertrain& powertrain() const { return *powertrain_; }
+  /// Keeps copies of what it uses (the dynamics keep the powertrain, which shares its gearbox
+  /// model), so a problem may outlive the powertrain it was made from, and copying it is cheap.
+  const Powertrain& powertrain() const { return model_->powertrain(); }
   const Upshift& shift() const { return shift_; }
   const PowertrainDynamics& model() const { return *model_; }
   std::shared_ptr<const PowertrainDynamics> sharedModel() const { return model_; }
@@ -148,7 +150,6 @@ class ShiftProblem {
   ocp::GridTrajectory linearGuess(int intervals, double t_final) const;
 
  private:
-  const Powertrain* powertrain_;
   Upshift shift_;
   double speed_kmh_, grade_percent_;
   std::shared_ptr<const PowertrainDynamics> model_;

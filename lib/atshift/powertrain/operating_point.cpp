@@ -29,7 +29,7 @@ std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0
 
 OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, double speed_kmh,
                                     double grade_percent) {
-  const Gearbox& gearbox = powertrain.gearbox;
+  const Gearbox& gearbox = powertrain.gearbox();
   const std::string item = "gear " + gearbox.gears[gear].name + format(" at %g km/h", speed_kmh) +
                            (grade_percent != 0.0 ? format(" on a %g %% grade", grade_percent) : "");
   auto fail = [&](const std::string& message) -> void {

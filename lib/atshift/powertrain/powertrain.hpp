@@ -2,12 +2,20 @@
 // Powertrain: everything a powertrain file (docs/formats.md §3, atshift-powertrain/1) declares,
 // parsed and validated: the component models of docs/model.md §8–§10 (engine, torque
 // converter, driveline, vehicle), the gearbox the file names, and the shift scenarios of
-// interest. A value type; models inside are constant and allocation-free to evaluate.
+// interest. A value type: the components are held by value, the gearbox's constant model
+// (gearbox_model.hpp: topology, matrices, gear table, reduced gearboxes) is shared, so a copy is
+// cheap and refers to the same factorisations. The components are constant and allocation-free
+// to evaluate.
 
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "atshift/core/debug_check.hpp"
+#include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox.hpp"
+#include "atshift/gearbox/gearbox_model.hpp"
 #include "atshift/powertrain/components/driveline.hpp"
 #include "atshift/powertrain/components/engine_model.hpp"
 #include "atshift/powertrain/components/torque_converter.hpp"
@@ -32,12 +40,24 @@ struct Powertrain {
   std::string name;
   std::string source_file;   ///< path the powertrain was loaded from
   std::string gearbox_file;  ///< the gearbox path as resolved (relative to source_file)
-  Gearbox gearbox;
+  std::shared_ptr<const GearboxModel> gearbox_model;  ///< set by the loader or setGearbox()
   EngineModel engine;
   TorqueConverterModel torque_converter;
   DrivelineModel driveline;
   VehicleModel vehicle;
   std::vector<ShiftScenario> scenarios;
+
+  const Gearbox& gearbox() const {
+    ATSHIFT_DEBUG_CHECK(gearbox_model != nullptr, "Powertrain without a gearbox (setGearbox)");
+    return gearbox_model->gearbox();
+  }
+  const GearTable& gearTable() const {
+    ATSHIFT_DEBUG_CHECK(gearbox_model != nullptr, "Powertrain without a gearbox (setGearbox)");
+    return gearbox_model->gearTable();
+  }
+  /// Builds the gearbox's constant model and uses it (for powertrains put together in code,
+  /// and variants of a loaded one); copies made before keep the model they had.
+  void setGearbox(Gearbox gearbox) { gearbox_model = GearboxModel::make(std::move(gearbox)); }
 };
 
 }  // namespace atshift

@@ -5,18 +5,18 @@
 
 namespace atshift {
 
-PowertrainDynamics::PowertrainDynamics(const Powertrain& powertrain, std::vector<int> locked,
+PowertrainDynamics::PowertrainDynamics(const Powertrain& powertrain, const std::vector<int>& locked,
                                            std::vector<int> slipping, double grade_percent)
-    : powertrain_(&powertrain),
-      phase_(powertrain.gearbox, assembleGearbox(powertrain.gearbox), std::move(locked)),
+    : powertrain_(powertrain),
+      reduced_(&powertrain.gearbox_model->reducedGearbox(locked)),
       slipping_(std::move(slipping)),
       grade_percent_(grade_percent),
       grade_angle_(gradeAngleFromPercent(grade_percent)) {
   chooseCoordinates();
   state_.d = static_cast<int>(coordinate_bodies_.size());
   state_.s = static_cast<int>(slipping_.size());
-  outputs_.n = powertrain.gearbox.numBodies();
-  outputs_.L = static_cast<int>(phase_.locked().size());
+  outputs_.n = powertrain.gearbox().numBodies();
+  outputs_.L = static_cast<int>(reduced_->locked().size());
   outputs_.s = state_.s;
   buildLinearStructure();
   compressStructure();
@@ -37,7 +37,7 @@ void PowertrainDynamics::compressStructure() {
 }
 
 PowertrainDynamics PowertrainDynamics::inGear(const Powertrain& powertrain, int gear, double grade_percent) {
-  return PowertrainDynamics(powertrain, powertrain.gearbox.gears[gear].engaged, {}, grade_percent);
+  return PowertrainDynamics(powertrain, powertrain.gearbox().gears[gear].engaged, {}, grade_percent);
 }
 
 PowertrainDynamics PowertrainDynamics::inShift(const Powertrain& powertrain, const Upshift& shift,
@@ -48,17 +48,17 @@ PowertrainDynamics PowertrainDynamics::inShift(const Powertrain& powertrain, con
 }
 
 void PowertrainDynamics::chooseCoordinates() {
-  const Gearbox& gearbox = powertrain_->gearbox;
+  const Gearbox& gearbox = powertrain_.gearbox();
   const int n = gearbox.numBodies();
-  const int r = phase_.numReduced();
+  const int r = reduced_->numReduced();
   // Null space of K_r' in reduced coordinates, expanded to every body.
-  const Eigen::MatrixXd Kr = Eigen::MatrixXd(phase_.kktMatrix()).block(0, r, r, phase_.numGearsets());
+  const Eigen::MatrixXd Kr = Eigen::MatrixXd(reduced_->kktMatrix()).block(0, r, r, reduced_->numGearsets());
   const Eigen::MatrixXd kernel = Eigen::MatrixXd(Kr.transpose()).fullPivLu().kernel();
   const int d = static_cast<int>(kernel.cols());
   Eigen::MatrixXd N(n, d);
   for (int k = 0; k < d; ++k) {
     Eigen::VectorXd column(n);
-    phase_.expandSpeeds(kernel.col(k), column);
+    reduced_->expandSpeeds(kernel.col(k), column);
     N.col(k) = column;
   }
   std::vector<int> candidates{gearbox.input, gearbox.output};
@@ -88,8 +88,8 @@ void PowertrainDynamics::chooseCoordinates() {
 }
 
 void PowertrainDynamics::buildLinearStructure() {
-  const Powertrain& pt = *powertrain_;
-  const Gearbox& gearbox = pt.gearbox;
+  const Powertrain& pt = powertrain_;
+  const Gearbox& gearbox = pt.gearbox();
   const int n = gearbox.numBodies();
   const int d = state_.d, s = state_.s, nx = state_.nx(), nz = this->nz();
   const double gamma = pt.driveline.finalDrive();
@@ -142,19 +142,19 @@ void PowertrainDynamics::buildLinearStructure() {
   }
 
   // Linear maps of the phase: unit solves for T_t, each slipping tau, T_f.
-  const GearboxAssembly assembly = assembleGearbox(gearbox);
+  const GearboxAssembly& assembly = powertrain_.gearbox_model->assembly();
   const int n_inputs = s + 2;
   Eigen::MatrixXd accelerations(n, n_inputs), reactions(outputs_.L, n_inputs);
-  ReducedGearboxData phase_data = phase_.createData();
+  ReducedGearboxData reduced_data = reduced_->createData();
   for (int column = 0; column < n_inputs; ++column) {
     Eigen::VectorXd T = Eigen::VectorXd::Zero(assembly.numTorques());
     if (column == 0) T[GearboxAssembly::turbineTorqueIndex()] = 1.0;
     else if (column == n_inputs - 1) T[assembly.finalDriveTorqueIndex()] = 1.0;
     else T[GearboxAssembly::elementTorqueIndex(slipping_[column - 1])] = 1.0;
-    phase_.solve(T, phase_data);
-    phase_.computeReactionTorques(T, phase_data);
-    accelerations.col(column) = phase_data.body_accelerations;
-    reactions.col(column) = phase_data.reaction_torques;
+    reduced_->solve(T, reduced_data);
+    reduced_->computeReactionTorques(T, reduced_data);
+    accelerations.col(column) = reduced_data.body_accelerations;
+    reactions.col(column) = reduced_data.reaction_torques;
   }
   const int tf = n_inputs - 1;
 
@@ -226,7 +226,7 @@ PowertrainDynamicsData PowertrainDynamics::createData() const {
 }
 
 void PowertrainDynamics::evaluatePrimitives(PowertrainDynamicsData& data, TableBounds bounds) const {
-  const Powertrain& pt = *powertrain_;
+  const Powertrain& pt = powertrain_;
   const Eigen::VectorXd& s = data.features;
   const double we = s[feature_we_], wt = s[feature_wt_], ww = s[feature_ww_], tw = s[feature_tw_];
   auto set2 = [&](int k, const Derivatives<2>& v) {
@@ -354,11 +354,11 @@ Eigen::VectorXd PowertrainDynamics::stateFromBodySpeeds(double w_e, const Eigen:
 }
 
 double PowertrainDynamics::storedEnergy(const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  const Powertrain& pt = *powertrain_;
+  const Powertrain& pt = powertrain_;
   const double Je = pt.engine.inertia() + pt.torque_converter.pumpInertia();
   const Eigen::VectorXd w = G_ * x.segment(1, state_.d);
   double energy = 0.5 * Je * x[0] * x[0];
-  for (int i = 0; i < w.size(); ++i) energy += 0.5 * pt.gearbox.bodies[i].inertia * w[i] * w[i];
+  for (int i = 0; i < w.size(); ++i) energy += 0.5 * pt.gearbox().bodies[i].inertia * w[i] * w[i];
   energy += 0.5 * pt.driveline.stiffness() * x[state_.torsion()] * x[state_.torsion()];
   energy += 0.5 * pt.vehicle.effectiveInertia() * x[state_.wheelSpeed()] * x[state_.wheelSpeed()];
   return energy;

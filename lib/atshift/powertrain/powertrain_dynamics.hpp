@@ -105,22 +105,25 @@ class PowertrainDynamics {
  public:
   /// `locked`: elements held (a gear's engaged elements, or those common to a shift's two
   /// gears). `slipping`: elements whose torques are controls (off-going, then on-coming).
-  PowertrainDynamics(const Powertrain& powertrain, std::vector<int> locked,
-                       std::vector<int> slipping, double grade_percent = 0.0);
+  /// Keeps a copy of `powertrain` (cheap: its gearbox model is shared), so it depends on no
+  /// object the caller must keep alive.
+  PowertrainDynamics(const Powertrain& powertrain, const std::vector<int>& locked, std::vector<int> slipping,
+                     double grade_percent = 0.0);
 
   static PowertrainDynamics inGear(const Powertrain& powertrain, int gear, double grade_percent = 0.0);
   static PowertrainDynamics inShift(const Powertrain& powertrain, const Upshift& shift,
-                                      double grade_percent = 0.0);
+                                    double grade_percent = 0.0);
 
-  const Powertrain& powertrain() const { return *powertrain_; }
-  const ReducedGearbox& phase() const { return phase_; }
+  const Powertrain& powertrain() const { return powertrain_; }
+  /// The gearbox with locked() held, from the gearbox model's cache.
+  const ReducedGearbox& reducedGearbox() const { return *reduced_; }
   const StateLayout& state() const { return state_; }
   const OutputLayout& outputs() const { return outputs_; }
   int nx() const { return state_.nx(); }
   int nu() const { return state_.nu(); }
   int ny() const { return outputs_.size(); }
   int nz() const { return nx() + nu(); }
-  const std::vector<int>& locked() const { return phase_.locked(); }
+  const std::vector<int>& locked() const { return reduced_->locked(); }
   const std::vector<int>& slipping() const { return slipping_; }
   const std::vector<int>& coordinateBodies() const { return coordinate_bodies_; }
   const Eigen::MatrixXd& speedMap() const { return G_; }  ///< w = G·q, n × d
@@ -158,8 +161,8 @@ class PowertrainDynamics {
   void chooseCoordinates();
   void buildLinearStructure();
 
-  const Powertrain* powertrain_;
-  ReducedGearbox phase_;
+  Powertrain powertrain_;           // a copy: components by value, the gearbox model shared
+  const ReducedGearbox* reduced_;   // owned by powertrain_.gearbox_model, which outlives it
   std::vector<int> slipping_;
   double grade_percent_;
   double grade_angle_;

@@ -16,7 +16,7 @@ struct Column {
 
 std::vector<Column> trajectoryColumns(const ShiftProblem& problem) {
   const PowertrainDynamics& m = problem.model();
-  const Gearbox& box = problem.powertrain().gearbox;
+  const Gearbox& box = problem.powertrain().gearbox();
   const OutputLayout& y = m.outputs();
   std::vector<Column> c;
   c.push_back({"w_e", Column::State, 0});
@@ -73,7 +73,7 @@ void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& proble
 
 void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& s, const ShiftSolveOptions& options) {
   const PowertrainDynamics& m = problem.model();
-  const Gearbox& box = problem.powertrain().gearbox;
+  const Gearbox& box = problem.powertrain().gearbox();
   json.beginObject();
   json.key("shift").value(problem.label()).key("speed_kmh").value(problem.speedKmh()).key("grade_percent").value(problem.gradePercent());
   json.key("objective").value(toString(s.objective));
@@ -121,7 +121,7 @@ std::vector<std::string> plotShiftSolutions(const std::string& prefix, const Shi
                                             const std::vector<PlotMarker>& markers) {
   const std::vector<Column> columns = trajectoryColumns(problem);
   const PowertrainDynamics& m = problem.model();
-  const Gearbox& box = problem.powertrain().gearbox;
+  const Gearbox& box = problem.powertrain().gearbox();
   auto panel = [&](const std::string& y_label, const std::vector<std::string>& names) {
     PlotPanel p;
     p.y_label = y_label;

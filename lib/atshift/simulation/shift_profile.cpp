@@ -21,7 +21,7 @@ SimulationSetup shiftSetup(const Upshift& shift, const OperatingPoint& start) {
 
 ControlHistory shiftProfile(const Powertrain& powertrain, const Upshift& shift, const OperatingPoint& start,
                             const ShiftProfileOptions& options) {
-  const Gearbox& gearbox = powertrain.gearbox;
+  const Gearbox& gearbox = powertrain.gearbox();
   auto check = [](bool ok, const char* field, const std::string& expected) {
     if (!ok) throw DomainError(std::string("ShiftProfileOptions::") + field, expected);
   };

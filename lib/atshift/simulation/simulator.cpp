@@ -37,7 +37,7 @@ class PhaseIntegrator {
         controls_(controls),
         law_(options.friction),
         direction_(direction),
-        elements_(powertrain.gearbox.numElements()),
+        elements_(powertrain.gearbox().numElements()),
         history_values_(controls.columns()),
         u_(model.nu()) {
     for (int e : model.slipping()) columns_.push_back(controls.columnOf(e));
@@ -186,7 +186,7 @@ class Simulator {
   Simulator(const Powertrain& powertrain, const SimulationSetup& setup, const ControlHistory& controls,
             const SimulationOptions& options)
       : powertrain_(powertrain),
-        gearbox_(powertrain.gearbox),
+        gearbox_(powertrain.gearbox()),
         setup_(setup),
         controls_(controls),
         options_(options),
@@ -604,7 +604,7 @@ class Simulator {
 };
 
 void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, const ControlHistory& controls) {
-  const int E = powertrain.gearbox.numElements();
+  const int E = powertrain.gearbox().numElements();
   std::vector<int> role(E, 0);  // 1 locked, 2 slipping
   auto fail = [](const std::string& what) { throw std::invalid_argument("simulate: " + what); };
   for (int e : setup.locked) {
@@ -617,7 +617,7 @@ void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, cons
   }
   for (int e : setup.lock_on_sync)
     if (e < 0 || e >= E || role[e] != 2) fail("lock_on_sync elements must be slipping elements");
-  if (setup.body_speeds.size() != powertrain.gearbox.numBodies()) fail("body_speeds must hold every body");
+  if (setup.body_speeds.size() != powertrain.gearbox().numBodies()) fail("body_speeds must hold every body");
   if (controls.times.empty() || controls.values.rows() != static_cast<int>(controls.times.size()) ||
       controls.values.cols() != controls.columns())
     fail("the control history's values must have one row per time and one column per control");
