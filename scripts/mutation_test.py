@@ -46,6 +46,9 @@ LAYER_TESTS = {
     "reporting": ["cli"],
 }
 
+# Every test binary, fastest first (the baseline runs them in this order).
+TEST_ORDER = ["gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "cli"]
+
 
 class Mutation:
     def __init__(self, ident, path, description, original, replacement, line):
@@ -267,7 +270,7 @@ def main():
             # Baseline: the unmutated suite builds and passes, or no result would mean anything.
             layers = sorted({m.layer() for m in mutations if m.id not in broken})
             baseline = sorted({b for layer in layers for b in LAYER_TESTS[layer]},
-                              key=["gearbox", "powertrain", "ocp", "shift", "cli"].index)
+                              key=TEST_ORDER.index)
             print(f"baseline: building and running {', '.join(targets(baseline))}", flush=True)
             status, output = build(baseline, args.jobs, args.build_timeout, log)
             if status != 0:

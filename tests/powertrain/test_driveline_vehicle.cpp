@@ -1,11 +1,10 @@
-// DrivelineModel (19)–(21), VehicleModel (22) with grade, and the driveline state equations.
+// DrivelineModel (19)–(21), VehicleModel (22) with grade and the road load's rate.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "atshift/powertrain/components/driveline.hpp"
-#include "atshift/powertrain/components/driveline_dynamics.hpp"
 #include "atshift/numerics/units.hpp"
 #include "atshift/powertrain/components/vehicle_model.hpp"
 #include "reference_parameters.hpp"
@@ -19,7 +18,7 @@ TEST(Driveline, ShaftEquationsNineteenToTwentyOne) {
   const double x = 2e-3, w_out = 45.0, w_w = 2.1;
   const double t_w = 1.2e6 * x + 2.0e4 * (w_out / 20.0 - w_w);
   EXPECT_DOUBLE_EQ(shaft.wheelTorque(x, w_out, w_w), t_w);
-  EXPECT_DOUBLE_EQ(shaft.finalDriveTorque(x, w_out, w_w), t_w / 20.0);
+  EXPECT_DOUBLE_EQ(shaft.finalDriveTorque(t_w), t_w / 20.0);
   EXPECT_DOUBLE_EQ(shaft.torsionRate(w_out, w_w), w_out / 20.0 - w_w);
   // Steady operation: no twist rate, the torsion alone carries the torque.
   EXPECT_DOUBLE_EQ(shaft.torsionRate(shaft.steadyOutputSpeed(w_w), w_w), 0.0);
@@ -88,38 +87,35 @@ TEST(Vehicle, DerivativesMatchCentralDifferences) {
   EXPECT_TRUE(checker.notVacuous());
 }
 
-TEST(DrivelineDynamics, StateEquationsAndJacobianMatchCentralDifferences) {
-  const DrivelineModel shaft(testing::referenceDriveline());
+TEST(Vehicle, AccelerationFromTorquesIsTheEquationTwentyTwo) {
   const VehicleModel car(testing::referenceVehicle());
-  const double theta = gradeAngleFromPercent(5.0);
-  // Variables (x_flex, w_w, w_out), as the Jacobian's columns.
-  const Eigen::Vector3d z(3e-3, 2.0, 41.0), scales(2e-2, 2.0, 41.0);
-  const auto f = [&](const Eigen::Vector3d& v) {
-    Eigen::Vector2d xdot;
-    drivelineDynamics(shaft, car, v.head<2>(), v(2), theta, xdot);
-    return xdot;
-  };
-  const Eigen::Vector2d xdot = f(z);
-  EXPECT_DOUBLE_EQ(xdot(0), shaft.torsionRate(z(2), z(1)));
-  EXPECT_DOUBLE_EQ(xdot(1), car.wheelAcceleration(shaft.wheelTorque(z(0), z(2), z(1)), z(1), theta).value);
+  const double M = 70000 * 0.85 * 0.85 + 1500;
+  EXPECT_NEAR(car.accelerationFromTorques(30000.0, 12000.0), 18000.0 / M, 1e-15 * 18000.0 / M);
+  EXPECT_NEAR(car.accelerationFromTorques(0.0, 1.0), -1.0 / M, 1e-15 / M);
+  const double w = 4.0, t_w = 25000.0;
+  EXPECT_DOUBLE_EQ(car.wheelAcceleration(t_w, w).value, car.accelerationFromTorques(t_w, car.roadLoadTorque(w).value));
+}
 
-  // The Jacobian is written into a block of a larger matrix through Eigen::Ref.
-  Eigen::MatrixXd big = Eigen::MatrixXd::Constant(5, 7, 99.0);
-  const double f1_ww = drivelineDynamicsJacobian(shaft, car, z.head<2>(), z(2), theta, big.block<2, 3>(1, 2));
-  const Eigen::Matrix<double, 2, 3> jac = big.block<2, 3>(1, 2);
-  EXPECT_EQ(big(0, 0), 99.0);
-  EXPECT_EQ(big(3, 5), 99.0);
-  testing::DifferenceChecker checker("driveline state equations");
-  checker.jacobianOf<3>("d(x_flex, w_w)'/d(x_flex, w_w, w_out)", f, z, scales, jac);
-  // Second derivative of the wheel-speed row with respect to w_w.
-  const auto dfdww = [&](double w) {
-    Eigen::Matrix<double, 2, 3> j;
-    drivelineDynamicsJacobian(shaft, car, Eigen::Vector2d(z(0), w), z(2), theta, j);
-    return j(1, 1);
-  };
-  checker.derivative("d2(dw_w/dt)/dw_w2", dfdww, z(1), z(1), f1_ww);
+// dT_load/dt = h'(w_w)·dw_w/dt: its value against the two component functions it combines, its
+// gradient and Hessian in (T_w, w_w) against central differences.
+TEST(Vehicle, RoadLoadRateIsTheChainRuleAndMatchesCentralDifferences) {
+  const VehicleModel car(testing::referenceVehicle());
+  testing::DifferenceChecker checker("road-load rate");
+  for (double grade : {-8.0, 0.0, 12.0}) {
+    const double theta = gradeAngleFromPercent(grade);
+    for (double w = 0.3; w < 40.0; w *= 1.7) {
+      const std::string at = "grade " + std::to_string(grade) + ", w_w " + std::to_string(w);
+      const Eigen::Vector2d x(25000.0, w), scales(25000.0, w);
+      const auto eval = [&](const Eigen::Vector2d& v) { return car.roadLoadRate(v(0), v(1), theta); };
+      const Derivatives<2> d = eval(x);
+      EXPECT_NEAR(d.value, car.roadLoadTorque(w, theta).first * car.wheelAcceleration(x(0), w, theta).value,
+                  1e-12 * std::abs(d.value) + 1e-300) << at;
+      checker.gradient<2>(at + ", rate", [&](const Eigen::Vector2d& v) { return eval(v).value; }, x, scales, d.gradient);
+      checker.jacobianOf<2>(at + ", rate Hessian", [&](const Eigen::Vector2d& v) { return Eigen::Vector2d(eval(v).gradient); },
+                            x, scales, d.hessian);
+    }
+  }
   EXPECT_TRUE(checker.notVacuous());
-  EXPECT_LT(f1_ww, 0.0);
 }
 
 }  // namespace

@@ -7,7 +7,6 @@
 
 
 #include "atshift/numerics/cubic_spline.hpp"
-#include "atshift/powertrain/components/driveline_dynamics.hpp"
 #include "atshift/powertrain/components/engine_model.hpp"
 #include "atshift/powertrain/components/torque_converter.hpp"
 #include "atshift/numerics/units.hpp"
@@ -28,8 +27,6 @@ TEST(NoAllocation, ComponentEvaluationsDoNotAllocate) {
   const DrivelineModel shaft(testing::referenceDriveline());
   const VehicleModel car(testing::referenceVehicle());
   const CubicSpline& curve = tc.mp1000();
-  Eigen::Vector2d x(1e-3, 2.0), xdot;
-  Eigen::Matrix<double, 2, 3> jac;
   double sink = 0.0;
 
   const long before = testing::heapAllocations();
@@ -42,8 +39,8 @@ TEST(NoAllocation, ComponentEvaluationsDoNotAllocate) {
     sink += tc.turbineTorque(w_e, 1.4 * w_e, TableBounds::Extend).value;
     sink += shaft.wheelTorqueDerivatives(1e-3, 40.0, 2.0).gradient(0);
     sink += car.roadLoadTorque(2.0, 0.05).first + car.wheelAcceleration(2e4, 2.0).hessian(1, 1);
-    sink += drivelineDynamics(shaft, car, x, 40.0, 0.0, xdot);
-    sink += drivelineDynamicsJacobian(shaft, car, x, 40.0, 0.0, jac) + jac(1, 1) + xdot(1);
+    sink += shaft.torsionRateDerivatives(40.0, 2.0).gradient(0) + shaft.finalDriveTorque(3e4);
+    sink += car.roadLoadRate(2e4, 2.0, 0.05).hessian(1, 1) + car.accelerationFromTorques(3e4, 1e4);
   }
   const long after = testing::heapAllocations();
   EXPECT_EQ(after - before, 0) << "component evaluations allocated " << (after - before) << " times";

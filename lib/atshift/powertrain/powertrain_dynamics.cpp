@@ -92,13 +92,21 @@ void PowertrainDynamics::buildLinearStructure() {
   const Gearbox& gearbox = pt.gearbox();
   const int n = gearbox.numBodies();
   const int d = state_.d, s = state_.s, nx = state_.nx(), nz = this->nz();
-  const double gamma = pt.driveline.finalDrive();
   // The drive shaft's equations are linear, so the phase model takes their coefficients from the
   // component itself (driveline.hpp): T_w (19) = shaft·(x_flex, w_out, w_w), gradient
   // (k, c/gamma_fd, −c), and dx_flex/dt (21) = twist·(w_out, w_w), gradient (1/gamma_fd, −1).
   const Eigen::Vector3d shaft = pt.driveline.wheelTorqueDerivatives(0.0, 0.0, 0.0).gradient;
   const Eigen::Vector2d twist = pt.driveline.torsionRateDerivatives(0.0, 0.0).gradient;
-  const double M = pt.vehicle.effectiveInertia();
+  // (20) T_f = T_w/gamma_fd and (22) dw_w/dt = (T_w − T_load)/M are linear too: their
+  // coefficients come from the components (driveline.hpp, vehicle_model.hpp).
+  const auto finalDrive = [&](double wheel_torque) { return pt.driveline.finalDriveTorque(wheel_torque); };
+  const auto acceleration = [&](double wheel_torque, double road_load) {
+    return pt.vehicle.accelerationFromTorques(wheel_torque, road_load);
+  };
+  const auto accelerationOf = [&](const Eigen::Ref<const Eigen::RowVectorXd>& wheel_torque) -> Eigen::RowVectorXd {
+    return wheel_torque.unaryExpr([&](double t) { return acceleration(t, 0.0); });
+  };
+  const double per_road_load = acceleration(0.0, 1.0);  // −1/M
   const double Je = pt.engine.inertia() + pt.torque_converter.pumpInertia();
   const double Tpf = pt.engine.indicatedTorquePerFuel();
   const int u0 = nx;  // first control in z
@@ -161,11 +169,11 @@ void PowertrainDynamics::buildLinearStructure() {
   const int nout = nx + outputs_.size();
   L_ = Eigen::MatrixXd::Zero(nout, nz);
   C_ = Eigen::MatrixXd::Zero(nout, np);
-  // A torque vector T = [p_turbine, tau, B_tw/gamma] mapped by `map` into row `row`.
+  // A torque vector T = [p_turbine, tau, T_f(B_tw)] mapped by `map` into row `row`.
   auto addTorqueMap = [&](int row, const Eigen::Ref<const Eigen::RowVectorXd>& map, double scale) {
     C_(row, kTurbine) += scale * map[0];
     for (int j = 0; j < s; ++j) L_(row, u0 + state_.elementTorque(j)) += scale * map[1 + j];
-    L_.row(row) += (scale * map[tf] / gamma) * B_.row(feature_tw_);
+    L_.row(row) += finalDrive(scale * map[tf]) * B_.row(feature_tw_);
   };
 
   // f
@@ -175,8 +183,8 @@ void PowertrainDynamics::buildLinearStructure() {
   for (int q = 0; q < d; ++q) addTorqueMap(state_.transmissionSpeed(q), accelerations.row(coordinate_bodies_[q]), 1.0);
   L_.row(state_.torsion()).segment(1, d) = twist[0] * G_.row(gearbox.output);
   L_(state_.torsion(), state_.wheelSpeed()) = twist[1];
-  L_.row(state_.wheelSpeed()) = B_.row(feature_tw_) / M;
-  C_(state_.wheelSpeed(), kRoadLoad) = -1.0 / M;
+  L_.row(state_.wheelSpeed()) = accelerationOf(B_.row(feature_tw_));
+  C_(state_.wheelSpeed(), kRoadLoad) = per_road_load;
 
   // y
   const OutputLayout& y = outputs_;
@@ -195,17 +203,23 @@ void PowertrainDynamics::buildLinearStructure() {
     L_.row(nx + y.slip(j)) = B_.row(feature_slip_[j]);
     C_(nx + y.dissipatedPower(j), kFirstDissipation + j) = 1.0;
   }
-  L_.row(nx + y.acceleration()) = B_.row(feature_tw_) / M;
-  C_(nx + y.acceleration(), kRoadLoad) = -1.0 / M;
-  // da/dt = [dT_w/dt − h'(w_w)·a] / M, with dT_w/dt the chain rule through T_w's gradient:
-  //   k·dx_flex/dt + (c/gamma)·dw_out/dt − c·a = [k·(w_out/gamma − w_w) + (c/gamma)·dw_out/dt − c·a].
+  L_.row(nx + y.acceleration()) = accelerationOf(B_.row(feature_tw_));
+  C_(nx + y.acceleration(), kRoadLoad) = per_road_load;
+  // da/dt = (dT_w/dt − dT_load/dt)/M, (22) applied to the rates (it is linear), with dT_w/dt
+  // the chain rule through T_w's gradient, k·dx_flex/dt + (c/gamma)·dw_out/dt − c·a, and
+  // dT_load/dt = h'(w_w)·a the road-load rate primitive.
   const int jerk = nx + y.jerk();
-  L_.row(jerk).segment(1, d) += (shaft[0] * twist[0] / M) * G_.row(gearbox.output);
-  L_(jerk, state_.wheelSpeed()) += shaft[0] * twist[1] / M;
-  addTorqueMap(jerk, accelerations.row(gearbox.output), shaft[1] / M);
-  L_.row(jerk) += (shaft[2] / (M * M)) * B_.row(feature_tw_);
-  C_(jerk, kRoadLoad) -= shaft[2] / (M * M);
-  C_(jerk, kRoadRate) = -1.0 / M;
+  L_.row(jerk).segment(1, d) += acceleration(shaft[0] * twist[0], 0.0) * G_.row(gearbox.output);
+  L_(jerk, state_.wheelSpeed()) += acceleration(shaft[0] * twist[1], 0.0);
+  addTorqueMap(jerk, accelerations.row(gearbox.output), acceleration(shaft[1], 0.0));
+  // The damping term −c·a/M with a = (T_w − T_load)/M: acceleration(acceleration(−c, 0), 0) in
+  // exact arithmetic, written as −c/M² because its rounding moves the degenerate min-jerk solves
+  // at the front's end (their Ipopt iterations change with one ulp here).
+  const double M = pt.vehicle.effectiveInertia();
+  const double damping_rate = shaft[2] / (M * M);
+  L_.row(jerk) += damping_rate * B_.row(feature_tw_);
+  C_(jerk, kRoadLoad) -= damping_rate;
+  C_(jerk, kRoadRate) = per_road_load;
 }
 
 
@@ -250,13 +264,13 @@ void PowertrainDynamics::evaluatePrimitives(PowertrainDynamicsData& data, TableB
   set1(kFriction, pt.engine.frictionTorque(we));
   const Derivatives1D road = pt.vehicle.roadLoadTorque(ww, grade_angle_);
   set1(kRoadLoad, road);
-  // h'(w_w)·(T_w − h(w_w))/M; the road load is quadratic in w_w, so h''' = 0.
-  const double M = pt.vehicle.effectiveInertia();
-  Derivatives<2> rate;
-  rate.value = road.first * (tw - road.value) / M;
-  rate.gradient << (road.second * (tw - road.value) - road.first * road.first) / M, road.first / M;
-  rate.hessian << -3.0 * road.first * road.second / M, road.second / M, road.second / M, 0.0;
-  set2(kRoadRate, rate);
+  // The vehicle model orders the rate's variables (T_w, w_w), the features here (w_w, T_w).
+  const Derivatives<2> rate = pt.vehicle.roadLoadRate(tw, ww, grade_angle_);
+  Derivatives<2> rate_ww_tw;
+  rate_ww_tw.value = rate.value;
+  rate_ww_tw.gradient << rate.gradient[1], rate.gradient[0];
+  rate_ww_tw.hessian << rate.hessian(1, 1), rate.hessian(1, 0), rate.hessian(0, 1), rate.hessian(0, 0);
+  set2(kRoadRate, rate_ww_tw);
   set2(kPhi, TorqueConverterModel::speedRatio(we, wt));
   set1(kFullLoad, pt.engine.maxNetTorque(we, bounds));
   for (int j = 0; j < state_.s; ++j) {

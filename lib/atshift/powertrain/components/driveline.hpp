@@ -42,10 +42,9 @@ class DrivelineModel {
   /// dT_w/d(x_flex, w_out, w_w) = (k, c/gamma_fd, −c); the Hessian is zero.
   Derivatives<3> wheelTorqueDerivatives(double x_flex, double w_out, double w_w) const;
 
-  /// T_f (20).
-  double finalDriveTorque(double x_flex, double w_out, double w_w) const {
-    return wheelTorque(x_flex, w_out, w_w) / p_.final_drive;
-  }
+  /// T_f (20): the torque the final drive returns onto the transmission output, lossless,
+  /// linear in T_w (PowertrainDynamics takes its coefficient, finalDriveTorque(1)).
+  double finalDriveTorque(double wheel_torque) const { return wheel_torque / p_.final_drive; }
   /// dx_flex/dt (21); d/d(w_out, w_w) = (1/gamma_fd, −1).
   double torsionRate(double w_out, double w_w) const { return w_out / p_.final_drive - w_w; }
   /// The same, with its gradient with respect to (w_out, w_w); the Hessian is zero.

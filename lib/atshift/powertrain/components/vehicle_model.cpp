@@ -40,11 +40,25 @@ Derivatives1D VehicleModel::roadLoadTorque(double w_w, double grade_angle) const
 Derivatives<2> VehicleModel::wheelAcceleration(double wheel_torque, double w_w,
                                                double grade_angle) const {
   const Derivatives1D load = roadLoadTorque(w_w, grade_angle);
-  const double inv = 1.0 / effective_inertia_;
+  // Linear in the torques: d/dT_w = a(1, 0) = 1/M, d/dT_load = a(0, 1) = −1/M.
+  const double per_load = accelerationFromTorques(0.0, 1.0);
   Derivatives<2> out;
-  out.value = (wheel_torque - load.value) * inv;
-  out.gradient << inv, -load.first * inv;
-  out.hessian << 0.0, 0.0, 0.0, -load.second * inv;
+  out.value = accelerationFromTorques(wheel_torque, load.value);
+  out.gradient << accelerationFromTorques(1.0, 0.0), per_load * load.first;
+  out.hessian << 0.0, 0.0, 0.0, per_load * load.second;
+  return out;
+}
+
+Derivatives<2> VehicleModel::roadLoadRate(double wheel_torque, double w_w, double grade_angle) const {
+  // h'(w_w)·a with a = (T_w − h(w_w))/M from (22); h is quadratic in w_w (h''' = 0), so
+  //   d/dT_w = h'/M,  d/dw_w = (h''·(T_w − h) − h'²)/M,
+  //   d²/dT_w² = 0,   d²/dT_w dw_w = h''/M,   d²/dw_w² = −3·h'·h''/M.
+  const Derivatives1D load = roadLoadTorque(w_w, grade_angle);
+  const double M = effective_inertia_;
+  Derivatives<2> out;
+  out.value = load.first * (wheel_torque - load.value) / M;
+  out.gradient << load.first / M, (load.second * (wheel_torque - load.value) - load.first * load.first) / M;
+  out.hessian << 0.0, load.second / M, load.second / M, -3.0 * load.first * load.second / M;
   return out;
 }
 

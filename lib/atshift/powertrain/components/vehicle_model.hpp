@@ -49,9 +49,21 @@ class VehicleModel {
   /// wheel torque the drive shaft must carry.
   Derivatives1D roadLoadTorque(double w_w, double grade_angle = 0.0) const;
 
+  /// dw_w/dt = (T_w − T_load)/(m·r_w² + J_w), (22): the one place the equation is written.
+  /// It is linear in the two torques, so PowertrainDynamics, which takes T_load as a
+  /// primitive of its own, builds its rows from it (with unit or zero torques);
+  /// wheelAcceleration() and roadLoadRate() evaluate it with the road load of w_w.
+  double accelerationFromTorques(double wheel_torque, double road_load) const {
+    return (wheel_torque - road_load) / effective_inertia_;
+  }
+
   /// dw_w/dt (22) with derivatives with respect to (T_w, w_w).
   Derivatives<2> wheelAcceleration(double wheel_torque, double w_w,
                                    double grade_angle = 0.0) const;
+
+  /// dT_load/dt = h'(w_w)·dw_w/dt along the motion (the road load's share of the jerk), with
+  /// derivatives with respect to (T_w, w_w). h is quadratic in w_w, so its third derivative is 0.
+  Derivatives<2> roadLoadRate(double wheel_torque, double w_w, double grade_angle = 0.0) const;
 
  private:
   VehicleParameters p_;
