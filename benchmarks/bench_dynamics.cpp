@@ -1,4 +1,4 @@
-// The powertrain phase model (powertrain_dynamics.hpp) on the reference powertrain,
+// The powertrain's dynamics (PowertrainDynamics) on the reference powertrain,
 // gearboxes/a40g-hauler.yaml: calc (f and y), calcDiff (and the Jacobian d[f; y]/d[x; u])
 // and calcHessian (the Hessian of w'[f; y]) in every gear and every upshift's inertia phase,
 // in ns per call. These are the NLP callbacks' inner work, once per shooting node and
@@ -10,7 +10,7 @@
 //
 // Inputs: a pool of 64 points (x, u, w) drawn around phi = 0.8 and 1430 rpm, inside every
 // table (as tests/powertrain/test_powertrain_dynamics.cpp does), cycled through so that no call can
-// reuse the previous result. Fixture: model, data and inputs are built once per phase,
+// reuse the previous result. Fixture: model, data and inputs are built once per locked set,
 // outside the timed loops.
 
 #include <benchmark/benchmark.h>

@@ -1,10 +1,10 @@
-// The headline benchmark (issue 5): how to solve a phase's reduced KKT system (17)–(18),
+// The headline benchmark (issue 5): how to solve a locked set's reduced KKT system (17)–(18),
 //
 //     [ I_r  K_r ] [ dw_r/dt ]   [ kappa_r·T ]
 //     [ K_r'  0  ] [    F    ] = [     0     ],
 //
-// for every phase (every gear, every upshift's inertia phase) of every gearbox file and for
-// synthetic planetary chains (synthetic_gearbox.hpp) of growing size. Each method goes from
+// for every locked set (every gear's, every upshift's inertia phase's) of every gearbox file
+// and for synthetic planetary chains (synthetic_gearbox.hpp) of growing size. Each method goes from
 // the torque vector T to [dw_r/dt; F] (and, where ReducedGearbox::solve does, the body accelerations):
 //
 //   ldl_solve           (a) SuiteSparse LDL' under CAMD, factorised once (ReducedGearbox, SparseLdl)
@@ -29,9 +29,9 @@
 // rhs_per_iter), heap_allocs_per_iter (malloc calls inside the timed loop), factor_nnz,
 // free_torques, n_sets (synthetic chains; 0 for gearbox files), auto_is_dense_map.
 //
-// Fixtures: one shared fixture per phase (model, data, inputs, and lazily the dense
-// factorisations), built outside the timed loops and kept while that phase's benchmarks run
-// (they are registered consecutively), then replaced by the next phase's. benchmark::Fixture
+// Fixtures: one shared fixture per locked set (reduced gearboxes, data, inputs, and lazily the
+// dense factorisations), built outside the timed loops and kept while that set's benchmarks run
+// (they are registered consecutively), then replaced by the next set's. benchmark::Fixture
 // would rebuild everything for every run; for the 2000-set chain the dense factorisation
 // alone takes seconds.
 //
@@ -69,9 +69,9 @@ constexpr int kBatch = 100;       // right-hand sides per batched iteration
 constexpr int kBatchPool = 4;     // batches cycled through
 const std::vector<int> kChainSizes = {1, 2, 3, 5, 8, 10, 14, 20, 30, 40, 50, 70, 100, 200, 500, 2000};
 
-struct PhaseCase {
+struct LockedSetCase {
   std::string box;    // gearbox file stem, or "chain<n>"
-  std::string phase;  // "gear1", "shift1-2"
+  std::string label;  // the locked set: "gear1", "shift1-2"
   int n_sets = 0;     // synthetic chains only
   std::shared_ptr<const Gearbox> gearbox;
   std::shared_ptr<const GearboxAssembly> assembly;
@@ -79,18 +79,18 @@ struct PhaseCase {
   std::vector<int> slipping;
 };
 
-std::vector<PhaseCase> allPhases() {
-  std::vector<PhaseCase> cases;
-  const auto addBox = [&](const std::string& label, int n_sets, Gearbox box, bool every_phase) {
+std::vector<LockedSetCase> allLockedSets() {
+  std::vector<LockedSetCase> cases;
+  const auto addBox = [&](const std::string& label, int n_sets, Gearbox box, bool every_set) {
     auto gearbox = std::make_shared<const Gearbox>(std::move(box));
     auto assembly = std::make_shared<const GearboxAssembly>(assembleGearbox(*gearbox));
     std::vector<Upshift> shifts;
-    if (every_phase) {
+    if (every_set) {
       shifts = buildGearTable(*gearbox, *assembly).upshifts;
     } else {
       shifts.push_back(makeShift(*gearbox, 0, 1));  // no dense kinematics for big chains
     }
-    const int gears = every_phase ? gearbox->numGears() : 1;
+    const int gears = every_set ? gearbox->numGears() : 1;
     for (int g = 0; g < gears; ++g)
       cases.push_back({label, "gear" + gearbox->gears[g].name, n_sets, gearbox, assembly,
                        gearbox->gears[g].engaged, {}});
@@ -133,26 +133,26 @@ struct DenseParts {
 };
 
 struct KktFixture {
-  explicit KktFixture(const PhaseCase& c)
+  explicit KktFixture(const LockedSetCase& c)
       : spec(&c),
-        ldl_phase(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::SparseLdl),
-        map_phase(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::DenseMap),
-        auto_phase(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::Automatic) {
-    r = ldl_phase.numReduced();
-    m = ldl_phase.numGearsets();
+        ldl_reduced(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::SparseLdl),
+        map_reduced(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::DenseMap),
+        auto_reduced(*c.gearbox, *c.assembly, c.locked, KktSolveMethod::Automatic) {
+    r = ldl_reduced.numReduced();
+    m = ldl_reduced.numGearsets();
     size = r + m;
-    ldl_data = ldl_phase.createData();
-    map_data = map_phase.createData();
-    auto_data = auto_phase.createData();
+    ldl_data = ldl_reduced.createData();
+    map_data = map_reduced.createData();
+    auto_data = auto_reduced.createData();
     group.assign(size, 1);
     std::fill(group.begin(), group.begin() + r, 0);
-    ldl.analyze(ldl_phase.kktMatrix(), group);
-    ldl.factorize(ldl_phase.kktMatrix());
-    K_r = ldl_phase.kktMatrix().block(0, r, r, m);
+    ldl.analyze(ldl_reduced.kktMatrix(), group);
+    ldl.factorize(ldl_reduced.kktMatrix());
+    K_r = ldl_reduced.kktMatrix().block(0, r, r, m);
     K_r.makeCompressed();
-    inverse_inertia = ldl_phase.reducedInertia().cwiseInverse();
+    inverse_inertia = ldl_reduced.reducedInertia().cwiseInverse();
 
-    const int nT = ldl_phase.numTorques();
+    const int nT = ldl_reduced.numTorques();
     std::mt19937 generator(1234);
     std::uniform_real_distribution<double> uniform(-500.0, 500.0);
     const auto draw = [&](Eigen::Ref<Eigen::VectorXd> T) {
@@ -166,7 +166,7 @@ struct KktFixture {
     for (int k = 0; k < kPool; ++k) draw(inputs.col(k));
     full_inputs = inputs;  // worst case for zero-skipping kernels: every free torque nonzero
     for (int k = 0; k < kPool; ++k)
-      for (int t : map_phase.freeTorques())
+      for (int t : map_reduced.freeTorques())
         if (full_inputs(t, k) == 0.0) full_inputs(t, k) = uniform(generator);
     batch_inputs.resize(nT, kBatch * kBatchPool);
     for (int k = 0; k < kBatch * kBatchPool; ++k) draw(batch_inputs.col(k));
@@ -175,19 +175,19 @@ struct KktFixture {
     work = Eigen::VectorXd::Zero(size);
     y = Eigen::VectorXd::Zero(r);
     g = Eigen::VectorXd::Zero(m);
-    bodies = Eigen::VectorXd::Zero(ldl_phase.numBodies());
+    bodies = Eigen::VectorXd::Zero(ldl_reduced.numBodies());
     B = Eigen::MatrixXd::Zero(size, kBatch);
     X = Eigen::MatrixXd::Zero(size, kBatch);
     Y = Eigen::MatrixXd::Zero(r, kBatch);
     G = Eigen::MatrixXd::Zero(m, kBatch);
-    T_free = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(map_phase.freeTorques().size()), kBatch);
-    map = Eigen::MatrixXd::Zero(size, static_cast<Eigen::Index>(map_phase.freeTorques().size()));
+    T_free = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(map_reduced.freeTorques().size()), kBatch);
+    map = Eigen::MatrixXd::Zero(size, static_cast<Eigen::Index>(map_reduced.freeTorques().size()));
   }
 
   DenseParts& dense() {
     if (!dense_) {
       dense_.emplace();
-      dense_->kkt = Eigen::MatrixXd(ldl_phase.kktMatrix());
+      dense_->kkt = Eigen::MatrixXd(ldl_reduced.kktMatrix());
       dense_->ldlt.compute(dense_->kkt);
       dense_->schur = Eigen::MatrixXd(Eigen::SparseMatrix<double>(
           K_r.transpose() * inverse_inertia.asDiagonal() * K_r));
@@ -201,7 +201,7 @@ struct KktFixture {
   Eigen::Ref<const Eigen::MatrixXd> batch(int k) const {
     return batch_inputs.middleCols((k % kBatchPool) * kBatch, kBatch);
   }
-  const Eigen::SparseMatrix<double>& kappa_r() const { return ldl_phase.reducedKappa(); }
+  const Eigen::SparseMatrix<double>& kappa_r() const { return ldl_reduced.reducedKappa(); }
 
   void schurSolve(const Eigen::VectorXd& b, Eigen::VectorXd& out) {
     // S·F = K_r'·I_r⁻¹·b,  a = I_r⁻¹·(b − K_r·F)
@@ -215,9 +215,9 @@ struct KktFixture {
     out.head(r) = inverse_inertia.cwiseProduct(y);
   }
 
-  const PhaseCase* spec;
+  const LockedSetCase* spec;
   int r = 0, m = 0, size = 0;
-  ReducedGearbox ldl_phase, map_phase, auto_phase;
+  ReducedGearbox ldl_reduced, map_reduced, auto_reduced;
   ReducedGearboxData ldl_data, map_data, auto_data;
   std::vector<int> group;
   SparseLdl ldl;
@@ -229,13 +229,13 @@ struct KktFixture {
   std::optional<DenseParts> dense_;
 };
 
-std::vector<PhaseCase> g_cases;
+std::vector<LockedSetCase> g_cases;
 std::unique_ptr<KktFixture> g_fixture;
 int g_fixture_index = -1;
 
 KktFixture& fixtureFor(int index) {
   if (g_fixture_index != index) {
-    g_fixture.reset();  // free the previous phase's dense matrices first
+    g_fixture.reset();  // free the previous set's dense matrices first
     g_fixture = std::make_unique<KktFixture>(g_cases[index]);
     g_fixture_index = index;
   }
@@ -245,16 +245,16 @@ KktFixture& fixtureFor(int index) {
 void setCounters(benchmark::State& state, KktFixture& f, int rhs_per_iter, long allocations) {
   state.counters["kkt_size"] = f.size;
   state.counters["n_sets"] = f.spec->n_sets;
-  state.counters["free_torques"] = static_cast<double>(f.map_phase.freeTorques().size());
+  state.counters["free_torques"] = static_cast<double>(f.map_reduced.freeTorques().size());
   state.counters["factor_nnz"] = f.ldl.factorNonzeros();
   state.counters["rhs_per_iter"] = rhs_per_iter;
-  state.counters["auto_is_dense_map"] = f.auto_phase.solveMethod() == KktSolveMethod::DenseMap ? 1 : 0;
+  state.counters["auto_is_dense_map"] = f.auto_reduced.solveMethod() == KktSolveMethod::DenseMap ? 1 : 0;
   state.counters["heap_allocs_per_iter"] =
       state.iterations() > 0 ? static_cast<double>(allocations) / static_cast<double>(state.iterations()) : 0.0;
   state.SetItemsProcessed(state.iterations() * rhs_per_iter);
 }
 
-// A phase solve promises no allocation: fail the benchmark if the timed loop allocated.
+// A reduced-gearbox solve promises no allocation: fail the benchmark if the timed loop allocated.
 void requireNoAllocation(benchmark::State& state, long allocations) {
   if (allocations != 0) state.SkipWithError("the timed solve allocated on the heap");
 }
@@ -266,7 +266,7 @@ void symbolic(benchmark::State& state, KktFixture& f) {
   const long before = testing::heapAllocations();
   for (auto _ : state) {
     SparseLdl fresh;
-    fresh.analyze(f.ldl_phase.kktMatrix(), f.group);
+    fresh.analyze(f.ldl_reduced.kktMatrix(), f.group);
     benchmark::DoNotOptimize(fresh.factorNonzeros());
   }
   setCounters(state, f, 1, testing::heapAllocations() - before);
@@ -274,7 +274,7 @@ void symbolic(benchmark::State& state, KktFixture& f) {
 void numeric(benchmark::State& state, KktFixture& f) {
   const long before = testing::heapAllocations();
   for (auto _ : state) {
-    f.ldl.factorize(f.ldl_phase.kktMatrix());
+    f.ldl.factorize(f.ldl_reduced.kktMatrix());
     benchmark::DoNotOptimize(f.ldl.pivots().data());
     benchmark::ClobberMemory();
   }
@@ -305,7 +305,7 @@ void schurLltFactor(benchmark::State& state, KktFixture& f) {
   setCounters(state, f, 1, testing::heapAllocations() - before);
 }
 void mapBuild(benchmark::State& state, KktFixture& f) {
-  const std::vector<int>& free = f.map_phase.freeTorques();
+  const std::vector<int>& free = f.map_reduced.freeTorques();
   const long before = testing::heapAllocations();
   for (auto _ : state) {
     for (std::size_t k = 0; k < free.size(); ++k) {
@@ -322,11 +322,11 @@ void mapBuild(benchmark::State& state, KktFixture& f) {
 
 // ---- one right-hand side per solve ----
 // ReducedGearbox::solve with realistic inputs (full = false) or every free torque nonzero.
-void timePhaseSolve(benchmark::State& state, KktFixture& f, const ReducedGearbox& phase, ReducedGearboxData& data, bool full) {
+void timeReducedSolve(benchmark::State& state, KktFixture& f, const ReducedGearbox& reduced, ReducedGearboxData& data, bool full) {
   int k = 0;
   const long before = testing::heapAllocations();
   for (auto _ : state) {
-    phase.solve(full ? f.fullInput(k++) : f.input(k++), data);
+    reduced.solve(full ? f.fullInput(k++) : f.input(k++), data);
     benchmark::DoNotOptimize(data.solution.data());
     benchmark::ClobberMemory();
   }
@@ -334,18 +334,18 @@ void timePhaseSolve(benchmark::State& state, KktFixture& f, const ReducedGearbox
   setCounters(state, f, 1, allocations);
   requireNoAllocation(state, allocations);
 }
-void ldlSolve(benchmark::State& state, KktFixture& f) { timePhaseSolve(state, f, f.ldl_phase, f.ldl_data, false); }
-void ldlSolveFull(benchmark::State& state, KktFixture& f) { timePhaseSolve(state, f, f.ldl_phase, f.ldl_data, true); }
-void mapSolve(benchmark::State& state, KktFixture& f) { timePhaseSolve(state, f, f.map_phase, f.map_data, false); }
-void mapSolveFull(benchmark::State& state, KktFixture& f) { timePhaseSolve(state, f, f.map_phase, f.map_data, true); }
-void autoSolve(benchmark::State& state, KktFixture& f) { timePhaseSolve(state, f, f.auto_phase, f.auto_data, false); }
-void autoSolveFull(benchmark::State& state, KktFixture& f) { timePhaseSolve(state, f, f.auto_phase, f.auto_data, true); }
+void ldlSolve(benchmark::State& state, KktFixture& f) { timeReducedSolve(state, f, f.ldl_reduced, f.ldl_data, false); }
+void ldlSolveFull(benchmark::State& state, KktFixture& f) { timeReducedSolve(state, f, f.ldl_reduced, f.ldl_data, true); }
+void mapSolve(benchmark::State& state, KktFixture& f) { timeReducedSolve(state, f, f.map_reduced, f.map_data, false); }
+void mapSolveFull(benchmark::State& state, KktFixture& f) { timeReducedSolve(state, f, f.map_reduced, f.map_data, true); }
+void autoSolve(benchmark::State& state, KktFixture& f) { timeReducedSolve(state, f, f.auto_reduced, f.auto_data, false); }
+void autoSolveFull(benchmark::State& state, KktFixture& f) { timeReducedSolve(state, f, f.auto_reduced, f.auto_data, true); }
 void ldlRefactorSolve(benchmark::State& state, KktFixture& f) {
   int k = 0;
   const long before = testing::heapAllocations();
   for (auto _ : state) {
-    f.ldl_phase.refactorize();
-    f.ldl_phase.solve(f.input(k++), f.ldl_data);
+    f.ldl_reduced.refactorize();
+    f.ldl_reduced.solve(f.input(k++), f.ldl_data);
     benchmark::DoNotOptimize(f.ldl_data.solution.data());
     benchmark::ClobberMemory();
   }
@@ -358,7 +358,7 @@ void denseLdltSolve(benchmark::State& state, KktFixture& f) {
   for (auto _ : state) {
     assembleRhs(f.kappa_r(), f.input(k++), f.rhs);
     f.x = d.ldlt.solve(f.rhs);
-    f.ldl_phase.expandSpeeds(f.x.head(f.r), f.bodies);
+    f.ldl_reduced.expandSpeeds(f.x.head(f.r), f.bodies);
     benchmark::DoNotOptimize(f.x.data());
     benchmark::ClobberMemory();
   }
@@ -371,7 +371,7 @@ void schurLltSolve(benchmark::State& state, KktFixture& f) {
   for (auto _ : state) {
     assembleRhs(f.kappa_r(), f.input(k++), f.rhs);
     f.schurSolve(f.rhs, f.x);
-    f.ldl_phase.expandSpeeds(f.x.head(f.r), f.bodies);
+    f.ldl_reduced.expandSpeeds(f.x.head(f.r), f.bodies);
     benchmark::DoNotOptimize(f.x.data());
     benchmark::ClobberMemory();
   }
@@ -423,8 +423,8 @@ void batchSchurLlt(benchmark::State& state, KktFixture& f) {
   setCounters(state, f, kBatch, testing::heapAllocations() - before);
 }
 void batchMap(benchmark::State& state, KktFixture& f) {
-  const std::vector<int>& free = f.map_phase.freeTorques();
-  const Eigen::MatrixXd& M = f.map_phase.denseMap();
+  const std::vector<int>& free = f.map_reduced.freeTorques();
+  const Eigen::MatrixXd& M = f.map_reduced.denseMap();
   int k = 0;
   const long before = testing::heapAllocations();
   for (auto _ : state) {
@@ -473,11 +473,11 @@ int main(int argc, char** argv) {
     std::cerr << "allocation counter does not see allocations: the no-allocation checks would be vacuous\n";
     return 1;
   }
-  g_cases = allPhases();
+  g_cases = allLockedSets();
   for (int index = 0; index < static_cast<int>(g_cases.size()); ++index) {
-    const PhaseCase& c = g_cases[index];
+    const LockedSetCase& c = g_cases[index];
     for (const NamedMethod& named : kMethods) {
-      const std::string name = "kkt/" + c.box + "/" + c.phase + "/" + named.name;
+      const std::string name = "kkt/" + c.box + "/" + c.label + "/" + named.name;
       const Method method = named.method;
       benchmark::RegisterBenchmark(name.c_str(), [index, method](benchmark::State& state) {
         method(state, fixtureFor(index));

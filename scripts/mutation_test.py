@@ -130,7 +130,7 @@ def run(command, timeout, log=None):
 def sync_sources():
     """Makes SOURCE a copy of the tree's build inputs. Files whose content differs are copied
     with a new modification time (so the incremental build recompiles them); files gone from
-    the tree are removed; identical files are left alone."""
+    the tree are removed, and the folders they leave empty; identical files are left alone."""
     wanted = set()
     for entry in COPIED:
         top = os.path.join(ROOT, entry)
@@ -163,6 +163,10 @@ def sync_sources():
                 relative = os.path.relpath(os.path.join(directory, name), SOURCE)
                 if relative not in wanted:
                     os.remove(os.path.join(SOURCE, relative))
+        # Folders emptied by a move go too (the layer check would take one for a layer).
+        for directory, dirs, files in os.walk(top, topdown=False):
+            if not os.listdir(directory):
+                os.rmdir(directory)
 
 
 def write(path, text):

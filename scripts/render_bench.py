@@ -369,7 +369,7 @@ def render(kkt_path, dyn_path, out_path, cpu, cores, date, repetitions, compiler
     L.append("")
 
     # ---- dynamics ----
-    L.append("## Powertrain phase model, reference powertrain `a40g-hauler.yaml` (ns per call)")
+    L.append("## Powertrain dynamics, reference powertrain `a40g-hauler.yaml` (ns per call)")
     L.append("")
     L.append("`PowertrainDynamics::calc`, `calcDiff` (values and Jacobian) and `calcHessian` ("
              "the Hessian of w'[f; y], without the values). Heap allocations inside the timed loops (malloc and operator "

@@ -1,6 +1,6 @@
 # libFuzzer targets (option ATSHIFT_FUZZ, clang only; the top-level CMakeLists.txt compiles
 # everything with -fsanitize=fuzzer-no-link,address,undefined). Run them with scripts/fuzz.sh.
-#   fuzz_gearbox_loader     parseGearbox on arbitrary text, then the gear table, phases, writer
+#   fuzz_gearbox_loader     parseGearbox on arbitrary text, then the gear table, reduced gearboxes, writer
 #   fuzz_powertrain_loader  parsePowertrain on arbitrary text, then the scenarios' operating points
 #   fuzz_cli                runAtshift on arbitrary argument lists (no simulate, no --out)
 foreach(target fuzz_gearbox_loader fuzz_powertrain_loader fuzz_cli)

@@ -3,7 +3,7 @@
 // Oracle: the loader throws only InputError (one line naming the input), never another
 // exception, never crashes (ASan, UBSan) or hangs. A gearbox it accepts must also be usable
 // the way `atshift check`/`ratios`/`fit --out` use it: assembly, gear table (statics of every
-// gear), lock analysis, every upshift's inertia phase factorised, and the writer's YAML must
+// gear), lock analysis, every upshift's reduced gearbox factorised, and the writer's YAML must
 // parse back to the same gearbox. A failure there is a finding too: the loader let through
 // something the rest cannot handle.
 #include <cmath>
@@ -28,7 +28,7 @@ void useGearbox(const Gearbox& box) {
     const GearboxAssembly assembly = assembleGearbox(box);
     const GearTable table = buildGearTable(box, assembly);
     analyseLocks(box, {});
-    for (const Upshift& shift : table.upshifts) ReducedGearbox phase(box, assembly, shift.locked);
+    for (const Upshift& shift : table.upshifts) ReducedGearbox reduced(box, assembly, shift.locked);
     const Gearbox again = parseGearbox(gearboxToYaml(box, "round trip"), "round-trip.yaml");
     if (again.numBodies() != box.numBodies() || again.numGearsets() != box.numGearsets() ||
         again.numElements() != box.numElements() || again.numGears() != box.numGears())

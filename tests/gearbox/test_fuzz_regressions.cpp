@@ -1,6 +1,6 @@
 // Gearbox texts that broke the fuzz oracle (tests/fuzz/fuzz_gearbox_loader.cpp), kept in
 // tests/data/fuzz_regressions/gearbox/: each is parsed with parseGearbox as the fuzzer does;
-// if it loads it must be usable (gear table, phases, writer round trip), else only an
+// if it loads it must be usable (gear table, reduced gearboxes, writer round trip), else only an
 // InputError may come out, never another exception.
 #include <gtest/gtest.h>
 
@@ -30,7 +30,7 @@ TEST(GearboxFuzzRegressions, OnlyInputErrorsComeOut) {
       const Gearbox box = parseGearbox(testing::readText(path), name);
       const GearboxAssembly assembly = assembleGearbox(box);
       const GearTable table = buildGearTable(box, assembly);
-      for (const Upshift& shift : table.upshifts) ReducedGearbox phase(box, assembly, shift.locked);
+      for (const Upshift& shift : table.upshifts) ReducedGearbox reduced(box, assembly, shift.locked);
       EXPECT_NO_THROW(parseGearbox(gearboxToYaml(box, "round trip"), "round-trip.yaml"));
     } catch (const InputError& e) {
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);

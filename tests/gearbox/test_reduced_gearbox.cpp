@@ -1,7 +1,7 @@
-// Phases: the sparse-LDL solution of the reduced KKT system (17) against a dense solve,
+// Reduced gearboxes: the sparse-LDL solution of the reduced KKT system (17) against a dense solve,
 // Newton's equations (9)–(16) with the recovered reaction torques, the constraints, power
-// balance, statics, and reuse of the factorisation; on every gearbox file, every gear and
-// every upshift's inertia phase.
+// balance, statics, and reuse of the factorisation; on every gearbox file, for the locked set of
+// every gear and of every upshift's inertia phase.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -18,14 +18,14 @@
 namespace atshift {
 namespace {
 
-struct PhaseCase {
+struct LockedSetCase {
   std::string label;
   std::vector<int> locked;
   std::vector<int> slipping;  // elements whose torques are inputs
   int degrees_of_freedom;
 };
 
-class PhaseTest : public ::testing::TestWithParam<std::string> {
+class ReducedGearboxTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
     gearbox = loadGearbox(GetParam());
@@ -40,7 +40,7 @@ class PhaseTest : public ::testing::TestWithParam<std::string> {
     }
   }
 
-  Eigen::VectorXd randomTorques(const PhaseCase& c, std::mt19937& generator) const {
+  Eigen::VectorXd randomTorques(const LockedSetCase& c, std::mt19937& generator) const {
     std::uniform_real_distribution<double> uniform(-500.0, 500.0);
     Eigen::VectorXd T = Eigen::VectorXd::Zero(assembly.numTorques());
     T[GearboxAssembly::turbineTorqueIndex()] = uniform(generator);
@@ -54,24 +54,24 @@ class PhaseTest : public ::testing::TestWithParam<std::string> {
   Gearbox gearbox;
   GearboxAssembly assembly;
   GearTable table;
-  std::vector<PhaseCase> cases;
+  std::vector<LockedSetCase> cases;
 };
 
-TEST_P(PhaseTest, SparseLdlEqualsDenseSolveAndSatisfiesNewton) {
+TEST_P(ReducedGearboxTest, SparseLdlEqualsDenseSolveAndSatisfiesNewton) {
   std::mt19937 generator(7);
-  for (const PhaseCase& c : cases) {
+  for (const LockedSetCase& c : cases) {
     SCOPED_TRACE(c.label);
-    const ReducedGearbox phase(gearbox, assembly, c.locked);
-    ReducedGearboxData data = phase.createData();
+    const ReducedGearbox reduced(gearbox, assembly, c.locked);
+    ReducedGearboxData data = reduced.createData();
     const Eigen::VectorXd T = randomTorques(c, generator);
-    phase.solve(T, data);
-    phase.computeReactionTorques(T, data);
+    reduced.solve(T, data);
+    reduced.computeReactionTorques(T, data);
 
-    const int r = phase.numReduced();
-    const int m = phase.numGearsets();
+    const int r = reduced.numReduced();
+    const int m = reduced.numGearsets();
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(r + m);
-    rhs.head(r) = phase.reducedKappa() * T;
-    const Eigen::VectorXd dense = Eigen::MatrixXd(phase.kktMatrix()).fullPivLu().solve(rhs);
+    rhs.head(r) = reduced.reducedKappa() * T;
+    const Eigen::VectorXd dense = Eigen::MatrixXd(reduced.kktMatrix()).fullPivLu().solve(rhs);
     EXPECT_LE((data.solution - dense).norm(), 1e-12 * dense.norm());
 
     // Newton (9)–(16) for every body, with the reactions of the locked elements.
@@ -86,30 +86,30 @@ TEST_P(PhaseTest, SparseLdlEqualsDenseSolveAndSatisfiesNewton) {
     // Accelerations satisfy the set constraints and the locks.
     EXPECT_LE((assembly.K.transpose() * data.body_accelerations).cwiseAbs().maxCoeff(),
               1e-10 * data.body_accelerations.cwiseAbs().maxCoeff());
-    for (int body : phase.reduction().grounded) EXPECT_EQ(data.body_accelerations[body], 0.0);
+    for (int body : reduced.reduction().grounded) EXPECT_EQ(data.body_accelerations[body], 0.0);
   }
 }
 
-TEST_P(PhaseTest, PowerBalanceWithSlippingElements) {
+TEST_P(ReducedGearboxTest, PowerBalanceWithSlippingElements) {
   // d/dt (½ Σ J w²) = Σ J_i a_i w_i equals the power of the external and slipping torques
-  // for any speeds the phase allows; locked elements and tooth forces do no work.
+  // for any speeds the locked set allows; locked elements and tooth forces do no work.
   std::mt19937 generator(11);
-  for (const PhaseCase& c : cases) {
+  for (const LockedSetCase& c : cases) {
     SCOPED_TRACE(c.label);
-    const ReducedGearbox phase(gearbox, assembly, c.locked);
-    ReducedGearboxData data = phase.createData();
+    const ReducedGearbox reduced(gearbox, assembly, c.locked);
+    ReducedGearboxData data = reduced.createData();
     const Eigen::VectorXd T = randomTorques(c, generator);
-    phase.solve(T, data);
-    phase.computeReactionTorques(T, data);
-    const int r = phase.numReduced();
+    reduced.solve(T, data);
+    reduced.computeReactionTorques(T, data);
+    const int r = reduced.numReduced();
     // A random admissible speed: in the null space of K_r'.
-    const Eigen::MatrixXd Kr = Eigen::MatrixXd(phase.kktMatrix()).block(0, r, r, phase.numGearsets());
+    const Eigen::MatrixXd Kr = Eigen::MatrixXd(reduced.kktMatrix()).block(0, r, r, reduced.numGearsets());
     const Eigen::MatrixXd kernel = Kr.transpose().fullPivLu().kernel();
     ASSERT_EQ(kernel.cols(), c.degrees_of_freedom);
-    EXPECT_EQ(r - phase.numGearsets(), c.degrees_of_freedom);
+    EXPECT_EQ(r - reduced.numGearsets(), c.degrees_of_freedom);
     Eigen::VectorXd coefficients = Eigen::VectorXd::Random(kernel.cols());
     Eigen::VectorXd w(gearbox.numBodies());
-    phase.expandSpeeds(kernel * coefficients, w);
+    reduced.expandSpeeds(kernel * coefficients, w);
     const double kinetic_rate = (assembly.inertia.cwiseProduct(data.body_accelerations)).dot(w);
     Eigen::VectorXd T_free = T;
     for (int e : c.locked) T_free[GearboxAssembly::elementTorqueIndex(e)] = 0.0;
@@ -118,38 +118,38 @@ TEST_P(PhaseTest, PowerBalanceWithSlippingElements) {
   }
 }
 
-TEST_P(PhaseTest, SteadyGearReactionsEqualStatics) {
+TEST_P(ReducedGearboxTest, SteadyGearReactionsEqualStatics) {
   for (const GearEntry& entry : table.gears) {
     const Gear& gear = gearbox.gears[entry.gear];
     SCOPED_TRACE("gear " + gear.name);
-    const ReducedGearbox phase(gearbox, assembly, gear.engaged);
-    ReducedGearboxData data = phase.createData();
+    const ReducedGearbox reduced(gearbox, assembly, gear.engaged);
+    ReducedGearboxData data = reduced.createData();
     Eigen::VectorXd T = Eigen::VectorXd::Zero(assembly.numTorques());
     const double T_t = 350.0;
     T[GearboxAssembly::turbineTorqueIndex()] = T_t;
     T[assembly.finalDriveTorqueIndex()] = entry.kinematics.ratio * T_t;  // lossless: T_f = gamma·T_t
-    phase.solve(T, data);
-    phase.computeReactionTorques(T, data);
+    reduced.solve(T, data);
+    reduced.computeReactionTorques(T, data);
     EXPECT_LE(data.body_accelerations.cwiseAbs().maxCoeff(), 1e-9);
     for (std::size_t l = 0; l < gear.engaged.size(); ++l)
       EXPECT_NEAR(data.reaction_torques[l], T_t * entry.statics.element_torques[l], 1e-9 * T_t);
     // Statics' own power balance: output torque equals the ratio.
     EXPECT_NEAR(entry.statics.output_torque, entry.kinematics.ratio, 1e-12 * std::abs(entry.kinematics.ratio));
-    // Speeds: the gear's kinematics are in the phase's null space (one degree of freedom).
-    EXPECT_EQ(phase.numReduced() - phase.numGearsets(), 1);
+    // Speeds: the gear's kinematics are in the reduced gearbox's null space (one degree of freedom).
+    EXPECT_EQ(reduced.numReduced() - reduced.numGearsets(), 1);
     EXPECT_LE((assembly.K.transpose() * entry.kinematics.body_speeds).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
 
-TEST_P(PhaseTest, ReusedFactorisationGivesSameResultAsFresh) {
+TEST_P(ReducedGearboxTest, ReusedFactorisationGivesSameResultAsFresh) {
   std::mt19937 generator(3);
-  for (const PhaseCase& c : cases) {
+  for (const LockedSetCase& c : cases) {
     SCOPED_TRACE(c.label);
-    const ReducedGearbox phase(gearbox, assembly, c.locked);
-    ReducedGearboxData reused = phase.createData();
+    const ReducedGearbox reduced(gearbox, assembly, c.locked);
+    ReducedGearboxData reused = reduced.createData();
     for (int k = 0; k < 5; ++k) {
       const Eigen::VectorXd T = randomTorques(c, generator);
-      phase.solve(T, reused);
+      reduced.solve(T, reused);
       const ReducedGearbox fresh(gearbox, assembly, c.locked);
       ReducedGearboxData fresh_data = fresh.createData();
       fresh.solve(T, fresh_data);
@@ -163,10 +163,10 @@ TEST_P(PhaseTest, ReusedFactorisationGivesSameResultAsFresh) {
   }
 }
 
-TEST_P(PhaseTest, DenseMapPathEqualsSparseLdlPath) {
+TEST_P(ReducedGearboxTest, DenseMapPathEqualsSparseLdlPath) {
   std::mt19937 generator(13);
   std::uniform_real_distribution<double> uniform(-500.0, 500.0);
-  for (const PhaseCase& c : cases) {
+  for (const LockedSetCase& c : cases) {
     SCOPED_TRACE(c.label);
     const ReducedGearbox sparse(gearbox, assembly, c.locked, KktSolveMethod::SparseLdl);
     const ReducedGearbox dense(gearbox, assembly, c.locked, KktSolveMethod::DenseMap);
@@ -196,24 +196,24 @@ TEST_P(PhaseTest, DenseMapPathEqualsSparseLdlPath) {
   }
 }
 
-TEST_P(PhaseTest, AutomaticChoiceIsTheDenseMapForEveryGearboxFilePhase) {
+TEST_P(ReducedGearboxTest, AutomaticChoiceIsTheDenseMapForEveryLockedSetOfTheGearboxFiles) {
   // Measured (benchmarks/RESULTS.md): for KKT sizes up to 13 the map is 3-5x faster.
-  for (const PhaseCase& c : cases) {
+  for (const LockedSetCase& c : cases) {
     SCOPED_TRACE(c.label);
-    const ReducedGearbox phase(gearbox, assembly, c.locked);
-    EXPECT_EQ(phase.solveMethod(), KktSolveMethod::DenseMap);
-    EXPECT_EQ(phase.solveMethod(),
-              ReducedGearbox::automaticSolveMethod(static_cast<int>(phase.kktMatrix().rows()),
-                                          static_cast<int>(phase.freeTorques().size()),
-                                          phase.factorization().factorNonzeros()));
+    const ReducedGearbox reduced(gearbox, assembly, c.locked);
+    EXPECT_EQ(reduced.solveMethod(), KktSolveMethod::DenseMap);
+    EXPECT_EQ(reduced.solveMethod(),
+              ReducedGearbox::automaticSolveMethod(static_cast<int>(reduced.kktMatrix().rows()),
+                                          static_cast<int>(reduced.freeTorques().size()),
+                                          reduced.factorization().factorNonzeros()));
   }
 }
 
-TEST_P(PhaseTest, RedundantLocksAreRejectedAsSingular) {
+TEST_P(ReducedGearboxTest, RedundantLocksAreRejectedAsSingular) {
   // A lock that adds no constraint, in every gear: a clutch between two bodies that already
   // turn at the same speed, a brake on a body that already stands still. The reduced KKT
   // matrix is then singular, by a dependency that runs through the radii (so its pivot is
-  // rounding noise, not an exact zero, in most cases): the phase must refuse it rather than
+  // rounding noise, not an exact zero, in most cases): the reduced gearbox must refuse it rather than
   // solve with a pivot of 1e-17.
   int cases_tried = 0, negligible_pivots = 0;
   for (const GearEntry& entry : table.gears) {
@@ -238,8 +238,8 @@ TEST_P(PhaseTest, RedundantLocksAreRejectedAsSingular) {
                      (brake ? "" : " and " + gearbox.bodies[j].name));
         ++cases_tried;
         try {
-          const ReducedGearbox phase(redundant, assembleGearbox(redundant), locked);
-          ADD_FAILURE() << "accepted a singular phase";
+          const ReducedGearbox reduced(redundant, assembleGearbox(redundant), locked);
+          ADD_FAILURE() << "accepted a singular locked set";
         } catch (const std::invalid_argument& e) {
           const std::string what = e.what();
           EXPECT_NE(what.find("singular"), std::string::npos) << what;
@@ -252,7 +252,7 @@ TEST_P(PhaseTest, RedundantLocksAreRejectedAsSingular) {
   EXPECT_GT(cases_tried, 0);
 }
 
-TEST(PhaseSolveMethodRule, SwitchesToSparseLdlForLargePhases) {
+TEST(KktSolveMethodRule, SwitchesToSparseLdlForLargeKktSystems) {
   // A banded KKT matrix of size N with nnz(L) = 1.5 N and N/2 free torques: the map's
   // worst case N²/2 overtakes 6·(2·1.5N + 4N) = 42 N at N = 84.
   EXPECT_EQ(ReducedGearbox::automaticSolveMethod(61, 32, 89), KktSolveMethod::DenseMap);
@@ -264,7 +264,7 @@ TEST(PhaseSolveMethodRule, SwitchesToSparseLdlForLargePhases) {
   EXPECT_STREQ(toString(KktSolveMethod::SparseLdl), "sparse-ldl");
 }
 
-INSTANTIATE_TEST_SUITE_P(AllGearboxes, PhaseTest, ::testing::ValuesIn(testing::allGearboxFiles()),
+INSTANTIATE_TEST_SUITE_P(AllGearboxes, ReducedGearboxTest, ::testing::ValuesIn(testing::allGearboxFiles()),
                          testing::fileParameterName<::testing::TestParamInfo<std::string>>);
 
 }  // namespace

@@ -1,7 +1,7 @@
 // Synthetic planetary chains (synthetic_gearbox.hpp): every gear has exactly one degree of
 // freedom with independent locks and the closed-form ratio, every upshift swaps one element
-// pair, the file written from the chain loads as a valid gearbox, and each phase's sparse KKT
-// solve equals a dense solve; for n = 1, 5, 20, 100. A 2000-set chain (the benchmark's
+// pair, the file written from the chain loads as a valid gearbox, and each locked set's sparse
+// KKT solve equals a dense solve; for n = 1, 5, 20, 100. A 2000-set chain (the benchmark's
 // largest) is checked with sparse products only: the dense kinematics would take a while.
 #include <gtest/gtest.h>
 
@@ -80,28 +80,28 @@ TEST_P(SyntheticChainTest, WrittenFileLoadsAsAValidGearbox) {
   for (int g = 0; g < gearbox.numGears(); ++g) EXPECT_EQ(loaded.gears[g].engaged, gearbox.gears[g].engaged);
 }
 
-TEST_P(SyntheticChainTest, PhaseKktSolveEqualsDenseSolve) {
+TEST_P(SyntheticChainTest, ReducedKktSolveEqualsDenseSolve) {
   const GearTable table = buildGearTable(gearbox, assembly);
-  std::vector<std::vector<int>> phases;
-  for (const Gear& gear : gearbox.gears) phases.push_back(gear.engaged);
-  for (const Upshift& shift : table.upshifts) phases.push_back(shift.locked);
+  std::vector<std::vector<int>> locked_sets;
+  for (const Gear& gear : gearbox.gears) locked_sets.push_back(gear.engaged);
+  for (const Upshift& shift : table.upshifts) locked_sets.push_back(shift.locked);
   std::mt19937 generator(5);
   std::uniform_real_distribution<double> uniform(-500.0, 500.0);
-  for (std::size_t p = 0; p < phases.size(); ++p) {
-    SCOPED_TRACE("phase " + std::to_string(p));
+  for (std::size_t p = 0; p < locked_sets.size(); ++p) {
+    SCOPED_TRACE("locked set " + std::to_string(p));
     for (KktSolveMethod method : {KktSolveMethod::Automatic, KktSolveMethod::SparseLdl,
                                     KktSolveMethod::DenseMap}) {
-      const ReducedGearbox phase(gearbox, assembly, phases[p], method);
-      const int r = phase.numReduced();
-      const int m = phase.numGearsets();
+      const ReducedGearbox reduced(gearbox, assembly, locked_sets[p], method);
+      const int r = reduced.numReduced();
+      const int m = reduced.numGearsets();
       EXPECT_EQ(r + m, p < static_cast<std::size_t>(gearbox.numGears()) ? 2 * n + 1 : 2 * n + 2);
-      ReducedGearboxData data = phase.createData();
+      ReducedGearboxData data = reduced.createData();
       Eigen::VectorXd T(assembly.numTorques());
       for (Eigen::Index t = 0; t < T.size(); ++t) T[t] = uniform(generator);
-      phase.solve(T, data);
+      reduced.solve(T, data);
       Eigen::VectorXd rhs = Eigen::VectorXd::Zero(r + m);
-      rhs.head(r) = phase.reducedKappa() * T;
-      const Eigen::VectorXd dense = Eigen::MatrixXd(phase.kktMatrix()).partialPivLu().solve(rhs);
+      rhs.head(r) = reduced.reducedKappa() * T;
+      const Eigen::VectorXd dense = Eigen::MatrixXd(reduced.kktMatrix()).partialPivLu().solve(rhs);
       EXPECT_LE((data.solution - dense).norm(), 1e-12 * dense.norm());
       EXPECT_LE((assembly.K.transpose() * data.body_accelerations).cwiseAbs().maxCoeff(),
                 1e-10 * data.body_accelerations.cwiseAbs().maxCoeff());
@@ -119,20 +119,20 @@ TEST(SyntheticChain, BenchmarkSizeBuildsAndSolvesSparsely) {
   const GearboxAssembly assembly = assembleGearbox(gearbox);
   const Upshift shift = makeShift(gearbox, 0, 1);
   for (const std::vector<int>& locked : {gearbox.gears[0].engaged, shift.locked}) {
-    const ReducedGearbox phase(gearbox, assembly, locked);
-    EXPECT_EQ(phase.solveMethod(), KktSolveMethod::SparseLdl);
-    EXPECT_LE(phase.factorization().factorNonzeros(), 4 * phase.kktMatrix().rows());  // O(n) fill
-    ReducedGearboxData data = phase.createData();
+    const ReducedGearbox reduced(gearbox, assembly, locked);
+    EXPECT_EQ(reduced.solveMethod(), KktSolveMethod::SparseLdl);
+    EXPECT_LE(reduced.factorization().factorNonzeros(), 4 * reduced.kktMatrix().rows());  // O(n) fill
+    ReducedGearboxData data = reduced.createData();
     Eigen::VectorXd T = Eigen::VectorXd::Zero(assembly.numTorques());
     T[GearboxAssembly::turbineTorqueIndex()] = 400.0;
     T[assembly.finalDriveTorqueIndex()] = 1000.0;
     for (int e : shift.off_going) T[GearboxAssembly::elementTorqueIndex(e)] = -300.0;
     for (int e : shift.on_coming) T[GearboxAssembly::elementTorqueIndex(e)] = -200.0;
-    phase.solve(T, data);
+    reduced.solve(T, data);
     // Residual of (17) with sparse products: I_r a + K_r F = kappa_r T, K_r' a = 0.
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(phase.kktMatrix().rows());
-    rhs.head(phase.numReduced()) = phase.reducedKappa() * T;
-    const Eigen::VectorXd residual = phase.kktMatrix() * data.solution - rhs;
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(reduced.kktMatrix().rows());
+    rhs.head(reduced.numReduced()) = reduced.reducedKappa() * T;
+    const Eigen::VectorXd residual = reduced.kktMatrix() * data.solution - rhs;
     EXPECT_LE(residual.cwiseAbs().maxCoeff(), 1e-9 * rhs.cwiseAbs().maxCoeff());
   }
 }

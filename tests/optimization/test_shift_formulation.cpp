@@ -406,7 +406,7 @@ TEST(ShiftEndingAtSync, MinTimeSynchronisesThenTheTargetGearHoldsAndSettles) {
     EXPECT_NEAR(x0[m.state().torsion()], x1[gear.state().torsion()], 1e-6 * std::abs(x0[m.state().torsion()]));
     EXPECT_NEAR(x0[m.state().wheelSpeed()], x1[gear.state().wheelSpeed()], 1e-6 * x0[m.state().wheelSpeed()]);
     // The settle samples in the inertia phase's layout carry the on-coming elements' holding
-    // torques: under them the inertia phase's model keeps every on-coming slip still.
+    // torques: under them the inertia phase's dynamics keep every on-coming slip still.
     const int settle_start = static_cast<int>(s.grid.U.cols()) * s.substeps;
     for (std::size_t j = static_cast<std::size_t>(settle_start); j < s.trajectory.t.size(); j += 7) {
       m.calcDiff(data, s.trajectory.x.col(j), s.trajectory.u.col(j), TableBounds::Extend);

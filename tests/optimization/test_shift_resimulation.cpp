@@ -1,6 +1,6 @@
 // Honest discretisation of the shift optimum: its piecewise-constant controls, integrated from
 // x_0 by an integrator independent of the NLP's RK4 and of the library's simulator (the
-// adaptive Dormand–Prince 5(4) of support/dormand_prince.hpp on the phase model's f), landing
+// adaptive Dormand–Prince 5(4) of support/dormand_prince.hpp on the shift dynamics' f), landing
 // exactly on every node time and never reset to the grid, reproduce the optimal states at
 // EVERY node; and the shift's constraints hold along the whole re-simulation.
 #include <gtest/gtest.h>
@@ -126,7 +126,7 @@ void expectHonestDiscretisation(const Powertrain& pt, const ShiftProblem& proble
   const double slip_tolerance = 1e-4 * (m.speedMap() * g.X.col(0).segment(1, m.state().d)).cwiseAbs().maxCoeff();
   double worst_slip = 0.0;
   int samples = 0;
-  // Every constraint of the shift at a re-simulated point of interval k, from the phase model's
+  // Every constraint of the shift at a re-simulated point of interval k, from the dynamics'
   // outputs and the component models.
   const auto checkConstraints = [&](double t, const Eigen::VectorXd& x, int k) {
     const Eigen::VectorXd u = g.U.col(k);

@@ -1,7 +1,8 @@
 #pragma once
-// Every phase of a gearbox file (each gear, each upshift's inertia phase) with the reference
-// powertrain's engine, converter, driveline and vehicle, and seeded sample points inside
-// every table. Shared by the phase-model tests (a fixture parameterised by the gearbox file).
+// Every locked set of a gearbox file (each gear, each upshift's inertia phase) with the
+// reference powertrain's engine, converter, driveline and vehicle, and seeded sample points
+// inside every table. Shared by the PowertrainDynamics tests (a fixture parameterised by the
+// gearbox file).
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -18,12 +19,12 @@
 
 namespace atshift::testing {
 
-struct PhaseModelCase {
+struct DynamicsCase {
   std::string label;
   std::vector<int> locked, slipping;
 };
 
-class PhaseModelCases : public ::testing::TestWithParam<std::string> {
+class PowertrainDynamicsCases : public ::testing::TestWithParam<std::string> {
  public:
   /// Typical magnitudes of z = [x; u] (the finite-difference steps are relative to these).
   static Eigen::VectorXd typicalScales(const PowertrainDynamics& model) {
@@ -70,7 +71,7 @@ class PhaseModelCases : public ::testing::TestWithParam<std::string> {
   }
 
   std::unique_ptr<Powertrain> powertrain;  // Powertrain has no default state
-  std::vector<PhaseModelCase> cases;
+  std::vector<DynamicsCase> cases;
 };
 
 }  // namespace atshift::testing

@@ -33,7 +33,7 @@ TEST(DebugChecks, AreOnWhereTheBuildSaysSo) {
 #endif
 }
 
-TEST(DebugChecks, APhaseModelRefusesAnotherModelsData) {
+TEST(DebugChecks, TheDynamicsRefuseDataMadeByOtherDynamics) {
   if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
   const PowertrainDynamics first = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
   const PowertrainDynamics second = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
@@ -42,7 +42,7 @@ TEST(DebugChecks, APhaseModelRefusesAnotherModelsData) {
   EXPECT_DEATH(first.calc(data, x, u, TableBounds::Extend), "PowertrainDynamicsData made by another PowertrainDynamics");
 }
 
-TEST(DebugChecks, APhaseModelRefusesVectorsOfTheWrongSize) {
+TEST(DebugChecks, TheDynamicsRefuseVectorsOfTheWrongSize) {
   if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
   const PowertrainDynamics model = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
   PowertrainDynamicsData data = model.createData();
@@ -53,7 +53,7 @@ TEST(DebugChecks, APhaseModelRefusesVectorsOfTheWrongSize) {
   EXPECT_DEATH(model.calcHessian(data, good, u, weights, TableBounds::Extend), "weights: one per value");
 }
 
-TEST(DebugChecks, AGearboxPhaseRefusesAnotherPhasesData) {
+TEST(DebugChecks, AReducedGearboxRefusesAnotherOnesData) {
   if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
   const PowertrainDynamics first = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[0]);
   const PowertrainDynamics second = PowertrainDynamics::inShift(models().powertrain, models().table.upshifts[1]);

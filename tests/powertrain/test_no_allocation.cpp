@@ -53,7 +53,7 @@ TEST(NoAllocation, ComponentEvaluationsDoNotAllocate) {
   delete p;
 }
 
-TEST(NoAllocation, PhaseModelAndPhaseSolvesDoNotAllocate) {
+TEST(NoAllocation, DynamicsAndReducedGearboxSolvesDoNotAllocate) {
   const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
   const GearTable& table = powertrain.gearTable();
   for (const Upshift& shift : table.upshifts) {
@@ -77,24 +77,24 @@ TEST(NoAllocation, PhaseModelAndPhaseSolvesDoNotAllocate) {
       model.reducedGearbox().solve(torques, reduced_data);
       model.reducedGearbox().computeReactionTorques(torques, reduced_data);
     }
-    EXPECT_EQ(testing::heapAllocations() - before, 0) << "phase model of shift " << shift.from << "-" << shift.to;
+    EXPECT_EQ(testing::heapAllocations() - before, 0) << "dynamics of shift " << shift.from << "-" << shift.to;
   }
 }
 
-TEST(NoAllocation, PhaseSolvesDoNotAllocateWithEitherMethod) {
+TEST(NoAllocation, ReducedGearboxSolvesDoNotAllocateWithEitherMethod) {
   const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
   const Gearbox& gearbox = powertrain.gearbox();
   const GearboxAssembly assembly = assembleGearbox(gearbox);
   for (KktSolveMethod method : {KktSolveMethod::SparseLdl, KktSolveMethod::DenseMap}) {
     for (const Gear& gear : gearbox.gears) {
-      const ReducedGearbox phase(gearbox, assembly, gear.engaged, method);
-      ReducedGearboxData data = phase.createData();
-      Eigen::VectorXd torques = Eigen::VectorXd::Ones(phase.numTorques());
+      const ReducedGearbox reduced(gearbox, assembly, gear.engaged, method);
+      ReducedGearboxData data = reduced.createData();
+      Eigen::VectorXd torques = Eigen::VectorXd::Ones(reduced.numTorques());
       const long before = testing::heapAllocations();
       for (int k = 0; k < 10; ++k) {
         torques[0] += 1.0;
-        phase.solve(torques, data);
-        phase.computeReactionTorques(torques, data);
+        reduced.solve(torques, data);
+        reduced.computeReactionTorques(torques, data);
       }
       EXPECT_EQ(testing::heapAllocations() - before, 0) << toString(method) << ", gear " << gear.name;
     }

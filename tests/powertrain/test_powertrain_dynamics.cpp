@@ -1,7 +1,8 @@
-// The powertrain phase model: exact Jacobians and Hessians of f and of every output against
-// per-entry-scaled central differences (support/finite_difference.hpp), on every gearbox file
-// (with the reference powertrain's engine, converter, driveline and vehicle), in every gear and
-// every upshift's inertia phase; the outputs against their definitions and the energy balance.
+// The powertrain's dynamics (PowertrainDynamics): exact Jacobians and Hessians of f and of
+// every output against per-entry-scaled central differences (support/finite_difference.hpp),
+// on every gearbox file (with the reference powertrain's engine, converter, driveline and
+// vehicle), in every gear and every upshift's inertia phase; the outputs against their
+// definitions and the energy balance.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -12,14 +13,14 @@
 namespace atshift {
 namespace {
 
-using PhaseModelTest = testing::PhaseModelCases;
+using PowertrainDynamicsTest = testing::PowertrainDynamicsCases;
 
 constexpr int kPointsPerCase = 4;
 
-TEST_P(PhaseModelTest, JacobianMatchesCentralDifferences) {
+TEST_P(PowertrainDynamicsTest, JacobianMatchesCentralDifferences) {
   std::mt19937 generator(17);
   testing::DifferenceChecker checker("d[f; y]/d[x; u]");
-  for (const testing::PhaseModelCase& c : cases) {
+  for (const testing::DynamicsCase& c : cases) {
     const PowertrainDynamics model(*powertrain, c.locked, c.slipping);
     PowertrainDynamicsData data = model.createData(), probe = model.createData();
     const auto values = [&](const Eigen::VectorXd& z) {
@@ -43,11 +44,11 @@ TEST_P(PhaseModelTest, JacobianMatchesCentralDifferences) {
 // every row at once (the weighted accumulation), and with each row alone (w = e_r), so that a
 // small row's curvature (the road load's, of order 1e-8 against a pump torque's 1e-1) is
 // judged on its own scale and not under a large row's.
-TEST_P(PhaseModelTest, HessianOfWeightedSumMatchesDifferencesOfJacobian) {
+TEST_P(PowertrainDynamicsTest, HessianOfWeightedSumMatchesDifferencesOfJacobian) {
   std::mt19937 generator(23);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   testing::DifferenceChecker weighted("Hessian of w'[f; y], random w"), single("Hessian of each row of [f; y]");
-  for (const testing::PhaseModelCase& c : cases) {
+  for (const testing::DynamicsCase& c : cases) {
     const PowertrainDynamics model(*powertrain, c.locked, c.slipping);
     PowertrainDynamicsData data = model.createData(), probe = model.createData();
     Eigen::VectorXd weights(model.nx() + model.ny());
@@ -87,10 +88,10 @@ TEST_P(PhaseModelTest, HessianOfWeightedSumMatchesDifferencesOfJacobian) {
   EXPECT_TRUE(single.notVacuous());
 }
 
-TEST_P(PhaseModelTest, OutputsAreConsistentWithDynamics) {
-  // a equals dw_w/dt, body speeds keep the phase's constraints, T_t = xi·T_p.
+TEST_P(PowertrainDynamicsTest, OutputsAreConsistentWithDynamics) {
+  // a equals dw_w/dt, body speeds keep the locked set's constraints, T_t = xi·T_p.
   std::mt19937 generator(29);
-  for (const testing::PhaseModelCase& c : cases) {
+  for (const testing::DynamicsCase& c : cases) {
     SCOPED_TRACE(c.label);
     const PowertrainDynamics model(*powertrain, c.locked, c.slipping);
     PowertrainDynamicsData data = model.createData();
@@ -111,12 +112,12 @@ TEST_P(PhaseModelTest, OutputsAreConsistentWithDynamics) {
 }
 
 // The friction outputs from their definitions and f against the energy balance, with every
-// power computed from the component models and the element table, not from the phase model:
+// power computed from the component models and the element table, not from the dynamics:
 //   slip_k = w_first − w_second (w_first for a brake),  P_k = −tau_k·slip_k,
 //   dE/dt = (T_i − T_fr)·w_e − T_p·w_e + T_t·w_t + Σ tau_k·slip_k − c·(w_out/gamma − w_w)² − T_load·w_w
 // with E = ½(J_e + J_p)w_e² + ½ΣJ_i w_i² + ½k·x_flex² + ½(m r² + J_w)w_w² (locked elements do
 // no work: they do not slip).
-TEST_P(PhaseModelTest, FrictionOutputsAndEnergyBalanceFromFirstPrinciples) {
+TEST_P(PowertrainDynamicsTest, FrictionOutputsAndEnergyBalanceFromFirstPrinciples) {
   std::mt19937 generator(31);
   const Powertrain& pt = *powertrain;
   const Gearbox& box = pt.gearbox();
@@ -124,7 +125,7 @@ TEST_P(PhaseModelTest, FrictionOutputsAndEnergyBalanceFromFirstPrinciples) {
   const double k = pt.driveline.stiffness(), c_d = pt.driveline.damping(), gamma = pt.driveline.finalDrive();
   const double M = pt.vehicle.effectiveInertia();
   int slipping_checked = 0;
-  for (const testing::PhaseModelCase& c : cases) {
+  for (const testing::DynamicsCase& c : cases) {
     SCOPED_TRACE(c.label);
     const PowertrainDynamics model(pt, c.locked, c.slipping);
     PowertrainDynamicsData data = model.createData(), probe = model.createData();
@@ -178,7 +179,7 @@ TEST_P(PhaseModelTest, FrictionOutputsAndEnergyBalanceFromFirstPrinciples) {
   EXPECT_GT(slipping_checked, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllGearboxes, PhaseModelTest, ::testing::ValuesIn(testing::allGearboxFiles()),
+INSTANTIATE_TEST_SUITE_P(AllGearboxes, PowertrainDynamicsTest, ::testing::ValuesIn(testing::allGearboxFiles()),
                          testing::fileParameterName<::testing::TestParamInfo<std::string>>);
 
 }  // namespace

@@ -1,5 +1,5 @@
-// The phase model's jerk output da/dt (the min-A objective's integrand) against two independent
-// derivatives of its acceleration output a = dw_w/dt, on every phase of every gearbox file:
+// The dynamics' jerk output da/dt (the min-A objective's integrand) against two independent
+// derivatives of its acceleration output a = dw_w/dt, on every locked set of every gearbox file:
 //
 //  (a) ∇_x a · f(x, u): a depends on x alone and u is constant between samples, so da/dt is
 //      the directional derivative of a along f. ∇_x a by the per-entry central differences of
@@ -21,7 +21,7 @@
 namespace atshift {
 namespace {
 
-class PhaseModelJerkTest : public testing::PhaseModelCases {};
+class PowertrainDynamicsJerkTest : public testing::PowertrainDynamicsCases {};
 
 // ∇_x a · f at (x, u): the value, its error estimate and the size of its terms Σ|∂a/∂x_j·f_j|.
 struct DirectionalDerivative {
@@ -36,7 +36,7 @@ DirectionalDerivative accelerationRate(const PowertrainDynamics& model, Powertra
     return Eigen::VectorXd::Constant(1, probe.values[row]);
   };
   const testing::DifferenceTable t =
-      testing::centralDifferences(a, x, testing::PhaseModelCases::typicalScales(model).head(model.nx()));
+      testing::centralDifferences(a, x, testing::PowertrainDynamicsCases::typicalScales(model).head(model.nx()));
   DirectionalDerivative d;
   for (int j = 0; j < model.nx(); ++j) {
     d.value += t.fine(0, j) * f[j];
@@ -49,12 +49,12 @@ DirectionalDerivative accelerationRate(const PowertrainDynamics& model, Powertra
 constexpr double kEstimateFactor = 4.0;      // as in DifferenceCheckOptions
 constexpr double kRelativeTolerance = 1e-8;  // of the terms' size
 
-TEST_P(PhaseModelJerkTest, JerkIsTheGradientOfTheAccelerationAlongTheDynamics) {
+TEST_P(PowertrainDynamicsJerkTest, JerkIsTheGradientOfTheAccelerationAlongTheDynamics) {
   std::mt19937 generator(41);
   const double damping = powertrain->driveline.damping(), M = powertrain->vehicle.effectiveInertia();
   int points = 0, damping_resolved = 0;
   double worst = 0.0;
-  for (const testing::PhaseModelCase& c : cases) {
+  for (const testing::DynamicsCase& c : cases) {
     SCOPED_TRACE(c.label);
     const PowertrainDynamics model(*powertrain, c.locked, c.slipping);
     PowertrainDynamicsData data = model.createData(), probe = model.createData();
@@ -95,7 +95,7 @@ Eigen::MatrixXd integrate(const PowertrainDynamics& model, PowertrainDynamicsDat
   return X;
 }
 
-TEST_P(PhaseModelJerkTest, JerkIsTheTimeDerivativeOfTheAccelerationAlongATrajectory) {
+TEST_P(PowertrainDynamicsJerkTest, JerkIsTheTimeDerivativeOfTheAccelerationAlongATrajectory) {
   std::mt19937 generator(43);
   const double damping = powertrain->driveline.damping(), M = powertrain->vehicle.effectiveInertia();
   const double eps = std::numeric_limits<double>::epsilon();
@@ -109,7 +109,7 @@ TEST_P(PhaseModelJerkTest, JerkIsTheTimeDerivativeOfTheAccelerationAlongATraject
   const int steps = 300;
   int points = 0, damping_resolved = 0;
   double worst = 0.0;
-  for (const testing::PhaseModelCase& c : cases) {
+  for (const testing::DynamicsCase& c : cases) {
     SCOPED_TRACE(c.label);
     const PowertrainDynamics model(*powertrain, c.locked, c.slipping);
     PowertrainDynamicsData data = model.createData(), probe = model.createData();
@@ -153,7 +153,7 @@ TEST_P(PhaseModelJerkTest, JerkIsTheTimeDerivativeOfTheAccelerationAlongATraject
   EXPECT_GE(damping_resolved, 0.95 * points);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllGearboxes, PhaseModelJerkTest, ::testing::ValuesIn(testing::allGearboxFiles()),
+INSTANTIATE_TEST_SUITE_P(AllGearboxes, PowertrainDynamicsJerkTest, ::testing::ValuesIn(testing::allGearboxFiles()),
                          testing::fileParameterName<::testing::TestParamInfo<std::string>>);
 
 }  // namespace

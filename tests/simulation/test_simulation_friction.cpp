@@ -4,7 +4,7 @@
 // happens when the capacity falls to the steady holding torque that the operating point
 // predicts, and the element sticks again where its slip returns to zero; the built-in 1→2
 // profile under both laws (Prescribed reproduces the old −2.19 J of B5); the start rules, the
-// event cap, capacity exceedance, the phase cache and the allocation-free step.
+// event cap, capacity exceedance, the dynamics kept per locked set and the allocation-free step.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -254,11 +254,11 @@ TEST_F(SimulationFriction, BreakawayWhereTheCapacityFallsToTheSteadyHoldAndStick
   EXPECT_EQ(stick.element, B5);
   EXPECT_GT(stick.t, 0.1);  // the slip accelerates until C exceeds |R| again, then decelerates
   EXPECT_LE(std::abs(stick.holding_torque), stick.capacity);
-  // The phases: gear 1, B5 slipping, gear 1 again, from two cached phase models.
+  // The phases: gear 1, B5 slipping, gear 1 again, with two dynamics kept for the run.
   ASSERT_EQ(result.phases.size(), 3u);
   EXPECT_EQ(result.phases[0].label, "gear 1");
   EXPECT_EQ(result.phases[2].label, "gear 1");
-  EXPECT_EQ(result.phase_models, 2);
+  EXPECT_EQ(result.dynamics_built, 2);
 
   const double w_scale = g.op.body_speeds.cwiseAbs().maxCoeff();
   double last_slip_before = 0.0, t_last_before = 0.0, second_last_slip = 0.0, t_second_last = 0.0;

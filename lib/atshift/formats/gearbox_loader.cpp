@@ -19,7 +19,7 @@ constexpr double kMaxInertia = 1.0e4;    // kg·m²
 constexpr double kMaxRadius = 10.0;      // m
 // Lower bounds of the same kind: a 1 g gear of 5 mm radius has 1e-8 kg·m², no pitch radius is
 // below 0.1 mm. Smaller is a unit slip or a stray exponent, and a denormal inertia overflows
-// 1/J in the phase matrices (a fuzz finding: `0.1e-320` loaded, then no phase factorised).
+// 1/J in the reduced KKT matrices (a fuzz finding: `0.1e-320` loaded, then no locked set factorised).
 constexpr double kMinInertia = 1.0e-8;   // kg·m²
 constexpr double kMinRadius = 1.0e-4;    // m
 constexpr double kMaxCapacity = 1.0e7;   // N·m

@@ -1,7 +1,7 @@
 #pragma once
 // Gearbox: the topology and parameters of a planetary transmission, as declared in a gearbox
 // file (docs/formats.md §2). A plain value type; everything derived from it (the
-// matrices of (17), phases, kinematics) lives in other files.
+// matrices of (17), reduced gearboxes, kinematics) lives in other files.
 //
 // Indices: bodies, gearsets, shift elements and gears are numbered in file order. A gearset
 // member or shift element fixed to the casing refers to kHousing instead of a body index.

@@ -58,7 +58,7 @@ ReducedGearbox::ReducedGearbox(const Gearbox& gearbox, const GearboxAssembly& as
   // Sums of lever arms of one set within a group cancel when the group holds all the set's
   // members (the set turns as a block): exactly, or to rounding (-S - R + (S + R) is -2.8e-17
   // for S = 0.072, R = 0.16). Either is a zero: a kept 1e-17 would be the only entry of the
-  // set's row, and the factorisation's pivot test, relative to that row, would pass a phase
+  // set's row, and the factorisation's pivot test, relative to that row, would pass a locked set
   // whose redundant locks make it singular. Sums that do not cancel are at least the smallest
   // lever arm of the set.
   std::vector<double> arm_scale(m, 0.0);
@@ -82,7 +82,7 @@ ReducedGearbox::ReducedGearbox(const Gearbox& gearbox, const GearboxAssembly& as
     ldl_.factorize(kkt_);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(
-        "phase KKT matrix is singular (the locked elements leave the gearsets' constraints "
+        "the KKT matrix of the locked set is singular (the locked elements leave the gearsets' constraints "
         "dependent): " + std::string(e.what()));
   }
 
@@ -158,7 +158,7 @@ KktSolveMethod ReducedGearbox::automaticSolveMethod(int kkt_size, int free_torqu
 ReducedGearboxData ReducedGearbox::createData() const {
   const int size = kkt_.rows();
   ReducedGearboxData data;
-  data.phase = tag_;
+  data.model = tag_;
   data.rhs = Eigen::VectorXd::Zero(size);
   data.solution = Eigen::VectorXd::Zero(size);
   data.work = Eigen::VectorXd::Zero(size);
@@ -169,7 +169,7 @@ ReducedGearboxData ReducedGearbox::createData() const {
 }
 
 void ReducedGearbox::solve(const Eigen::Ref<const Eigen::VectorXd>& torques, ReducedGearboxData& data) const {
-  ATSHIFT_DEBUG_CHECK(data.phase == tag_, "ReducedGearboxData made by another ReducedGearbox");
+  ATSHIFT_DEBUG_CHECK(data.model == tag_, "ReducedGearboxData made by another ReducedGearbox");
   ATSHIFT_DEBUG_CHECK(torques.size() == numTorques(), "torques: one per shift element");
   if (method_ == KktSolveMethod::DenseMap) {
     // solution = sum_k T_k·M(:, k) over the nonzero torques (open elements usually carry
@@ -215,7 +215,7 @@ void ReducedGearbox::solve(const Eigen::Ref<const Eigen::VectorXd>& torques, Red
 
 void ReducedGearbox::computeReactionTorques(const Eigen::Ref<const Eigen::VectorXd>& torques,
                                    ReducedGearboxData& data) const {
-  ATSHIFT_DEBUG_CHECK(data.phase == tag_, "ReducedGearboxData made by another ReducedGearbox");
+  ATSHIFT_DEBUG_CHECK(data.model == tag_, "ReducedGearboxData made by another ReducedGearbox");
   ATSHIFT_DEBUG_CHECK(torques.size() == numTorques(), "torques: one per shift element");
   const int r = numReduced();
   // residual = I·dw/dt + K·F − kappa_free·T, body by body (9)–(16).

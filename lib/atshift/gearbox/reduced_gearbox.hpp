@@ -1,9 +1,11 @@
 #pragma once
-// A phase of the transmission: a set of locked (engaged) shift elements, either all elements
-// of a gear or the elements common to the two gears of a shift (docs/model.md §5, §13).
+// The transmission reduced to one locked set: the gearbox with a set of locked (engaged)
+// shift elements, either all elements of a gear or the elements common to the two gears of a
+// shift, which stay locked in its inertia phase (docs/model.md §5, §13), with the locked
+// bodies eliminated (locked_body_reduction.hpp) and the resulting KKT system factorised.
+// GearboxModel (gearbox_model.hpp) makes one per locked set and shares it.
 //
-// With the locked bodies eliminated (locked_body_reduction.hpp) the phase's equations of
-// motion are the reduced KKT system of (17)–(18):
+// Its equations of motion are the reduced KKT system of (17)–(18):
 //
 //     [ I_r   K_r ] [ dw_r/dt ]   [ kappa_r·T ]
 //     [ K_r'   0  ] [    F    ] = [     0     ]
@@ -17,12 +19,12 @@
 // follow by peeling leaves off each tree; no further factorisation is needed.
 //
 // The KKT matrix depends only on the locked set: it is analysed and factorised once when the
-// phase is built. solve() allocates nothing and takes one of two paths (solveMethod()):
+// reduced gearbox is built. solve() allocates nothing and takes one of two paths (solveMethod()):
 //
 //   SparseLdl  rhs = [kappa_r·T; 0], then LDL's triangular solves: about 2·nnz(L) + 4·(r+m)
 //              dependent loads and stores, latency-bound.
 //   DenseMap   M = KKT⁻¹·[kappa_r; 0] restricted to the free torques (the columns of kappa_r
-//              that are not empty), computed with the factorisation when the phase is built
+//              that are not empty), computed with the factorisation when the reduced gearbox is built
 //              (one solve per column). solve() is solution = M·T_free, skipping zero torques:
 //              (r+m)·free multiply-adds at worst, streamed, so each costs a fraction of one of
 //              LDL's dependent loads.
@@ -35,10 +37,10 @@
 //
 // kDenseMapCostRatio is the measured ratio of the two per-entry costs above, so that the rule
 // switches where the two methods' worst cases break even on synthetic chains; the gearbox
-// files' phases are all far below it and get the dense map (benchmarks/bench_kkt.cpp; the
-// measurements, the break-even and the check of the rule on every phase are in
+// files' locked sets are all far below it and get the dense map (benchmarks/bench_kkt.cpp; the
+// measurements, the break-even and the check of the rule on every locked set are in
 // benchmarks/RESULTS.md, "The automatic choice" and "Crossover"). The cap of 2^20 entries
-// (8 MB) bounds the memory for phases whose L fills in badly. With inputs sparser than the
+// (8 MB) bounds the memory for locked sets whose L fills in badly. With inputs sparser than the
 // worst case the map is faster at every size, but its memory and set-up grow like
 // (r+m)·free: a caller that knows its inputs are few can force KktSolveMethod::DenseMap.
 
@@ -54,7 +56,7 @@
 
 namespace atshift {
 
-/// Buffers of one phase evaluation (made by ReducedGearbox::createData()).
+/// Buffers of one reduced-gearbox evaluation (made by ReducedGearbox::createData()).
 struct ReducedGearboxData {
   Eigen::VectorXd rhs;               ///< r+m
   Eigen::VectorXd solution;          ///< r+m: [dw_r/dt; F]
@@ -62,7 +64,7 @@ struct ReducedGearboxData {
   Eigen::VectorXd body_accelerations;///< n: dw/dt of every body (grounded: 0)
   Eigen::VectorXd residual;          ///< n: scratch for the reactions
   Eigen::VectorXd reaction_torques;  ///< per locked element, in ReducedGearbox::locked() order
-  ModelTag phase;                    ///< the ReducedGearbox that made it (debug checks)
+  ModelTag model;                    ///< the ReducedGearbox that made it (debug checks)
 
   Eigen::Ref<const Eigen::VectorXd> reducedAccelerations(int r) const { return solution.head(r); }
 };
@@ -83,7 +85,7 @@ inline constexpr long kDenseMapMaxEntries = 1L << 20;
 
 class ReducedGearbox {
  public:
-  /// Throws std::invalid_argument when the phase's KKT matrix is singular (K_r rank deficient).
+  /// Throws std::invalid_argument when the locked set's KKT matrix is singular (K_r rank deficient).
   ReducedGearbox(const Gearbox& gearbox, const GearboxAssembly& assembly, std::vector<int> locked,
         KktSolveMethod method = KktSolveMethod::Automatic);
 
@@ -123,7 +125,7 @@ class ReducedGearbox {
                     Eigen::Ref<Eigen::VectorXd> bodies) const;
 
   /// Numeric refactorisation of the same matrix (benchmarks compare it with reuse); a
-  /// DenseMap phase recomputes its map from the new factor too.
+  /// DenseMap reduced gearbox recomputes its map from the new factor too.
   void refactorize();
 
  private:

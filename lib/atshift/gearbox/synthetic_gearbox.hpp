@@ -24,7 +24,7 @@
 // Every gear locks n independent elements on n+1 degrees of freedom (2n+1 bodies, n set
 // constraints): exactly one degree of freedom, as gear_kinematics.hpp requires. A gear's
 // reduced KKT matrix (reduced_gearbox.hpp) has r = n+1 reduced bodies and m = n tooth forces, size
-// 2n+1; an upshift phase has size 2n+2. The chain couples each set only with its neighbours,
+// 2n+1; an upshift's (its inertia phase's locked set) has size 2n+2. The chain couples each set only with its neighbours,
 // so the KKT matrix is banded and its LDL' factor has O(n) entries: the sparse solve costs
 // O(n) while a dense solve costs O(n^2).
 //

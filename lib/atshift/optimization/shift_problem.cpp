@@ -22,14 +22,14 @@ const char* toString(ShiftObjective objective) {
 }
 
 namespace {
-// The eigenvalues of df/dx of a phase model at (x, u): its modes there.
+// The eigenvalues of df/dx of the dynamics at (x, u): its modes there.
 Eigen::VectorXcd modes(const PowertrainDynamics& model, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
   PowertrainDynamicsData data = model.createData();
   model.calcDiff(data, x, u, TableBounds::Extend);
   return Eigen::EigenSolver<Eigen::MatrixXd>(data.jacobian.topLeftCorner(model.nx(), model.nx()), false).eigenvalues();
 }
 
-// The controls that make the rows `rows` of f vanish at x (least squares on the phase model's
+// The controls that make the rows `rows` of f vanish at x (least squares on the dynamics'
 // Jacobian; the rows are affine in u). Used for the steady controls at the two ends.
 Eigen::VectorXd holdingControls(const PowertrainDynamics& model, const Eigen::VectorXd& x, const Eigen::VectorXd& u_guess,
                                 const std::vector<int>& rows, const std::vector<int>& fixed) {

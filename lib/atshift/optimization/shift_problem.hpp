@@ -3,8 +3,8 @@
 // built for any upshift of any powertrain file.
 //
 //   state   x = [w_e, q, x_flex, w_w] and controls u = [u_f, tau_off..., tau_on...] of the
-//           shift phase's PowertrainDynamics
-//   x(0)    the steady operating point of the lower gear, mapped into the phase's coordinates
+//           shift's PowertrainDynamics (PowertrainDynamics::inShift)
+//   x(0)    the steady operating point of the lower gear, mapped into the shift dynamics' coordinates
 //   x(t_f)  the steady operating point of the higher gear at the same vehicle speed (its
 //           on-coming slip is zero)
 //   ends    nothing on the first and last interval's controls: the end states are steady
@@ -25,7 +25,7 @@
 //           on-coming capacity, or the engine's way to its target speed, whichever is longer)
 //           sets the initial guess and the bounds [T_s/kDurationRange, T_s·kDurationRange]; a
 //           solution on either bound is reported as such, not as an optimum.
-//   step    the RK4 step must resolve the fastest mode of the phase, |lambda|max of df/dx at the
+//   step    the RK4 step must resolve the fastest mode of the dynamics, |lambda|max of df/dx at the
 //           two ends (the drive shaft's, typically): h·|lambda|max <= kSafeStepTimesRate, well
 //           inside RK4's stability limit of 2.8 (docs/model.md §16), and small enough that the mode
 //           keeps its amplitude over the whole duration. On an oscillation, RK4's step

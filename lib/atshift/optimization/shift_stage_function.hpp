@@ -1,5 +1,5 @@
 #pragma once
-// The shift phase model seen by the OCP layer: PowertrainDynamics as an ocp::StageFunction,
+// The shift's dynamics seen by the OCP layer: PowertrainDynamics as an ocp::StageFunction,
 // h = [f; y] with the layouts of StateLayout and OutputLayout. Table lookups extend their end
 // cubics (TableBounds::Extend): the optimiser's iterates may step outside a table, and the
 // table ranges are imposed as path constraints instead (docs/formats.md §3.4).

@@ -1,6 +1,6 @@
 #pragma once
 // Steady operating point of the powertrain in a gear (docs/model.md §12): every time derivative of
-// the gear's phase model zero.
+// the gear's dynamics zero.
 //
 //   w_w = v / r_w,  T_w = T_load(w_w, theta)              wheel torque carries the road load (22)
 //   w_out = gamma_fd·w_w,  x_flex = T_w / k                no shaft twist rate (21), (19)
@@ -33,8 +33,8 @@ struct OperatingPoint {
   double wheel_torque = 0.0, torsion = 0.0;
   Eigen::VectorXd body_speeds;       ///< every body [rad/s]
   Eigen::VectorXd reaction_torques;  ///< per engaged element, in the gear's order [N·m]
-  Eigen::VectorXd state;             ///< x of the gear's phase model
-  Eigen::VectorXd control;           ///< u of the gear's phase model: [u_f]
+  Eigen::VectorXd state;             ///< x of the gear's dynamics
+  Eigen::VectorXd control;           ///< u of the gear's dynamics: [u_f]
 };
 
 /// The gear cannot hold the vehicle at that speed and grade: item() is "gear G at V km/h",

@@ -81,7 +81,7 @@ void PowertrainDynamics::chooseCoordinates() {
     }
   }
   if (rank != d || coordinate_bodies_.front() != gearbox.input)
-    throw std::invalid_argument("phase has no speed coordinates starting with the input body");
+    throw std::invalid_argument("the locked set leaves no speed coordinates starting with the input body");
   Eigen::MatrixXd selected(d, d);
   for (int k = 0; k < d; ++k) selected.row(k) = N.row(coordinate_bodies_[k]);
   G_ = N * selected.fullPivLu().inverse();
@@ -92,7 +92,7 @@ void PowertrainDynamics::buildLinearStructure() {
   const Gearbox& gearbox = pt.gearbox();
   const int n = gearbox.numBodies();
   const int d = state_.d, s = state_.s, nx = state_.nx(), nz = this->nz();
-  // The drive shaft's equations are linear, so the phase model takes their coefficients from the
+  // The drive shaft's equations are linear, so the dynamics take their coefficients from the
   // component itself (driveline.hpp): T_w (19) = shaft·(x_flex, w_out, w_w), gradient
   // (k, c/gamma_fd, −c), and dx_flex/dt (21) = twist·(w_out, w_w), gradient (1/gamma_fd, −1).
   const Eigen::Vector3d shaft = pt.driveline.wheelTorqueDerivatives(0.0, 0.0, 0.0).gradient;
@@ -149,7 +149,7 @@ void PowertrainDynamics::buildLinearStructure() {
     feature_b_[kFirstDissipation + j] = feature_slip_[j];
   }
 
-  // Linear maps of the phase: unit solves for T_t, each slipping tau, T_f.
+  // Linear maps of the reduced gearbox: unit solves for T_t, each slipping tau, T_f.
   const GearboxAssembly& assembly = powertrain_.gearbox_model->assembly();
   const int n_inputs = s + 2;
   Eigen::MatrixXd accelerations(n, n_inputs), reactions(outputs_.L, n_inputs);

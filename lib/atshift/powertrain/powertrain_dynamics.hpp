@@ -1,12 +1,12 @@
 #pragma once
-// PowertrainDynamics: the powertrain's dynamics dx/dt = f(x, u) and outputs y(x, u) in one
-// phase (a gear, or the inertia phase of a shift), docs/model.md §11, the paper's (2)–(5) and
-// (17)–(22).
+// PowertrainDynamics: the powertrain's dynamics dx/dt = f(x, u) and outputs y(x, u) with one
+// set of locked and slipping elements (a gear, or the inertia phase of a shift), docs/model.md
+// §11, the paper's (2)–(5) and (17)–(22).
 //
 // State  x = [ w_e, q_0 .. q_{d-1}, x_flex, w_w ]      (nx = d + 3)
 // Control u = [ u_f, tau_0 .. tau_{s-1} ]               (nu = s + 1)
 // where q are the speeds of d chosen bodies ("coordinate bodies") that determine every body
-// speed through w = G·q, d the degrees of freedom of the phase (1 in a gear, 1 + the number
+// speed through w = G·q, d the degrees of freedom of the locked set (1 in a gear, 1 + the number
 // of off-going elements in a shift). The coordinates are picked in the order input, output,
 // then the first bodies of the slipping elements, then any body: the turbine speed w_t = q_0
 // always, and in a shift q_1 is the output speed (the paper's w_in, w_out). The paper's (25)
@@ -19,9 +19,9 @@
 //   dx_flex/dt = w_out/gamma_fd − w_w                                              (21)
 //   (m·r_w² + J_w)·dw_w/dt = T_w − T_load(w_w)                                     (22)
 // with T_t = xi(phi)·T_p (5, corrected), T_w = k·x_flex + c·(w_out/gamma_fd − w_w) (19),
-// T_f = T_w/gamma_fd (20). Because the phase's KKT matrix is constant, the map from T to the
+// T_f = T_w/gamma_fd (20). Because the reduced gearbox's KKT matrix is constant, the map from T to the
 // accelerations and to the locked reaction torques is linear: it is computed once (by solves
-// with the phase's factorisation) and applied as small dense matrices.
+// with its factorisation) and applied as small dense matrices.
 //
 // Outputs y (see OutputLayout for the layout): every body speed, T_t, T_p, phi = w_t/w_e, the
 // engine's net torque T_i − T_fr, the full-load margin T_i − T_fr − T_e,max(w_e) (<= 0 when
@@ -144,7 +144,7 @@ class PowertrainDynamics {
                    const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& weights,
                    TableBounds bounds = TableBounds::Check) const;
 
-  /// The state whose body speeds are `body_speeds` (must satisfy the phase's constraints).
+  /// The state whose body speeds are `body_speeds` (must satisfy the locked set's constraints).
   Eigen::VectorXd stateFromBodySpeeds(double w_e, const Eigen::Ref<const Eigen::VectorXd>& body_speeds,
                                       double x_flex, double w_w) const;
 

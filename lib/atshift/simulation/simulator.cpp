@@ -26,7 +26,8 @@ std::string timeText(double t) {
   return text;
 }
 
-/// One phase: its model, its evaluation buffers and its integrators. The augmented state is
+/// The integrator of the phases with one locked set: its dynamics (PowertrainDynamics), their
+/// evaluation buffers and the RK4 and Dormand–Prince steps. The augmented state is
 /// X = [x; the six energies; per element ∫−tau·slip; per element ∫min(0, −tau·slip)].
 class PhaseIntegrator {
  public:
@@ -360,14 +361,15 @@ class Simulator {
     return list;
   }
 
-  /// The phase with the locked set `mask`, built (and factorised) the first time only.
+  /// The integrator of the phases with the locked set `mask`, built with its dynamics the first
+  /// time only (the reduced gearbox comes factorised from the GearboxModel's cache).
   PhaseIntegrator& phaseFor(const std::vector<char>& mask) {
-    for (auto& [key, phase] : cache_)
-      if (key == mask) return *phase;
-    auto phase = std::make_unique<PhaseIntegrator>(powertrain_, lockedList(mask), slippingList(mask), controls_, options_,
-                                                   direction_);
-    cache_.emplace_back(mask, std::move(phase));
-    ++result_.phase_models;
+    for (auto& [key, integrator] : cache_)
+      if (key == mask) return *integrator;
+    auto integrator = std::make_unique<PhaseIntegrator>(powertrain_, lockedList(mask), slippingList(mask), controls_,
+                                                        options_, direction_);
+    cache_.emplace_back(mask, std::move(integrator));
+    ++result_.dynamics_built;
     return *cache_.back().second;
   }
 
@@ -464,7 +466,7 @@ class Simulator {
                                "', which has one degree of freedom left: locking it would lock the gearbox");
     p.evaluate(t_, X_.head(p.nx()));
     const double given = p.given(e);
-    // The holding torque in the phase with the element locked, at the same body speeds.
+    // The holding torque in the dynamics with the element locked, at the same body speeds.
     locked_[e] = 1;
     PhaseIntegrator* with = nullptr;
     try {

@@ -1,8 +1,9 @@
 #pragma once
 // Simulation of the powertrain for a given control history (docs/model.md §18), phase by phase.
 //
-// A phase is a set of locked elements (PowertrainDynamics); the others of the setup slip
-// and carry torques. The simulation integrates the phase model's dx/dt = f(x, u) with
+// A phase (SimulationPhase) is a time segment with one set of locked elements; the others of
+// the setup slip and carry torques. In each phase the simulation integrates the dynamics of
+// that locked set (PowertrainDynamics), dx/dt = f(x, u), with
 //   * a fixed-step classical Runge–Kutta method (RK4), or
 //   * an adaptive, error-controlled Dormand–Prince 5(4) method (to check RK4 and for tight
 //     energy balances),
@@ -15,7 +16,7 @@
 // Sign convention (docs/model.md §1): an element carries tau on its first body and −tau on its
 // second, so the power it puts into the bodies is tau·slip with slip = w_first − w_second
 // (w_body for a brake), and it dissipates P = −tau·slip. Friction must have P >= 0. The
-// holding torque `hold` of a locked element is its reaction torque in the phase with it
+// holding torque `hold` of a locked element is its reaction torque in the dynamics with it
 // locked: applied as tau, it would keep the slip's rate at zero, and a smaller magnitude lets
 // the slip run in the direction −sign(hold).
 //
@@ -34,7 +35,7 @@
 //   stuck:     locked in the phase; it transmits its holding torque, |hold| <= C(t).
 // Events:
 //   stick      the slip of a slipping element reaches zero (the crossing of sigma·slip
-//              through zero, located by bisection). In the phase with it locked, if
+//              through zero, located by bisection). In the dynamics with it locked, if
 //              |hold| <= C·(1 + eps) + eps·capacity it sticks; otherwise it slips on
 //              through zero with sigma reversed, so its torque reverses with the slip (a
 //              `reversal` event).
@@ -51,7 +52,7 @@
 // velocity is within a small dead band and gives it there the force that keeps it stuck (the
 // sum of the other forces on it), saturated at the static limit; outside the band it is
 // Coulomb friction. In a multibody gearbox "the force that keeps it stuck" is the reaction
-// torque of the element in the phase with it locked, which the phase model already
+// torque of the element in the dynamics with it locked, which PowertrainDynamics already
 // computes, so here the band is replaced by exact switching: a stuck element is a kinematic
 // constraint (its slip is exactly zero, it does not creep) and a slipping one is Coulomb,
 // with the switching times found by bisection. That keeps the integration non-stiff (no
@@ -75,8 +76,9 @@
 // |reaction| is within C·(1 + eps) + eps·capacity and a slipping one's torque opposes its
 // slip, also when a zero-order-hold history jumps.
 //
-// ReducedGearbox models are cached by locked set: stick-slip may return to the same sets many times,
-// and each is built and factorised once.
+// Stick-slip may return to the same locked sets many times. Each set's reduced gearbox is
+// reduced and factorised once and cached in the GearboxModel (gearbox_model.hpp), shared by
+// every run; within a run the simulator keeps one PowertrainDynamics per locked set it enters.
 //
 // FrictionLaw::Prescribed keeps the torques of the history as given, sign included, for
 // every slipping element; only the `lock_on_sync` elements lock, when their slip changes
@@ -97,7 +99,7 @@
 // callers must not present it as a complete run.
 //
 // The integration step allocates nothing; each recorded sample allocates its vectors, and an
-// event may build a phase model (once per locked set).
+// event may build a PowertrainDynamics (once per locked set and run).
 
 #include <Eigen/Core>
 #include <string>
@@ -172,7 +174,7 @@ struct FrictionEvent {
   int element = -1;
   FrictionEventKind kind = FrictionEventKind::Stick;
   double t = 0.0;
-  double holding_torque = 0.0;  ///< the element's reaction in the phase with it locked, at t [N·m]
+  double holding_torque = 0.0;  ///< the element's reaction in the dynamics with it locked, at t [N·m]
   double capacity = 0.0;        ///< C(t) = |history| (Prescribed: the history torque) [N·m]
 };
 
@@ -188,7 +190,7 @@ struct SimulationResult {
   bool interrupted = false;         ///< stopped early by interruptRequested()
   double interrupted_at = 0.0;      ///< time reached when interrupted [s]
   int steps = 0, rejected_steps = 0;
-  int phase_models = 0;             ///< phase models built: one per distinct locked set (cached)
+  int dynamics_built = 0;           ///< PowertrainDynamics built: one per distinct locked set of the run (kept)
   /// Per element (every element of the gearbox), integrated with the state to the last sample:
   Eigen::VectorXd element_dissipation;           ///< ∫ −tau·slip dt [J]
   Eigen::VectorXd element_negative_dissipation;  ///< ∫ min(0, −tau·slip) dt [J], <= 0

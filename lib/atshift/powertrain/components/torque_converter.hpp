@@ -64,7 +64,7 @@ class TorqueConverterModel {
   bool phiInRange(double phi) const { return phi >= phiMin() && phi <= phiMax(); }
 
   /// The speed ratio phi = w_t/w_e with its derivatives in (w_e, w_t): the one definition the
-  /// converter's torques and the phase model's speed-ratio output share (w_e > 0).
+  /// converter's torques and the dynamics' speed-ratio output share (w_e > 0).
   static Derivatives<2> speedRatio(double w_e, double w_t);
 
   /// T_p(w_e, w_t) (4); variables (w_e, w_t).

@@ -1,5 +1,5 @@
 # Fuzz finding (fuzz_gearbox_loader, reduced by hand): the AA80E with a 1e-6 kg·m² small sun.
-# It loads, but every shift phase was declared singular: SparseLdl compared each pivot with
+# It loads, but every shift's reduced gearbox was declared singular: SparseLdl compared each pivot with
 # the largest pivot overall, mixing inertias (1e-6) with Schur pivots (about 1/J = 1e6).
 # Pivots are now compared with their own row's scale; this gearbox is valid and usable.
 # Aisin-Toyota AA80E (Aisin TL-80SN), eight-speed longitudinal automatic (Lexus LS 460,
