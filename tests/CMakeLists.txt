@@ -21,7 +21,8 @@ foreach(layer ${ATSHIFT_TEST_LAYERS})
   set(target atshift_test_${layer})
   add_executable(${target} ${layer_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_paths.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/support/cli_runner.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/support/reference_powertrain.cpp)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE atshift yaml-cpp GTest::gtest GTest::gtest_main)

@@ -51,6 +51,28 @@ class ReducedGearboxTest : public ::testing::TestWithParam<std::string> {
     return T;
   }
 
+  /// Calls f(case, reduced gearbox, T, data) for every case, with random torques T (from
+  /// `seed`) solved and the reactions recovered.
+  template <class F>
+  void forEachSolvedCase(unsigned seed, F f) const {
+    std::mt19937 generator(seed);
+    for (const LockedSetCase& c : cases) {
+      SCOPED_TRACE(c.label);
+      const ReducedGearbox reduced(gearbox, assembly, c.locked);
+      const Eigen::VectorXd T = randomTorques(c, generator);
+      ReducedGearboxData data;
+      solveWithReactions(reduced, T, &data);
+      f(c, reduced, T, data);
+    }
+  }
+
+  /// `reduced` solved for the torques T, its reactions recovered, into `data` (made here).
+  static void solveWithReactions(const ReducedGearbox& reduced, const Eigen::VectorXd& T, ReducedGearboxData* data) {
+    *data = reduced.createData();
+    reduced.solve(T, *data);
+    reduced.computeReactionTorques(T, *data);
+  }
+
   Gearbox gearbox;
   GearboxAssembly assembly;
   GearTable table;
@@ -58,14 +80,8 @@ class ReducedGearboxTest : public ::testing::TestWithParam<std::string> {
 };
 
 TEST_P(ReducedGearboxTest, SparseLdlEqualsDenseSolveAndSatisfiesNewton) {
-  std::mt19937 generator(7);
-  for (const LockedSetCase& c : cases) {
-    SCOPED_TRACE(c.label);
-    const ReducedGearbox reduced(gearbox, assembly, c.locked);
-    ReducedGearboxData data = reduced.createData();
-    const Eigen::VectorXd T = randomTorques(c, generator);
-    reduced.solve(T, data);
-    reduced.computeReactionTorques(T, data);
+  forEachSolvedCase(7, [&](const LockedSetCase& c, const ReducedGearbox& reduced, const Eigen::VectorXd& T,
+                             const ReducedGearboxData& data) {
 
     const int r = reduced.numReduced();
     const int m = reduced.numGearsets();
@@ -87,20 +103,14 @@ TEST_P(ReducedGearboxTest, SparseLdlEqualsDenseSolveAndSatisfiesNewton) {
     EXPECT_LE((assembly.K.transpose() * data.body_accelerations).cwiseAbs().maxCoeff(),
               1e-10 * data.body_accelerations.cwiseAbs().maxCoeff());
     for (int body : reduced.reduction().grounded) EXPECT_EQ(data.body_accelerations[body], 0.0);
-  }
+  });
 }
 
 TEST_P(ReducedGearboxTest, PowerBalanceWithSlippingElements) {
   // d/dt (½ Σ J w²) = Σ J_i a_i w_i equals the power of the external and slipping torques
   // for any speeds the locked set allows; locked elements and tooth forces do no work.
-  std::mt19937 generator(11);
-  for (const LockedSetCase& c : cases) {
-    SCOPED_TRACE(c.label);
-    const ReducedGearbox reduced(gearbox, assembly, c.locked);
-    ReducedGearboxData data = reduced.createData();
-    const Eigen::VectorXd T = randomTorques(c, generator);
-    reduced.solve(T, data);
-    reduced.computeReactionTorques(T, data);
+  forEachSolvedCase(11, [&](const LockedSetCase& c, const ReducedGearbox& reduced, const Eigen::VectorXd& T,
+                             const ReducedGearboxData& data) {
     const int r = reduced.numReduced();
     // A random admissible speed: in the null space of K_r'.
     const Eigen::MatrixXd Kr = Eigen::MatrixXd(reduced.kktMatrix()).block(0, r, r, reduced.numGearsets());
@@ -115,7 +125,7 @@ TEST_P(ReducedGearboxTest, PowerBalanceWithSlippingElements) {
     for (int e : c.locked) T_free[GearboxAssembly::elementTorqueIndex(e)] = 0.0;
     const double power = (assembly.kappa * T_free).dot(w);
     EXPECT_NEAR(kinetic_rate, power, 1e-10 * (std::abs(power) + T.cwiseAbs().maxCoeff()));
-  }
+  });
 }
 
 TEST_P(ReducedGearboxTest, SteadyGearReactionsEqualStatics) {
@@ -123,13 +133,12 @@ TEST_P(ReducedGearboxTest, SteadyGearReactionsEqualStatics) {
     const Gear& gear = gearbox.gears[entry.gear];
     SCOPED_TRACE("gear " + gear.name);
     const ReducedGearbox reduced(gearbox, assembly, gear.engaged);
-    ReducedGearboxData data = reduced.createData();
     Eigen::VectorXd T = Eigen::VectorXd::Zero(assembly.numTorques());
     const double T_t = 350.0;
     T[GearboxAssembly::turbineTorqueIndex()] = T_t;
     T[assembly.finalDriveTorqueIndex()] = entry.kinematics.ratio * T_t;  // lossless: T_f = gamma·T_t
-    reduced.solve(T, data);
-    reduced.computeReactionTorques(T, data);
+    ReducedGearboxData data;
+    solveWithReactions(reduced, T, &data);
     EXPECT_LE(data.body_accelerations.cwiseAbs().maxCoeff(), 1e-9);
     for (std::size_t l = 0; l < gear.engaged.size(); ++l)
       EXPECT_NEAR(data.reaction_torques[l], T_t * entry.statics.element_torques[l], 1e-9 * T_t);

@@ -29,14 +29,11 @@ class LinearStage : public StageFunction {
   int nu() const override { return static_cast<int>(G_.cols()); }
   int nh() const override { return nx() + static_cast<int>(C_.rows()); }
   std::unique_ptr<StageData> createData() const override {
-    auto d = std::make_unique<StageData>();
-    d->values = Eigen::VectorXd::Zero(nh());
-    d->jacobian = Eigen::MatrixXd::Zero(nh(), nx() + nu());
+    std::unique_ptr<StageData> d = StageFunction::createData();
     d->jacobian.topLeftCorner(nx(), nx()) = F_;
     d->jacobian.topRightCorner(nx(), nu()) = G_;
     d->jacobian.bottomLeftCorner(C_.rows(), nx()) = C_;
     d->jacobian.bottomRightCorner(C_.rows(), nu()) = D_;
-    d->hessian = Eigen::MatrixXd::Zero(nx() + nu(), nx() + nu());
     return d;
   }
   void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
@@ -68,13 +65,6 @@ class Cart : public StageFunction {
   int nx() const override { return 2; }
   int nu() const override { return 1; }
   int nh() const override { return 5; }
-  std::unique_ptr<StageData> createData() const override {
-    auto d = std::make_unique<StageData>();
-    d->values = Eigen::VectorXd::Zero(5);
-    d->jacobian = Eigen::MatrixXd::Zero(5, 3);
-    d->hessian = Eigen::MatrixXd::Zero(3, 3);
-    return d;
-  }
   void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
     const double p = x[0], v = x[1], a = u[0];
     d.values << v, a - c_ * v * v, a, v * v * a, p * v;
@@ -108,13 +98,6 @@ class ThreeState : public StageFunction {
   int nx() const override { return 3; }
   int nu() const override { return 2; }
   int nh() const override { return 6; }
-  std::unique_ptr<StageData> createData() const override {
-    auto d = std::make_unique<StageData>();
-    d->values = Eigen::VectorXd::Zero(6);
-    d->jacobian = Eigen::MatrixXd::Zero(6, 5);
-    d->hessian = Eigen::MatrixXd::Zero(5, 5);
-    return d;
-  }
   void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
     const double v = x[1], e = x[2], a = u[0], b = u[1];
     d.values << v, a - 0.2 * v * e + b, a * a + b * v, a * b * v, v * e, b;
@@ -150,13 +133,6 @@ class Cubic : public StageFunction {
   int nx() const override { return 1; }
   int nu() const override { return 1; }
   int nh() const override { return 3; }
-  std::unique_ptr<StageData> createData() const override {
-    auto d = std::make_unique<StageData>();
-    d->values = Eigen::VectorXd::Zero(3);
-    d->jacobian = Eigen::MatrixXd::Zero(3, 2);
-    d->hessian = Eigen::MatrixXd::Zero(2, 2);
-    return d;
-  }
   void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
     const double s = x[0], c = u[0];
     d.values << -s * s * s + c * s, c, s * s;

@@ -22,13 +22,6 @@ class Oscillator : public StageFunction {
   int nx() const override { return 2; }
   int nu() const override { return 1; }
   int nh() const override { return 5; }
-  std::unique_ptr<StageData> createData() const override {
-    auto d = std::make_unique<StageData>();
-    d->values = Eigen::VectorXd::Zero(5);
-    d->jacobian = Eigen::MatrixXd::Zero(5, 3);
-    d->hessian = Eigen::MatrixXd::Zero(3, 3);
-    return d;
-  }
   void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
     d.values << x[1], u[0] - w2_ * x[0], x[0], x[0] - 10.0, x[0] * x[1];
   }

@@ -8,28 +8,13 @@
 
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "support/reference_powertrain.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
 namespace {
 
-class ShiftOptimizationTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    powertrain = new Powertrain(loadPowertrain(testing::referencePowertrain()));
-    table = &powertrain->gearTable();
-  }
-  static void TearDownTestSuite() {
-    delete powertrain;
-  }
-  static const Upshift& shift(const std::string& from, const std::string& to) {
-    return *table->findUpshift(powertrain->gearbox(), from, to);
-  }
-  static Powertrain* powertrain;
-  static const GearTable* table;  // the powertrain's own
-};
-Powertrain* ShiftOptimizationTest::powertrain = nullptr;
-const GearTable* ShiftOptimizationTest::table = nullptr;
+using ShiftOptimizationTest = testing::ReferencePowertrainTest;
 
 TEST_F(ShiftOptimizationTest, MinTimeMatchesTheReferencePoints) {
   // docs/model.md §15, an independent implementation of the same problem (N = 50, 4 RK4 substeps,
@@ -68,7 +53,7 @@ TEST_F(ShiftOptimizationTest, EveryUpshiftOfTheReferenceBoxSolvesMinTime) {
   // Including 2-3 and 7-8, which swap two elements each.
   const std::vector<std::pair<std::string, double>> speeds{{"1", 6}, {"2", 6}, {"3", 8}, {"4", 15},
                                                            {"5", 15}, {"6", 20}, {"7", 25}, {"8", 30}};
-  for (const Upshift& up : table->upshifts) {
+  for (const Upshift& up : table.upshifts) {
     const std::string from = powertrain->gearbox().gears[up.from].name;
     double speed = 0.0;
     for (const auto& [gear, v] : speeds)

@@ -12,6 +12,7 @@
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "support/dormand_prince.hpp"
+#include "support/reference_powertrain.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -48,23 +49,7 @@ TEST(DormandPrince, LandsOnTheRequestedTimesAndMatchesADampedOscillator) {
   EXPECT_GT(stats.accepted, 3 * nodes);  // the step control works, it does not take one step per node
 }
 
-class ShiftResimulationTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    powertrain = new Powertrain(loadPowertrain(testing::referencePowertrain()));
-    table = &powertrain->gearTable();
-  }
-  static void TearDownTestSuite() {
-    delete powertrain;
-  }
-  static const Upshift& shift(const std::string& from, const std::string& to) {
-    return *table->findUpshift(powertrain->gearbox(), from, to);
-  }
-  static Powertrain* powertrain;
-  static const GearTable* table;  // the powertrain's own
-};
-Powertrain* ShiftResimulationTest::powertrain = nullptr;
-const GearTable* ShiftResimulationTest::table = nullptr;
+using ShiftResimulationTest = testing::ReferencePowertrainTest;
 
 // Tolerance of the node comparison, relative to each state's largest |value| over the grid.
 // The grid's states carry the NLP's discretisation error (RK4, 4 steps per interval of

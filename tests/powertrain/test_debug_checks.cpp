@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "atshift/core/debug_check.hpp"
+#include "atshift/gearbox/synthetic_gearbox.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/powertrain/powertrain_dynamics.hpp"
@@ -63,6 +64,16 @@ TEST(DebugChecks, AReducedGearboxRefusesAnotherOnesData) {
   ReducedGearboxData own = first.reducedGearbox().createData();
   const Eigen::VectorXd short_torques = Eigen::VectorXd::Zero(first.reducedGearbox().numTorques() - 1);
   EXPECT_DEATH(first.reducedGearbox().solve(short_torques, own), "torques: one per shift element");
+}
+
+TEST(DebugChecks, AReducedGearboxRefusesAnotherGearboxsAssemblyAndABadLockedSet) {
+  if (!debugChecksEnabled()) GTEST_SKIP() << "built without ATSHIFT_DEBUG_CHECKS";
+  const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
+  const Gearbox& box = powertrain.gearbox();
+  const Gearbox other = makePlanetaryChain(3);
+  EXPECT_DEATH(ReducedGearbox(box, assembleGearbox(other), box.gears[0].engaged), "the assembly is not this gearbox's");
+  EXPECT_DEATH(ReducedGearbox(box, assembleGearbox(box), {0, box.numElements()}), "a locked element out of range");
+  EXPECT_DEATH(ReducedGearbox(box, assembleGearbox(box), {0, 0}), "an element locked twice");
 }
 
 TEST(DebugChecks, ACopyOfAModelTakesTheOriginalsData) {

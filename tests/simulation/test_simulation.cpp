@@ -8,23 +8,13 @@
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
+#include "support/reference_powertrain.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
 namespace {
 
-class SimulationTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    powertrain = std::make_unique<Powertrain>(loadPowertrain(testing::referencePowertrain()));
-    table = powertrain->gearTable();
-  }
-  const Upshift& shift(const std::string& from, const std::string& to) const {
-    return *table.findUpshift(powertrain->gearbox(), from, to);
-  }
-  std::unique_ptr<Powertrain> powertrain;
-  GearTable table;
-};
+using SimulationTest = testing::ReferencePowertrainTest;
 
 TEST_F(SimulationTest, InGearSpeedsKeepTheKinematicRatiosOverTenSeconds) {
   const int gear = powertrain->gearbox().findGear("2");

@@ -18,24 +18,13 @@
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/reference_powertrain.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
 namespace {
 
-class SimulationFriction : public ::testing::Test {
- protected:
-  void SetUp() override {
-    powertrain = std::make_unique<Powertrain>(loadPowertrain(testing::referencePowertrain()));
-    table = powertrain->gearTable();
-  }
-  const Upshift& shift(const std::string& from, const std::string& to) const {
-    return *table.findUpshift(powertrain->gearbox(), from, to);
-  }
-  int element(const std::string& name) const { return powertrain->gearbox().findElement(name); }
-  std::unique_ptr<Powertrain> powertrain;
-  GearTable table;
-};
+using SimulationFriction = testing::ReferencePowertrainTest;
 
 bool lockedIn(const SimulationResult& result, const SimulationSample& s, int e) {
   const std::vector<int>& locked = result.phases[static_cast<std::size_t>(s.phase)].locked;

@@ -14,6 +14,7 @@
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
+#include "support/reference_powertrain.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -21,20 +22,16 @@ namespace {
 
 using namespace std::chrono_literals;
 
-class SimulationInterrupt : public ::testing::Test {
+class SimulationInterrupt : public testing::ReferencePowertrainTest {
  protected:
   void SetUp() override {
     clearInterrupt();
-    powertrain = std::make_unique<Powertrain>(loadPowertrain(testing::referencePowertrain()));
-    table = powertrain->gearTable();
-    const Upshift& up = *table.findUpshift(powertrain->gearbox(), "1", "2");
+    const Upshift& up = shift("1", "2");
     const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
     history = shiftProfile(*powertrain, up, op, ShiftProfileOptions{});
     setup = shiftSetup(up, op);
   }
   void TearDown() override { clearInterrupt(); }
-  std::unique_ptr<Powertrain> powertrain;
-  GearTable table;
   ControlHistory history;
   SimulationSetup setup;
 };

@@ -17,9 +17,29 @@ const char* toString(KktSolveMethod method) {
   return "?";
 }
 
+namespace {
+
+// Debug checks of the constructor's contract, before the reduction reads the set: the
+// assembly is the gearbox's, and the locked set names distinct elements of it.
+std::vector<int> checkedLockedSet(const Gearbox& gearbox, const GearboxAssembly& assembly, std::vector<int> locked) {
+  ATSHIFT_DEBUG_CHECK(assembly.numBodies() == gearbox.numBodies() && assembly.numGearsets() == gearbox.numGearsets() &&
+                          assembly.numElements() == gearbox.numElements(),
+                      "ReducedGearbox: the assembly is not this gearbox's");
+  for (std::size_t k = 0; k < locked.size(); ++k) {
+    ATSHIFT_DEBUG_CHECK(locked[k] >= 0 && locked[k] < gearbox.numElements(), "ReducedGearbox: a locked element out of range");
+    for (std::size_t j = 0; j < k; ++j)
+      ATSHIFT_DEBUG_CHECK(locked[j] != locked[k], "ReducedGearbox: an element locked twice");
+  }
+  static_cast<void>(gearbox);  // used by the checks only
+  static_cast<void>(assembly);
+  return locked;
+}
+
+}  // namespace
+
 ReducedGearbox::ReducedGearbox(const Gearbox& gearbox, const GearboxAssembly& assembly, std::vector<int> locked,
-             KktSolveMethod method)
-    : locked_(std::move(locked)),
+                               KktSolveMethod method)
+    : locked_(checkedLockedSet(gearbox, assembly, std::move(locked))),
       reduction_(reduceLockedBodies(gearbox, locked_)),
       inertia_(assembly.inertia),
       K_(assembly.K),

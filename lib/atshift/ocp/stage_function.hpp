@@ -32,7 +32,10 @@ class StageFunction {
   virtual int nx() const = 0;
   virtual int nu() const = 0;
   virtual int nh() const = 0;
-  virtual std::unique_ptr<StageData> createData() const = 0;
+  /// The buffers of one evaluation: h, dh/d[x; u] and the Hessian as zeros of their sizes,
+  /// stamped with tag(). Functions that keep buffers of their own derive from StageData,
+  /// override this and stamp their data with tag() too.
+  virtual std::unique_ptr<StageData> createData() const;
   virtual void calc(StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                     const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
   /// Values and Jacobian.
