@@ -48,11 +48,21 @@ int check(const std::string& path) {
   std::printf("  gears:");
   for (const GearEntry& entry : table.gears)
     std::printf(" %s=%.4f", gearbox.gears[entry.gear].name.c_str(), entry.kinematics.ratio);
-  std::printf("\n  %zu upshifts (off-going -> on-coming, kept locked):\n", table.upshifts.size());
-  for (const Upshift& shift : table.upshifts)
-    std::printf("    %s-%s: %s -> %s, locked %s\n", gearbox.gears[shift.from].name.c_str(),
-                gearbox.gears[shift.to].name.c_str(), names(gearbox, shift.off_going).c_str(),
-                names(gearbox, shift.on_coming).c_str(), names(gearbox, shift.locked).c_str());
+  std::printf("\n  %zu direct shifts (off-going -> on-coming, held; d = degrees of freedom of the inertia phase):\n",
+              table.shifts.size());
+  for (const Shift& shift : table.shifts)
+    std::printf("    %-7s %-9s %s -> %s, held %s, d = %d\n",
+                (gearbox.gears[shift.from].name + "-" + gearbox.gears[shift.to].name).c_str(), shift.kind().c_str(),
+                names(gearbox, shift.off_going).c_str(), names(gearbox, shift.on_coming).c_str(),
+                names(gearbox, shift.locked).c_str(), shift.degrees_of_freedom);
+  if (table.indirect.empty()) {
+    std::printf("  every ordered pair of forward gears is a direct shift\n");
+  } else {
+    std::printf("  %zu pairs of forward gears that are not a direct shift:\n", table.indirect.size());
+    for (const IndirectPair& pair : table.indirect)
+      std::printf("    %s-%s: %s\n", gearbox.gears[pair.from].name.c_str(), gearbox.gears[pair.to].name.c_str(),
+                  pair.reason.c_str());
+  }
   return kExitOk;
 }
 

@@ -73,7 +73,7 @@ int run(const Options& options) {
   const InterruptScope interrupts;  // from here on Ctrl-C stops the run cleanly (core/interrupt.hpp)
   const Powertrain powertrain = loadPowertrain(options.powertrain);
   const GearTable& table = powertrain.gearTable();
-  const Upshift& shift = parseShift(powertrain, table, options.shift);
+  const Shift& shift = parseShift(powertrain, table, options.shift);
   const OperatingPoint start = aboutPowertrainFile(
       powertrain, [&] { return steadyOperatingPoint(powertrain, shift.from, options.speed_kmh, options.grade); });
   ShiftProfileOptions profile = options.profile;

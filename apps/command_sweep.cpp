@@ -46,7 +46,7 @@ std::vector<std::string> splitList(const std::string& text) {
 
 /// The vehicle speeds [km/h] at which both gears of the shift have a steady point: scanned in
 /// 0.25 km/h steps up to 150 km/h; {lo, hi}, or {0, 0} when there is none.
-std::pair<double, double> reachableRange(const Powertrain& pt, const Upshift& shift) {
+std::pair<double, double> reachableRange(const Powertrain& pt, const Shift& shift) {
   double lo = 0.0, hi = 0.0;
   for (double v = 0.25; v <= 150.0; v += 0.25) {
     try {
@@ -87,9 +87,9 @@ int run(const Options& o) {
     throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
   const Powertrain pt = loadPowertrain(o.powertrain);
   const GearTable table = pt.gearTable();
-  std::vector<const Upshift*> shifts;
+  std::vector<const Shift*> shifts;
   if (o.shifts.empty()) {
-    for (const Upshift& s : table.upshifts) shifts.push_back(&s);
+    for (const Shift& s : table.upshifts) shifts.push_back(&s);
   } else {
     for (const std::string& name : splitList(o.shifts)) shifts.push_back(&parseShift(pt, table, name));
   }
@@ -101,7 +101,7 @@ int run(const Options& o) {
   options.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
   options.ipopt.stop_requested = [] { return interruptRequested(); };
   std::vector<Row> rows;
-  for (const Upshift* shift : shifts) {
+  for (const Shift* shift : shifts) {
     const std::string label = pt.gearbox().gears[shift->from].name + "-" + pt.gearbox().gears[shift->to].name;
     const auto [lo, hi] = reachableRange(pt, *shift);
     if (lo == 0.0) {

@@ -5,14 +5,14 @@
 
 namespace atshift::cli {
 
-const Upshift& parseShift(const Powertrain& powertrain, const GearTable& table, const std::string& text) {
+const Shift& parseShift(const Powertrain& powertrain, const GearTable& table, const std::string& text) {
   const auto dash = text.find('-');
   if (dash == std::string::npos || dash == 0 || dash + 1 == text.size())
     throw InputError("command line", 0, "--shift", "expected FROM-TO such as 1-2, got '" + text + "'");
-  const Upshift* shift = table.findUpshift(powertrain.gearbox(), text.substr(0, dash), text.substr(dash + 1));
+  const Shift* shift = table.findUpshift(powertrain.gearbox(), text.substr(0, dash), text.substr(dash + 1));
   if (!shift) {
     std::string list;
-    for (const Upshift& s : table.upshifts)
+    for (const Shift& s : table.upshifts)
       list += (list.empty() ? "" : ", ") + powertrain.gearbox().gears[s.from].name + "-" + powertrain.gearbox().gears[s.to].name;
     throw InputError("command line", 0, "--shift",
                      "'" + text + "' is not an upshift of " + powertrain.gearbox_file + ", expected one of: " + list);

@@ -9,10 +9,10 @@
 namespace atshift::cli {
 
 /// The upshift FROM-TO of the powertrain's gearbox; InputError naming --shift otherwise.
-const Upshift& parseShift(const Powertrain& powertrain, const GearTable& table, const std::string& text);
+const Shift& parseShift(const Powertrain& powertrain, const GearTable& table, const std::string& text);
 
 struct ShiftCase {
-  const Upshift* shift;
+  const Shift* shift;
   double speed_kmh;
   std::string label;  ///< "1-2" or, for several cases, "1-2-6kmh"
 };

@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
   for (int g = 0; g < pt.gearbox().numGears(); ++g)
     g_fixtures.push_back(std::make_unique<DynamicsFixture>("gear" + pt.gearbox().gears[g].name,
                                                            PowertrainDynamics::inGear(pt, g)));
-  for (const Upshift& shift : table.upshifts)
+  for (const Shift& shift : table.upshifts)
     g_fixtures.push_back(std::make_unique<DynamicsFixture>(
         "shift" + pt.gearbox().gears[shift.from].name + "-" + pt.gearbox().gears[shift.to].name,
         PowertrainDynamics::inShift(pt, shift)));

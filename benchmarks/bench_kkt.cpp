@@ -84,7 +84,7 @@ std::vector<LockedSetCase> allLockedSets() {
   const auto addBox = [&](const std::string& label, int n_sets, Gearbox box, bool every_set) {
     auto gearbox = std::make_shared<const Gearbox>(std::move(box));
     auto assembly = std::make_shared<const GearboxAssembly>(assembleGearbox(*gearbox));
-    std::vector<Upshift> shifts;
+    std::vector<Shift> shifts;
     if (every_set) {
       shifts = buildGearTable(*gearbox, *assembly).upshifts;
     } else {
@@ -94,7 +94,7 @@ std::vector<LockedSetCase> allLockedSets() {
     for (int g = 0; g < gears; ++g)
       cases.push_back({label, "gear" + gearbox->gears[g].name, n_sets, gearbox, assembly,
                        gearbox->gears[g].engaged, {}});
-    for (const Upshift& shift : shifts) {
+    for (const Shift& shift : shifts) {
       std::vector<int> slipping = shift.off_going;
       slipping.insert(slipping.end(), shift.on_coming.begin(), shift.on_coming.end());
       cases.push_back({label, "shift" + gearbox->gears[shift.from].name + "-" + gearbox->gears[shift.to].name,

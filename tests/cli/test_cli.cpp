@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -151,28 +153,40 @@ TEST(CliRatios, JsonHasTheDocumentedShapeAndFullPrecision) {
 
 // --- check --------------------------------------------------------------------------------
 
-TEST(CliCheck, ReferenceIsValidWithEightUpshifts) {
+TEST(CliCheck, ReferenceListsEveryOrderedPairOfGearsAsADirectShift) {
   const CliRun run = runCli({"check", referenceGearbox()});
   expectSuccess(run);
   EXPECT_NE(run.out.find("valid gearbox"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("8 upshifts"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("2-3: K3 B4 -> B3 B5"), std::string::npos) << run.out;
-  // Lines "  FROM-TO: OFF... -> ON..., locked ...", parsed by hand (see hasFourDecimals above).
-  std::vector<std::string> shifts;
+  EXPECT_NE(run.out.find("72 direct shifts"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("every ordered pair of forward gears is a direct shift"), std::string::npos) << run.out;
+  // The elements of three shifts, from the gear table of the file by hand (gear 2 = K1 K3 B4,
+  // 3 = K1 B3 B5, 5 = K1 K3 B1, 6 = K1 K3 B2, 9 = K2 K3 B2).
+  EXPECT_NE(run.out.find("2-3     up        K3 B4 -> B3 B5, held K1, d = 3"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("6-3     skip down K3 B2 -> B3 B5, held K1, d = 3"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("9-5     skip down K2 B2 -> K1 B1, held K3, d = 3"), std::string::npos) << run.out;
+  // Lines "  FROM-TO KIND OFF... -> ON..., held ..., d = D": every ordered pair once, and the
+  // kinds by the ratios' order (the file lists its gears from the lowest gear up).
+  std::set<std::string> pairs;
+  std::map<std::string, int> kinds;
   for (const std::string& line : splitLines(run.out)) {
-    const std::size_t name = line.find_first_not_of(" \t"), colon = line.find(": ");
-    if (name == 0 || name == std::string::npos || colon == std::string::npos || colon <= name) continue;
-    const std::string head = line.substr(name, colon - name);
-    const std::size_t dash = head.rfind('-');
-    const std::size_t arrow = line.find(" -> ", colon), locked = line.find(", locked ", arrow);
-    if (head.find_first_of(" \t") != std::string::npos || dash == std::string::npos || dash == 0 ||
-        dash + 1 == head.size() || arrow == std::string::npos || locked == std::string::npos ||
-        locked + 9 >= line.size())
+    std::istringstream in(line);
+    std::string head, first, second;
+    in >> head >> first >> second;
+    const std::size_t dash = head.find('-');
+    if (dash == std::string::npos || line.find(" -> ") == std::string::npos || line.find(", held ") == std::string::npos)
       continue;
-    shifts.push_back(head);
+    const int from = std::stoi(head.substr(0, dash)), to = std::stoi(head.substr(dash + 1));
+    const std::string kind = first == "skip" ? first + " " + second : first;
+    const bool adjacent = std::abs(from - to) == 1;
+    EXPECT_EQ(kind, std::string(adjacent ? "" : "skip ") + (to > from ? "up" : "down")) << line;
+    pairs.insert(head);
+    ++kinds[kind];
   }
-  const std::vector<std::string> expected = {"1-2", "2-3", "3-4", "4-5", "5-6", "6-7", "7-8", "8-9"};
-  EXPECT_EQ(shifts, expected) << run.out;
+  EXPECT_EQ(pairs.size(), 72u) << run.out;
+  EXPECT_EQ(kinds["up"], 8);
+  EXPECT_EQ(kinds["down"], 8);
+  EXPECT_EQ(kinds["skip up"], 28);
+  EXPECT_EQ(kinds["skip down"], 28);
 }
 
 TEST(CliCheck, EveryGearboxInGearboxesChecksAndHasRatios) {

@@ -28,7 +28,7 @@ void useGearbox(const Gearbox& box) {
     const GearboxAssembly assembly = assembleGearbox(box);
     const GearTable table = buildGearTable(box, assembly);
     analyseLocks(box, {});
-    for (const Upshift& shift : table.upshifts) ReducedGearbox reduced(box, assembly, shift.locked);
+    for (const Shift& shift : table.upshifts) ReducedGearbox reduced(box, assembly, shift.locked);
     const Gearbox again = parseGearbox(gearboxToYaml(box, "round trip"), "round-trip.yaml");
     if (again.numBodies() != box.numBodies() || again.numGearsets() != box.numGearsets() ||
         again.numElements() != box.numElements() || again.numGears() != box.numGears())

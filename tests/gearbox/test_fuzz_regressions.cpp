@@ -30,7 +30,7 @@ TEST(GearboxFuzzRegressions, OnlyInputErrorsComeOut) {
       const Gearbox box = parseGearbox(testing::readText(path), name);
       const GearboxAssembly assembly = assembleGearbox(box);
       const GearTable table = buildGearTable(box, assembly);
-      for (const Upshift& shift : table.upshifts) ReducedGearbox reduced(box, assembly, shift.locked);
+      for (const Shift& shift : table.upshifts) ReducedGearbox reduced(box, assembly, shift.locked);
       EXPECT_NO_THROW(parseGearbox(gearboxToYaml(box, "round trip"), "round-trip.yaml"));
     } catch (const InputError& e) {
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);

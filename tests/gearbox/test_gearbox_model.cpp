@@ -38,7 +38,7 @@ TEST(GearboxModel, EachLockedSetIsReducedOnceAndSolvesLikeAFreshOne) {
   EXPECT_EQ(model->reducedGearboxCount(), 0);  // made on first use, not before
   std::set<std::vector<int>> sets;
   for (const Gear& gear : gearbox.gears) sets.insert(gear.engaged);
-  for (const Upshift& shift : model->gearTable().upshifts) sets.insert(shift.locked);
+  for (const Shift& shift : model->gearTable().upshifts) sets.insert(shift.locked);
   for (const std::vector<int>& locked : sets) {
     const ReducedGearbox& first = model->reducedGearbox(locked);
     EXPECT_EQ(&model->reducedGearbox(locked), &first) << "a second request builds it again";

@@ -32,7 +32,7 @@ class ReducedGearboxTest : public ::testing::TestWithParam<std::string> {
     assembly = assembleGearbox(gearbox);
     table = buildGearTable(gearbox, assembly);
     for (const Gear& gear : gearbox.gears) cases.push_back({"gear " + gear.name, gear.engaged, {}, 1});
-    for (const Upshift& shift : table.upshifts) {
+    for (const Shift& shift : table.upshifts) {
       std::vector<int> slipping = shift.off_going;
       slipping.insert(slipping.end(), shift.on_coming.begin(), shift.on_coming.end());
       cases.push_back({"shift " + gearbox.gears[shift.from].name + "-" + gearbox.gears[shift.to].name,

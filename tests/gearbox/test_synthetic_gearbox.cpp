@@ -58,7 +58,7 @@ TEST_P(SyntheticChainTest, UpshiftsSwapOneBrakeForOneClutch) {
   const GearTable table = buildGearTable(gearbox, assembly);
   ASSERT_GE(table.upshifts.size(), 1u);
   EXPECT_EQ(static_cast<int>(table.upshifts.size()), gearbox.numGears() - 1);
-  for (const Upshift& shift : table.upshifts) {
+  for (const Shift& shift : table.upshifts) {
     SCOPED_TRACE("shift " + std::to_string(shift.from));
     ASSERT_EQ(shift.off_going.size(), 1u);
     ASSERT_EQ(shift.on_coming.size(), 1u);
@@ -84,7 +84,7 @@ TEST_P(SyntheticChainTest, ReducedKktSolveEqualsDenseSolve) {
   const GearTable table = buildGearTable(gearbox, assembly);
   std::vector<std::vector<int>> locked_sets;
   for (const Gear& gear : gearbox.gears) locked_sets.push_back(gear.engaged);
-  for (const Upshift& shift : table.upshifts) locked_sets.push_back(shift.locked);
+  for (const Shift& shift : table.upshifts) locked_sets.push_back(shift.locked);
   std::mt19937 generator(5);
   std::uniform_real_distribution<double> uniform(-500.0, 500.0);
   for (std::size_t p = 0; p < locked_sets.size(); ++p) {
@@ -117,7 +117,7 @@ INSTANTIATE_TEST_SUITE_P(Sizes, SyntheticChainTest, ::testing::Values(1, 5, 20, 
 TEST(SyntheticChain, BenchmarkSizeBuildsAndSolvesSparsely) {
   const Gearbox gearbox = makePlanetaryChain(2000);
   const GearboxAssembly assembly = assembleGearbox(gearbox);
-  const Upshift shift = makeShift(gearbox, 0, 1);
+  const Shift shift = makeShift(gearbox, 0, 1);
   for (const std::vector<int>& locked : {gearbox.gears[0].engaged, shift.locked}) {
     const ReducedGearbox reduced(gearbox, assembly, locked);
     EXPECT_EQ(reduced.solveMethod(), KktSolveMethod::SparseLdl);

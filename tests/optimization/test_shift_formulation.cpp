@@ -21,7 +21,7 @@ namespace {
 struct Loaded {
   explicit Loaded(const std::string& path)
       : powertrain(loadPowertrain(path)), table(powertrain.gearTable()) {}
-  const Upshift& shift(const std::string& from, const std::string& to) const {
+  const Shift& shift(const std::string& from, const std::string& to) const {
     return *table.findUpshift(powertrain.gearbox(), from, to);
   }
   Powertrain powertrain;
@@ -343,7 +343,7 @@ TEST(ShiftFormulation, SlipSignsAreThoseOfTheShiftsKinematics) {
   const Gearbox& box = reference().powertrain.gearbox();
   const std::vector<double> speeds{6, 6, 8, 15, 15, 20, 25, 30};
   for (std::size_t i = 0; i < reference().table.upshifts.size(); ++i) {
-    const Upshift& up = reference().table.upshifts[i];
+    const Shift& up = reference().table.upshifts[i];
     const ShiftProblem problem(reference().powertrain, up, speeds[i]);
     SCOPED_TRACE(problem.label());
     const PowertrainDynamics& m = problem.model();

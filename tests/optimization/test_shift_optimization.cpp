@@ -53,7 +53,7 @@ TEST_F(ShiftOptimizationTest, EveryUpshiftOfTheReferenceBoxSolvesMinTime) {
   // Including 2-3 and 7-8, which swap two elements each.
   const std::vector<std::pair<std::string, double>> speeds{{"1", 6}, {"2", 6}, {"3", 8}, {"4", 15},
                                                            {"5", 15}, {"6", 20}, {"7", 25}, {"8", 30}};
-  for (const Upshift& up : table.upshifts) {
+  for (const Shift& up : table.upshifts) {
     const std::string from = powertrain->gearbox().gears[up.from].name;
     double speed = 0.0;
     for (const auto& [gear, v] : speeds)

@@ -45,7 +45,7 @@ class PowertrainDynamicsCases : public ::testing::TestWithParam<std::string> {
     const GearTable& table = powertrain->gearTable();
     for (int g = 0; g < powertrain->gearbox().numGears(); ++g)
       cases.push_back({"gear " + powertrain->gearbox().gears[g].name, powertrain->gearbox().gears[g].engaged, {}});
-    for (const Upshift& shift : table.upshifts) {
+    for (const Shift& shift : table.upshifts) {
       std::vector<int> slipping = shift.off_going;
       slipping.insert(slipping.end(), shift.on_coming.begin(), shift.on_coming.end());
       cases.push_back({"shift " + powertrain->gearbox().gears[shift.from].name + "-" +

@@ -56,7 +56,7 @@ TEST(NoAllocation, ComponentEvaluationsDoNotAllocate) {
 TEST(NoAllocation, DynamicsAndReducedGearboxSolvesDoNotAllocate) {
   const Powertrain powertrain = loadPowertrain(testing::referencePowertrain());
   const GearTable& table = powertrain.gearTable();
-  for (const Upshift& shift : table.upshifts) {
+  for (const Shift& shift : table.upshifts) {
     const PowertrainDynamics model = PowertrainDynamics::inShift(powertrain, shift);
     PowertrainDynamicsData data = model.createData();
     ReducedGearboxData reduced_data = model.reducedGearbox().createData();

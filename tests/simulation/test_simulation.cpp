@@ -44,7 +44,7 @@ TEST_F(SimulationTest, InGearSpeedsKeepTheKinematicRatiosOverTenSeconds) {
 }
 
 TEST_F(SimulationTest, OneTwoShiftSynchronisesAndEndsInGearTwo) {
-  const Upshift& up = shift("1", "2");
+  const Shift& up = shift("1", "2");
   const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
   ShiftProfileOptions profile;
   profile.cut_fuel = true;
@@ -65,7 +65,7 @@ TEST_F(SimulationTest, OneTwoShiftSynchronisesAndEndsInGearTwo) {
 }
 
 TEST_F(SimulationTest, Rk4AgreesWithTheAdaptiveIntegrator) {
-  const Upshift& up = shift("1", "2");
+  const Shift& up = shift("1", "2");
   const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
   const ControlHistory history = shiftProfile(*powertrain, up, op, ShiftProfileOptions{});
   SimulationOptions rk4;
@@ -86,7 +86,7 @@ TEST_F(SimulationTest, EnergyBalanceOverAShift) {
   for (const auto& [from, to, speed] :
        std::vector<std::tuple<std::string, std::string, double>>{{"1", "2", 6.0}, {"4", "5", 15.0}}) {
     SCOPED_TRACE(from + "-" + to);
-    const Upshift& up = shift(from, to);
+    const Shift& up = shift(from, to);
     const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, speed);
     const ControlHistory history = shiftProfile(*powertrain, up, op, ShiftProfileOptions{});
     SimulationOptions options;

@@ -81,7 +81,7 @@ FrictionStats checkCoulomb(const Powertrain& pt, const ControlHistory& history, 
 
 /// A random piecewise-linear history for the shift: fuel in [0, 2·steady], each element's
 /// torque through random knots in [−amplitude, amplitude] (sign changes included).
-ControlHistory randomHistory(std::mt19937& rng, const Upshift& up, const OperatingPoint& op, double duration,
+ControlHistory randomHistory(std::mt19937& rng, const Shift& up, const OperatingPoint& op, double duration,
                              double amplitude, double fuel_max) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   ControlHistory h;
@@ -109,7 +109,7 @@ TEST_F(SimulationFriction, CoulombNeverMotorsOverRandomHistories) {
   int kinds[3] = {0, 0, 0};
   for (const auto& [from, to, speed] :
        std::vector<std::tuple<std::string, std::string, double>>{{"1", "2", 6.0}, {"4", "5", 15.0}, {"2", "3", 6.0}}) {
-    const Upshift& up = shift(from, to);
+    const Shift& up = shift(from, to);
     const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, speed);
     const SimulationSetup setup = shiftSetup(up, op);
     for (int k = 0; k < 50; ++k) {
@@ -345,7 +345,7 @@ TEST_F(SimulationFriction, AnElementThatCannotHoldAtTheStartBreaksAwayAtOnce) {
 }
 
 TEST_F(SimulationFriction, BuiltInOneTwoProfileUnderBothLaws) {
-  const Upshift& up = shift("1", "2");
+  const Shift& up = shift("1", "2");
   const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
   const ControlHistory history = shiftProfile(*powertrain, up, op, ShiftProfileOptions{});
   const int B5 = element("B5"), K3 = element("K3"), K1 = element("K1"), B4 = element("B4");
@@ -393,7 +393,7 @@ TEST_F(SimulationFriction, BuiltInOneTwoProfileUnderBothLaws) {
 TEST_F(SimulationFriction, TooManyEventsWithinOneStepIsAnError) {
   // 2→3 from the steady gear 2 with both off-going capacities far below their holds: both
   // break away at t = 0, two events at the same instant.
-  const Upshift& up = shift("2", "3");
+  const Shift& up = shift("2", "3");
   const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
   ShiftProfileOptions profile;
   ControlHistory history = shiftProfile(*powertrain, up, op, profile);
@@ -419,7 +419,7 @@ TEST_F(SimulationFriction, TooManyEventsWithinOneStepIsAnError) {
 }
 
 TEST_F(SimulationFriction, ALockedElementAboveItsFileCapacityIsFlagged) {
-  const Upshift& up = shift("1", "2");
+  const Shift& up = shift("1", "2");
   const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
   const ControlHistory history = shiftProfile(*powertrain, up, op, ShiftProfileOptions{});
   SimulationOptions options;

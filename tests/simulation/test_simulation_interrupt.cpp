@@ -26,7 +26,7 @@ class SimulationInterrupt : public testing::ReferencePowertrainTest {
  protected:
   void SetUp() override {
     clearInterrupt();
-    const Upshift& up = shift("1", "2");
+    const Shift& up = shift("1", "2");
     const OperatingPoint op = steadyOperatingPoint(*powertrain, up.from, 6.0);
     history = shiftProfile(*powertrain, up, op, ShiftProfileOptions{});
     setup = shiftSetup(up, op);

@@ -12,8 +12,8 @@ const Powertrain& sharedReferencePowertrain() {
   return powertrain;
 }
 
-const Upshift& ReferencePowertrainTest::shift(const std::string& from, const std::string& to) const {
-  const Upshift* up = table.findUpshift(powertrain->gearbox(), from, to);
+const Shift& ReferencePowertrainTest::shift(const std::string& from, const std::string& to) const {
+  const Shift* up = table.findUpshift(powertrain->gearbox(), from, to);
   if (up == nullptr) throw std::invalid_argument(from + "-" + to + " is not an upshift of the reference powertrain");
   return *up;
 }

@@ -23,7 +23,7 @@ class ReferencePowertrainTest : public ::testing::Test {
   const GearTable& table = powertrain->gearTable();
 
   /// The upshift "from-to" by gear names (the test fails if it is not one).
-  const Upshift& shift(const std::string& from, const std::string& to) const;
+  const Shift& shift(const std::string& from, const std::string& to) const;
   int element(const std::string& name) const { return powertrain->gearbox().findElement(name); }
 };
 

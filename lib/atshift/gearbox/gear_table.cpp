@@ -1,11 +1,62 @@
 #include "atshift/gearbox/gear_table.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "atshift/gearbox/reduced_gearbox.hpp"
 
 namespace atshift {
+namespace {
 
-Upshift makeShift(const Gearbox& gearbox, int from, int to) {
-  Upshift shift;
+std::string elementNames(const Gearbox& gearbox, const std::vector<int>& elements) {
+  std::string out;
+  for (int e : elements) out += (out.empty() ? "" : ", ") + gearbox.elements[e].name;
+  return out.empty() ? "none" : out;
+}
+
+// Why the inertia phase of `shift` is not well posed (gear_table.hpp), or "" when it is.
+std::string inertiaPhaseProblem(const Gearbox& gearbox, const GearboxAssembly& assembly, const Shift& shift) {
+  std::vector<int> inputs;  // torque indices that act during the phase: T_t and the slipping elements
+  inputs.push_back(GearboxAssembly::turbineTorqueIndex());
+  for (int e : shift.off_going) inputs.push_back(GearboxAssembly::elementTorqueIndex(e));
+  for (int e : shift.on_coming) inputs.push_back(GearboxAssembly::elementTorqueIndex(e));
+  try {
+    const ReducedGearbox reduced(gearbox, assembly, shift.locked);
+    ReducedGearboxData data = reduced.createData();
+    Eigen::MatrixXd steered(gearbox.numBodies(), static_cast<int>(inputs.size()));
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      Eigen::VectorXd torques = Eigen::VectorXd::Zero(assembly.numTorques());
+      torques[inputs[k]] = 1.0;
+      reduced.solve(torques, data);
+      steered.col(static_cast<int>(k)) = data.body_accelerations;
+    }
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(steered);
+    lu.setThreshold(1e-9);
+    if (lu.rank() < shift.degrees_of_freedom) {
+      std::ostringstream out;
+      out << "the turbine and the slipping elements (" << elementNames(gearbox, shift.off_going) << "; "
+          << elementNames(gearbox, shift.on_coming) << ") steer only " << lu.rank() << " of the inertia phase's "
+          << shift.degrees_of_freedom << " degrees of freedom";
+      return out.str();
+    }
+  } catch (const std::invalid_argument& error) {
+    return std::string("with the held elements (") + elementNames(gearbox, shift.locked) +
+           ") locked the inertia phase is not determinate: " + error.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+const char* toString(ShiftDirection direction) { return direction == ShiftDirection::Up ? "up" : "down"; }
+
+std::string Shift::kind() const { return std::string(skip ? "skip " : "") + toString(direction); }
+
+Shift makeShift(const Gearbox& gearbox, int from, int to) {
+  Shift shift;
   shift.from = from;
   shift.to = to;
   const auto engaged = [&](int gear, int element) {
@@ -30,23 +81,67 @@ GearTable buildGearTable(const Gearbox& gearbox, const GearboxAssembly& assembly
     entry.statics = gearStatics(gearbox, assembly, gearbox.gears[g].engaged);
     table.gears.push_back(entry);
   }
-  for (int g = 0; g + 1 < gearbox.numGears(); ++g)
-    if (table.gears[g].forward() && table.gears[g + 1].forward())
-      table.upshifts.push_back(makeShift(gearbox, g, g + 1));
+  std::vector<int> forward;
+  for (int g = 0; g < gearbox.numGears(); ++g)
+    if (table.gears[g].forward()) forward.push_back(g);
+  const auto ratio = [&](int g) { return std::abs(table.gears[g].kinematics.ratio); };
+  // Ratios closer than this (relative) are one ratio: gear kinematics are exact to round-off.
+  constexpr double kSameRatio = 1e-9;
+  for (int g : forward) {
+    for (int h : forward) {
+      if (g == h) continue;
+      const double high = std::max(ratio(g), ratio(h)), low = std::min(ratio(g), ratio(h));
+      if (high - low <= kSameRatio * high) {
+        std::ostringstream why;
+        why.precision(6);
+        why << "gears " << gearbox.gears[g].name << " and " << gearbox.gears[h].name << " have the same ratio ("
+            << ratio(g) << "): nothing to shift";
+        table.indirect.push_back({g, h, why.str()});
+        continue;
+      }
+      Shift shift = makeShift(gearbox, g, h);
+      shift.direction = ratio(h) < ratio(g) ? ShiftDirection::Up : ShiftDirection::Down;
+      shift.skip = std::any_of(forward.begin(), forward.end(), [&](int k) {
+        return ratio(k) < high * (1.0 - kSameRatio) && ratio(k) > low * (1.0 + kSameRatio);
+      });
+      shift.degrees_of_freedom = analyseLocks(gearbox, shift.locked).degreesOfFreedom();
+      const std::string problem = inertiaPhaseProblem(gearbox, assembly, shift);
+      if (!problem.empty()) {
+        table.indirect.push_back({g, h, problem});
+        continue;
+      }
+      table.shifts.push_back(shift);
+      if (shift.upshift() && !shift.skip) table.upshifts.push_back(shift);
+    }
+  }
+  std::sort(table.upshifts.begin(), table.upshifts.end(),
+            [&](const Shift& a, const Shift& b) { return ratio(a.from) > ratio(b.from); });
   return table;
 }
 
 double GearTable::stepToNext(int gear) const {
-  for (const Upshift& shift : upshifts)
+  for (const Shift& shift : upshifts)
     if (shift.from == gear) return gears[gear].kinematics.ratio / gears[shift.to].kinematics.ratio;
   return 0.0;
 }
 
-const Upshift* GearTable::findUpshift(const Gearbox& gearbox, const std::string& from,
-                                      const std::string& to) const {
-  for (const Upshift& shift : upshifts)
+const Shift* GearTable::findShift(const Gearbox& gearbox, const std::string& from, const std::string& to) const {
+  for (const Shift& shift : shifts)
     if (gearbox.gears[shift.from].name == from && gearbox.gears[shift.to].name == to) return &shift;
   return nullptr;
+}
+
+const Shift* GearTable::findUpshift(const Gearbox& gearbox, const std::string& from,
+                                    const std::string& to) const {
+  for (const Shift& shift : upshifts)
+    if (gearbox.gears[shift.from].name == from && gearbox.gears[shift.to].name == to) return &shift;
+  return nullptr;
+}
+
+std::string GearTable::whyNotAShift(const Gearbox& gearbox, const std::string& from, const std::string& to) const {
+  for (const IndirectPair& pair : indirect)
+    if (gearbox.gears[pair.from].name == from && gearbox.gears[pair.to].name == to) return pair.reason;
+  return "";
 }
 
 }  // namespace atshift

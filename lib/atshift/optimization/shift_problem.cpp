@@ -53,7 +53,7 @@ Eigen::VectorXd holdingControls(const PowertrainDynamics& model, const Eigen::Ve
 }
 }  // namespace
 
-ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Upshift& shift, double speed_kmh, double grade_percent)
+ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, double speed_kmh, double grade_percent)
     : shift_(shift), speed_kmh_(speed_kmh), grade_percent_(grade_percent) {
   model_ = std::make_shared<PowertrainDynamics>(PowertrainDynamics::inShift(powertrain, shift, grade_percent));
   start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);

@@ -61,12 +61,12 @@ class ShiftProblem {
  public:
   /// Throws NoSteadyOperatingPoint (operating_point.hpp) when either steady point does not
   /// exist, and DomainError when an element of the shift cannot slip.
-  ShiftProblem(const Powertrain& powertrain, const Upshift& shift, double speed_kmh, double grade_percent = 0.0);
+  ShiftProblem(const Powertrain& powertrain, const Shift& shift, double speed_kmh, double grade_percent = 0.0);
 
   /// Keeps copies of what it uses (the dynamics keep the powertrain, which shares its gearbox
   /// model), so a problem may outlive the powertrain it was made from, and copying it is cheap.
   const Powertrain& powertrain() const { return model_->powertrain(); }
-  const Upshift& shift() const { return shift_; }
+  const Shift& shift() const { return shift_; }
   const PowertrainDynamics& model() const { return *model_; }
   std::shared_ptr<const PowertrainDynamics> sharedModel() const { return model_; }
   const OperatingPoint& start() const { return start_; }
@@ -150,7 +150,7 @@ class ShiftProblem {
   ocp::GridTrajectory linearGuess(int intervals, double t_final) const;
 
  private:
-  Upshift shift_;
+  Shift shift_;
   double speed_kmh_, grade_percent_;
   std::shared_ptr<const PowertrainDynamics> model_;
   OperatingPoint start_, end_;

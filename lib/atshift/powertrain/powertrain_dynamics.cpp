@@ -40,7 +40,7 @@ PowertrainDynamics PowertrainDynamics::inGear(const Powertrain& powertrain, int 
   return PowertrainDynamics(powertrain, powertrain.gearbox().gears[gear].engaged, {}, grade_percent);
 }
 
-PowertrainDynamics PowertrainDynamics::inShift(const Powertrain& powertrain, const Upshift& shift,
+PowertrainDynamics PowertrainDynamics::inShift(const Powertrain& powertrain, const Shift& shift,
                                                    double grade_percent) {
   std::vector<int> slipping = shift.off_going;
   slipping.insert(slipping.end(), shift.on_coming.begin(), shift.on_coming.end());

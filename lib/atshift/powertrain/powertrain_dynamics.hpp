@@ -111,7 +111,7 @@ class PowertrainDynamics {
                      double grade_percent = 0.0);
 
   static PowertrainDynamics inGear(const Powertrain& powertrain, int gear, double grade_percent = 0.0);
-  static PowertrainDynamics inShift(const Powertrain& powertrain, const Upshift& shift,
+  static PowertrainDynamics inShift(const Powertrain& powertrain, const Shift& shift,
                                     double grade_percent = 0.0);
 
   const Powertrain& powertrain() const { return powertrain_; }

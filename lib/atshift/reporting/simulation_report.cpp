@@ -46,7 +46,7 @@ void writeTrajectory(std::ostream& out, const Powertrain& pt, const ControlHisto
   }
 }
 
-void writeSummary(std::ostream& out, const SimulationRunDescription& run, const Powertrain& pt, const Upshift& shift,
+void writeSummary(std::ostream& out, const SimulationRunDescription& run, const Powertrain& pt, const Shift& shift,
                   const SimulationResult& result) {
   const Gearbox& box = pt.gearbox();
   const auto& samples = result.samples;
@@ -129,7 +129,7 @@ void writeSimulationTrajectoryCsv(const std::string& path, const Powertrain& pow
 }
 
 void writeSimulationSummary(const std::string& path, const SimulationRunDescription& run, const Powertrain& powertrain,
-                            const Upshift& shift, const SimulationResult& result) {
+                            const Shift& shift, const SimulationResult& result) {
   writeFileAtomically(path, [&](std::ostream& out) { writeSummary(out, run, powertrain, shift, result); });
 }
 

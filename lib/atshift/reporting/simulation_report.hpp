@@ -43,6 +43,6 @@ void writeSimulationTrajectoryCsv(const std::string& path, const Powertrain& pow
 /// negative dissipation, peak element torques, locked reactions against capacity, and the
 /// elements whose capacity was exceeded.
 void writeSimulationSummary(const std::string& path, const SimulationRunDescription& run, const Powertrain& powertrain,
-                            const Upshift& shift, const SimulationResult& result);
+                            const Shift& shift, const SimulationResult& result);
 
 }  // namespace atshift

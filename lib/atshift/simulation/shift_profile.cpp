@@ -6,7 +6,7 @@
 
 namespace atshift {
 
-SimulationSetup shiftSetup(const Upshift& shift, const OperatingPoint& start) {
+SimulationSetup shiftSetup(const Shift& shift, const OperatingPoint& start) {
   SimulationSetup setup;
   setup.locked = shift.locked;
   setup.slipping = shift.off_going;
@@ -19,7 +19,7 @@ SimulationSetup shiftSetup(const Upshift& shift, const OperatingPoint& start) {
   return setup;
 }
 
-ControlHistory shiftProfile(const Powertrain& powertrain, const Upshift& shift, const OperatingPoint& start,
+ControlHistory shiftProfile(const Powertrain& powertrain, const Shift& shift, const OperatingPoint& start,
                             const ShiftProfileOptions& options) {
   const Gearbox& gearbox = powertrain.gearbox();
   auto check = [](bool ok, const char* field, const std::string& expected) {

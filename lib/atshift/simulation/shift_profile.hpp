@@ -27,8 +27,8 @@ struct ShiftProfileOptions {
 
 /// The history (columns: u_f, off-going, on-coming) and the simulation setup of the shift.
 /// Throws InputError (naming the option) for negative times or a torque above capacity.
-ControlHistory shiftProfile(const Powertrain& powertrain, const Upshift& shift, const OperatingPoint& start,
+ControlHistory shiftProfile(const Powertrain& powertrain, const Shift& shift, const OperatingPoint& start,
                             const ShiftProfileOptions& options);
-SimulationSetup shiftSetup(const Upshift& shift, const OperatingPoint& start);
+SimulationSetup shiftSetup(const Shift& shift, const OperatingPoint& start);
 
 }  // namespace atshift
