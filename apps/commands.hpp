@@ -12,6 +12,8 @@
 #include <functional>
 #include <string>
 
+#include "atshift/powertrain/components/parameter_limits.hpp"
+
 namespace atshift::cli {
 
 using Action = std::function<int()>;
@@ -55,6 +57,7 @@ std::string numberText(double value);
 /// Shared ranges, the same as steadyOperatingPoint's (operating_point.hpp) and
 /// parameter_limits.hpp's road grade.
 inline constexpr OptionRange kVehicleSpeedKmh{0.0, false, 500.0, "km/h"};
-inline constexpr OptionRange kGradePercent{-100.0, true, 100.0, "%"};
+inline constexpr OptionRange kGradePercent{limits::kGradePercent.lower, true, limits::kGradePercent.upper, "%"};
+inline constexpr OptionRange kPedal{limits::kPedal.lower, true, limits::kPedal.upper, ""};
 
 }  // namespace atshift::cli

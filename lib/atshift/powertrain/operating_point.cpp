@@ -7,38 +7,25 @@
 #include <string>
 #include <utility>
 
+#include "atshift/core/format_number.hpp"
+#include "atshift/powertrain/components/parameter_limits.hpp"
 #include "atshift/gearbox/gear_kinematics.hpp"
 #include "atshift/powertrain/powertrain_dynamics.hpp"
 #include "atshift/numerics/units.hpp"
 
 namespace atshift {
-namespace {
-std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0) {
-  // Fixed-point conversions of absurd values (parameters far out of scale) would print
-  // hundreds of digits and be cut off: then every "%.Nf" becomes "%.6g".
-  std::string spec = pattern;
-  if (!(std::abs(a) < 1e9 && std::abs(b) < 1e9 && std::abs(c) < 1e9))
-    for (std::size_t at = 0; (at = spec.find("%.", at)) != std::string::npos; at += 4)
-      if (at + 3 < spec.size() && std::isdigit(static_cast<unsigned char>(spec[at + 2])) && spec[at + 3] == 'f')
-        spec.replace(at, 4, "%.6g");
-  char buffer[256];
-  std::snprintf(buffer, sizeof buffer, spec.c_str(), a, b, c);
-  return buffer;
-}
-}  // namespace
 
 OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, double speed_kmh,
                                     double grade_percent) {
   const Gearbox& gearbox = powertrain.gearbox();
-  const std::string item = "gear " + gearbox.gears[gear].name + format(" at %g km/h", speed_kmh) +
-                           (grade_percent != 0.0 ? format(" on a %g %% grade", grade_percent) : "");
+  const std::string item = "gear " + gearbox.gears[gear].name + formatMessage(" at %g km/h", speed_kmh) +
+                           (grade_percent != 0.0 ? formatMessage(" on a %g %% grade", grade_percent) : "");
   auto fail = [&](const std::string& message) -> void {
     throw NoSteadyOperatingPoint(item, "no steady operating point: " + message);
   };
   if (!(std::isfinite(speed_kmh) && speed_kmh > 0.0 && speed_kmh <= 500.0))
-    fail(format("vehicle speed %g km/h, expected in (0, 500]", speed_kmh));
-  if (!(std::isfinite(grade_percent) && std::abs(grade_percent) <= 100.0))
-    fail(format("grade %g %%, expected within [-100, 100]", grade_percent));
+    fail(formatMessage("vehicle speed %g km/h, expected in (0, 500]", speed_kmh));
+  if (const std::string why = checkLimit(grade_percent, limits::kGradePercent); !why.empty()) fail(why);
 
   const GearKinematics kinematics = gearKinematics(gearbox, gearbox.gears[gear].engaged);
   const double ratio = kinematics.ratio;
@@ -50,8 +37,8 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
   op.grade_percent = grade_percent;
   op.wheel_speed = powertrain.vehicle.wheelSpeedFromKmh(speed_kmh);
   op.wheel_torque = powertrain.vehicle.roadLoadTorque(op.wheel_speed, theta).value;
-  op.torsion = op.wheel_torque / powertrain.driveline.stiffness();
-  op.output_speed = powertrain.driveline.finalDrive() * op.wheel_speed;
+  op.torsion = powertrain.driveline.steadyTorsion(op.wheel_torque);
+  op.output_speed = powertrain.driveline.steadyOutputSpeed(op.wheel_speed);
   op.turbine_speed = ratio * op.output_speed;
   const double required = op.wheel_torque / (powertrain.driveline.finalDrive() * ratio);
   op.turbine_torque = required;
@@ -72,7 +59,7 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
   if (tc.phiMax() > 0.0) lo = std::max(lo, wt / tc.phiMax());
   if (tc.phiMin() > 0.0) hi = std::min(hi, wt / tc.phiMin());
   if (lo > hi)
-    fail(format("turbine speed %.0f rpm needs an engine speed outside %.0f-%.0f rpm for the converter's phi range",
+    fail(formatMessage("turbine speed %.0f rpm needs an engine speed outside %.0f-%.0f rpm for the converter's phi range",
                 wt * kRadPerSecondToRpm, engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
   auto residual = [&](double we) { return tc.turbineTorque(we, wt, TableBounds::Extend).value - required; };
   // T_t rises with w_e where the root is (phi < 1): scan for the first sign change.
@@ -94,7 +81,7 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
     }
   }
   if (!bracketed)
-    fail(format("the converter cannot deliver the %.1f N·m turbine torque at %.0f rpm turbine speed within the engine range (up to %.0f rpm)",
+    fail(formatMessage("the converter cannot deliver the %.1f N·m turbine torque at %.0f rpm turbine speed within the engine range (up to %.0f rpm)",
                 required, wt * kRadPerSecondToRpm, hi * kRadPerSecondToRpm));
   double we = ra == 0.0 ? a : 0.5 * (a + b);
   for (int it = 0; it < 200 && ra != 0.0; ++it) {
@@ -111,21 +98,21 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
   }
   op.engine_speed = we;
   op.phi = wt / we;
-  if (!tc.phiInRange(op.phi)) fail(format("speed ratio phi = %.4f outside the converter table", op.phi));
+  if (!tc.phiInRange(op.phi)) fail(formatMessage("speed ratio phi = %.4f outside the converter table", op.phi));
   if (!engine.speedInRange(we))
-    fail(format("engine speed %.0f rpm outside %.0f-%.0f rpm", we * kRadPerSecondToRpm,
+    fail(formatMessage("engine speed %.0f rpm outside %.0f-%.0f rpm", we * kRadPerSecondToRpm,
                 engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
   op.pump_torque = tc.pumpTorque(we, wt).value;
   op.friction_torque = engine.frictionTorque(we).value;
   op.indicated_torque = op.friction_torque + op.pump_torque;
   op.fuel = engine.fuelForIndicatedTorque(op.indicated_torque);
   if (op.fuel < 0.0)
-    fail(format("the engine would need negative fuel (%.2f mg): the road drives the engine", op.fuel));
+    fail(formatMessage("the engine would need negative fuel (%.2f mg): the road drives the engine", op.fuel));
   if (op.fuel > engine.fuelMax())
-    fail(format("fuel %.1f mg above the engine's maximum %.1f mg", op.fuel, engine.fuelMax()));
+    fail(formatMessage("fuel %.1f mg above the engine's maximum %.1f mg", op.fuel, engine.fuelMax()));
   const double margin = engine.fullLoadMargin(we, op.fuel).value;
   if (margin < 0.0)
-    fail(format("engine torque %.0f N·m above the full-load curve at %.0f rpm", op.indicated_torque - op.friction_torque,
+    fail(formatMessage("engine torque %.0f N·m above the full-load curve at %.0f rpm", op.indicated_torque - op.friction_torque,
                 we * kRadPerSecondToRpm));
 
   op.body_speeds = kinematics.body_speeds * op.turbine_speed;

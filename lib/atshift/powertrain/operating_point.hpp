@@ -31,6 +31,9 @@ struct OperatingPoint {
   double fuel = 0.0;  ///< u_f [mg per cycle and cylinder]
   double indicated_torque = 0.0, friction_torque = 0.0, pump_torque = 0.0, turbine_torque = 0.0;
   double wheel_torque = 0.0, torsion = 0.0;
+  double wheel_acceleration = 0.0;  ///< dw_w/dt [rad/s²]: 0 at a steady point (quasi_steady_point.hpp)
+  double acceleration = 0.0;        ///< vehicle acceleration [m/s²]
+  bool full_load = false;           ///< the fuel is capped at the full-load curve (quasi-steady points)
   Eigen::VectorXd body_speeds;       ///< every body [rad/s]
   Eigen::VectorXd reaction_torques;  ///< per engaged element, in the gear's order [N·m]
   Eigen::VectorXd state;             ///< x of the gear's dynamics

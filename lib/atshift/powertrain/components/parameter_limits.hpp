@@ -111,8 +111,10 @@ inline constexpr ParameterLimit kScenarioSpeedKmh{
     "scenario vehicle speed", "km/h", 0.0, false, 500.0,
     "no vehicle with an automatic transmission drives faster"};
 inline constexpr ParameterLimit kGradePercent{
-    "road grade", "%", -100.0, true, 100.0,
-    "100 % is a 45 degree slope, beyond any vehicle's climbing ability"};
+    "road grade", "%", -40.0, true, 40.0,
+    "40 % (22 degrees) is beyond the steepest public roads (about 35 %) and any haul ramp (about 10 %)"};
+/// The pedal position of a shift scenario or --pedal: the fraction of fuel_max demanded.
+inline constexpr ParameterLimit kPedal{"pedal position", "", 0.0, true, 1.0, "1 is the pedal fully down"};
 
 }  // namespace limits
 }  // namespace atshift
