@@ -2,6 +2,7 @@
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/io/json_writer.hpp"
+#include "commands.hpp"
 
 namespace atshift::cli {
 
@@ -20,12 +21,17 @@ const Shift& parseShift(const Powertrain& powertrain, const GearTable& table, co
   return *shift;
 }
 
+std::string gradeText(double grade_percent) {
+  return grade_percent == 0.0 ? "" : " on a " + JsonWriter::number(grade_percent) + " % grade";
+}
+
 std::vector<ShiftCase> shiftCases(const Powertrain& powertrain, const GearTable& table, const std::string& shift,
-                                  double speed_kmh, bool speed_given) {
+                                  double speed_kmh, bool speed_given, double grade, bool grade_given) {
+  if (grade_given) checkOption(grade, "--grade", kGradePercent);
   std::vector<ShiftCase> cases;
   if (!shift.empty()) {
     if (!speed_given) throw InputError("command line", 0, "--speed-kmh", "required with --shift");
-    cases.push_back({&parseShift(powertrain, table, shift), speed_kmh, shift});
+    cases.push_back({&parseShift(powertrain, table, shift), speed_kmh, grade_given ? grade : 0.0, shift});
     return cases;
   }
   if (speed_given) throw InputError("command line", 0, "--speed-kmh", "given without --shift");
@@ -33,7 +39,9 @@ std::vector<ShiftCase> shiftCases(const Powertrain& powertrain, const GearTable&
     throw InputError(powertrain.source_file, 0, "scenarios", "the file lists no scenarios: give --shift and --speed-kmh");
   for (const ShiftScenario& s : powertrain.scenarios) {
     const std::string name = s.from_gear + "-" + s.to_gear;
-    cases.push_back({&parseShift(powertrain, table, name), s.speed_kmh, name + "-" + JsonWriter::number(s.speed_kmh) + "kmh"});
+    const double g = grade_given ? grade : s.grade_percent;
+    cases.push_back({&parseShift(powertrain, table, name), s.speed_kmh, g,
+                     name + "-" + JsonWriter::number(s.speed_kmh) + "kmh" + (g != 0.0 ? "-" + JsonWriter::number(g) + "pct" : "")});
   }
   return cases;
 }

@@ -14,11 +14,16 @@ const Shift& parseShift(const Powertrain& powertrain, const GearTable& table, co
 struct ShiftCase {
   const Shift* shift;
   double speed_kmh;
-  std::string label;  ///< "1-2" or, for several cases, "1-2-6kmh"
+  double grade_percent;
+  std::string label;  ///< "1-2" or, for several cases, "1-2-6kmh" ("1-2-6kmh-3pct" on a grade)
 };
 
-/// --shift with --speed-kmh, or every scenario of the file when --shift is empty.
+/// " on a G % grade", or "" on a level road (for the printed lines).
+std::string gradeText(double grade_percent);
+
+/// --shift with --speed-kmh, or every scenario of the file when --shift is empty. The grade is
+/// --grade when given (checked, InputError naming it), else the scenario's own (0 with --shift).
 std::vector<ShiftCase> shiftCases(const Powertrain& powertrain, const GearTable& table, const std::string& shift,
-                                  double speed_kmh, bool speed_given);
+                                  double speed_kmh, bool speed_given, double grade, bool grade_given);
 
 }  // namespace atshift::cli

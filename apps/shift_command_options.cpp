@@ -80,7 +80,8 @@ void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o) {
   command->add_option("POWERTRAIN", o.powertrain, "powertrain file (atshift-powertrain/1)")->required();
   command->add_option("--shift", o.shift, "upshift FROM-TO (default: the file's scenarios)");
   o.speed_option = command->add_option("--speed-kmh", o.speed_kmh, "vehicle speed [km/h] (with --shift)");
-  command->add_option("--grade", o.grade, "road grade [%] (default 0)");
+  o.grade_option = command->add_option("--grade", o.grade,
+                                       "road grade [%], positive uphill (default: each scenario's grade_percent, or 0)");
   command->add_option("--intervals", o.intervals, "multiple-shooting intervals N (default 50)");
   o.substeps_option = command->add_option(
       "--substeps", o.substeps, "RK4 steps per interval M (default: at least 4, and enough for the fastest mode)");

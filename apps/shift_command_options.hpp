@@ -20,6 +20,7 @@ struct ShiftCommandOptions {
   double jerk_tolerance = 1e-4;
   bool no_plots = false;
   CLI::Option* speed_option = nullptr;
+  CLI::Option* grade_option = nullptr;
   CLI::Option* substeps_option = nullptr;
 };
 

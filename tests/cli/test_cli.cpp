@@ -261,13 +261,16 @@ TEST(CliOptions, BadCommandLinesExitTwoWithOneLineOnStderr) {
   for (const std::vector<std::string>& args : cases) expectInvalidInput(runCli(args));
 }
 
-TEST(CliOptions, ShiftEndSettleAndIpoptOptionsAreValidatedByName) {
+TEST(CliOptions, ShiftEndSettleGradeAndIpoptOptionsAreValidatedByName) {
   const std::string pt = testing::referencePowertrain();
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"optimize", pt, "--shift", "1-2", "--speed-kmh", "6", "--end", "sideways", "--out", "/tmp/x"}, "--end"},
       {{"optimize", pt, "--shift", "1-2", "--speed-kmh", "6", "--end", "sync", "--settle", "-1", "--out", "/tmp/x"}, "--settle"},
       {{"pareto", pt, "--shift", "1-2", "--speed-kmh", "6", "--ipopt-options", "/nonexistent/ipopt.opt", "--out", "/tmp/x"},
        "--ipopt-options"},
+      // The grade is checked as an option, not blamed on the powertrain file.
+      {{"optimize", pt, "--shift", "1-2", "--speed-kmh", "6", "--grade", "45", "--out", "/tmp/x"}, "--grade"},
+      {{"pareto", pt, "--grade", "-40.5", "--out", "/tmp/x"}, "--grade"},
   };
   for (const auto& [args, option] : cases) {
     const CliRun run = runCli(args);

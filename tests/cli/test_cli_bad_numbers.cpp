@@ -77,7 +77,8 @@ TEST(CliBadNumbers, FitRatios) {
 TEST(CliBadNumbers, OperatingPointSpeedAndGrade) {
   const std::vector<std::string> base = {"operating-point", referencePowertrain(), "--gear", "1"};
   expectEveryValueRejected(with(base, {"--grade", "0"}), {"--speed-kmh", with(kNonFinite, {"0", "-6", "1e30", "500.1"})});
-  expectEveryValueRejected(with(base, {"--speed-kmh", "6"}), {"--grade", with(kNonFinite, {"1e30", "-1e30", "100.5", "-101"})});
+  expectEveryValueRejected(with(base, {"--speed-kmh", "6"}), {"--grade", with(kNonFinite, {"1e30", "-1e30", "40.5", "-41"})});
+  expectEveryValueRejected(with(base, {"--speed-kmh", "6"}), {"--pedal", with(kNonFinite, {"-0.1", "1.01", "1e30"})});
 }
 
 // One test per simulate option, so that ctest runs them in parallel (each value is a process).
@@ -93,7 +94,7 @@ TEST_P(CliBadSimulateOption, EveryBadValueExitsTwoAndWritesNothing) {
 INSTANTIATE_TEST_SUITE_P(
     Simulate, CliBadSimulateOption,
     ::testing::Values(BadOption{"--speed-kmh", with(kNonFinite, {"0", "-6", "1e30"})},
-                      BadOption{"--grade", with(kNonFinite, {"1e30", "-1e30", "100.5"})},
+                      BadOption{"--grade", with(kNonFinite, {"1e30", "-1e30", "40.5"})},
                       BadOption{"--step", with(kNonFinite, {"0", "-1e-4", "1e-9", "0.02", "1e30"})},
                       BadOption{"--duration", with(kNonFinite, {"0", "-1", "600.5", "1e30"})},
                       BadOption{"--release-at", with(kNonFinite, {"-0.1", "1e30"})},

@@ -81,7 +81,7 @@ TEST(PowertrainLoader, LoadsTheReferencePowertrain) {
   EXPECT_EQ(pt.scenarios[0].from_index, 0);
   EXPECT_EQ(pt.scenarios[0].to_index, 1);
   EXPECT_DOUBLE_EQ(pt.scenarios[0].speed_kmh, 6.0);
-  EXPECT_DOUBLE_EQ(pt.scenarios[0].grade_percent, 0.0);  // level road: no grade in format 1
+  EXPECT_DOUBLE_EQ(pt.scenarios[0].grade_percent, 0.0);  // level road: no grade_percent key
   EXPECT_EQ(pt.scenarios[1].from_gear, "4");
   EXPECT_EQ(pt.scenarios[1].to_gear, "5");
   EXPECT_EQ(pt.scenarios[1].from_index, 3);
@@ -149,7 +149,9 @@ using testing::MalformedCase;
 const MalformedCase kMalformed[] = {
     {"unknown_vehicle_key.yaml", 37, "vehicle.tyre_pressure", "unknown key 'tyre_pressure', expected one of: mass, wheel_radius", ""},
     {"unknown_top_level_key.yaml", 37, "transmission_oil", "unknown key 'transmission_oil', expected one of: format, name, gearbox", ""},
-    {"unknown_scenario_key.yaml", 39, "scenarios[1].grade", "unknown key 'grade', expected one of: shift, speed_kmh", ""},
+    {"unknown_scenario_key.yaml", 39, "scenarios[1].grade", "unknown key 'grade', expected one of: shift, speed_kmh, grade_percent", ""},
+    {"steep_scenario_grade.yaml", 39, "scenarios[1].grade_percent", "road grade 45 % is absurd (above the upper limit 40 %", ""},
+    {"negative_scenario_grade.yaml", 39, "scenarios[1].grade_percent", "expected a road grade >= -40 %, got -41", ""},
     {"missing_key.yaml", 25, "driveline.shaft_damping", "missing required key 'shaft_damping'", ""},
     {"missing_section.yaml", 2, "torque_converter", "missing required key 'torque_converter'", ""},
     {"wrong_format_version.yaml", 2, "format", "unsupported format 'atshift-powertrain/2': expected atshift-powertrain/1", ""},
@@ -192,6 +194,17 @@ const MalformedCase kMalformed[] = {
 std::string malformedPath(const std::string& file) { return testing::dataPath("malformed_powertrain/" + file); }
 
 class MalformedPowertrain : public ::testing::TestWithParam<MalformedCase> {};
+
+TEST(PowertrainLoader, AScenarioMayGiveItsRoadGrade) {
+  std::string text = readText(testing::referencePowertrain());
+  const std::string from = "  - {shift: [4, 5], speed_kmh: 15}";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "  - {shift: [4, 5], speed_kmh: 15, grade_percent: -7.5}");
+  const Powertrain pt = parsePowertrain(text, "graded.yaml", ATSHIFT_GEARBOX_DIR);
+  ASSERT_EQ(pt.scenarios.size(), 2u);
+  EXPECT_DOUBLE_EQ(pt.scenarios[0].grade_percent, 0.0);
+  EXPECT_DOUBLE_EQ(pt.scenarios[1].grade_percent, -7.5);
+}
 
 TEST_P(MalformedPowertrain, ThrowsInputErrorNamingFileLineItemAndReason) {
   testing::expectInputErrorFor(malformedPath(GetParam().file), GetParam(), [](const std::string& path) { loadPowertrain(path); });

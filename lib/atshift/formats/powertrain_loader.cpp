@@ -226,8 +226,9 @@ std::vector<ScenarioEntry> readScenarios(const YamlNode& section) {
     if (s.from_gear == s.to_gear)
       gears[1].fail("a shift needs two different gears, got '" + s.from_gear + "' twice");
     s.speed_kmh = readLimited(map, "speed_kmh", limits::kScenarioSpeedKmh);
+    if (map.has("grade_percent")) s.grade_percent = readLimited(map, "grade_percent", limits::kGradePercent);
     s.line = item.line();
-    map.finish({"shift", "speed_kmh"});
+    map.finish({"shift", "speed_kmh", "grade_percent"});
     out.push_back(ScenarioEntry{s, gears[0], gears[1]});
   }
   return out;

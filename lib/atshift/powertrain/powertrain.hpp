@@ -30,8 +30,8 @@ struct ShiftScenario {
   int from_index = -1;    ///< index into Gearbox::gears
   int to_index = -1;
   double speed_kmh = 0.0;
-  /// Road grade [%] (theta = atan(grade/100), units.hpp). Format version 1 has no key for it:
-  /// scenarios from a file are on a level road (0, the paper's case); a caller may set it.
+  /// Road grade [%], positive uphill (theta = atan(grade/100), units.hpp): the scenario's
+  /// optional `grade_percent` key, 0 (a level road, the paper's case) without it.
   double grade_percent = 0.0;
   int line = 0;           ///< line of the scenario in the powertrain file (0: built in code)
 };
