@@ -55,6 +55,7 @@ TEST_F(QuasiSteadyPoint, TheStateMovesAsOneRigidBodyAndThePowerBalanceHolds) {
         const double scale = f.cwiseAbs().maxCoeff() + std::abs(a) * direction.cwiseAbs().maxCoeff() + 1e-9;
         EXPECT_LE((f - a * direction).cwiseAbs().maxCoeff(), 1e-9 * scale) << f.transpose();
         EXPECT_NEAR(op.acceleration, a * r_w, 1e-15 * std::abs(a * r_w) + 1e-300);
+        EXPECT_GE(powertrain->engine.fullLoadMargin(op.engine_speed, op.fuel).value, -1e-9 * std::abs(op.indicated_torque));
         // Power balance of the rigid motion: a·(sum of J w² + M w_w²)/w_w = net power in.
         const double w_e = op.engine_speed, w_t = op.turbine_speed;
         double inertia_sum = (powertrain->engine.inertia() + powertrain->torque_converter.pumpInertia()) * w_e * w_e +
@@ -83,12 +84,13 @@ TEST_F(QuasiSteadyPoint, MoreFuelThanTheSteadyPointAcceleratesAndFullLoadCaps) {
   EXPECT_GT(more.acceleration, 0.0);
   EXPECT_LT(less.acceleration, 0.0);
   EXPECT_GT(more.engine_speed, steady.engine_speed);  // the converter slips more under more torque
+  // Pedal 1 demands fuel_max, more than the full-load curve allows at this engine speed: the
+  // fuel is capped there (margin zero), and the point accelerates hardest.
   const OperatingPoint full = quasiSteadyOperatingPoint(*powertrain, g, 10.0, pedalFuel(*powertrain, 1.0));
   EXPECT_GE(full.acceleration, more.acceleration);
-  if (full.full_load) {
-    EXPECT_LT(full.fuel, powertrain->engine.fuelMax());
-    EXPECT_NEAR(powertrain->engine.fullLoadMargin(full.engine_speed, full.fuel).value, 0.0, 1e-9 * full.indicated_torque);
-  }
+  ASSERT_TRUE(full.full_load);
+  EXPECT_LT(full.fuel, powertrain->engine.fuelMax());
+  EXPECT_NEAR(powertrain->engine.fullLoadMargin(full.engine_speed, full.fuel).value, 0.0, 1e-9 * full.indicated_torque);
 }
 
 TEST_F(QuasiSteadyPoint, BadPedalAndFuelAreRejected) {
