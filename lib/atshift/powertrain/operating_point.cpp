@@ -1,5 +1,6 @@
 #include "atshift/powertrain/operating_point.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -11,21 +12,49 @@
 #include "atshift/powertrain/components/parameter_limits.hpp"
 #include "atshift/gearbox/gear_kinematics.hpp"
 #include "atshift/powertrain/powertrain_dynamics.hpp"
+#include "atshift/numerics/first_root.hpp"
 #include "atshift/numerics/units.hpp"
 
 namespace atshift {
 
+std::string pointLabel(const Gearbox& gearbox, int gear, double speed_kmh, double grade_percent) {
+  return "gear " + gearbox.gears[gear].name + formatMessage(" at %g km/h", speed_kmh) +
+         (grade_percent != 0.0 ? formatMessage(" on a %g %% grade", grade_percent) : "");
+}
+
+std::string pointRequestProblem(double speed_kmh, double grade_percent) {
+  if (!(std::isfinite(speed_kmh) && speed_kmh > 0.0 && speed_kmh <= 500.0))
+    return formatMessage("vehicle speed %g km/h, expected in (0, 500]", speed_kmh);
+  return checkLimit(grade_percent, limits::kGradePercent);
+}
+
+EngineSpeedWindow engineSpeedWindow(const Powertrain& powertrain, double turbine_speed) {
+  const TorqueConverterModel& tc = powertrain.torque_converter;
+  EngineSpeedWindow window{powertrain.engine.speedMin(), powertrain.engine.speedMax()};
+  if (tc.phiMax() > 0.0) window.lo = std::max(window.lo, turbine_speed / tc.phiMax());
+  if (tc.phiMin() > 0.0) window.hi = std::min(window.hi, turbine_speed / tc.phiMin());
+  return window;
+}
+
+std::string engineSpeedProblem(const Powertrain& powertrain, double engine_speed, double turbine_speed) {
+  const EngineModel& engine = powertrain.engine;
+  const double phi = turbine_speed / engine_speed;
+  if (!powertrain.torque_converter.phiInRange(phi))
+    return formatMessage("speed ratio phi = %.4f outside the converter table", phi);
+  if (!engine.speedInRange(engine_speed))
+    return formatMessage("engine speed %.0f rpm outside %.0f-%.0f rpm", engine_speed * kRadPerSecondToRpm,
+                         engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm);
+  return "";
+}
+
 OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, double speed_kmh,
                                     double grade_percent) {
   const Gearbox& gearbox = powertrain.gearbox();
-  const std::string item = "gear " + gearbox.gears[gear].name + formatMessage(" at %g km/h", speed_kmh) +
-                           (grade_percent != 0.0 ? formatMessage(" on a %g %% grade", grade_percent) : "");
+  const std::string item = pointLabel(gearbox, gear, speed_kmh, grade_percent);
   auto fail = [&](const std::string& message) -> void {
     throw NoSteadyOperatingPoint(item, "no steady operating point: " + message);
   };
-  if (!(std::isfinite(speed_kmh) && speed_kmh > 0.0 && speed_kmh <= 500.0))
-    fail(formatMessage("vehicle speed %g km/h, expected in (0, 500]", speed_kmh));
-  if (const std::string why = checkLimit(grade_percent, limits::kGradePercent); !why.empty()) fail(why);
+  if (const std::string why = pointRequestProblem(speed_kmh, grade_percent); !why.empty()) fail(why);
 
   const GearKinematics kinematics = gearKinematics(gearbox, gearbox.gears[gear].engaged);
   const double ratio = kinematics.ratio;
@@ -54,43 +83,16 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
   const TorqueConverterModel& tc = powertrain.torque_converter;
   const EngineModel& engine = powertrain.engine;
   const double wt = op.turbine_speed;
-  // Engine speeds allowed by the speed range and by the converter table's phi range.
-  double lo = engine.speedMin(), hi = engine.speedMax();
-  if (tc.phiMax() > 0.0) lo = std::max(lo, wt / tc.phiMax());
-  if (tc.phiMin() > 0.0) hi = std::min(hi, wt / tc.phiMin());
-  if (lo > hi)
+  const EngineSpeedWindow window = engineSpeedWindow(powertrain, wt);
+  if (window.lo > window.hi)
     fail(formatMessage("turbine speed %.0f rpm needs an engine speed outside %.0f-%.0f rpm for the converter's phi range",
                 wt * kRadPerSecondToRpm, engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
   auto residual = [&](double we) { return tc.turbineTorque(we, wt, TableBounds::Extend).value - required; };
-  // T_t rises with w_e where the root is (phi < 1): scan for the first sign change.
-  const int samples = 400;
-  double a = lo, ra = residual(lo), b = hi, rb = residual(hi);
-  bool bracketed = ra == 0.0;
-  if (!bracketed) {
-    for (int i = 1; i <= samples; ++i) {
-      const double w = lo + (hi - lo) * i / samples;
-      const double r = residual(w);
-      if ((ra < 0.0) != (r < 0.0) || r == 0.0) {
-        b = w;
-        rb = r;
-        bracketed = true;
-        break;
-      }
-      a = w;
-      ra = r;
-    }
-  }
-  if (!bracketed)
+  // T_t rises with w_e where the root is (phi < 1): the first sign change from the low end.
+  double we = firstRootFromBelow(residual, window.lo, window.hi, 1e-13);
+  if (std::isnan(we))
     fail(formatMessage("the converter cannot deliver the %.1f N·m turbine torque at %.0f rpm turbine speed within the engine range (up to %.0f rpm)",
-                required, wt * kRadPerSecondToRpm, hi * kRadPerSecondToRpm));
-  double we = ra == 0.0 ? a : 0.5 * (a + b);
-  for (int it = 0; it < 200 && ra != 0.0; ++it) {
-    we = 0.5 * (a + b);
-    const double r = residual(we);
-    if (r == 0.0 || (b - a) < 1e-13 * we) break;
-    if ((r < 0.0) == (ra < 0.0)) { a = we; ra = r; } else { b = we; rb = r; }
-  }
-  (void)rb;
+                required, wt * kRadPerSecondToRpm, window.hi * kRadPerSecondToRpm));
   for (int it = 0; it < 3; ++it) {  // Newton polish to round-off
     const Derivatives<2> t = tc.turbineTorque(we, wt, TableBounds::Extend);
     if (t.gradient[0] == 0.0) break;
@@ -98,10 +100,7 @@ OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, doub
   }
   op.engine_speed = we;
   op.phi = wt / we;
-  if (!tc.phiInRange(op.phi)) fail(formatMessage("speed ratio phi = %.4f outside the converter table", op.phi));
-  if (!engine.speedInRange(we))
-    fail(formatMessage("engine speed %.0f rpm outside %.0f-%.0f rpm", we * kRadPerSecondToRpm,
-                engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
+  if (const std::string why = engineSpeedProblem(powertrain, we, wt); !why.empty()) fail(why);
   op.pump_torque = tc.pumpTorque(we, wt).value;
   op.friction_torque = engine.frictionTorque(we).value;
   op.indicated_torque = op.friction_torque + op.pump_torque;

@@ -46,6 +46,23 @@ struct NoSteadyOperatingPoint : DomainError {
   using DomainError::DomainError;
 };
 
+/// "gear G at V km/h[ on a P % grade]": what a point's messages name.
+std::string pointLabel(const Gearbox& gearbox, int gear, double speed_kmh, double grade_percent);
+/// Why no point can be asked for at this speed and grade (speed in (0, 500] km/h, grade within
+/// its limit), or "" when one can.
+std::string pointRequestProblem(double speed_kmh, double grade_percent);
+
+/// The engine speeds an operating point with this turbine speed may have: the engine's speed
+/// range and the converter table's phi range (lo > hi when there are none).
+struct EngineSpeedWindow {
+  double lo, hi;
+};
+EngineSpeedWindow engineSpeedWindow(const Powertrain& powertrain, double turbine_speed);
+
+/// Why an engine speed cannot hold a point with this turbine speed (phi outside the converter
+/// table, or the engine out of its speed range), or "" when it can.
+std::string engineSpeedProblem(const Powertrain& powertrain, double engine_speed, double turbine_speed);
+
 OperatingPoint steadyOperatingPoint(const Powertrain& powertrain, int gear, double speed_kmh,
                                     double grade_percent = 0.0);
 

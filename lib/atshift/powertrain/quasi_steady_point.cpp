@@ -8,6 +8,7 @@
 #include "atshift/core/format_number.hpp"
 #include "atshift/powertrain/components/parameter_limits.hpp"
 #include "atshift/gearbox/gear_kinematics.hpp"
+#include "atshift/numerics/first_root.hpp"
 #include "atshift/numerics/units.hpp"
 #include "atshift/powertrain/powertrain_dynamics.hpp"
 
@@ -21,15 +22,11 @@ double pedalFuel(const Powertrain& powertrain, double pedal) {
 OperatingPoint quasiSteadyOperatingPoint(const Powertrain& powertrain, int gear, double speed_kmh, double fuel,
                                          double grade_percent) {
   const Gearbox& gearbox = powertrain.gearbox();
-  const std::string item = "gear " + gearbox.gears[gear].name + formatMessage(" at %g km/h", speed_kmh) +
-                           formatMessage(" with %g mg fuel", fuel) +
-                           (grade_percent != 0.0 ? formatMessage(" on a %g %% grade", grade_percent) : "");
+  const std::string item = pointLabel(gearbox, gear, speed_kmh, grade_percent) + formatMessage(" with %g mg fuel", fuel);
   auto fail = [&](const std::string& message) -> void {
     throw NoSteadyOperatingPoint(item, "no quasi-steady operating point: " + message);
   };
-  if (!(std::isfinite(speed_kmh) && speed_kmh > 0.0 && speed_kmh <= 500.0))
-    fail(formatMessage("vehicle speed %g km/h, expected in (0, 500]", speed_kmh));
-  if (const std::string why = checkLimit(grade_percent, limits::kGradePercent); !why.empty()) fail(why);
+  if (const std::string why = pointRequestProblem(speed_kmh, grade_percent); !why.empty()) fail(why);
   const EngineModel& engine = powertrain.engine;
   if (!(fuel >= 0.0 && fuel <= engine.fuelMax()))
     fail(formatMessage("fuel %g mg, expected within [0, %g] (fuel_max)", fuel, engine.fuelMax()));
@@ -78,54 +75,20 @@ OperatingPoint quasiSteadyOperatingPoint(const Powertrain& powertrain, int gear,
     return f0[StateLayout::engineSpeed()] - a * we / ww;
   };
 
-  const TorqueConverterModel& tc = powertrain.torque_converter;
-  double lo = engine.speedMin(), hi = engine.speedMax();
-  if (tc.phiMax() > 0.0) lo = std::max(lo, wt / tc.phiMax());
-  if (tc.phiMin() > 0.0) hi = std::min(hi, wt / tc.phiMin());
-  if (lo > hi)
+  const EngineSpeedWindow window = engineSpeedWindow(powertrain, wt);
+  if (window.lo > window.hi)
     fail(formatMessage("turbine speed %.0f rpm needs an engine speed outside %.0f-%.0f rpm for the converter's phi range",
                        wt * kRadPerSecondToRpm, engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
   // The engine row's residual falls with w_e (the pump absorbs more): the first sign change
   // from the low end, as for the steady point.
-  const int samples = 400;
-  double left = lo, r_left = residual(lo), right = hi;
-  bool bracketed = r_left == 0.0;
-  for (int i = 1; i <= samples && !bracketed; ++i) {
-    const double w = lo + (hi - lo) * i / samples;
-    const double r = residual(w);
-    if ((r_left < 0.0) != (r < 0.0) || r == 0.0) {
-      right = w;
-      bracketed = true;
-    } else {
-      left = w;
-      r_left = r;
-    }
-  }
-  if (!bracketed)
-    fail(formatMessage("no engine speed in %.0f-%.0f rpm balances the engine against the converter and the driveline "
-                       "(residual keeps the sign of %g)",
-                       lo * kRadPerSecondToRpm, hi * kRadPerSecondToRpm, r_left));
-  double we = left;
-  if (r_left != 0.0) {
-    for (int it = 0; it < 200; ++it) {
-      we = 0.5 * (left + right);
-      const double r = residual(we);
-      if (r == 0.0 || right - left < 1e-14 * we) break;
-      if ((r < 0.0) == (r_left < 0.0)) {
-        left = we;
-        r_left = r;
-      } else {
-        right = we;
-      }
-    }
-  }
+  const double we = firstRootFromBelow(residual, window.lo, window.hi, 1e-14);
+  if (std::isnan(we))
+    fail(formatMessage("no engine speed in %.0f-%.0f rpm balances the engine against the converter and the driveline",
+                       window.lo * kRadPerSecondToRpm, window.hi * kRadPerSecondToRpm));
   residual(we);  // x, a and u at the root
   op.engine_speed = we;
   op.phi = wt / we;
-  if (!tc.phiInRange(op.phi)) fail(formatMessage("speed ratio phi = %.4f outside the converter table", op.phi));
-  if (!engine.speedInRange(we))
-    fail(formatMessage("engine speed %.0f rpm outside %.0f-%.0f rpm", we * kRadPerSecondToRpm,
-                       engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
+  if (const std::string why = engineSpeedProblem(powertrain, we, wt); !why.empty()) fail(why);
   try {
     model.calc(data, x, u);  // with the tables checked
   } catch (const std::domain_error& e) {
