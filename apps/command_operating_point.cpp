@@ -14,6 +14,7 @@
 #include "atshift/numerics/units.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
+#include "shift_arguments.hpp"
 
 namespace atshift::cli {
 namespace {
@@ -21,18 +22,19 @@ namespace {
 struct Options {
   std::string powertrain, gear;
   double speed_kmh = 0.0, grade = 0.0;
-  double pedal = -1.0;  ///< < 0: not given (road load)
+  double pedal = 0.0;
+  CLI::Option* pedal_option = nullptr;  ///< given: the quasi-steady point; not given: road load
   bool json = false;
 };
 
 int run(const Options& options) {
   checkOption(options.speed_kmh, "--speed-kmh", kVehicleSpeedKmh);
   checkOption(options.grade, "--grade", kGradePercent);
-  if (options.pedal != -1.0) checkOption(options.pedal, "--pedal", kPedal);
+  const bool pedal = options.pedal_option->count() > 0;
+  if (pedal) checkOption(options.pedal, "--pedal", kPedal);
   const Powertrain powertrain = loadPowertrain(options.powertrain);
   const int gear = powertrain.gearbox().findGear(options.gear);
   if (gear < 0) throw InputError("command line", 0, "--gear", "unknown gear '" + options.gear + "' in " + powertrain.gearbox_file);
-  const bool pedal = options.pedal >= 0.0;
   const OperatingPoint op = aboutPowertrainFile(powertrain, [&] {
     return pedal ? quasiSteadyOperatingPoint(powertrain, gear, options.speed_kmh, pedalFuel(powertrain, options.pedal),
                                              options.grade)
@@ -69,7 +71,7 @@ int run(const Options& options) {
     return kExitOk;
   }
   std::printf("%s, gear %s at %g km/h%s\n", powertrain.name.c_str(), box.gears[gear].name.c_str(), op.speed_kmh,
-              op.grade_percent != 0.0 ? (" on " + std::to_string(op.grade_percent) + " % grade").c_str() : "");
+              gradeText(op.grade_percent).c_str());
   std::printf("  engine   %8.1f rpm   fuel %.3f mg   net torque %.1f N·m\n", op.engine_speed * kRadPerSecondToRpm, op.fuel,
               op.indicated_torque - op.friction_torque);
   std::printf("  turbine  %8.1f rpm   phi %.4f   pump torque %.1f N·m   turbine torque %.1f N·m\n",
@@ -99,7 +101,7 @@ void registerOperatingPoint(CLI::App& app, Action& action) {
   command->add_option("--gear", options->gear, "gear name")->required();
   command->add_option("--speed-kmh", options->speed_kmh, "vehicle speed [km/h]")->required();
   command->add_option("--grade", options->grade, "road grade [%], positive uphill (default 0)");
-  command->add_option("--pedal", options->pedal,
+  options->pedal_option = command->add_option("--pedal", options->pedal,
                       "pedal position in [0, 1]: the fuel p·fuel_max and the quasi-steady accelerating point "
                       "(default: the steady point at road load)");
   command->add_flag("--json", options->json, "write JSON");

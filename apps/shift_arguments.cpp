@@ -1,5 +1,7 @@
 #include "shift_arguments.hpp"
 
+#include <cstdio>
+
 #include "atshift/core/input_error.hpp"
 #include "atshift/io/json_writer.hpp"
 #include "commands.hpp"
@@ -22,7 +24,10 @@ const Shift& parseShift(const Powertrain& powertrain, const GearTable& table, co
 }
 
 std::string gradeText(double grade_percent) {
-  return grade_percent == 0.0 ? "" : " on a " + JsonWriter::number(grade_percent) + " % grade";
+  if (grade_percent == 0.0) return "";
+  char text[64];
+  std::snprintf(text, sizeof text, " on a %g %% grade", grade_percent);
+  return text;
 }
 
 std::vector<ShiftCase> shiftCases(const Powertrain& powertrain, const GearTable& table, const std::string& shift,
@@ -40,8 +45,14 @@ std::vector<ShiftCase> shiftCases(const Powertrain& powertrain, const GearTable&
   for (const ShiftScenario& s : powertrain.scenarios) {
     const std::string name = s.from_gear + "-" + s.to_gear;
     const double g = grade_given ? grade : s.grade_percent;
-    cases.push_back({&parseShift(powertrain, table, name), s.speed_kmh, g,
-                     name + "-" + JsonWriter::number(s.speed_kmh) + "kmh" + (g != 0.0 ? "-" + JsonWriter::number(g) + "pct" : "")});
+    const std::string grade_label = g > 0.0 ? "-up" + JsonWriter::number(g) + "pct"
+                                    : g < 0.0 ? "-down" + JsonWriter::number(-g) + "pct" : "";
+    const std::string label = name + "-" + JsonWriter::number(s.speed_kmh) + "kmh" + grade_label;
+    // Two scenarios that are one case (the same shift, speed and grade, also after --grade)
+    // are solved once: their results would share a directory.
+    bool seen = false;
+    for (const ShiftCase& c : cases) seen = seen || c.label == label;
+    if (!seen) cases.push_back({&parseShift(powertrain, table, name), s.speed_kmh, g, label});
   }
   return cases;
 }

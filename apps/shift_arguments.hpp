@@ -15,7 +15,7 @@ struct ShiftCase {
   const Shift* shift;
   double speed_kmh;
   double grade_percent;
-  std::string label;  ///< "1-2" or, for several cases, "1-2-6kmh" ("1-2-6kmh-3pct" on a grade)
+  std::string label;  ///< "1-2" or, for several cases, "1-2-6kmh" ("1-2-6kmh-up3pct", "-down2.5pct" on a grade)
 };
 
 /// " on a G % grade", or "" on a level road (for the printed lines).

@@ -78,7 +78,7 @@ TEST(CliBadNumbers, OperatingPointSpeedAndGrade) {
   const std::vector<std::string> base = {"operating-point", referencePowertrain(), "--gear", "1"};
   expectEveryValueRejected(with(base, {"--grade", "0"}), {"--speed-kmh", with(kNonFinite, {"0", "-6", "1e30", "500.1"})});
   expectEveryValueRejected(with(base, {"--speed-kmh", "6"}), {"--grade", with(kNonFinite, {"1e30", "-1e30", "40.5", "-41"})});
-  expectEveryValueRejected(with(base, {"--speed-kmh", "6"}), {"--pedal", with(kNonFinite, {"-0.1", "1.01", "1e30"})});
+  expectEveryValueRejected(with(base, {"--speed-kmh", "6"}), {"--pedal", with(kNonFinite, {"-1", "-0.1", "1.01", "1e30"})});
 }
 
 // One test per simulate option, so that ctest runs them in parallel (each value is a process).

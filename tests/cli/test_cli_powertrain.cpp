@@ -23,6 +23,22 @@ TEST(CliOperatingPoint, JsonHasTheDocumentedKeys) {
   EXPECT_EQ(json["reaction_torques"].size(), 3u);
 }
 
+TEST(CliOperatingPoint, APedalGivesTheAcceleratingPoint) {
+  const CliRun road = runCli({"operating-point", referencePowertrain(), "--gear", "2", "--speed-kmh", "10", "--json"});
+  const CliRun full = runCli({"operating-point", referencePowertrain(), "--gear", "2", "--speed-kmh", "10", "--pedal", "1", "--json"});
+  const CliRun coast = runCli({"operating-point", referencePowertrain(), "--gear", "2", "--speed-kmh", "10", "--pedal", "0", "--json"});
+  ASSERT_EQ(road.status, 0) << road.err;
+  ASSERT_EQ(full.status, 0) << full.err;
+  ASSERT_EQ(coast.status, 0) << coast.err;
+  EXPECT_FALSE(YAML::Load(road.out)["acceleration_m_s2"].IsDefined());  // the steady point, as before
+  const YAML::Node f = YAML::Load(full.out), c = YAML::Load(coast.out);
+  EXPECT_GT(f["acceleration_m_s2"].as<double>(), 0.0);
+  EXPECT_TRUE(f["full_load"].as<bool>());
+  EXPECT_LT(c["acceleration_m_s2"].as<double>(), 0.0);
+  EXPECT_EQ(c["fuel_mg"].as<double>(), 0.0);
+  EXPECT_GT(c["phi"].as<double>(), 1.0);  // coasting: the wheels drive the engine through the converter
+}
+
 TEST(CliOperatingPoint, ImpossiblePointsAndBadOptionsExitTwo) {
   expectInvalidInput(runCli({"operating-point", referencePowertrain(), "--gear", "1", "--speed-kmh", "60"}));
   expectInvalidInput(runCli({"operating-point", referencePowertrain(), "--gear", "12", "--speed-kmh", "6"}));

@@ -1,5 +1,6 @@
 #include "atshift/formats/powertrain_loader.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -244,8 +245,8 @@ std::string ratioText(const GearTable& table, int gear) {
   return formatNumber(table.gears[static_cast<std::size_t>(gear)].kinematics.ratio);
 }
 
-/// Names exist, and [from, to] is an upshift of the gear table (gear_table.hpp: consecutive
-/// in file order, both forward). Each failure says which of these it is.
+/// Names exist, and [from, to] is an upshift between neighbouring forward gears of the gear
+/// table (gear_table.hpp: the next lower |ratio|). Each failure says which of these it is.
 void checkScenarioGears(const Gearbox& gearbox, const GearTable& table,
                         const std::string& gearbox_file, ScenarioEntry* entry) {
   ShiftScenario& s = entry->scenario;
@@ -266,11 +267,20 @@ void checkScenarioGears(const Gearbox& gearbox, const GearTable& table,
   if (!gears[static_cast<std::size_t>(s.to_index)].forward())
     entry->to_node.fail(shift + "gear '" + s.to_gear + "' is a reverse gear (ratio " +
                         ratioText(table, s.to_index) + ")");
-  const std::string next = s.from_index + 1 < gearbox.numGears()
-                               ? "the gear after '" + s.from_gear + "' is '" +
-                                     gearbox.gears[static_cast<std::size_t>(s.from_index) + 1].name + "'"
-                               : "'" + s.from_gear + "' is the last gear";
-  entry->to_node.fail(shift + "an upshift goes to the next gear of the gear table of '" +
+  // The forward gear with the next lower |ratio| than `from`, the one an upshift goes to.
+  int next_gear = -1;
+  const double from_ratio = std::abs(gears[static_cast<std::size_t>(s.from_index)].kinematics.ratio);
+  for (const GearEntry& g : gears) {
+    const double r = std::abs(g.kinematics.ratio);
+    if (g.forward() && r < from_ratio &&
+        (next_gear < 0 || r > std::abs(gears[static_cast<std::size_t>(next_gear)].kinematics.ratio)))
+      next_gear = g.gear;
+  }
+  const std::string why_not = next_gear < 0 ? "" : table.whyNotAShift(gearbox, s.from_gear, gearbox.gears[next_gear].name);
+  if (!why_not.empty()) entry->to_node.fail(shift + why_not);
+  const std::string next = next_gear >= 0 ? "the next gear up from '" + s.from_gear + "' is '" + gearbox.gears[next_gear].name + "'"
+                                          : "'" + s.from_gear + "' is the highest gear";
+  entry->to_node.fail(shift + "an upshift goes to the forward gear of the next lower ratio in '" +
                       gearbox_file + "', and " + next);
 }
 

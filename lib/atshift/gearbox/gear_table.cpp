@@ -114,7 +114,7 @@ GearTable buildGearTable(const Gearbox& gearbox, const GearboxAssembly& assembly
       if (shift.upshift() && !shift.skip) table.upshifts.push_back(shift);
     }
   }
-  std::sort(table.upshifts.begin(), table.upshifts.end(),
+  std::stable_sort(table.upshifts.begin(), table.upshifts.end(),
             [&](const Shift& a, const Shift& b) { return ratio(a.from) > ratio(b.from); });
   return table;
 }

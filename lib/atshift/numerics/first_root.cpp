@@ -1,15 +1,18 @@
 #include "atshift/numerics/first_root.hpp"
 
+#include <cmath>
 #include <limits>
 
 namespace atshift {
 
 double firstRootFromBelow(const std::function<double(double)>& r, double lo, double hi, double tolerance, int samples) {
   double a = lo, ra = r(lo), b = hi;
+  if (!std::isfinite(ra)) return std::numeric_limits<double>::quiet_NaN();
   bool bracketed = ra == 0.0;
   for (int i = 1; i <= samples && !bracketed; ++i) {
     const double w = lo + (hi - lo) * i / samples;
     const double rw = r(w);
+    if (!std::isfinite(rw)) return std::numeric_limits<double>::quiet_NaN();
     if ((ra < 0.0) != (rw < 0.0) || rw == 0.0) {
       b = w;
       bracketed = true;

@@ -9,7 +9,7 @@
 
 namespace atshift {
 
-/// The root, or NaN when r keeps one sign over the samples.
+/// The root, or NaN when r keeps one sign over the samples or a sample is not finite.
 double firstRootFromBelow(const std::function<double(double)>& r, double lo, double hi, double tolerance,
                           int samples = 400);
 

@@ -47,14 +47,12 @@ struct Powertrain {
   VehicleModel vehicle;
   std::vector<ShiftScenario> scenarios;
 
-  const Gearbox& gearbox() const {
+  const GearboxModel& gearboxModel() const {
     ATSHIFT_DEBUG_CHECK(gearbox_model != nullptr, "Powertrain without a gearbox (setGearbox)");
-    return gearbox_model->gearbox();
+    return *gearbox_model;
   }
-  const GearTable& gearTable() const {
-    ATSHIFT_DEBUG_CHECK(gearbox_model != nullptr, "Powertrain without a gearbox (setGearbox)");
-    return gearbox_model->gearTable();
-  }
+  const Gearbox& gearbox() const { return gearboxModel().gearbox(); }
+  const GearTable& gearTable() const { return gearboxModel().gearTable(); }
   /// Builds the gearbox's constant model and uses it (for powertrains put together in code,
   /// and variants of a loaded one); copies made before keep the model they had.
   void setGearbox(Gearbox gearbox) { gearbox_model = GearboxModel::make(std::move(gearbox)); }

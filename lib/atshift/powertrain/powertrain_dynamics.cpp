@@ -8,7 +8,7 @@ namespace atshift {
 PowertrainDynamics::PowertrainDynamics(const Powertrain& powertrain, const std::vector<int>& locked,
                                            std::vector<int> slipping, double grade_percent)
     : powertrain_(powertrain),
-      reduced_(&powertrain.gearbox_model->reducedGearbox(locked)),
+      reduced_(&powertrain.gearboxModel().reducedGearbox(locked)),
       slipping_(std::move(slipping)),
       grade_percent_(grade_percent),
       grade_angle_(gradeAngleFromPercent(grade_percent)) {
@@ -150,7 +150,7 @@ void PowertrainDynamics::buildLinearStructure() {
   }
 
   // Linear maps of the reduced gearbox: unit solves for T_t, each slipping tau, T_f.
-  const GearboxAssembly& assembly = powertrain_.gearbox_model->assembly();
+  const GearboxAssembly& assembly = powertrain_.gearboxModel().assembly();
   const int n_inputs = s + 2;
   Eigen::MatrixXd accelerations(n, n_inputs), reactions(outputs_.L, n_inputs);
   ReducedGearboxData reduced_data = reduced_->createData();

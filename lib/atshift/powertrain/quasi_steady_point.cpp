@@ -81,6 +81,11 @@ OperatingPoint quasiSteadyOperatingPoint(const Powertrain& powertrain, int gear,
                        wt * kRadPerSecondToRpm, engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
   // The engine row's residual falls with w_e (the pump absorbs more): the first sign change
   // from the low end, as for the steady point.
+  // A root where the residual rises with w_e would be the unstable branch (a small speed-up
+  // accelerates the engine further): only a fall from a positive residual is taken.
+  if (!(residual(window.lo) > 0.0))
+    fail(formatMessage("at the lowest admissible engine speed (%.0f rpm) the engine cannot keep up with the "
+                       "vehicle's acceleration: no stable point", window.lo * kRadPerSecondToRpm));
   const double we = firstRootFromBelow(residual, window.lo, window.hi, 1e-14);
   if (std::isnan(we))
     fail(formatMessage("no engine speed in %.0f-%.0f rpm balances the engine against the converter and the driveline",
