@@ -82,7 +82,9 @@ TEST_P(ShiftTableTest, EveryOrderedPairOfForwardGearsIsADirectShiftWithConsisten
     EXPECT_EQ(table.upshifts[k].from, forward[k]);
     EXPECT_EQ(table.upshifts[k].to, forward[k + 1]);
     EXPECT_EQ(table.upshifts[k].kind(), "up");
+    EXPECT_EQ(table.nextGearUp(forward[k]), forward[k + 1]);
   }
+  EXPECT_EQ(table.nextGearUp(forward.back()), -1);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllGearboxes, ShiftTableTest, ::testing::ValuesIn(testing::allGearboxFiles()),

@@ -1,6 +1,5 @@
 #include "atshift/formats/powertrain_loader.hpp"
 
-#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -267,15 +266,7 @@ void checkScenarioGears(const Gearbox& gearbox, const GearTable& table,
   if (!gears[static_cast<std::size_t>(s.to_index)].forward())
     entry->to_node.fail(shift + "gear '" + s.to_gear + "' is a reverse gear (ratio " +
                         ratioText(table, s.to_index) + ")");
-  // The forward gear with the next lower |ratio| than `from`, the one an upshift goes to.
-  int next_gear = -1;
-  const double from_ratio = std::abs(gears[static_cast<std::size_t>(s.from_index)].kinematics.ratio);
-  for (const GearEntry& g : gears) {
-    const double r = std::abs(g.kinematics.ratio);
-    if (g.forward() && r < from_ratio &&
-        (next_gear < 0 || r > std::abs(gears[static_cast<std::size_t>(next_gear)].kinematics.ratio)))
-      next_gear = g.gear;
-  }
+  const int next_gear = table.nextGearUp(s.from_index);
   const std::string why_not = next_gear < 0 ? "" : table.whyNotAShift(gearbox, s.from_gear, gearbox.gears[next_gear].name);
   if (!why_not.empty()) entry->to_node.fail(shift + why_not);
   const std::string next = next_gear >= 0 ? "the next gear up from '" + s.from_gear + "' is '" + gearbox.gears[next_gear].name + "'"

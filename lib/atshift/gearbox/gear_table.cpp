@@ -87,6 +87,14 @@ GearTable buildGearTable(const Gearbox& gearbox, const GearboxAssembly& assembly
   const auto ratio = [&](int g) { return std::abs(table.gears[g].kinematics.ratio); };
   // Ratios closer than this (relative) are one ratio: gear kinematics are exact to round-off.
   constexpr double kSameRatio = 1e-9;
+  // g→h and h→g hold the same elements and slip the same ones (off-going and on-coming
+  // swap), so their inertia phases are one: analysed once per pair, by the first direction.
+  struct PhaseAnalysis {
+    bool done = false;
+    int degrees_of_freedom = 0;
+    std::string problem;
+  };
+  std::vector<PhaseAnalysis> analysed(static_cast<std::size_t>(gearbox.numGears() * gearbox.numGears()));
   for (int g : forward) {
     for (int h : forward) {
       if (g == h) continue;
@@ -104,10 +112,14 @@ GearTable buildGearTable(const Gearbox& gearbox, const GearboxAssembly& assembly
       shift.skip = std::any_of(forward.begin(), forward.end(), [&](int k) {
         return ratio(k) < high * (1.0 - kSameRatio) && ratio(k) > low * (1.0 + kSameRatio);
       });
-      shift.degrees_of_freedom = analyseLocks(gearbox, shift.locked).degreesOfFreedom();
-      const std::string problem = inertiaPhaseProblem(gearbox, assembly, shift);
-      if (!problem.empty()) {
-        table.indirect.push_back({g, h, problem});
+      PhaseAnalysis& phase = analysed[static_cast<std::size_t>(std::min(g, h) * gearbox.numGears() + std::max(g, h))];
+      if (!phase.done) {
+        shift.degrees_of_freedom = analyseLocks(gearbox, shift.locked).degreesOfFreedom();
+        phase = {true, shift.degrees_of_freedom, inertiaPhaseProblem(gearbox, assembly, shift)};
+      }
+      shift.degrees_of_freedom = phase.degrees_of_freedom;
+      if (!phase.problem.empty()) {
+        table.indirect.push_back({g, h, phase.problem});
         continue;
       }
       table.shifts.push_back(shift);
@@ -125,23 +137,41 @@ double GearTable::stepToNext(int gear) const {
   return 0.0;
 }
 
-const Shift* GearTable::findShift(const Gearbox& gearbox, const std::string& from, const std::string& to) const {
-  for (const Shift& shift : shifts)
-    if (gearbox.gears[shift.from].name == from && gearbox.gears[shift.to].name == to) return &shift;
+int GearTable::nextGearUp(int gear) const {
+  const double from = std::abs(gears[gear].kinematics.ratio);
+  int next = -1;
+  for (const GearEntry& entry : gears) {
+    const double r = std::abs(entry.kinematics.ratio);
+    if (entry.forward() && r < from && (next < 0 || r > std::abs(gears[next].kinematics.ratio))) next = entry.gear;
+  }
+  return next;
+}
+
+namespace {
+
+/// The entry of `list` (shifts or indirect pairs) from gear `from` to gear `to`, by names.
+template <class Entry>
+const Entry* findByNames(const std::vector<Entry>& list, const Gearbox& gearbox, const std::string& from,
+                         const std::string& to) {
+  for (const Entry& entry : list)
+    if (gearbox.gears[entry.from].name == from && gearbox.gears[entry.to].name == to) return &entry;
   return nullptr;
+}
+
+}  // namespace
+
+const Shift* GearTable::findShift(const Gearbox& gearbox, const std::string& from, const std::string& to) const {
+  return findByNames(shifts, gearbox, from, to);
 }
 
 const Shift* GearTable::findUpshift(const Gearbox& gearbox, const std::string& from,
                                     const std::string& to) const {
-  for (const Shift& shift : upshifts)
-    if (gearbox.gears[shift.from].name == from && gearbox.gears[shift.to].name == to) return &shift;
-  return nullptr;
+  return findByNames(upshifts, gearbox, from, to);
 }
 
 std::string GearTable::whyNotAShift(const Gearbox& gearbox, const std::string& from, const std::string& to) const {
-  for (const IndirectPair& pair : indirect)
-    if (gearbox.gears[pair.from].name == from && gearbox.gears[pair.to].name == to) return pair.reason;
-  return "";
+  const IndirectPair* pair = findByNames(indirect, gearbox, from, to);
+  return pair ? pair->reason : "";
 }
 
 }  // namespace atshift

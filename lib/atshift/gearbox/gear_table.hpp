@@ -65,6 +65,9 @@ struct GearTable {
   std::vector<IndirectPair> indirect;  ///< the other ordered pairs of forward gears, with the reason
   std::vector<Shift> upshifts;      ///< the upshifts between neighbouring gears (copies from `shifts`)
 
+  /// The forward gear with the next lower |ratio| than `gear` (the one an upshift between
+  /// neighbours goes to), or -1 when there is none.
+  int nextGearUp(int gear) const;
   /// Ratio step from gear i to the next gear up, when that is a direct upshift, else 0.
   double stepToNext(int gear) const;
   /// The direct shift "from-to" by gear names; nullptr when it is not one.

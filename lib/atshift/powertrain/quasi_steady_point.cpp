@@ -48,9 +48,9 @@ OperatingPoint quasiSteadyOperatingPoint(const Powertrain& powertrain, int gear,
   PowertrainDynamicsData data = model.createData();
   Eigen::VectorXd u(1);
   // The fuel at engine speed w_e: the demand, capped at the full-load curve.
-  const double per_fuel = engine.indicatedTorquePerFuel();
   auto fuelAt = [&](double we) {
-    const double full = (engine.maxNetTorque(we, TableBounds::Extend).value + engine.frictionTorque(we).value) / per_fuel;
+    const double full =
+        engine.fuelForIndicatedTorque(engine.maxNetTorque(we, TableBounds::Extend).value + engine.frictionTorque(we).value);
     return std::min(fuel, std::max(full, 0.0));
   };
   // For an engine speed: the torsion and the acceleration from the transmission and wheel rows,
@@ -79,10 +79,9 @@ OperatingPoint quasiSteadyOperatingPoint(const Powertrain& powertrain, int gear,
   if (window.lo > window.hi)
     fail(formatMessage("turbine speed %.0f rpm needs an engine speed outside %.0f-%.0f rpm for the converter's phi range",
                        wt * kRadPerSecondToRpm, engine.speedMin() * kRadPerSecondToRpm, engine.speedMax() * kRadPerSecondToRpm));
-  // The engine row's residual falls with w_e (the pump absorbs more): the first sign change
-  // from the low end, as for the steady point.
-  // A root where the residual rises with w_e would be the unstable branch (a small speed-up
-  // accelerates the engine further): only a fall from a positive residual is taken.
+  // The engine row's residual falls with w_e (the pump absorbs more) on the stable branch: the
+  // first sign change from a positive residual at the low end. A root where it rises would be
+  // unstable (a small speed-up accelerates the engine further), so a negative start is refused.
   if (!(residual(window.lo) > 0.0))
     fail(formatMessage("at the lowest admissible engine speed (%.0f rpm) the engine cannot keep up with the "
                        "vehicle's acceleration: no stable point", window.lo * kRadPerSecondToRpm));
