@@ -39,7 +39,7 @@ TEST(NoAllocation, NlpCallbacksOfAShiftProblem) {
     EXPECT_TRUE(std::isfinite(sink + grad.sum() + g.sum() + jac.sum() + hess.sum()));
   }
   // Pedal shifts: the final conditions' rows (quasi_steady_end.hpp) on both fuel branches.
-  for (const auto& [from, to, pedal] : std::vector<std::tuple<std::string, std::string, double>>{{"2", "1", 1.0}, {"1", "2", 0.5}}) {
+  for (const auto& [from, to, pedal] : std::vector<std::tuple<std::string, std::string, double>>{{"2", "1", 1.0}, {"1", "2", 0.5}, {"1", "2", 0.0}}) {
     const ShiftProblem problem(pt, *table.findShift(pt.gearbox(), from, to), 6.0, 0.0, pedal);
     ocp::MultipleShooting nlp(problem.ocp(ShiftObjective::MinTime), {20, 4});
     ASSERT_TRUE(nlp.problem().final_conditions);

@@ -38,7 +38,10 @@ TEST_F(QuasiSteadyEndTest, ConditionsVanishAtTheTargetGearsQuasiSteadyPointsAndO
     const ShiftProblem problem(*powertrain, shift(c.from, c.to), c.speed_kmh, 0.0, c.pedal);
     const auto end = endOf(problem);
     ASSERT_TRUE(end);
-    EXPECT_EQ(end->nh(), problem.model().nx() - 1) << "one degree of freedom left: the end speed";
+    const bool free_engine = problem.engineEnd() == EngineEnd::Free;
+    EXPECT_EQ(free_engine, c.pedal == 0.0 && problem.shift().upshift()) << "the engine is free in a power-off upshift only";
+    EXPECT_EQ(end->nh(), problem.model().nx() - (free_engine ? 2 : 1))
+        << "one degree of freedom left: the end speed; and the engine speed with a free engine";
     auto data = end->createData();
     int tested = 0;
     for (double factor : {1.0, 0.9, 1.1, 1.25}) {
@@ -54,7 +57,7 @@ TEST_F(QuasiSteadyEndTest, ConditionsVanishAtTheTargetGearsQuasiSteadyPointsAndO
       ++tested;
       // Away from the point: the target gear's steady point (a = 0) at the same speed holds
       // another fuel, and a state off the gear's kinematics has on-coming slip.
-      if (std::abs(op.wheel_acceleration) > 1e-3) {
+      if (std::abs(op.wheel_acceleration) > 1e-3 && !free_engine) {
         const OperatingPoint steady = steadyOperatingPoint(*powertrain, problem.shift().to, factor * c.speed_kmh);
         end->calc(*data, stateOf(problem, steady), none);
         EXPECT_GT(data->values.cwiseAbs().maxCoeff(), 1e-3);
@@ -66,6 +69,45 @@ TEST_F(QuasiSteadyEndTest, ConditionsVanishAtTheTargetGearsQuasiSteadyPointsAndO
     }
     EXPECT_GE(tested, 2);
   }
+}
+
+TEST_F(QuasiSteadyEndTest, AFreeEngineEndHoldsAtAnyEngineSpeedWithTheTwistOfItsConverterTorque) {
+  // A power-off upshift's end (EngineEnd::Free): from the quasi-steady point, raise the engine
+  // speed; the twist that makes the driveline move rigidly again is found here from the target
+  // gear's dynamics directly (turbine and wheel accelerate in proportion, by a secant on the
+  // twist), and there the conditions vanish. With the engine row (a pedal-0 downshift's end)
+  // the same state is off the point.
+  const ShiftProblem problem(*powertrain, shift("4", "5"), 15.0, 0.0, 0.0);
+  ASSERT_EQ(problem.engineEnd(), EngineEnd::Free);
+  const PowertrainDynamics& gear = problem.targetModel();
+  const OperatingPoint& op = problem.end();
+  Eigen::VectorXd x = gear.stateFromBodySpeeds(1.1 * op.engine_speed, op.body_speeds, op.torsion, op.wheel_speed);
+  const int z = gear.state().torsion(), t = gear.state().turbineSpeed(), w = gear.state().wheelSpeed();
+  PowertrainDynamicsData data = gear.createData();
+  const Eigen::VectorXd u = Eigen::VectorXd::Constant(1, problem.demandedFuel());
+  const auto imbalance = [&](double twist) {
+    x[z] = twist;
+    gear.calc(data, x, u, TableBounds::Extend);
+    return data.values[t] * x[w] - data.values[w] * x[t];
+  };
+  double a = op.torsion, b = 1.5 * op.torsion + 1e-4;
+  for (int i = 0; i < 50 && std::abs(b - a) > 1e-15 * std::abs(b); ++i) {
+    const double fa = imbalance(a), fb = imbalance(b);
+    if (fb == fa) break;
+    a = b - fb * (b - a) / (fb - fa);
+    std::swap(a, b);
+  }
+  x[z] = b;
+  EXPECT_LT(std::abs(imbalance(b)), 1e-9 * std::abs(data.values[t] * x[w]) + 1e-12);
+  EXPECT_GT(std::abs(b - op.torsion), 1e-3 * std::abs(op.torsion)) << "the converter torque of the raised engine twists the shaft otherwise";
+  // The same state in the shift's coordinates (the on-coming slips zero at the gear's speeds).
+  const Eigen::VectorXd x_shift = problem.model().stateFromBodySpeeds(1.1 * op.engine_speed, op.body_speeds, b, op.wheel_speed);
+  const auto end = endOf(problem);
+  auto end_data = end->createData();
+  end->calc(*end_data, x_shift, Eigen::VectorXd(0));
+  EXPECT_LT(end_data->values.cwiseAbs().maxCoeff(), 1e-9 * x.cwiseAbs().maxCoeff()) << end_data->values.transpose();
+  const ShiftProblem down(*powertrain, shift("5", "4"), 15.0, 0.0, 0.0);
+  EXPECT_EQ(down.engineEnd(), EngineEnd::AtPoint) << "a power-off downshift's engine can be fuelled up to its point";
 }
 
 TEST_F(QuasiSteadyEndTest, JacobianAndHessianMatchFiniteDifferencesOnBothFuelBranches) {

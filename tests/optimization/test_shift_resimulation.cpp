@@ -5,7 +5,10 @@
 // EVERY node; and the shift's constraints hold along the whole re-simulation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <optional>
 #include <vector>
@@ -205,6 +208,71 @@ const Powertrain& passengerCar() {
   return car;
 }
 
+// A power-off upshift ends with the engine free (quasi_steady_end.hpp): above its quasi-steady
+// speed, from which, in the target gear under no fuel, it comes down on its own. Integrated on
+// from x(t_f) by the independent Dormand–Prince: the engine's excess over the quasi-steady speed
+// of the vehicle's speed dies out within 2 s; and the driveline leaves the shift moving
+// rigidly: the twist rate and the twist's acceleration are zero at t_f (the final conditions'
+// f_flex and turbine rows), so the twist moves as h³, its change over h eight times that over
+// h/2. The same end with the twist off by 2 % moves as h² (four times), so the check can see it.
+// (The engine's settling then changes the converter torque, which swings the drive shaft at its
+// own period: the physics of an open converter, docs/model.md §14.)
+struct Continuation {
+  double excess_start = 0.0, excess_end = 0.0;
+  double twist_order_ratio = 0.0;  ///< |x_flex(h) − x_flex(0)| / |x_flex(h/2) − x_flex(0)|
+};
+
+Continuation continueInTargetGear(const Powertrain& pt, const ShiftProblem& problem, const Eigen::VectorXd& x0) {
+  const PowertrainDynamics& gear = problem.targetModel();
+  const Eigen::VectorXd u = Eigen::VectorXd::Constant(1, problem.demandedFuel());
+  PowertrainDynamicsData data = gear.createData();
+  const int e = StateLayout::engineSpeed(), w = gear.state().wheelSpeed(), z = gear.state().torsion(), nx = gear.nx();
+  const auto excess = [&](const Eigen::VectorXd& x) {
+    const double v = pt.vehicle.speedKmhFromWheelSpeed(x[w]);
+    return x[e] - quasiSteadyOperatingPoint(pt, problem.shift().to, v, problem.demandedFuel()).engine_speed;
+  };
+  const auto f = [&](const Eigen::VectorXd& x) {
+    gear.calc(data, x, u, TableBounds::Extend);
+    return Eigen::VectorXd(data.values.head(nx));
+  };
+  gear.calcDiff(data, x0, u, TableBounds::Extend);
+  const Eigen::VectorXcd modes = Eigen::EigenSolver<Eigen::MatrixXd>(data.jacobian.topLeftCorner(nx, nx)).eigenvalues();
+  double fastest = 0.0;
+  for (Eigen::Index i = 0; i < modes.size(); ++i) fastest = std::max(fastest, std::abs(modes[i]));
+  testing::DormandPrinceOptions options;
+  options.relative_tolerance = 1e-13;
+  options.absolute_tolerance = 1e-15 * x0.cwiseAbs().cwiseMax(1e-3);
+  Continuation c;
+  c.excess_start = excess(x0);
+  const double h = 0.02 / fastest;  // a fiftieth of the fastest mode's time constant
+  const auto none = [](double, const Eigen::VectorXd&) {};
+  const double d1 = testing::integrateDormandPrince(f, x0, 0.0, h, options, none)[z] - x0[z];
+  const double d2 = testing::integrateDormandPrince(f, x0, 0.0, h / 2, options, none)[z] - x0[z];
+  c.twist_order_ratio = std::abs(d1) / std::abs(d2);
+  options.relative_tolerance = 1e-9;
+  options.absolute_tolerance = 1e-9 * x0.cwiseAbs().cwiseMax(1e-3);
+  c.excess_end = excess(testing::integrateDormandPrince(f, x0, 0.0, 2.0, options, none));
+  return c;
+}
+
+Continuation expectEngineSettlesAndTheDrivelineMovesRigidly(const Powertrain& pt, const ShiftProblem& problem,
+                                                            const Eigen::VectorXd& x_end) {
+  const Eigen::VectorXd x0 = problem.targetState(x_end);
+  const Continuation c = continueInTargetGear(pt, problem, x0);
+  EXPECT_GT(c.excess_start, 0.0) << "the engine ends above its quasi-steady speed (fuel cut, the turbine came down from above)";
+  EXPECT_LT(std::abs(c.excess_end), 0.05 * c.excess_start) << "and settles to it within 2 s";
+  EXPECT_GT(c.twist_order_ratio, 7.0) << "the twist moves as h^3 after the shift";
+  EXPECT_LT(c.twist_order_ratio, 9.0) << "the twist moves as h^3 after the shift";
+  Eigen::VectorXd twisted = x0;
+  twisted[problem.targetModel().state().torsion()] *= 1.02;
+  const double off = continueInTargetGear(pt, problem, twisted).twist_order_ratio;
+  EXPECT_LT(off, 4.5) << "a twist 2 % off moves as h^2 (the check can see it)";
+  std::printf("%s: the engine ends %.3g rad/s above its quasi-steady speed, %.3g off it 2 s later; twist order ratio "
+              "%.3f (2 %% off: %.3f)\n",
+              problem.label().c_str(), c.excess_start, c.excess_end, c.twist_order_ratio, off);
+  return c;
+}
+
 class EveryShiftType : public ShiftResimulationTest, public ::testing::WithParamInterface<TypeCase> {};
 
 TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
@@ -239,7 +307,7 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   // The end: the target gear's kinematics, and with a pedal its quasi-steady point at the end speed.
   const Eigen::VectorXd x_end = g.X.col(N);
   const double w_e0 = problem.initialState()[StateLayout::engineSpeed()], w_e1 = x_end[StateLayout::engineSpeed()];
-  if (c.pedal) {
+  if (c.pedal && problem.engineEnd() == EngineEnd::AtPoint) {
     const double v_end = pt.vehicle.speedKmhFromWheelSpeed(x_end[m.state().wheelSpeed()]);
     const OperatingPoint op = quasiSteadyOperatingPoint(pt, problem.shift().to, v_end, problem.demandedFuel());
     const Eigen::VectorXd expected = m.stateFromBodySpeeds(op.engine_speed, op.body_speeds, op.torsion, op.wheel_speed);
@@ -248,6 +316,10 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
         << "end " << x_end.transpose() << ", quasi-steady point at " << v_end << " km/h " << expected.transpose();
     EXPECT_TRUE(problem.endFuelProblem(x_end).empty()) << problem.endFuelProblem(x_end);
   }
+  // The engine speed the end settles to: its own, or with a free engine its quasi-steady speed.
+  double w_e_settled = x_end[StateLayout::engineSpeed()];
+  if (c.pedal && problem.engineEnd() == EngineEnd::Free)
+    w_e_settled -= expectEngineSettlesAndTheDrivelineMovesRigidly(pt, problem, x_end).excess_start;
   const OutputLayout& y = m.outputs();
   if (!problem.shift().upshift() && c.type.rfind("power-on", 0) == 0) {
     EXPECT_GT(w_e1, w_e0 * 1.05) << "a power-on downshift raises the engine speed";
@@ -256,10 +328,11 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
     EXPECT_GT(margin, -1e-3 * pt.engine.maxNetTorque(w_e1, TableBounds::Extend).value)
         << "the engine's full-load torque limits how fast";
   }
-  // Every upshift lowers the engine speed (a power-off one with the engine dragged down), every
-  // downshift raises it.
+  // Every upshift lowers the engine speed (a power-off one with the engine dragged down, and
+  // with a free engine on down to where it settles), every downshift raises it.
   if (problem.shift().upshift()) {
-    EXPECT_LT(w_e1, w_e0 * 0.95) << "an upshift lowers the engine speed";
+    EXPECT_LT(w_e1, w_e0) << "an upshift lowers the engine speed";
+    EXPECT_LT(w_e_settled, w_e0 * 0.95) << "an upshift lowers the engine speed";
   } else {
     EXPECT_GT(w_e1, w_e0 * 1.05) << "a downshift raises the engine speed";
   }
@@ -289,7 +362,8 @@ TEST_F(ShiftResimulationTest, APedalShiftEndingAtSyncSettlesToTheQuasiSteadyPoin
 INSTANTIATE_TEST_SUITE_P(
     Reference, EveryShiftType,
     ::testing::Values(TypeCase{"1", "2", 6.0, 1.0, "power-on upshift"}, TypeCase{"2", "1", 6.0, 1.0, "power-on downshift"},
-                      TypeCase{"2", "3", 8.0, 0.0, "power-off upshift"}, TypeCase{"2", "1", 6.0, 0.0, "power-off downshift"},
+                      TypeCase{"4", "5", 15.0, 0.0, "power-off upshift"}, TypeCase{"2", "1", 6.0, 0.0, "power-off downshift"},
+                      TypeCase{"1", "2", 6.0, 0.0, "power-off upshift"}, TypeCase{"3", "4", 40.0, 0.0, "power-off upshift", true},
                       TypeCase{"5", "4", 15.0, 1.0, "power-on downshift"}, TypeCase{"5", "4", 15.0, 0.0, "power-off downshift"},
                       TypeCase{"2", "1", 6.0, std::nullopt, "power-on downshift"},
                       TypeCase{"1", "2", 20.0, 1.0, "power-on upshift", true},

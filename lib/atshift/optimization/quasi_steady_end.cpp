@@ -14,9 +14,10 @@ struct QuasiSteadyEnd::Data : ocp::StageData {
 };
 
 QuasiSteadyEnd::QuasiSteadyEnd(std::shared_ptr<const PowertrainDynamics> target, Eigen::MatrixXd slips,
-                               Eigen::MatrixXd to_gear, double demand, EndFuel branch, double reference_wheel_speed)
+                               Eigen::MatrixXd to_gear, double demand, EndFuel branch, double reference_wheel_speed,
+                               EngineEnd engine)
     : target_(std::move(target)), slips_(std::move(slips)), to_gear_(std::move(to_gear)), demand_(demand),
-      branch_(branch), w_ref_(reference_wheel_speed) {
+      branch_(branch), w_ref_(reference_wheel_speed), engine_(engine) {
   if (!target_ || target_->state().d != 1 || target_->nu() != 1)
     throw std::invalid_argument("QuasiSteadyEnd: the target must be a gear (one degree of freedom, fuel the only control)");
   if (to_gear_.rows() != target_->nx() || slips_.cols() != to_gear_.cols())
@@ -65,8 +66,9 @@ void QuasiSteadyEnd::evaluateGear(Data& d, const Eigen::Ref<const Eigen::VectorX
   const double we = d.x_gear[e], wt = d.x_gear[t], ww = d.x_gear[w];
   d.values.head(ns).noalias() = slips_ * x;
   d.values[ns] = d.f[s.torsion()];
-  d.values[ns + 1] = (d.f[e] * ww - d.f[w] * we) / w_ref_;
-  d.values[ns + 2] = (d.f[t] * ww - d.f[w] * wt) / w_ref_;
+  const bool engine_row = engine_ == EngineEnd::AtPoint;
+  if (engine_row) d.values[ns + 1] = (d.f[e] * ww - d.f[w] * we) / w_ref_;
+  d.values[nh() - 1] = (d.f[t] * ww - d.f[w] * wt) / w_ref_;
   if (!jacobian) return;
   d.df = d.gear.jacobian.topLeftCorner(ng, ng);
   d.df.col(e) += d.fuel.first * d.gear.jacobian.col(ng).head(ng);
@@ -78,7 +80,9 @@ void QuasiSteadyEnd::evaluateGear(Data& d, const Eigen::Ref<const Eigen::VectorX
   d.rows(2, w) += d.f[t] / w_ref_;
   d.rows(2, t) -= d.f[w] / w_ref_;
   d.jacobian.topRows(ns) = slips_;
-  d.jacobian.bottomRows(3).noalias() = d.rows * to_gear_;
+  d.jacobian.row(ns).noalias() = d.rows.row(0) * to_gear_;
+  if (engine_row) d.jacobian.row(ns + 1).noalias() = d.rows.row(1) * to_gear_;
+  d.jacobian.row(nh() - 1).noalias() = d.rows.row(2) * to_gear_;
 }
 
 void QuasiSteadyEnd::calc(ocp::StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -94,7 +98,8 @@ void QuasiSteadyEnd::calcDiff(ocp::StageData& data, const Eigen::Ref<const Eigen
 void QuasiSteadyEnd::calcHessian(ocp::StageData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const Eigen::Ref<const Eigen::VectorXd>&,
                                  const Eigen::Ref<const Eigen::VectorXd>& weights) const {
-  // The slips are linear. Of the three quasi-steady rows, with multipliers (l_f, l_e, l_t):
+  // The slips are linear. Of the three quasi-steady rows, with multipliers (l_f, l_e, l_t)
+  // (l_e = 0 when the engine row is left out):
   // the weighted sum of the gear's f_i has weights mu (mu_flex = l_f, mu_e = l_e·w_w/w_ref,
   // mu_t = l_t·w_w/w_ref, mu_w = −(l_e·w_e + l_t·w_t)/w_ref), taken through u_f = u_f(w_e):
   // A'·H_z·A + (mu'·df/du_f)·u_f''·e_e·e_e'; the products add the symmetric outer terms
@@ -104,7 +109,8 @@ void QuasiSteadyEnd::calcHessian(ocp::StageData& data, const Eigen::Ref<const Ei
   const int ng = target_->nx(), ns = static_cast<int>(slips_.rows());
   const StateLayout& s = target_->state();
   const int e = StateLayout::engineSpeed(), t = s.turbineSpeed(), w = s.wheelSpeed();
-  const double lf = weights[ns], le = weights[ns + 1] / w_ref_, lt = weights[ns + 2] / w_ref_;
+  const double lf = weights[ns], lt = weights[nh() - 1] / w_ref_;
+  const double le = engine_ == EngineEnd::AtPoint ? weights[ns + 1] / w_ref_ : 0.0;
   const double we = d.x_gear[e], wt = d.x_gear[t], ww = d.x_gear[w];
   d.weights.setZero();
   d.weights[s.torsion()] = lf;

@@ -20,6 +20,16 @@
 // quasi-steady point at the start speed) and kept, either the demand (EndFuel::Demand) or the
 // full-load fuel u_full(w_e) = (T_e,max(w_e) + T_fr(w_e))/(dT_i/du_f) (EndFuel::FullLoad, the
 // C2 table, exact to second order); ShiftProblem checks the branch at the solution's end.
+//
+// EngineEnd::Free drops the engine row (nx − 2 conditions, the engine speed free at t_f). That is
+// the end of a power-off upshift (demanded fuel 0, the engine has to come down; docs/model.md
+// §14): with the fuel at its lower bound nothing but the converter can bring the engine onto its
+// quasi-steady speed, and with the turbine coming down to the target speed from above, the
+// engine's distance to that speed, e = w_e − w_e*(w_t), obeys de/dt = −k·e − (dw_e*/dw_t)·dw_t/dt
+// with both terms keeping e > 0: the point is reached only as t → ∞. The shift then ends when the
+// gearbox is in the target gear and the driveline moves rigidly (the turbine row, with the
+// converter torque of the engine speed the shift ends at); the engine settles through the
+// converter afterwards, a first-order decay the gearbox does not control.
 
 #include <Eigen/Core>
 #include <memory>
@@ -31,18 +41,21 @@
 namespace atshift {
 
 enum class EndFuel { Demand, FullLoad };
+enum class EngineEnd { AtPoint, Free };
 
 class QuasiSteadyEnd : public ocp::StageFunction {
  public:
   /// `slips`: the on-coming slips' rows on the inertia phase's state; `to_gear`: x_h = to_gear·x;
-  /// `demand`: the demanded fuel [mg]; `reference_wheel_speed`: w_ref [rad/s] (> 0).
+  /// `demand`: the demanded fuel [mg]; `reference_wheel_speed`: w_ref [rad/s] (> 0); `engine`:
+  /// whether the engine row is imposed (rows in the order above, the engine row left out when Free).
   QuasiSteadyEnd(std::shared_ptr<const PowertrainDynamics> target, Eigen::MatrixXd slips, Eigen::MatrixXd to_gear,
-                 double demand, EndFuel branch, double reference_wheel_speed);
+                 double demand, EndFuel branch, double reference_wheel_speed, EngineEnd engine = EngineEnd::AtPoint);
 
   int nx() const override { return static_cast<int>(to_gear_.cols()); }
   int nu() const override { return 0; }
-  int nh() const override { return static_cast<int>(slips_.rows()) + 3; }
+  int nh() const override { return static_cast<int>(slips_.rows()) + (engine_ == EngineEnd::AtPoint ? 3 : 2); }
   EndFuel branch() const { return branch_; }
+  EngineEnd engine() const { return engine_; }
   /// The end fuel at engine speed w_e [mg], its first and second derivatives.
   Derivatives1D fuel(double w_e) const;
   std::unique_ptr<ocp::StageData> createData() const override;
@@ -63,6 +76,7 @@ class QuasiSteadyEnd : public ocp::StageFunction {
   double demand_;
   EndFuel branch_;
   double w_ref_;
+  EngineEnd engine_;
 };
 
 }  // namespace atshift

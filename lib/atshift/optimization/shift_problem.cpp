@@ -65,6 +65,10 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, dou
     start_ = quasiSteadyOperatingPoint(powertrain, shift.from, speed_kmh, demanded_fuel_, grade_percent);
     end_ = quasiSteadyOperatingPoint(powertrain, shift.to, speed_kmh, demanded_fuel_, grade_percent);
     end_fuel_ = end_.full_load ? EndFuel::FullLoad : EndFuel::Demand;
+    // A power-off upshift: the fuel cannot go below the demand to bring the engine down onto its
+    // quasi-steady speed, which it then reaches only as t → ∞ (quasi_steady_end.hpp); the shift
+    // ends with the gearbox in the target gear and the engine settling through the converter.
+    if (demanded_fuel_ <= 0.0 && shift.upshift()) engine_end_ = EngineEnd::Free;
   } else {
     start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);
     end_ = steadyOperatingPoint(powertrain, shift.to, speed_kmh, grade_percent);
@@ -174,17 +178,65 @@ double ShiftProblem::estimateTimeScale() {
     const double rate = data.jacobian.row(nx + y.slip(k)).head(nx).dot(f);
     if (slip * rate < 0.0) scale = std::max(scale, -slip / rate);
   }
+  // With the engine free, the pace is the naive shift's (naiveSyncTime), and at least the period of
+  // the fastest mode (the drive shaft's, typically): the end asks the driveline to move rigidly,
+  // which takes it that long once the slips close (car 1-2 at 20 km/h, pedal 0: synchronised in
+  // 1 ms, rigid at 55 ms, the shaft's period 25 ms).
+  if (engine_end_ == EngineEnd::Free && scale > 0.0)
+    scale = std::max({scale, naiveSyncTime(u, scale), 2.0 * M_PI / fastest_mode_});
   sync_scale_ = scale;
+  // (Not when the end leaves the engine free: a power-off upshift's engine settles after it.)
   const double dw_e = x_final_[StateLayout::engineSpeed()] - x_initial_[StateLayout::engineSpeed()];
   u[0] = dw_e < 0.0 ? 0.0 : model_->powertrain().engine.fuelMax();
   m.calc(data, x_initial_, u, TableBounds::Extend);
   const double rate = data.values[StateLayout::engineSpeed()];
-  if (dw_e * rate > 0.0) scale = std::max(scale, dw_e / rate);
+  if (engine_end_ == EngineEnd::AtPoint && dw_e * rate > 0.0) scale = std::max(scale, dw_e / rate);
   // Neither moves the right way at the start (a shift the estimates cannot see into): the
   // drive shaft's period is then the only time scale at hand.
   if (!(scale > 0.0)) scale = 2.0 * M_PI / fastest_mode_;
   if (!(sync_scale_ > 0.0)) sync_scale_ = scale;
   return scale;
+}
+
+double ShiftProblem::naiveSyncTime(const Eigen::VectorXd& u, double start_scale) const {
+  // The rate at the start sees only the turbine's inertia against the on-coming capacity; once
+  // the turbine slows, the converter drives it with a torque that grows with the engine's lead,
+  // and with the engine free (a power-off upshift) nothing else sets the pace: 1-2 at 6 km/h,
+  // pedal 0, synchronises in 81 ms against a start rate's 1.4 ms. So the naive shift is
+  // integrated (RK4, fixed controls: fuel cut, off-going open, on-coming at capacity) until
+  // every on-coming slip has crossed zero; 0 if one has not within kDurationRange² of the start's scale.
+  const PowertrainDynamics& m = *model_;
+  const OutputLayout& y = m.outputs();
+  const int s = m.state().s, n_off = static_cast<int>(shift_.off_going.size()), nx = m.nx();
+  PowertrainDynamicsData data = m.createData();
+  const auto f = [&](const Eigen::VectorXd& x) {
+    m.calc(data, x, u, TableBounds::Extend);
+    return Eigen::VectorXd(data.values.head(nx));
+  };
+  const auto slips = [&](const Eigen::VectorXd& x) {
+    m.calc(data, x, u, TableBounds::Extend);
+    Eigen::VectorXd out(s - n_off);
+    for (int k = n_off; k < s; ++k) out[k - n_off] = data.values[nx + y.slip(k)];
+    return out;
+  };
+  const Eigen::VectorXd start = slips(x_initial_);
+  const double h = 0.5 / fastest_mode_;
+  const int steps = static_cast<int>(std::ceil(kDurationRange * kDurationRange * start_scale / h));
+  std::vector<bool> crossed(start.size(), false);
+  Eigen::VectorXd x = x_initial_;
+  for (int i = 1; i <= steps; ++i) {
+    const Eigen::VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
+    x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (!x.allFinite()) return 0.0;
+    const Eigen::VectorXd now = slips(x);
+    bool all = true;
+    for (Eigen::Index k = 0; k < now.size(); ++k) {
+      crossed[k] = crossed[k] || now[k] * start[k] <= 0.0;
+      all = all && crossed[k];
+    }
+    if (all) return i * h;
+  }
+  return 0.0;
 }
 
 ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settle) const {
@@ -387,7 +439,7 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
 void ShiftProblem::endAtQuasiSteadyPoint(ocp::OcpProblem& p, const Eigen::MatrixXd& slips, const Eigen::MatrixXd& to_gear) const {
   p.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
   p.final_conditions =
-      std::make_shared<QuasiSteadyEnd>(target_model_, slips, to_gear, demanded_fuel_, end_fuel_, end_.wheel_speed);
+      std::make_shared<QuasiSteadyEnd>(target_model_, slips, to_gear, demanded_fuel_, end_fuel_, end_.wheel_speed, engine_end_);
   p.final_lower = p.final_upper = Eigen::VectorXd::Zero(p.final_conditions->nh());
 }
 
@@ -420,6 +472,9 @@ ocp::GridTrajectory ShiftProblem::linearGuess(int intervals, double t_final) con
   for (int k = 0; k <= intervals; ++k) {
     const double a = static_cast<double>(k) / intervals;
     g.X.col(k) = (1.0 - a) * x_initial_ + a * x_final_;
+    // A free engine (a power-off upshift) lags far behind its quasi-steady speed in a short
+    // shift: the guess keeps it where it starts.
+    if (engine_end_ == EngineEnd::Free) g.X(StateLayout::engineSpeed(), k) = x_initial_[StateLayout::engineSpeed()];
   }
   for (int k = 0; k < intervals; ++k) {
     const double a = (k + 0.5) / intervals;

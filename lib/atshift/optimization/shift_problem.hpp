@@ -14,7 +14,9 @@
 //           quasi-steady (docs/model.md §12):
 //   x(0)    the quasi-steady point of the gear shifted from at the scenario speed
 //   x(t_f)  a quasi-steady point of the target gear at whatever speed the vehicle has then:
-//           final conditions on x(t_f) (quasi_steady_end.hpp), the end speed free
+//           final conditions on x(t_f) (quasi_steady_end.hpp), the end speed free; in a
+//           power-off upshift (no fuel demanded) without the engine's row, the engine settling
+//           through the converter after the shift (engineEnd())
 //   ends    nothing on the first and last interval's controls: the end states are steady
 //           under their holding controls, applied before t = 0 and after t_f, and the controls
 //           may jump at both ends (docs/model.md §14; stationarity rows there would idle the two end
@@ -101,6 +103,10 @@ class ShiftProblem {
   void setEndFuelBranch(EndFuel branch) { end_fuel_ = branch; }
   /// Which branch of the end fuel min(demand, full load) the final conditions use (pedal only).
   EndFuel endFuelBranch() const { return end_fuel_; }
+  /// Whether the end puts the engine on its quasi-steady speed (AtPoint) or leaves it free
+  /// (Free: a power-off upshift, the engine settles through the converter after the shift;
+  /// quasi_steady_end.hpp). AtPoint with road load, where the whole state is the steady point.
+  EngineEnd engineEnd() const { return engine_end_; }
   /// Why the end state x does not hold under the branch chosen ("" when it does): the demand
   /// above the full-load curve at the end's engine speed, or the full-load fuel above the demand.
   /// Only the engine speed x[0] is read, so x may be in the shift's or the target gear's coordinates.
@@ -156,6 +162,9 @@ class ShiftProblem {
   /// At the switch: every on-coming slip zero, and the target gear's state mapped from the
   /// inertia phase's (rows A·x_shift + B·x_gear = 0).
   ocp::LinearJunction synchronisation() const;
+  /// The target gear's state of an inertia-phase state at synchronisation (its on-coming slips
+  /// zero): x_gear = P·x, the map synchronisation() imposes.
+  Eigen::VectorXd targetState(const Eigen::VectorXd& x) const { return to_target_ * x; }
   /// The settle phase's guess: at the target steady point throughout.
   ocp::GridTrajectory settleGuess(int intervals) const;
   /// How long the target gear is given to settle after synchronisation in min A [s]: fixed, so
@@ -196,6 +205,7 @@ class ShiftProblem {
   std::optional<double> pedal_;
   double demanded_fuel_ = 0.0;
   EndFuel end_fuel_ = EndFuel::Demand;
+  EngineEnd engine_end_ = EngineEnd::AtPoint;
   Eigen::MatrixXd oncoming_slips_;  // rows on x: every on-coming slip
   Eigen::MatrixXd to_target_;       // x_gear = to_target_·x at synchronisation
   std::shared_ptr<const PowertrainDynamics> model_;
@@ -207,6 +217,9 @@ class ShiftProblem {
   bool settle_horizon_given_ = false;
   double sync_scale_ = 0.0;
   double estimateTimeScale();
+  /// The time the naive shift takes to synchronise from the start [s], 0 if it does not within
+  /// kDurationRange² times `start_scale` (see the definition): controls u = [0, 0..., -sigma·capacity...].
+  double naiveSyncTime(const Eigen::VectorXd& u, double start_scale) const;
   /// A free end state under the final conditions of a quasi-steady point of the target gear
   /// (quasi_steady_end.hpp): `slips` and `to_gear` act on p's state.
   void endAtQuasiSteadyPoint(ocp::OcpProblem& p, const Eigen::MatrixXd& slips, const Eigen::MatrixXd& to_gear) const;

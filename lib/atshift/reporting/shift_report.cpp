@@ -1,5 +1,7 @@
 #include "atshift/reporting/shift_report.hpp"
 
+#include "atshift/powertrain/quasi_steady_point.hpp"
+
 #include <cstdio>
 
 #include "atshift/io/atomic_file.hpp"
@@ -88,6 +90,23 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   else if (s.grid.X.cols() > 0)
     json.key("end_speed_kmh").value(problem.powertrain().vehicle.speedKmhFromWheelSpeed(
         s.grid.X(m.state().wheelSpeed(), s.grid.X.cols() - 1)));
+  if (problem.pedal()) {
+    // The engine at the end: on its quasi-steady speed, or free (a power-off upshift: it comes
+    // down through the converter after the shift), then how far above that speed it ends.
+    const bool free_engine = problem.engineEnd() == EngineEnd::Free;
+    json.key("engine_end").value(free_engine ? "free" : "quasi-steady");
+    if (free_engine && s.grid.X.cols() > 0 && s.settle_grid.X.cols() == 0) {
+      const Eigen::VectorXd x = problem.targetState(s.grid.X.col(s.grid.X.cols() - 1));
+      const double v = problem.powertrain().vehicle.speedKmhFromWheelSpeed(x[problem.targetModel().state().wheelSpeed()]);
+      try {
+        const OperatingPoint op = quasiSteadyOperatingPoint(problem.powertrain(), problem.shift().to, v, problem.demandedFuel(),
+                                                            problem.gradePercent());
+        json.key("end_engine_excess_rad_s").value(x[StateLayout::engineSpeed()] - op.engine_speed);
+      } catch (const std::exception&) {
+        json.key("end_engine_excess_rad_s").null();  // no quasi-steady point at the end speed
+      }
+    }
+  }
   json.key("objective").value(toString(s.objective));
   json.key("status").value(s.statusName()).key("solver_status").value(ocp::toString(s.solver.status)).key("converged").value(s.converged());
   json.key("objective_value").value(s.solver.objective);
