@@ -150,6 +150,8 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
     return solution;
   }
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
+  spent_.iterations += solution.solver.iterations;
+  spent_.seconds += solution.solver.wall_time;
   transcription.unpack(solution.solver.primal, solution);
   evaluate(solution, transcription);
   const ocp::OcpProblem& p = transcription.inertia().problem();
@@ -262,7 +264,18 @@ std::string ShiftOptimizer::endFuelProblem(const ShiftSolution& s) const {
   return problem_.endFuelProblem(end);
 }
 
+ShiftSolution ShiftOptimizer::withTotals(ShiftSolution s, const Spent& before) const {
+  s.total_iterations = spent_.iterations - before.iterations;
+  s.total_solve_time = spent_.seconds - before.seconds;
+  return s;
+}
+
 ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
+  const Spent before = spent_;
+  return withTotals(minTimeFromLadder(warm), before);
+}
+
+ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   const int limit = options_.ipopt.max_iterations;
   // From nothing, the first attempt gets fewer iterations: the solves that converge from the
   // linear guess take tens to hundreds, and one that has not after kFirstAttemptIterations is
@@ -379,13 +392,17 @@ ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm
   else if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
     settle_for_min_jerk_ = warm->settle_grid.t_final;
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
-  return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
-               std::min(max_iterations, options_.ipopt.max_iterations));
+  const Spent before = spent_;
+  return withTotals(solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
+                          std::min(max_iterations, options_.ipopt.max_iterations)),
+                    before);
 }
 
 ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
-  return solve(ShiftObjective::ZeroJerk, 0.0, startFrom(warm, 0.0), nullptr, options_.zero_jerk_max_iterations,
-               options_.zero_jerk_max_seconds);
+  const Spent before = spent_;
+  return withTotals(solve(ShiftObjective::ZeroJerk, 0.0, startFrom(warm, 0.0), nullptr, options_.zero_jerk_max_iterations,
+                          options_.zero_jerk_max_seconds),
+                    before);
 }
 
 ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition,

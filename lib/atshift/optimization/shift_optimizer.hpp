@@ -117,6 +117,10 @@ struct ShiftSolution {
   SampledTrajectory trajectory;
   int substeps = 0;  ///< M used
   int attempts = 1;  ///< solves tried before this one converged (or the last one failed)
+  /// Ipopt's iterations and wall time over every solve this result took (the ladder's failed
+  /// attempts and the homotopy included); solver.iterations and solver.wall_time are the last solve's.
+  int total_iterations = 0;
+  double total_solve_time = 0.0;
   std::string message;  ///< why the status is what it is, where the solver's word is not enough
   /// min T found no shift, and the same shift with the slip directions free found one whose
   /// slips change sign (ShiftOptimizer::minTime): the optimum needs what this form of the
@@ -182,6 +186,14 @@ class ShiftOptimizer {
                           const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                           const std::string& mu_strategy);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm, int max_iterations);
+  ShiftSolution minTimeFromLadder(const ShiftSolution* warm);
+  /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference.
+  struct Spent {
+    int iterations = 0;
+    double seconds = 0.0;
+  };
+  Spent spent_;
+  ShiftSolution withTotals(ShiftSolution s, const Spent& before) const;
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
   Eigen::VectorXd linearStart(double duration) const;
   /// The duration of a start from nothing: the shift's time scale, or with ShiftEnd::Sync a few
