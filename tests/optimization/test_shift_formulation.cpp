@@ -116,6 +116,30 @@ TEST(ShiftFormulation, DurationLimitsFollowTheShiftsOwnTimeScale) {
   }
 }
 
+TEST(ShiftFormulation, APowerOffUpshiftsTimeScaleHasTheShaftsPaceAndItsFirstAttemptSolves) {
+  // With the engine free (no fuel demanded) the time scale is at least a quarter of the shaft's
+  // period: the start's rates alone (1.4 ms for the hauler's 1-2 at 6 km/h, against an optimum
+  // of 82 ms) bounded the duration below the optimum, and each such shift paid for failed
+  // attempts first.
+  const Loaded car(testing::gearboxPath("passenger-car-8hp70.yaml"));
+  for (const auto& [loaded, from, to, speed] :
+       {std::make_tuple(&reference(), "1", "2", 6.0), std::make_tuple(&reference(), "4", "5", 15.0),
+        std::make_tuple(&car, "1", "2", 20.0), std::make_tuple(&car, "3", "4", 40.0)}) {
+    const ShiftProblem problem(loaded->powertrain, loaded->shift(from, to), speed, 0.0, 0.0);
+    SCOPED_TRACE(problem.label());
+    ASSERT_EQ(problem.engineEnd(), EngineEnd::Free);
+    const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();
+    ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+    EXPECT_EQ(s.attempts, 1);
+    EXPECT_GT(s.duration, 2.0 * problem.durationLower());
+    EXPECT_LT(s.duration, 0.5 * problem.durationUpper());
+    // Within a factor of 10 (measured: the car's 1-2 takes 8.7 time scales; the hauler's 4-5 0.8).
+    EXPECT_GT(problem.timeScale(), s.duration / 10.0);
+    EXPECT_LT(problem.timeScale(), s.duration * 10.0);
+    EXPECT_EQ(s.total_iterations, s.solver.iterations) << "one solve";
+  }
+}
+
 TEST(ShiftFormulation, MinTimeFindsAShiftLongerThanItsTimeScalesBound) {
   // 7-8 at 1.8 km/h: the converter is near stall, and the shortest shift that returns to the
   // vehicle speed at the steady point takes about 19 time scales, near the bound of 20 that
@@ -353,6 +377,70 @@ TEST(ShiftFormulation, SlipSignsAreThoseOfTheShiftsKinematics) {
       const double slip = where.body_speeds[e.first] - (e.second == kHousing ? 0.0 : where.body_speeds[e.second]);
       ASSERT_GT(std::abs(slip), 1e-6);
       EXPECT_EQ(problem.slipSigns()[k], slip > 0 ? 1.0 : -1.0) << e.name;
+    }
+  }
+}
+
+TEST(ShiftFormulation, TheRelaxedFormTradesTheSlipDirectionsForTheFrictionLawAtEveryNode) {
+  // ocpWithFreeSlipDirections (the not-representable diagnosis): every element torque within
+  // ±capacity, no slip-direction bounds, and instead each element's dissipated power >= 0.
+  const ShiftProblem problem(reference().powertrain, reference().table.upshifts[0], 6.0);
+  const PowertrainDynamics& m = problem.model();
+  const OutputLayout& y = m.outputs();
+  const ocp::OcpProblem fixed = problem.ocp(ShiftObjective::MinTime);
+  const ocp::OcpProblem relaxed = problem.ocpWithFreeSlipDirections(ShiftObjective::MinTime);
+  const Gearbox& box = reference().powertrain.gearbox();
+  for (int k = 0; k < m.state().s; ++k) {
+    const double capacity = box.elements[m.slipping()[k]].capacity;
+    EXPECT_EQ(relaxed.u_lower[1 + k], -capacity);
+    EXPECT_EQ(relaxed.u_upper[1 + k], capacity);
+    EXPECT_EQ(std::min(std::abs(fixed.u_lower[1 + k]), std::abs(fixed.u_upper[1 + k])), 0.0) << "the fixed form has a sign";
+    int slip_bounds = 0, power_bounds = 0;
+    for (const ocp::OutputBound& b : relaxed.path_constraints) {
+      slip_bounds += b.index == m.nx() + y.slip(k);
+      if (b.index == m.nx() + y.dissipatedPower(k)) {
+        ++power_bounds;
+        EXPECT_EQ(b.lower, 0.0);
+        EXPECT_FALSE(b.state_only) << "the power depends on the torque: at the interval ends";
+      }
+    }
+    EXPECT_EQ(slip_bounds, 0);
+    EXPECT_EQ(power_bounds, 1);
+  }
+  EXPECT_EQ(relaxed.path_constraints.size(), fixed.path_constraints.size()) << "one power bound per slip bound";
+}
+
+TEST(ShiftFormulation, ASlipAgainstItsDirectionAtANodeIsASignChangeAndRoundOffIsNot) {
+  // The classifier behind `not_representable` (slipsAgainstTheirDirections): a min-T grid
+  // keeps every slip on its side; moved at one node so that one slip is 1 % of its size
+  // against its direction, it names that element; moved by 1e-9 of its size it does not.
+  const ShiftProblem problem(reference().powertrain, reference().table.upshifts[0], 6.0);
+  ShiftOptimizer optimizer(problem, {});
+  const ShiftSolution s = optimizer.minTime();
+  ASSERT_TRUE(s.converged());
+  EXPECT_EQ(optimizer.slipsAgainstTheirDirections(s.grid), "");
+  const PowertrainDynamics& m = problem.model();
+  const Gearbox& box = reference().powertrain.gearbox();
+  PowertrainDynamicsData data = m.createData();
+  const int N = static_cast<int>(s.grid.U.cols());
+  for (int k = 0; k < m.state().s; ++k) {
+    const std::string name = box.elements[m.slipping()[k]].name;
+    double size = 0.0;
+    for (int i = 0; i <= N; ++i) {
+      m.calc(data, s.grid.X.col(i), s.grid.U.col(std::min(i, N - 1)), TableBounds::Extend);
+      size = std::max(size, std::abs(data.values[m.nx() + m.outputs().slip(k)]));
+    }
+    const int node = N / 2;
+    m.calcDiff(data, s.grid.X.col(node), s.grid.U.col(node), TableBounds::Extend);
+    const double slip = data.values[m.nx() + m.outputs().slip(k)];
+    const Eigen::VectorXd d = data.jacobian.row(m.nx() + m.outputs().slip(k)).head(m.nx()).transpose();  // slips are linear in x
+    for (const double against : {1e-2, 1e-9}) {
+      ocp::GridTrajectory moved = s.grid;
+      const double target = -problem.slipSigns()[k] * against * size;
+      moved.X.col(node) += (target - slip) / d.squaredNorm() * d;
+      const std::string found = optimizer.slipsAgainstTheirDirections(moved);
+      if (against > 1e-6) EXPECT_NE(found.find(name), std::string::npos) << name << ": " << found;
+      else EXPECT_EQ(found.find(name), std::string::npos) << name << ": " << found;
     }
   }
 }

@@ -343,26 +343,7 @@ void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts
                     std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
   }
   if (!relaxed.converged()) return;  // no shift either way: the failure stands
-  const PowertrainDynamics& m = problem_.model();
-  const Gearbox& box = problem_.powertrain().gearbox();
-  // The slips at the nodes, where the relaxed problem imposes the friction law (between them a
-  // slip may graze zero by round-off of the step, which is no sign change).
-  PowertrainDynamicsData data = m.createData();
-  const ocp::GridTrajectory& g = relaxed.grid;
-  const int N = static_cast<int>(g.U.cols());
-  std::string changed;
-  for (int k = 0; k < m.state().s; ++k) {
-    double size = 0.0, wrong = 0.0;
-    for (int i = 0; i <= N; ++i) {
-      m.calc(data, g.X.col(i), g.U.col(std::min(i, N - 1)), TableBounds::Extend);
-      const double slip = data.values[m.nx() + m.outputs().slip(k)];
-      size = std::max(size, std::abs(slip));
-      wrong = std::max(wrong, -problem_.slipSigns()[k] * slip);
-    }
-    if (wrong > kSlipSignTolerance * std::max(size, 1.0))
-      changed += (changed.empty() ? "" : ", ") + box.elements[m.slipping()[k]].name +
-                 formatMessage(" (%.3g rad/s against its direction, %.3g at most with it)", wrong, size);
-  }
+  const std::string changed = slipsAgainstTheirDirections(relaxed.grid);
   if (changed.empty()) {
     // Feasible here: min T from it.
     ++attempts;
@@ -381,6 +362,29 @@ void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts
   failed.message = formatMessage("not representable: no shift with the slip directions of this form was found, and the "
                                  "shortest one under the friction law alone (%.4g s) needs a slip to change sign: ",
                                  relaxed.duration) + changed;
+}
+
+std::string ShiftOptimizer::slipsAgainstTheirDirections(const ocp::GridTrajectory& g) const {
+  const PowertrainDynamics& m = problem_.model();
+  const Gearbox& box = problem_.powertrain().gearbox();
+  // The slips at the nodes, where the relaxed problem imposes the friction law (between them a
+  // slip may graze zero by round-off of the step, which is no sign change).
+  PowertrainDynamicsData data = m.createData();
+  const int N = static_cast<int>(g.U.cols());
+  std::string changed;
+  for (int k = 0; k < m.state().s; ++k) {
+    double size = 0.0, wrong = 0.0;
+    for (int i = 0; i <= N; ++i) {
+      m.calc(data, g.X.col(i), g.U.col(std::min(i, N - 1)), TableBounds::Extend);
+      const double slip = data.values[m.nx() + m.outputs().slip(k)];
+      size = std::max(size, std::abs(slip));
+      wrong = std::max(wrong, -problem_.slipSigns()[k] * slip);
+    }
+    if (wrong > kSlipSignTolerance * std::max(size, 1.0))
+      changed += (changed.empty() ? "" : ", ") + box.elements[m.slipping()[k]].name +
+                 formatMessage(" (%.3g rad/s against its direction, %.3g at most with it)", wrong, size);
+  }
+  return changed;
 }
 
 ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm) {

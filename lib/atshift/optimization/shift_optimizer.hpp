@@ -168,6 +168,10 @@ class ShiftOptimizer {
   /// The grid trajectory `coarse` on `intervals` intervals: states linear between the coarse
   /// nodes, each fine interval taking the control of the coarse interval holding its midpoint.
   static ocp::GridTrajectory resample(const ocp::GridTrajectory& coarse, int intervals);
+  /// The slipping elements whose slip is against its direction (ShiftProblem::slipSigns) at a
+  /// node of `grid` by more than kSlipSignTolerance of its largest size (at least 1 rad/s), named
+  /// with both sizes; "" when there is none. What makes a relaxed optimum not representable.
+  std::string slipsAgainstTheirDirections(const ocp::GridTrajectory& grid) const;
   /// The replay of ShiftSolution::replay_negative_dissipation.
   void replay(ShiftSolution& solution) const;
   /// The simulator's run behind it: the grid's controls as prescribed torques (zero-order hold)

@@ -178,12 +178,13 @@ double ShiftProblem::estimateTimeScale() {
     const double rate = data.jacobian.row(nx + y.slip(k)).head(nx).dot(f);
     if (slip * rate < 0.0) scale = std::max(scale, -slip / rate);
   }
-  // With the engine free, the pace is the naive shift's (naiveSyncTime), and at least the period of
-  // the fastest mode (the drive shaft's, typically): the end asks the driveline to move rigidly,
-  // which takes it that long once the slips close (car 1-2 at 20 km/h, pedal 0: synchronised in
-  // 1 ms, rigid at 55 ms, the shaft's period 25 ms).
-  if (engine_end_ == EngineEnd::Free && scale > 0.0)
-    scale = std::max({scale, naiveSyncTime(u, scale), 2.0 * M_PI / fastest_mode_});
+  // With the engine free, at least a quarter of the period of the fastest mode (the drive
+  // shaft's, typically): the start's rate sees only the turbine's inertia against the on-coming
+  // capacity (1.4 ms for the hauler's 1-2 at 6 km/h, pedal 0, whose optimum takes 82 ms: the
+  // converter drives the slowing turbine), and the end asks the driveline to move rigidly, which
+  // takes it of that order once the slips close (the car's 1-2 at 20 km/h: 55 ms, its shaft's
+  // period 25 ms).
+  if (engine_end_ == EngineEnd::Free) scale = std::max(scale, 0.5 * M_PI / fastest_mode_);
   sync_scale_ = scale;
   // (Not when the end leaves the engine free: a power-off upshift's engine settles after it.)
   const double dw_e = x_final_[StateLayout::engineSpeed()] - x_initial_[StateLayout::engineSpeed()];
@@ -196,47 +197,6 @@ double ShiftProblem::estimateTimeScale() {
   if (!(scale > 0.0)) scale = 2.0 * M_PI / fastest_mode_;
   if (!(sync_scale_ > 0.0)) sync_scale_ = scale;
   return scale;
-}
-
-double ShiftProblem::naiveSyncTime(const Eigen::VectorXd& u, double start_scale) const {
-  // The rate at the start sees only the turbine's inertia against the on-coming capacity; once
-  // the turbine slows, the converter drives it with a torque that grows with the engine's lead,
-  // and with the engine free (a power-off upshift) nothing else sets the pace: 1-2 at 6 km/h,
-  // pedal 0, synchronises in 81 ms against a start rate's 1.4 ms. So the naive shift is
-  // integrated (RK4, fixed controls: fuel cut, off-going open, on-coming at capacity) until
-  // every on-coming slip has crossed zero; 0 if one has not within kDurationRange² of the start's scale.
-  const PowertrainDynamics& m = *model_;
-  const OutputLayout& y = m.outputs();
-  const int s = m.state().s, n_off = static_cast<int>(shift_.off_going.size()), nx = m.nx();
-  PowertrainDynamicsData data = m.createData();
-  const auto f = [&](const Eigen::VectorXd& x) {
-    m.calc(data, x, u, TableBounds::Extend);
-    return Eigen::VectorXd(data.values.head(nx));
-  };
-  const auto slips = [&](const Eigen::VectorXd& x) {
-    m.calc(data, x, u, TableBounds::Extend);
-    Eigen::VectorXd out(s - n_off);
-    for (int k = n_off; k < s; ++k) out[k - n_off] = data.values[nx + y.slip(k)];
-    return out;
-  };
-  const Eigen::VectorXd start = slips(x_initial_);
-  const double h = 0.5 / fastest_mode_;
-  const int steps = static_cast<int>(std::ceil(kDurationRange * kDurationRange * start_scale / h));
-  std::vector<bool> crossed(start.size(), false);
-  Eigen::VectorXd x = x_initial_;
-  for (int i = 1; i <= steps; ++i) {
-    const Eigen::VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
-    x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    if (!x.allFinite()) return 0.0;
-    const Eigen::VectorXd now = slips(x);
-    bool all = true;
-    for (Eigen::Index k = 0; k < now.size(); ++k) {
-      crossed[k] = crossed[k] || now[k] * start[k] <= 0.0;
-      all = all && crossed[k];
-    }
-    if (all) return i * h;
-  }
-  return 0.0;
 }
 
 ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settle) const {

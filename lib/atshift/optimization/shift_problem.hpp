@@ -217,9 +217,6 @@ class ShiftProblem {
   bool settle_horizon_given_ = false;
   double sync_scale_ = 0.0;
   double estimateTimeScale();
-  /// The time the naive shift takes to synchronise from the start [s], 0 if it does not within
-  /// kDurationRange² times `start_scale` (see the definition): controls u = [0, 0..., -sigma·capacity...].
-  double naiveSyncTime(const Eigen::VectorXd& u, double start_scale) const;
   /// A free end state under the final conditions of a quasi-steady point of the target gear
   /// (quasi_steady_end.hpp): `slips` and `to_gear` act on p's state.
   void endAtQuasiSteadyPoint(ocp::OcpProblem& p, const Eigen::MatrixXd& slips, const Eigen::MatrixXd& to_gear) const;

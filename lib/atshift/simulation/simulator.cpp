@@ -643,9 +643,10 @@ void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, cons
     const int e = engagement.element;
     const bool on_sync =
         std::find(setup.lock_on_sync.begin(), setup.lock_on_sync.end(), e) != setup.lock_on_sync.end();
+    const std::string name = e >= 0 && e < E ? "'" + powertrain.gearbox().elements[e].name + "'" : std::to_string(e);
     if (!on_sync || engaged[e] || controls.columnOf(e) < 0)
-      fail("engage_at_sync elements must be distinct lock_on_sync elements with a history column");
-    if (!std::isfinite(engagement.torque)) fail("an engagement torque must be finite");
+      fail("engage_at_sync element " + name + ": engage_at_sync elements must be distinct lock_on_sync elements with a history column");
+    if (!std::isfinite(engagement.torque)) fail("engage_at_sync element " + name + ": its engagement torque must be finite");
     engaged[e] = 1;
   }
   if (setup.body_speeds.size() != powertrain.gearbox().numBodies()) fail("body_speeds must hold every body");
