@@ -38,6 +38,7 @@ namespace {
 struct Options {
   std::string powertrain, shifts = "up", objectives = "min-time,zero-jerk", out, end = "steady", pedals = "road";
   int speeds = 5, intervals = 50, max_iterations = 3000;
+  double time_budget = 120.0;
 };
 
 std::vector<std::string> splitList(const std::string& text) {
@@ -127,6 +128,8 @@ int run(const Options& o) {
   if (o.speeds < 1 || o.speeds > 50) throw InputError("command line", 0, "--speeds", "expected 1..50 speeds per shift");
   if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
   if (o.max_iterations < 1) throw InputError("command line", 0, "--max-iterations", "expected a positive count");
+  if (!(std::isfinite(o.time_budget) && o.time_budget >= 0.0))
+    throw InputError("command line", 0, "--time-budget", "expected seconds >= 0 (0: none)");
   const std::vector<std::string> objectives = splitList(o.objectives);
   for (const std::string& name : objectives)
     if (name != "min-time" && name != "zero-jerk")
@@ -144,6 +147,7 @@ int run(const Options& o) {
   ShiftSolveOptions options;
   options.intervals = o.intervals;
   options.ipopt.max_iterations = o.max_iterations;
+  options.time_budget = o.time_budget;
   options.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
   options.ipopt.stop_requested = [] { return interruptRequested(); };
   std::vector<Row> rows;
@@ -289,6 +293,9 @@ void registerSweep(CLI::App& app, Action& action) {
   command->add_option("--intervals", o->intervals, "multiple-shooting intervals N (default 50)");
   command->add_option("--max-iterations", o->max_iterations,
                       "Ipopt iteration limit of each solve (default 3000; min T's ladder makes up to eight)");
+  command->add_option("--time-budget", o->time_budget,
+                      "solver seconds per run, all its attempts together (default 120; 0: none): a run that "
+                      "spends it is reported time_limit, a failure");
   command->add_option("--end", o->end, "steady (default) or sync: where each shift ends (see optimize --end)");
   command->add_option("--out", o->out, "output directory")->required();
   command->callback([o, &action] { action = [o] { return run(*o); }; });

@@ -58,6 +58,7 @@ TEST(CliSweep, BadOptionsExitTwo) {
   expectInvalidInput(runCli({"sweep", referencePowertrain(), "--speeds", "0", "--out", tempPath("never")}));
   expectInvalidInput(runCli({"sweep", referencePowertrain(), "--objectives", "fastest", "--out", tempPath("never")}));
   expectInvalidInput(runCli({"sweep", referencePowertrain(), "--shifts", "1-R", "--out", tempPath("never")}));
+  expectInvalidInput(runCli({"sweep", referencePowertrain(), "--time-budget", "-1", "--out", tempPath("never")}));
   expectInvalidInput(runCli({"sweep", referencePowertrain(), "--shifts", "sideways", "--out", tempPath("never")}));
   for (const char* pedal : {"1.5", "-0.1", "full", "road,2"})
     expectInvalidInput(runCli({"sweep", referencePowertrain(), "--pedal", pedal, "--out", tempPath("never")}));

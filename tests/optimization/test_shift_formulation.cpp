@@ -140,6 +140,27 @@ TEST(ShiftFormulation, APowerOffUpshiftsTimeScaleHasTheShaftsPaceAndItsFirstAtte
   }
 }
 
+TEST(ShiftFormulation, ATimeBudgetStopsEveryAttemptOfOneResultAndSaysSo) {
+  // ShiftSolveOptions::time_budget covers all of min T's attempts together: a budget far below
+  // one solve's cost ends the first attempt by Ipopt's time limit and skips the rest of the
+  // ladder; the result is MaximumTime with the reason, and its totals stay near the budget. The
+  // next result gets a budget of its own, and without one the same shift solves.
+  const ShiftProblem problem(reference().powertrain, reference().table.upshifts[0], 6.0);
+  ShiftSolveOptions options;
+  options.time_budget = 1e-3;
+  ShiftOptimizer budgeted(problem, options);
+  for (int result = 0; result < 2; ++result) {
+    const ShiftSolution s = budgeted.minTime();
+    EXPECT_EQ(s.solver.status, ocp::SolveStatus::MaximumTime) << s.message;
+    EXPECT_NE(s.message.find("time budget"), std::string::npos) << s.message;
+    EXPECT_LT(s.total_solve_time, 0.5) << "the ladder stopped";
+    EXPECT_LE(s.attempts, 2);
+  }
+  const ShiftSolution free = ShiftOptimizer(problem, {}).minTime();
+  EXPECT_EQ(free.solver.status, ocp::SolveStatus::Optimal);
+  EXPECT_GT(free.total_solve_time, 1e-3) << "the budget was below one solve's cost";
+}
+
 TEST(ShiftFormulation, MinTimeFindsAShiftLongerThanItsTimeScalesBound) {
   // 7-8 at 1.8 km/h: the converter is near stall, and the shortest shift that returns to the
   // vehicle speed at the steady point takes about 19 time scales, near the bound of 20 that

@@ -142,6 +142,17 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   ShiftSolution solution;
   solution.objective = objective;
   solution.substeps = substeps;
+  if (budget_end_ >= 0.0) {
+    const double remaining = budget_end_ - spent_.seconds;
+    if (!(remaining > 0.0)) {
+      solution.solver.status = ocp::SolveStatus::MaximumTime;
+      solution.solver.primal = w0;
+      solution.message = formatMessage("the time budget of %.4g s for this result ran out", options_.time_budget);
+      transcription.unpack(w0, solution);
+      return solution;
+    }
+    ipopt.max_wall_time = std::min(ipopt.max_wall_time, remaining);
+  }
   if (ipopt.stop_requested && ipopt.stop_requested()) {
     // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
     solution.solver.status = ocp::SolveStatus::Interrupted;
@@ -264,6 +275,24 @@ std::string ShiftOptimizer::endFuelProblem(const ShiftSolution& s) const {
   return problem_.endFuelProblem(end);
 }
 
+// The budget of one result, opened by the outermost public solve and closed when it returns or
+// throws; the inner ones (minTime's min-jerk homotopy) spend from it.
+class ShiftOptimizer::Budget {
+ public:
+  explicit Budget(ShiftOptimizer& o) : o_(o), outer_(o.budget_end_ < 0.0) {
+    if (outer_ && o.options_.time_budget > 0.0) o.budget_end_ = o.spent_.seconds + o.options_.time_budget;
+  }
+  ~Budget() {
+    if (outer_) o_.budget_end_ = -1.0;
+  }
+  Budget(const Budget&) = delete;
+  Budget& operator=(const Budget&) = delete;
+
+ private:
+  ShiftOptimizer& o_;
+  bool outer_;
+};
+
 ShiftSolution ShiftOptimizer::withTotals(ShiftSolution s, const Spent& before) const {
   s.total_iterations = spent_.iterations - before.iterations;
   s.total_solve_time = spent_.seconds - before.seconds;
@@ -271,6 +300,7 @@ ShiftSolution ShiftOptimizer::withTotals(ShiftSolution s, const Spent& before) c
 }
 
 ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
+  const Budget budget(*this);
   const Spent before = spent_;
   return withTotals(minTimeFromLadder(warm), before);
 }
@@ -298,7 +328,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   for (double d = problem_.durationUpper(); d <= kHomotopyReach * problem_.durationUpper() * (1.0 + 1e-12);
        d *= kHomotopyGrowth) {
     const double trial = std::min(d, resolved);
-    if (!affordable(trial)) break;
+    if (!affordable(trial) || outOfBudget()) break;
     ++attempts;
     const ShiftSolution smooth = minJerk(trial, nullptr, kFirstAttemptIterations);
     if (!smooth.converged()) {
@@ -316,13 +346,24 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   }
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
       {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
+  bool cut_short = false;  // the budget stopped the ladder before its end
   for (const auto& [start, mu] : ladder) {
+    if (outOfBudget()) {
+      cut_short = true;
+      break;
+    }
     ++attempts;
     s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, limit, 1e6, mu);
     if (s.converged()) break;
   }
-  if (!s.converged() && s.solver.status != ocp::SolveStatus::Interrupted && options_.end == ShiftEnd::Steady)
+  if (!s.converged() && s.solver.status != ocp::SolveStatus::Interrupted && options_.end == ShiftEnd::Steady &&
+      !outOfBudget())
     diagnoseSlipDirections(s, attempts);
+  if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
+    s.solver.status = ocp::SolveStatus::MaximumTime;
+    s.message = formatMessage("the time budget of %.4g s for this result ran out after %d attempts", options_.time_budget,
+                              attempts) + (s.message.empty() ? "" : "; " + s.message);
+  }
   s.attempts = attempts;
   return s;
 }
@@ -396,6 +437,7 @@ ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm
   else if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
     settle_for_min_jerk_ = warm->settle_grid.t_final;
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
+  const Budget budget(*this);
   const Spent before = spent_;
   return withTotals(solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
                           std::min(max_iterations, options_.ipopt.max_iterations)),
@@ -403,6 +445,7 @@ ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm
 }
 
 ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
+  const Budget budget(*this);
   const Spent before = spent_;
   return withTotals(solve(ShiftObjective::ZeroJerk, 0.0, startFrom(warm, 0.0), nullptr, options_.zero_jerk_max_iterations,
                           options_.zero_jerk_max_seconds),

@@ -66,6 +66,10 @@ struct ShiftSolveOptions {
   /// limit cannot interrupt one), it hit its limit on both reference shifts, and a = 0 at the
   /// nodes does not make the jerk between them zero.
   bool zero_jerk_end = false;
+  /// Solver seconds for one result, all its attempts together (min T's ladder, the homotopy, the
+  /// diagnosis); 0: no budget. When it runs out, the attempts stop and the result has the status
+  /// MaximumTime with the reason (a sweep's or a map's cap on what one failing shift may cost).
+  double time_budget = 0.0;
   int zero_jerk_max_iterations = 300;
   /// The zero-jerk problem can be degenerate (docs/model.md §15): its attempt is capped in time too.
   double zero_jerk_max_seconds = 3.0;
@@ -197,6 +201,11 @@ class ShiftOptimizer {
     double seconds = 0.0;
   };
   Spent spent_;
+  /// spent_.seconds at which the current result's time_budget runs out; < 0 outside a result or
+  /// without a budget. Set by the outermost public solve (minTime calls minJerk inside).
+  double budget_end_ = -1.0;
+  class Budget;
+  bool outOfBudget() const { return budget_end_ >= 0.0 && spent_.seconds >= budget_end_; }
   ShiftSolution withTotals(ShiftSolution s, const Spent& before) const;
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
   Eigen::VectorXd linearStart(double duration) const;
