@@ -248,6 +248,23 @@ TEST(CliOptimize, APedalDownshiftSaysItsTypeAndEndsAtAFreeSpeed) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliOptimize, APowerOffUpshiftSaysItsEngineIsFreeAndWhatItsAttemptsCost) {
+  // Pedal 0 upshift: the engine ends free and above its coasting speed (engine_end,
+  // end_engine_excess_rad_s), no settling time is claimed, and the totals cover every attempt.
+  const std::string dir = tempPath("opt_coast_up");
+  const CliRun run = runCli({"optimize", referencePowertrain(), "--shift", "1-2", "--speed-kmh", "6", "--pedal", "0",
+                             "--no-plots", "--out", dir});
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.out.find("1-2 (power-off upshift) at 6 km/h with pedal 0: min-time optimal"), std::string::npos) << run.out;
+  const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["engine_end"].as<std::string>(), "free");
+  EXPECT_GT(summary["end_engine_excess_rad_s"].as<double>(), 1.0);
+  EXPECT_TRUE(summary["settling_time_s"].IsNull());
+  EXPECT_GE(summary["total_ipopt_iterations"].as<int>(), summary["ipopt_iterations"].as<int>());
+  EXPECT_GE(summary["total_solve_wall_time_s"].as<double>(), summary["solve_wall_time_s"].as<double>());
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliOptimize, BadPedalsShiftsAndEndsAreRejectedByName) {
   const std::string pt = referencePowertrain();
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {

@@ -39,7 +39,8 @@ TEST_F(QuasiSteadyEndTest, ConditionsVanishAtTheTargetGearsQuasiSteadyPointsAndO
     const auto end = endOf(problem);
     ASSERT_TRUE(end);
     const bool free_engine = problem.engineEnd() == EngineEnd::Free;
-    EXPECT_EQ(free_engine, c.pedal == 0.0 && problem.shift().upshift()) << "the engine is free in a power-off upshift only";
+    EXPECT_EQ(free_engine, problem.shift().upshift() && problem.typeName() == "power-off upshift")
+        << "the engine is free in a power-off upshift only";
     EXPECT_EQ(end->nh(), problem.model().nx() - (free_engine ? 2 : 1))
         << "one degree of freedom left: the end speed; and the engine speed with a free engine";
     auto data = end->createData();
@@ -108,6 +109,18 @@ TEST_F(QuasiSteadyEndTest, AFreeEngineEndHoldsAtAnyEngineSpeedWithTheTwistOfItsC
   EXPECT_LT(end_data->values.cwiseAbs().maxCoeff(), 1e-9 * x.cwiseAbs().maxCoeff()) << end_data->values.transpose();
   const ShiftProblem down(*powertrain, shift("5", "4"), 15.0, 0.0, 0.0);
   EXPECT_EQ(down.engineEnd(), EngineEnd::AtPoint) << "a power-off downshift's engine can be fuelled up to its point";
+  // The rule is the type's: a little fuel that does not cover the engine's friction is power-off
+  // too (free, the fuel held at the demand), enough to drive it is power-on (the engine row).
+  const ShiftProblem trickle(*powertrain, shift("1", "2"), 6.0, 0.0, 0.01), driven(*powertrain, shift("1", "2"), 6.0, 0.0, 0.1);
+  EXPECT_EQ(trickle.typeName(), "power-off upshift");
+  EXPECT_EQ(trickle.engineEnd(), EngineEnd::Free);
+  const ocp::OcpProblem held = trickle.ocp(ShiftObjective::MinTime);
+  EXPECT_EQ(held.u_lower[0], trickle.demandedFuel());
+  EXPECT_EQ(held.u_upper[0], trickle.demandedFuel());
+  EXPECT_GT(trickle.demandedFuel(), 0.0);
+  EXPECT_EQ(driven.typeName(), "power-on upshift");
+  EXPECT_EQ(driven.engineEnd(), EngineEnd::AtPoint);
+  EXPECT_EQ(driven.ocp(ShiftObjective::MinTime).u_lower[0], 0.0) << "a power-on shift may cut the fuel";
 }
 
 TEST_F(QuasiSteadyEndTest, JacobianAndHessianMatchFiniteDifferencesOnBothFuelBranches) {

@@ -229,7 +229,7 @@ Continuation continueInTargetGear(const Powertrain& pt, const ShiftProblem& prob
   const int e = StateLayout::engineSpeed(), w = gear.state().wheelSpeed(), z = gear.state().torsion(), nx = gear.nx();
   const auto excess = [&](const Eigen::VectorXd& x) {
     const double v = pt.vehicle.speedKmhFromWheelSpeed(x[w]);
-    return x[e] - quasiSteadyOperatingPoint(pt, problem.shift().to, v, problem.demandedFuel()).engine_speed;
+    return x[e] - quasiSteadyOperatingPoint(pt, problem.shift().to, v, problem.demandedFuel(), problem.gradePercent()).engine_speed;
   };
   const auto f = [&](const Eigen::VectorXd& x) {
     gear.calc(data, x, u, TableBounds::Extend);
@@ -318,8 +318,11 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   }
   // The engine speed the end settles to: its own, or with a free engine its quasi-steady speed.
   double w_e_settled = x_end[StateLayout::engineSpeed()];
-  if (c.pedal && problem.engineEnd() == EngineEnd::Free)
+  if (c.pedal && problem.engineEnd() == EngineEnd::Free) {
     w_e_settled -= expectEngineSettlesAndTheDrivelineMovesRigidly(pt, problem, x_end).excess_start;
+    EXPECT_EQ(g.U.row(0).minCoeff(), problem.demandedFuel()) << "a power-off upshift is made at the demanded fuel";
+    EXPECT_EQ(g.U.row(0).maxCoeff(), problem.demandedFuel()) << "a power-off upshift is made at the demanded fuel";
+  }
   const OutputLayout& y = m.outputs();
   if (!problem.shift().upshift() && c.type.rfind("power-on", 0) == 0) {
     EXPECT_GT(w_e1, w_e0 * 1.05) << "a power-on downshift raises the engine speed";
@@ -359,10 +362,30 @@ TEST_F(ShiftResimulationTest, APedalShiftEndingAtSyncSettlesToTheQuasiSteadyPoin
   EXPECT_GT(std::abs(v_end - 15.0), 1e-3) << "the end speed is free";
 }
 
+TEST_F(ShiftResimulationTest, APowerOffUpshiftEndingAtSyncSynchronisesAsTheSteadyEndDoesAndThenRunsOnUnfuelled) {
+  // --end sync, pedal 0: the settle phase has no end condition (the engine settles only as
+  // t → ∞) and a fixed horizon; the fuel stays at the demand, 0, in both phases. The shift is the
+  // same as with the steady end: its synchronisation time equals that end's duration.
+  const ShiftProblem problem(*powertrain, shift("1", "2"), 6.0, 0.0, 0.0);
+  ASSERT_EQ(problem.engineEnd(), EngineEnd::Free);
+  const ShiftSolution steady = ShiftOptimizer(problem, {}).minTime();
+  ASSERT_EQ(steady.solver.status, ocp::SolveStatus::Optimal) << steady.message;
+  ShiftSolveOptions options;
+  options.end = ShiftEnd::Sync;
+  const ShiftSolution s = ShiftOptimizer(problem, options).minTime();
+  ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+  ASSERT_GT(s.settle_grid.U.cols(), 0);
+  EXPECT_NEAR(s.grid.t_final, steady.duration, 1e-3 * steady.duration);
+  EXPECT_NEAR(s.settle_grid.t_final, problem.settleHorizon(), 1e-12) << "a fixed horizon";
+  EXPECT_EQ(s.grid.U.row(0).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(s.settle_grid.U.row(0).cwiseAbs().maxCoeff(), 0.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Reference, EveryShiftType,
     ::testing::Values(TypeCase{"1", "2", 6.0, 1.0, "power-on upshift"}, TypeCase{"2", "1", 6.0, 1.0, "power-on downshift"},
                       TypeCase{"4", "5", 15.0, 0.0, "power-off upshift"}, TypeCase{"2", "1", 6.0, 0.0, "power-off downshift"},
+                      TypeCase{"2", "3", 8.0, 0.0, "power-off upshift"},
                       TypeCase{"1", "2", 6.0, 0.0, "power-off upshift"}, TypeCase{"3", "4", 40.0, 0.0, "power-off upshift", true},
                       TypeCase{"5", "4", 15.0, 1.0, "power-on downshift"}, TypeCase{"5", "4", 15.0, 0.0, "power-off downshift"},
                       TypeCase{"2", "1", 6.0, std::nullopt, "power-on downshift"},

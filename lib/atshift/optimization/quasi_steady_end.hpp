@@ -21,15 +21,16 @@
 // full-load fuel u_full(w_e) = (T_e,max(w_e) + T_fr(w_e))/(dT_i/du_f) (EndFuel::FullLoad, the
 // C2 table, exact to second order); ShiftProblem checks the branch at the solution's end.
 //
-// EngineEnd::Free drops the engine row (nx − 2 conditions, the engine speed free at t_f). That is
-// the end of a power-off upshift (demanded fuel 0, the engine has to come down; docs/model.md
-// §14): with the fuel at its lower bound nothing but the converter can bring the engine onto its
-// quasi-steady speed, and with the turbine coming down to the target speed from above, the
-// engine's distance to that speed, e = w_e − w_e*(w_t), obeys de/dt = −k·e − (dw_e*/dw_t)·dw_t/dt
-// with both terms keeping e > 0: the point is reached only as t → ∞. The shift then ends when the
-// gearbox is in the target gear and the driveline moves rigidly (the turbine row, with the
-// converter torque of the engine speed the shift ends at); the engine settles through the
-// converter afterwards, a first-order decay the gearbox does not control.
+// EngineEnd::Free drops the engine row (nx − 2 conditions, the engine speed free at t_f): the end
+// of a power-off upshift (docs/model.md §14), made at the demanded fuel. The fuel cannot take
+// away more than the demand, so nothing but the converter brings the engine down onto its
+// quasi-steady speed; while the turbine comes down to its target monotonically, the engine's
+// excess e = w_e − w_e*(w_t) obeys de/dt = −k·e − (dw_e*/dw_t)·dw_t/dt with both terms keeping
+// e > 0, and the point is reached only as t → ∞ (a double swap can reach it by pulling the
+// turbine below its target and back: a contorted optimum). The shift then ends when the gearbox
+// is in the target gear and the driveline moves rigidly (the turbine row, with the converter
+// torque of the engine speed the shift ends at); the engine settles through the converter
+// afterwards, which the gearbox does not control.
 
 #include <Eigen/Core>
 #include <memory>

@@ -454,6 +454,14 @@ ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
 
 ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition,
                                          const std::function<void(const std::string&)>& progress) {
+  // Its totals are the end search's own solves (not min T's, which is a result of its own).
+  const Budget budget(*this);
+  const Spent before = spent_;
+  return withTotals(searchEndOfFront(min_time, definition, progress), before);
+}
+
+ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
+                                               const std::function<void(const std::string&)>& progress) {
   const double T0 = min_time.duration;
   // The shift's own jerk decides (shiftJerkIntegral): with the sync end the settle phase keeps
   // the jerk of the target gear settling on its own, which no longer shift removes, so the front

@@ -195,6 +195,8 @@ class ShiftOptimizer {
                           const std::string& mu_strategy);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm, int max_iterations);
   ShiftSolution minTimeFromLadder(const ShiftSolution* warm);
+  ShiftSolution searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
+                                 const std::function<void(const std::string&)>& progress);
   /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference.
   struct Spent {
     int iterations = 0;

@@ -65,10 +65,10 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, dou
     start_ = quasiSteadyOperatingPoint(powertrain, shift.from, speed_kmh, demanded_fuel_, grade_percent);
     end_ = quasiSteadyOperatingPoint(powertrain, shift.to, speed_kmh, demanded_fuel_, grade_percent);
     end_fuel_ = end_.full_load ? EndFuel::FullLoad : EndFuel::Demand;
-    // A power-off upshift: the fuel cannot go below the demand to bring the engine down onto its
-    // quasi-steady speed, which it then reaches only as t → ∞ (quasi_steady_end.hpp); the shift
-    // ends with the gearbox in the target gear and the engine settling through the converter.
-    if (demanded_fuel_ <= 0.0 && shift.upshift()) engine_end_ = EngineEnd::Free;
+    // A power-off upshift (the engine delivers no torque at the start, typeName()) is made at
+    // the demanded fuel and ends with the gearbox in the target gear, the engine settling through
+    // the converter after it (quasi_steady_end.hpp, docs/model.md §14).
+    if (shift.upshift() && !(start_.indicated_torque - start_.friction_torque > 0.0)) engine_end_ = EngineEnd::Free;
   } else {
     start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);
     end_ = steadyOperatingPoint(powertrain, shift.to, speed_kmh, grade_percent);
@@ -215,6 +215,7 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   p.x_upper[StateLayout::engineSpeed()] = pt.engine.speedMax();
   p.u_lower = Eigen::VectorXd::Zero(1);
   p.u_upper = Eigen::VectorXd::Constant(1, pt.engine.fuelMax());
+  if (engine_end_ == EngineEnd::Free) p.u_lower[0] = p.u_upper[0] = demanded_fuel_;  // see ocp()
   p.path_constraints.push_back({nx + y.fullLoadMargin(), -ocp::kInfinity, 0.0});
   p.path_constraints.push_back({nx + y.speedRatio(), pt.torque_converter.phiMin(), pt.torque_converter.phiMax(), true});
   for (int l = 0; l < y.L; ++l) {
@@ -223,12 +224,20 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   }
   p.x_initial = Eigen::VectorXd::Constant(nx, std::numeric_limits<double>::quiet_NaN());
   p.x_final = end_.state;
-  if (pedal_) {
+  const bool runs_on = pedal_ && engine_end_ == EngineEnd::Free;
+  if (runs_on) {
+    // A power-off upshift: at the demanded fuel the target gear settles only as t → ∞
+    // (quasi_steady_end.hpp), so the settle phase has no end condition and a fixed horizon: it
+    // shows the engine coming down and what the driveline does meanwhile.
+    p.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
+  } else if (pedal_) {
     // The target gear settles to a quasi-steady point at a free speed: the conditions of
     // quasi_steady_end.hpp on its own state (no slip rows, the identity map).
     endAtQuasiSteadyPoint(p, Eigen::MatrixXd(0, nx), Eigen::MatrixXd::Identity(nx, nx));
   }
-  if (objective == ShiftObjective::MinJerk) {
+  if (runs_on && objective != ShiftObjective::MinJerk) {
+    p.t_final_lower = p.t_final_upper = settle > 0.0 ? settle : settle_horizon_;
+  } else if (objective == ShiftObjective::MinJerk) {
     // min A compares shifts over the same horizon: a fixed one (a longer settle would always
     // have less jerk).
     p.integrand = {{nx + y.jerk(), 1.0}};
@@ -340,6 +349,10 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
   p.u_lower = Eigen::VectorXd::Zero(m.nu());
   p.u_upper = Eigen::VectorXd::Zero(m.nu());
   p.u_upper[0] = pt.engine.fuelMax();
+  // With the engine free at the end nothing would ask the fuel back to the demand: a power-off
+  // upshift is made at the demanded fuel (without this, --end sync at pedal 0 fuelled the engine
+  // to 283 of 300 mg to push the coasting vehicle).
+  if (engine_end_ == EngineEnd::Free) p.u_lower[0] = p.u_upper[0] = demanded_fuel_;
   std::vector<double> capacity(s);
   for (int k = 0; k < s; ++k) {
     capacity[k] = box.elements[m.slipping()[k]].capacity;

@@ -95,8 +95,11 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
     // down through the converter after the shift), then how far above that speed it ends.
     const bool free_engine = problem.engineEnd() == EngineEnd::Free;
     json.key("engine_end").value(free_engine ? "free" : "quasi-steady");
-    if (free_engine && s.grid.X.cols() > 0 && s.settle_grid.X.cols() == 0) {
-      const Eigen::VectorXd x = problem.targetState(s.grid.X.col(s.grid.X.cols() - 1));
+    const bool settles = s.settle_grid.X.cols() > 0;
+    if (free_engine && (settles || s.grid.X.cols() > 0)) {
+      // The end: the settle phase's last node (the target gear's own state), or the inertia phase's.
+      const Eigen::VectorXd x = settles ? Eigen::VectorXd(s.settle_grid.X.col(s.settle_grid.X.cols() - 1))
+                                        : problem.targetState(s.grid.X.col(s.grid.X.cols() - 1));
       const double v = problem.powertrain().vehicle.speedKmhFromWheelSpeed(x[problem.targetModel().state().wheelSpeed()]);
       try {
         const OperatingPoint op = quasiSteadyOperatingPoint(problem.powertrain(), problem.shift().to, v, problem.demandedFuel(),
@@ -113,7 +116,10 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("shift_duration_s").value(s.duration);
   json.key("end").value(toString(options.end));
   if (options.end == ShiftEnd::Sync) json.key("settle_duration_s").value(s.settle_grid.t_final);
-  json.key("sync_time_s").value(s.sync_time).key("settling_time_s").value(s.settling_time);
+  json.key("sync_time_s").value(s.sync_time).key("settling_time_s");
+  // A free engine has not settled when the shift ends: it comes down through the converter after it.
+  if (problem.pedal() && problem.engineEnd() == EngineEnd::Free) json.null();
+  else json.value(s.settling_time);
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(s.jerk_integral);
   if (options.end == ShiftEnd::Sync) json.key("settle_jerk_integral").value(s.settle_jerk_integral);
