@@ -50,20 +50,31 @@ std::vector<std::string> splitList(const std::string& text) {
 }
 
 /// The vehicle speeds [km/h] at which both gears of the shift have their end points (steady at
-/// road load, quasi-steady under a pedal): scanned in 0.25 km/h steps up to 150 km/h; {lo, hi},
-/// or {0, 0} when there is none.
+/// road load, quasi-steady under a pedal): scanned in 0.25 km/h steps up to 150 km/h, the longest
+/// run of consecutive speeds that have them (a lone point at a crawl, with the converter near
+/// stall, does not hide the range above it); {lo, hi}, or {0, 0} when there is none.
 std::pair<double, double> reachableRange(const Powertrain& pt, const Shift& shift, const std::optional<double>& pedal) {
-  double lo = 0.0, hi = 0.0;
-  for (double v = 0.25; v <= 150.0; v += 0.25) {
+  double lo = 0.0, hi = 0.0, run_lo = 0.0;
+  constexpr double kStep = 0.25;
+  for (int k = 1; k * kStep <= 150.0; ++k) {
+    const double v = k * kStep;
+    bool both = true;
     try {
       for (int gear : {shift.from, shift.to}) {
         if (pedal) quasiSteadyOperatingPoint(pt, gear, v, pedalFuel(pt, *pedal));
         else steadyOperatingPoint(pt, gear, v);
       }
-      if (lo == 0.0) lo = v;
-      hi = v;
     } catch (const NoSteadyOperatingPoint&) {
-      if (lo != 0.0) break;
+      both = false;
+    }
+    if (!both) {
+      run_lo = 0.0;
+      continue;
+    }
+    if (run_lo == 0.0) run_lo = v;
+    if (lo == 0.0 || v - run_lo > hi - lo) {
+      lo = run_lo;
+      hi = v;
     }
   }
   return {lo, hi};
@@ -165,9 +176,11 @@ int run(const Options& o) {
       std::printf("%-5s %-5s no vehicle speed up to 150 km/h has end points in both gears\n", label.c_str(), demand.c_str());
       continue;
     }
-    for (int i = 0; i < o.speeds; ++i) {
+    // One speed when the range is a single point (not the same problem K times).
+    const int speeds = hi > lo ? o.speeds : 1;
+    for (int i = 0; i < speeds; ++i) {
       // Spread over the range, a little inside its ends.
-      const double v = o.speeds == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * (0.05 + 0.9 * i / (o.speeds - 1));
+      const double v = speeds == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * (0.05 + 0.9 * i / (speeds - 1));
       for (const std::string& objective : objectives) {
         Row row{label, untyped, demand, objective, "", "", v};
         try {

@@ -54,6 +54,31 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliSweep, TheSpeedsSpanTheLongestRangeWithEndPointsNotALonePointAtACrawl) {
+  // The hauler's 8-9 coasting (pedal 0): both gears have a quasi-steady point at 0.25 km/h (the
+  // converter near stall, phi 0.012), none from 0.5 up to 19 km/h, and all of them from 19.25 to 42.75 km/h.
+  // The sweep spreads its speeds over the latter (it once ran the lone point three times).
+  const std::string dir = tempPath("sweep_range");
+  const CliRun run = runCli({"sweep", referencePowertrain(), "--shifts", "8-9", "--pedal", "0", "--speeds", "3",
+                             "--objectives", "min-time", "--out", dir});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const std::vector<std::string> lines = splitLines(readText(dir + "/sweep.csv"));
+  ASSERT_EQ(lines.size(), 4u);
+  std::set<double> speeds;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    std::vector<std::string> fields;
+    std::stringstream row(lines[i]);
+    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+    ASSERT_GE(fields.size(), 6u);
+    speeds.insert(std::stod(fields[3]));
+    EXPECT_EQ(fields[5], "optimal") << lines[i];
+  }
+  ASSERT_EQ(speeds.size(), 3u);
+  EXPECT_GT(*speeds.begin(), 19.0);
+  EXPECT_LT(*speeds.rbegin(), 43.0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliSweep, BadOptionsExitTwo) {
   expectInvalidInput(runCli({"sweep", referencePowertrain(), "--speeds", "0", "--out", tempPath("never")}));
   expectInvalidInput(runCli({"sweep", referencePowertrain(), "--objectives", "fastest", "--out", tempPath("never")}));
