@@ -142,24 +142,23 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   ShiftSolution solution;
   solution.objective = objective;
   solution.substeps = substeps;
-  if (budget_end_ >= 0.0) {
-    const double remaining = budget_end_ - spent_.seconds;
-    if (!(remaining > 0.0)) {
-      solution.solver.status = ocp::SolveStatus::MaximumTime;
-      solution.solver.primal = w0;
-      solution.message = formatMessage("the time budget of %.4g s for this result ran out", options_.time_budget);
-      transcription.unpack(w0, solution);
-      return solution;
-    }
-    ipopt.max_wall_time = std::min(ipopt.max_wall_time, remaining);
-  }
-  if (ipopt.stop_requested && ipopt.stop_requested()) {
-    // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
-    solution.solver.status = ocp::SolveStatus::Interrupted;
+  // Not solved: the start point, with why.
+  const auto unsolved = [&](ocp::SolveStatus status, std::string message) {
+    solution.solver.status = status;
     solution.solver.primal = w0;
+    solution.message = std::move(message);
     transcription.unpack(w0, solution);
     return solution;
+  };
+  if (budget_end_ >= 0.0) {
+    const double remaining = budget_end_ - spent_.seconds;
+    if (!(remaining > 0.0))
+      return unsolved(ocp::SolveStatus::MaximumTime,
+                      formatMessage("the time budget of %.4g s for this result ran out", options_.time_budget));
+    ipopt.max_wall_time = std::min(ipopt.max_wall_time, remaining);
   }
+  // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
+  if (ipopt.stop_requested && ipopt.stop_requested()) return unsolved(ocp::SolveStatus::Interrupted, "");
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
   spent_.iterations += solution.solver.iterations;
   spent_.seconds += solution.solver.wall_time;
@@ -267,12 +266,15 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
   return s;
 }
 
+std::optional<Eigen::VectorXd> endStateInTargetGear(const ShiftProblem& problem, const ShiftSolution& s) {
+  if (s.settle_grid.X.cols() > 0) return Eigen::VectorXd(s.settle_grid.X.col(s.settle_grid.X.cols() - 1));
+  if (s.grid.X.cols() > 0) return problem.targetState(s.grid.X.col(s.grid.X.cols() - 1));
+  return std::nullopt;
+}
+
 std::string ShiftOptimizer::endFuelProblem(const ShiftSolution& s) const {
-  // The end state: the inertia phase's last node, or with the sync end the settle phase's
-  // (in the target gear's coordinates, whose engine speed is entry 0 too).
-  const bool settles = s.settle_grid.X.cols() > 0;
-  const Eigen::VectorXd end = settles ? s.settle_grid.X.col(s.settle_grid.X.cols() - 1) : s.grid.X.col(s.grid.X.cols() - 1);
-  return problem_.endFuelProblem(end);
+  const std::optional<Eigen::VectorXd> end = endStateInTargetGear(problem_, s);
+  return end ? problem_.endFuelProblem(*end) : "";
 }
 
 // The budget of one result, opened by the outermost public solve and closed when it returns or
@@ -293,16 +295,18 @@ class ShiftOptimizer::Budget {
   bool outer_;
 };
 
-ShiftSolution ShiftOptimizer::withTotals(ShiftSolution s, const Spent& before) const {
+template <class Solve>
+ShiftSolution ShiftOptimizer::asResult(const Solve& solve) {
+  const Budget budget(*this);
+  const Spent before = spent_;
+  ShiftSolution s = solve();
   s.total_iterations = spent_.iterations - before.iterations;
   s.total_solve_time = spent_.seconds - before.seconds;
   return s;
 }
 
 ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
-  const Budget budget(*this);
-  const Spent before = spent_;
-  return withTotals(minTimeFromLadder(warm), before);
+  return asResult([&] { return minTimeFromLadder(warm); });
 }
 
 ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
@@ -437,27 +441,23 @@ ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm
   else if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
     settle_for_min_jerk_ = warm->settle_grid.t_final;
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
-  const Budget budget(*this);
-  const Spent before = spent_;
-  return withTotals(solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
-                          std::min(max_iterations, options_.ipopt.max_iterations)),
-                    before);
+  return asResult([&] {
+    return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
+                 std::min(max_iterations, options_.ipopt.max_iterations));
+  });
 }
 
 ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
-  const Budget budget(*this);
-  const Spent before = spent_;
-  return withTotals(solve(ShiftObjective::ZeroJerk, 0.0, startFrom(warm, 0.0), nullptr, options_.zero_jerk_max_iterations,
-                          options_.zero_jerk_max_seconds),
-                    before);
+  return asResult([&] {
+    return solve(ShiftObjective::ZeroJerk, 0.0, startFrom(warm, 0.0), nullptr, options_.zero_jerk_max_iterations,
+                 options_.zero_jerk_max_seconds);
+  });
 }
 
 ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition,
                                          const std::function<void(const std::string&)>& progress) {
   // Its totals are the end search's own solves (not min T's, which is a result of its own).
-  const Budget budget(*this);
-  const Spent before = spent_;
-  return withTotals(searchEndOfFront(min_time, definition, progress), before);
+  return asResult([&] { return searchEndOfFront(min_time, definition, progress); });
 }
 
 ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, std::string* definition,

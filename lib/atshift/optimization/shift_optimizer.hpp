@@ -20,6 +20,7 @@
 // locked element, and the trajectory sampled at every RK4 step.
 
 #include <functional>
+#include <optional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -135,6 +136,10 @@ struct ShiftSolution {
   std::string statusName() const { return not_representable ? "not_representable" : ocp::toString(solver.status); }
 };
 
+/// A solution's end state in the target gear's coordinates: the settle phase's last node (the
+/// sync end), or the inertia phase's mapped by ShiftProblem::targetState; empty without a grid.
+std::optional<Eigen::VectorXd> endStateInTargetGear(const ShiftProblem& problem, const ShiftSolution& s);
+
 struct TradeOffFront {
   ShiftSolution min_time;
   std::vector<ShiftSolution> points;  ///< increasing duration; points.front() is min T, points.back() the end
@@ -197,7 +202,7 @@ class ShiftOptimizer {
   ShiftSolution minTimeFromLadder(const ShiftSolution* warm);
   ShiftSolution searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
                                  const std::function<void(const std::string&)>& progress);
-  /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference.
+  /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference (asResult).
   struct Spent {
     int iterations = 0;
     double seconds = 0.0;
@@ -208,7 +213,10 @@ class ShiftOptimizer {
   double budget_end_ = -1.0;
   class Budget;
   bool outOfBudget() const { return budget_end_ >= 0.0 && spent_.seconds >= budget_end_; }
-  ShiftSolution withTotals(ShiftSolution s, const Spent& before) const;
+  /// solve() as one result: within one time budget (Budget), with its totals (what every solve
+  /// inside it cost) in ShiftSolution::total_iterations and total_solve_time.
+  template <class Solve>
+  ShiftSolution asResult(const Solve& solve);
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
   Eigen::VectorXd linearStart(double duration) const;
   /// The duration of a start from nothing: the shift's time scale, or with ShiftEnd::Sync a few

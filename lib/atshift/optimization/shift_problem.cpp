@@ -68,7 +68,7 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, dou
     // A power-off upshift (the engine delivers no torque at the start, typeName()) is made at
     // the demanded fuel and ends with the gearbox in the target gear, the engine settling through
     // the converter after it (quasi_steady_end.hpp, docs/model.md §14).
-    if (shift.upshift() && !(start_.indicated_torque - start_.friction_torque > 0.0)) engine_end_ = EngineEnd::Free;
+    if (shift.upshift() && !powerOn()) engine_end_ = EngineEnd::Free;
   } else {
     start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);
     end_ = steadyOperatingPoint(powertrain, shift.to, speed_kmh, grade_percent);
@@ -312,8 +312,7 @@ Eigen::VectorXd ShiftProblem::stateScale() const {
 }
 
 std::string ShiftProblem::typeName() const {
-  const double net = start_.indicated_torque - start_.friction_torque;  // T_i − T_fr at the start
-  return std::string(net > 0.0 ? "power-on " : "power-off ") + (shift_.upshift() ? "upshift" : "downshift");
+  return std::string(powerOn() ? "power-on " : "power-off ") + (shift_.upshift() ? "upshift" : "downshift");
 }
 
 std::string ShiftProblem::endFuelProblem(const Eigen::VectorXd& x_final) const {

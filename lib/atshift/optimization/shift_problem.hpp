@@ -93,10 +93,12 @@ class ShiftProblem {
   const std::optional<double>& pedal() const { return pedal_; }
   /// The fuel the pedal demands [mg] (pedalFuel), or the steady fuel of the start at road load.
   double demandedFuel() const { return demanded_fuel_; }
-  /// "power-on upshift", "power-off downshift", ...: power-on when the engine delivers torque
-  /// at the start (T_i − T_fr > 0), power-off when it does not (no fuel or too little for its
-  /// friction: coasting, engine braking; pedal 0 always); up or down by the ratios. (Not the
-  /// turbine torque's sign: at a quasi-steady point the engine's own deceleration adds to it.)
+  /// Power-on when the engine delivers torque at the start (T_i − T_fr > 0), power-off when it
+  /// does not (no fuel or too little for its friction: coasting, engine braking; pedal 0
+  /// always). (Not the turbine torque's sign: at a quasi-steady point the engine's own
+  /// deceleration adds to it.)
+  bool powerOn() const { return start_.indicated_torque - start_.friction_torque > 0.0; }
+  /// "power-on upshift", "power-off downshift", ...: powerOn(), and up or down by the ratios.
   std::string typeName() const;
   /// Switches the branch of the end fuel (the optimiser's second try when the solution's end
   /// holds the other one, endFuelProblem).

@@ -84,27 +84,20 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   else json.null();
   json.key("demanded_fuel_mg").value(problem.demandedFuel());
   // The free end: the inertia phase's last node, or with the sync end the settle phase's.
-  if (s.settle_grid.X.cols() > 0)
-    json.key("end_speed_kmh").value(problem.powertrain().vehicle.speedKmhFromWheelSpeed(
-        s.settle_grid.X(problem.targetModel().state().wheelSpeed(), s.settle_grid.X.cols() - 1)));
-  else if (s.grid.X.cols() > 0)
-    json.key("end_speed_kmh").value(problem.powertrain().vehicle.speedKmhFromWheelSpeed(
-        s.grid.X(m.state().wheelSpeed(), s.grid.X.cols() - 1)));
+  const std::optional<Eigen::VectorXd> end = endStateInTargetGear(problem, s);
+  const int wheel = problem.targetModel().state().wheelSpeed();
+  if (end) json.key("end_speed_kmh").value(problem.powertrain().vehicle.speedKmhFromWheelSpeed((*end)[wheel]));
   if (problem.pedal()) {
     // The engine at the end: on its quasi-steady speed, or free (a power-off upshift: it comes
     // down through the converter after the shift), then how far above that speed it ends.
     const bool free_engine = problem.engineEnd() == EngineEnd::Free;
     json.key("engine_end").value(free_engine ? "free" : "quasi-steady");
-    const bool settles = s.settle_grid.X.cols() > 0;
-    if (free_engine && (settles || s.grid.X.cols() > 0)) {
-      // The end: the settle phase's last node (the target gear's own state), or the inertia phase's.
-      const Eigen::VectorXd x = settles ? Eigen::VectorXd(s.settle_grid.X.col(s.settle_grid.X.cols() - 1))
-                                        : problem.targetState(s.grid.X.col(s.grid.X.cols() - 1));
-      const double v = problem.powertrain().vehicle.speedKmhFromWheelSpeed(x[problem.targetModel().state().wheelSpeed()]);
+    if (free_engine && end) {
+      const double v = problem.powertrain().vehicle.speedKmhFromWheelSpeed((*end)[wheel]);
       try {
         const OperatingPoint op = quasiSteadyOperatingPoint(problem.powertrain(), problem.shift().to, v, problem.demandedFuel(),
                                                             problem.gradePercent());
-        json.key("end_engine_excess_rad_s").value(x[StateLayout::engineSpeed()] - op.engine_speed);
+        json.key("end_engine_excess_rad_s").value((*end)[StateLayout::engineSpeed()] - op.engine_speed);
       } catch (const std::exception&) {
         json.key("end_engine_excess_rad_s").null();  // no quasi-steady point at the end speed
       }
