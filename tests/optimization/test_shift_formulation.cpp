@@ -155,6 +155,8 @@ TEST(ShiftFormulation, ATimeBudgetStopsEveryAttemptOfOneResultAndSaysSo) {
     EXPECT_NE(s.message.find("time budget"), std::string::npos) << s.message;
     EXPECT_LT(s.total_solve_time, 0.5) << "the ladder stopped";
     EXPECT_LE(s.attempts, 2);
+    // The count the message gives is the result's.
+    EXPECT_NE(s.message.find("ran out after " + std::to_string(s.attempts) + " attempt"), std::string::npos) << s.message;
   }
   const ShiftSolution free = ShiftOptimizer(problem, {}).minTime();
   EXPECT_EQ(free.solver.status, ocp::SolveStatus::Optimal);

@@ -4,6 +4,7 @@
 #include <IpIpoptCalculatedQuantities.hpp>
 #include <IpIpoptData.hpp>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
@@ -170,7 +171,9 @@ void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Index n, const 
     case Ipopt::LOCAL_INFEASIBILITY: result_.status = SolveStatus::Infeasible; break;
     case Ipopt::MAXITER_EXCEEDED: result_.status = SolveStatus::MaximumIterations; break;
     case Ipopt::CPUTIME_EXCEEDED: result_.status = SolveStatus::MaximumTime; break;
-    case Ipopt::USER_REQUESTED_STOP: result_.status = SolveStatus::Interrupted; break;
+    case Ipopt::USER_REQUESTED_STOP:
+      result_.status = diverged_ ? SolveStatus::NumericalFailure : SolveStatus::Interrupted;
+      break;
     case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
     case Ipopt::INVALID_NUMBER_DETECTED:
     case Ipopt::INVALID_OPTION: result_.status = SolveStatus::InvalidProblem; break;
@@ -189,13 +192,20 @@ void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Index n, const 
   if (ip_cq) result_.constraint_violation = ip_cq->unscaled_curr_nlp_constraint_violation(Ipopt::NORM_MAX);
 }
 
-bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number obj_value, Number inf_pr, Number inf_du,
+bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, Number obj_value, Number inf_pr, Number inf_du,
                                          Number, Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                                          Ipopt::IpoptCalculatedQuantities*) {
   result_.iterations = iter;
   if (options_.on_iteration) options_.on_iteration(IterationReport{iter, obj_value, inf_pr, inf_du});
   if (options_.stop_requested && options_.stop_requested()) {
     stopped_ = true;
+    return false;
+  }
+  // Only in the regular mode: the restoration phase is how Ipopt proves a problem infeasible.
+  const bool diverging = mode == Ipopt::RegularMode && inf_du > options_.diverging_dual_infeasibility;
+  diverging_run_ = diverging ? diverging_run_ + 1 : 0;
+  if (diverging_run_ >= options_.diverging_iterations) {
+    diverged_ = true;
     return false;
   }
   return true;
@@ -249,6 +259,12 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(adapter));
   result = adapter->result();
   result.solver_message = "Ipopt return status " + std::to_string(static_cast<int>(status));
+  if (adapter->abandonedAsDiverging()) {
+    char text[160];
+    std::snprintf(text, sizeof text, "; abandoned: dual infeasibility above %g for %d iterations in a row",
+                  options.diverging_dual_infeasibility, options.diverging_iterations);
+    result.solver_message += text;
+  }
   if (result.primal.size() == 0) {  // Ipopt stopped before finalize_solution (an exception inside)
     result.status = SolveStatus::NumericalFailure;
     result.primal = w0;

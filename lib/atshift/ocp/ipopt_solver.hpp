@@ -6,6 +6,7 @@
 // gradient-based scaling handle objective and constraints.
 
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "atshift/ocp/nlp.hpp"
@@ -48,6 +49,14 @@ struct IpoptOptions {
   std::function<void(const IterationReport&)> on_iteration;
   /// Polled every iteration; returning true stops the solve (status Interrupted).
   std::function<bool()> stop_requested;
+  /// A solve whose dual infeasibility (Ipopt's inf_du, scaled) stays above this for
+  /// `diverging_iterations` iterations in a row is abandoned as NumericalFailure: its
+  /// multipliers are diverging (no bounded ones fit the active constraints near the iterate),
+  /// Ipopt's Hessian regularisation grows to 1e10 and more, and MUMPS's fill with it, so that
+  /// each further iteration costs tens of times a healthy one and rarely leads anywhere. The
+  /// default (infinity) never abandons.
+  double diverging_dual_infeasibility = std::numeric_limits<double>::infinity();
+  int diverging_iterations = 10;
 };
 
 /// Empty when `path` is a readable Ipopt options file whose every option Ipopt accepts;

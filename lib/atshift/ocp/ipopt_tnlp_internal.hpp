@@ -43,6 +43,8 @@ class IpoptAdapter : public Ipopt::TNLP {
 
   SolverResult& result() { return result_; }
   bool stoppedByRequest() const { return stopped_; }
+  /// Stopped because the dual infeasibility diverged (IpoptOptions::diverging_dual_infeasibility).
+  bool abandonedAsDiverging() const { return diverged_; }
 
  private:
   const Eigen::VectorXd& unscaled(const Ipopt::Number* x);
@@ -63,6 +65,8 @@ class IpoptAdapter : public Ipopt::TNLP {
   Eigen::VectorXd scale_, w_, lambda_;
   SolverResult result_;
   bool stopped_ = false;
+  bool diverged_ = false;
+  int diverging_run_ = 0;  // consecutive iterations above the divergence threshold
 };
 
 }  // namespace atshift::ocp::internal

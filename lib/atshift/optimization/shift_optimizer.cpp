@@ -137,6 +137,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   ipopt.max_iterations = std::min(ipopt.max_iterations, max_iterations);
   ipopt.max_wall_time = std::min(ipopt.max_wall_time, max_seconds);
   if (!mu_strategy.empty()) ipopt.mu_strategy = mu_strategy;
+  if (patient_) ipopt.diverging_dual_infeasibility = std::numeric_limits<double>::infinity();
   const bool same_structure = warm && warm->constraint_multipliers.size() == nlp.numConstraints();
   ipopt.warm_start = same_structure;
   ShiftSolution solution;
@@ -309,6 +310,18 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   return asResult([&] { return minTimeFromLadder(warm); });
 }
 
+namespace {
+/// Sets a flag for a scope, also if the scope throws.
+struct ScopedFlag {
+  ScopedFlag(bool& flag, bool value) : flag_(flag), before_(flag) { flag_ = value; }
+  ~ScopedFlag() { flag_ = before_; }
+  ScopedFlag(const ScopedFlag&) = delete;
+  ScopedFlag& operator=(const ScopedFlag&) = delete;
+  bool& flag_;
+  const bool before_;
+};
+}  // namespace
+
 ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   const int limit = options_.ipopt.max_iterations;
   // From nothing, the first attempt gets fewer iterations: the solves that converge from the
@@ -351,13 +364,14 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
       {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
   bool cut_short = false;  // the budget stopped the ladder before its end
-  for (const auto& [start, mu] : ladder) {
+  for (std::size_t i = 0; i < ladder.size(); ++i) {
     if (outOfBudget()) {
       cut_short = true;
       break;
     }
     ++attempts;
-    s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, limit, 1e6, mu);
+    const ScopedFlag patient(patient_, i + 1 == ladder.size());
+    s = solve(ShiftObjective::MinTime, 0.0, ladder[i].first, nullptr, limit, 1e6, ladder[i].second);
     if (s.converged()) break;
   }
   if (!s.converged() && s.solver.status != ocp::SolveStatus::Interrupted && options_.end == ShiftEnd::Steady &&
@@ -365,8 +379,8 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     diagnoseSlipDirections(s, attempts);
   if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
     s.solver.status = ocp::SolveStatus::MaximumTime;
-    s.message = formatMessage("the time budget of %.4g s for this result ran out after %d attempts", options_.time_budget,
-                              attempts) + (s.message.empty() ? "" : "; " + s.message);
+    s.message = formatMessage("the time budget of %.4g s for this result ran out after %.0f attempt", options_.time_budget,
+                              attempts) + (attempts == 1 ? "" : "s") + (s.message.empty() ? "" : "; " + s.message);
   }
   s.attempts = attempts;
   return s;
@@ -376,14 +390,9 @@ void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts
   // The friction law alone (tau·slip <= 0) instead of fixed directions: a superset of the
   // shifts of this form. Its optimum, where it keeps every slip on its side, is one of them.
   ++attempts;
-  struct Relaxed {  // the relaxed form only for this solve, also if it throws
-    explicit Relaxed(bool& flag) : flag_(flag) { flag_ = true; }
-    ~Relaxed() { flag_ = false; }
-    bool& flag_;
-  };
   ShiftSolution relaxed;
   {
-    const Relaxed scope(free_slip_directions_);
+    const ScopedFlag scope(free_slip_directions_, true);  // the relaxed form only for this solve
     relaxed = solve(ShiftObjective::MinTime, 0.0, linearStart(guessDuration()), nullptr,
                     std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
   }

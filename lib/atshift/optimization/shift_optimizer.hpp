@@ -60,7 +60,16 @@ struct ShiftSolveOptions {
   /// fixed duration whose step would be unsafe is rejected (std::invalid_argument).
   int substeps = 0;
   static constexpr int kMinimumSubsteps = 4;
-  ocp::IpoptOptions ipopt;
+  /// Ipopt's settings, with diverging attempts abandoned (IpoptOptions::diverging_dual_infeasibility):
+  /// the downshifts that failed in the robustness sweep spent their whole budget in one attempt
+  /// whose dual infeasibility climbed to 1e13 at 0.7 s an iteration (docs/model.md §20); an
+  /// attempt abandoned leaves the budget to the next one of min T's ladder and to the diagnosis.
+  ocp::IpoptOptions ipopt = [] {
+    ocp::IpoptOptions o;
+    o.diverging_dual_infeasibility = kDivergingDualInfeasibility;
+    return o;
+  }();
+  static constexpr double kDivergingDualInfeasibility = 1e10;
   /// Try the paper's zero-jerk problem (a = 0 at the interior nodes) for the front's end before
   /// the bisection. Off by default: it is degenerate (N − 1 rows on one output), with the
   /// state-only rows at every RK4 stage point its KKT factorisations take seconds (a time
@@ -259,6 +268,9 @@ class ShiftOptimizer {
   void diagnoseSlipDirections(ShiftSolution& failed, int& attempts);
   /// While set, transcribe() builds the problem with free slip directions (the diagnosis only).
   bool free_slip_directions_ = false;
+  /// While set, no attempt is abandoned as diverging (the ladder's last: a problem with no
+  /// feasible point reaches Ipopt's infeasibility verdict only through diverging multipliers).
+  bool patient_ = false;
 
   ShiftProblem problem_;  // a copy (cheap: it shares its dynamics)
   ShiftSolveOptions options_;

@@ -1,0 +1,95 @@
+// IpoptOptions::diverging_dual_infeasibility: a solve whose multipliers diverge is abandoned
+// (NumericalFailure, with the reason), and a healthy solve is not touched.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "atshift/ocp/ipopt_solver.hpp"
+#include "atshift/ocp/nlp.hpp"
+#include "atshift/ocp/ocp_problem.hpp"
+
+namespace atshift::ocp {
+namespace {
+
+// min c·x subject to x² <= b. With b = 0 the only feasible point is x = 0, where the
+// constraint's gradient vanishes: no multiplier satisfies c + 2·λ·x = 0 there, and the
+// multipliers of the iterates grow without bound as they approach it (a failure of every
+// constraint qualification, the degeneracy of the failing downshifts in miniature). With
+// b = 1 the optimum x = -1 (c = 1) has the multiplier 1/2.
+class OneSquare : public Nlp {
+ public:
+  OneSquare(double c, double b) : c_(c), b_(b) {}
+  int numVariables() const override { return 1; }
+  int numConstraints() const override { return 1; }
+  void bounds(Eigen::Ref<Eigen::VectorXd> w_lower, Eigen::Ref<Eigen::VectorXd> w_upper, Eigen::Ref<Eigen::VectorXd> g_lower,
+              Eigen::Ref<Eigen::VectorXd> g_upper) const override {
+    w_lower[0] = -kInfinity;
+    w_upper[0] = kInfinity;
+    g_lower[0] = -kInfinity;
+    g_upper[0] = b_;
+  }
+  void variableScale(Eigen::Ref<Eigen::VectorXd> scale) const override { scale.setOnes(); }
+  const std::vector<int>& jacobianRows() const override { return zero_; }
+  const std::vector<int>& jacobianCols() const override { return zero_; }
+  const std::vector<int>& hessianRows() const override { return zero_; }
+  const std::vector<int>& hessianCols() const override { return zero_; }
+  double objective(const Eigen::Ref<const Eigen::VectorXd>& w) override { return c_ * w[0]; }
+  void objectiveGradient(const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> g) override { g[0] = c_; }
+  void constraints(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> g) override { g[0] = w[0] * w[0]; }
+  void jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> v) override { v[0] = 2.0 * w[0]; }
+  void hessianValues(const Eigen::Ref<const Eigen::VectorXd>&, double, const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                     Eigen::Ref<Eigen::VectorXd> v) override {
+    v[0] = 2.0 * lambda[0];
+  }
+
+ private:
+  double c_, b_;
+  std::vector<int> zero_{0};
+};
+
+TEST(IpoptDivergence, ASolveAboveTheThresholdForTheGivenIterationsInARowIsAbandonedWithTheReason) {
+  // Ipopt reaches x = -1e-4 (within its constraint tolerance) in about 20 iterations, with the
+  // scaled dual infeasibility near 0.33 over most of them: a threshold of 0.1 stands in for a
+  // diverging solve's 1e10.
+  OneSquare degenerate(1.0, 0.0);
+  IpoptOptions options;
+  std::vector<double> dual;
+  options.on_iteration = [&](const IterationReport& r) { dual.push_back(r.dual_infeasibility); };
+  const SolverResult patient = solveWithIpopt(degenerate, Eigen::VectorXd::Constant(1, 1.0), options);
+  ASSERT_EQ(patient.status, SolveStatus::Optimal) << patient.solver_message;
+  ASSERT_GT(patient.iterations, 10);
+  int longest = 0;  // the longest run above 0.1 of the unabandoned solve
+  for (int i = 0, run = 0; i < static_cast<int>(dual.size()); ++i) longest = std::max(longest, run = dual[i] > 0.1 ? run + 1 : 0);
+  ASSERT_GE(longest, 6);
+  options.on_iteration = {};
+  options.diverging_dual_infeasibility = 0.1;
+  options.diverging_iterations = 5;
+  const SolverResult r = solveWithIpopt(degenerate, Eigen::VectorXd::Constant(1, 1.0), options);
+  EXPECT_EQ(r.status, SolveStatus::NumericalFailure) << toString(r.status);
+  EXPECT_NE(r.solver_message.find("abandoned: dual infeasibility above 0.1 for 5 iterations in a row"), std::string::npos)
+      << r.solver_message;
+  EXPECT_LT(r.iterations, patient.iterations);
+  EXPECT_TRUE(std::isfinite(r.primal[0]));
+  // One iteration more than the longest run: never abandoned.
+  options.diverging_iterations = longest + 1;
+  const SolverResult again = solveWithIpopt(degenerate, Eigen::VectorXd::Constant(1, 1.0), options);
+  EXPECT_EQ(again.status, SolveStatus::Optimal) << again.solver_message;
+  EXPECT_EQ(again.iterations, patient.iterations);
+}
+
+TEST(IpoptDivergence, AHealthySolveIsNotAbandoned) {
+  OneSquare healthy(1.0, 1.0);
+  IpoptOptions options;
+  options.diverging_dual_infeasibility = 1e3;  // no iteration of this solve comes near
+  options.diverging_iterations = 1;
+  const SolverResult r = solveWithIpopt(healthy, Eigen::VectorXd::Constant(1, 0.5), options);
+  EXPECT_EQ(r.status, SolveStatus::Optimal) << r.solver_message;
+  EXPECT_NEAR(r.primal[0], -1.0, 1e-7);
+  EXPECT_NEAR(r.constraint_multipliers[0], 0.5, 1e-6);
+}
+
+}  // namespace
+}  // namespace atshift::ocp
