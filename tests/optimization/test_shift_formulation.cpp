@@ -167,12 +167,13 @@ TEST(ShiftFormulation, MinTimeFindsAShiftLongerThanItsTimeScalesBound) {
   // 7-8 at 1.8 km/h: the converter is near stall, and the shortest shift that returns to the
   // vehicle speed at the steady point takes about 19 time scales, near the bound of 20 that
   // the estimate gives. The first attempt fails; the homotopy (min-jerk at the bound, then at
-  // three times it) finds a feasible shift and min T from it. Independent check: min-jerk at
+  // three times it) finds a feasible shift and min T from it (without MUMPS's pivoting, as
+  // every attempt after the first: to Ipopt's acceptable level). Independent check: min-jerk at
   // a slightly longer duration is feasible from the linear guess.
   const ShiftProblem problem(reference().powertrain, reference().shift("7", "8"), 1.8);
   ShiftOptimizer optimizer(problem, withIntervals(30));
   const ShiftSolution s = optimizer.minTime();
-  ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+  ASSERT_TRUE(s.converged()) << ocp::toString(s.solver.status) << ": " << s.message;
   EXPECT_GT(s.attempts, 1);
   EXPECT_GT(s.duration, 10.0 * problem.timeScale());
   const ShiftSolution longer = ShiftOptimizer(problem, withIntervals(30)).minJerk(1.05 * s.duration);

@@ -282,9 +282,14 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   ASSERT_NE(direct, nullptr);
   const ShiftProblem problem(pt, *direct, c.speed_kmh, 0.0, c.pedal);
   EXPECT_EQ(problem.typeName(), c.type);
-  ShiftOptimizer optimizer(problem, {});
+  ShiftSolveOptions options;
+  options.time_budget = 120.0;  // a failing case fails, rather than running the whole ladder for minutes
+  ShiftOptimizer optimizer(problem, options);
   const ShiftSolution s = optimizer.minTime();
-  ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+  // Optimal, or Ipopt's acceptable level where the attempt that converged factored its KKT
+  // systems without pivoting (ShiftOptimizer::minTime).
+  ASSERT_TRUE(s.converged()) << ocp::toString(s.solver.status) << ": " << s.message;
+  if (s.attempts == 1) EXPECT_EQ(s.solver.status, ocp::SolveStatus::Optimal);
   const std::string label = c.from + "-" + c.to + " " + c.type;
   expectHonestDiscretisation(pt, problem, s, label);
 
@@ -341,6 +346,21 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   }
 }
 
+TEST_F(ShiftResimulationTest, ADoubleSwapDownshiftWhoseFirstAttemptDivergesSolvesAtTheSecondWithoutPivoting) {
+  // The hauler's 3-2 at 7.375 km/h, road load: with MUMPS's threshold pivoting its first attempt's
+  // multipliers diverge (it is abandoned); the second, from the same start without pivoting,
+  // converges. (Before, the first attempt ran its 400 iterations at up to a minute each, and the
+  // shift failed on every budget tried.) Its physics are checked in EveryShiftType.
+  const ShiftProblem problem(*powertrain, shift("3", "2"), 7.375);
+  ShiftSolveOptions options;
+  options.time_budget = 120.0;
+  const ShiftSolution s = ShiftOptimizer(problem, options).minTime();
+  ASSERT_TRUE(s.converged()) << ocp::toString(s.solver.status) << ": " << s.message;
+  EXPECT_EQ(s.attempts, 2);
+  EXPECT_GT(s.duration, 0.1);
+  EXPECT_LT(s.duration, 0.3);
+}
+
 TEST_F(ShiftResimulationTest, APedalShiftEndingAtSyncSettlesToTheQuasiSteadyPointOfItsEndSpeed) {
   // --end sync with a pedal: the settle phase (gear h locked) ends at a quasi-steady point at a
   // free speed, the conditions of quasi_steady_end.hpp on the gear's own state.
@@ -392,7 +412,9 @@ INSTANTIATE_TEST_SUITE_P(
                       TypeCase{"1", "2", 20.0, 1.0, "power-on upshift", true},
                       TypeCase{"2", "1", 20.0, 1.0, "power-on downshift", true},
                       TypeCase{"5", "4", 60.0, 0.0, "power-off downshift", true},
-                      TypeCase{"4", "3", 40.0, 0.5, "power-on downshift", true}),
+                      TypeCase{"4", "3", 40.0, 0.5, "power-on downshift", true},
+                      // The double swap B3 B5 -> K3 B4, whose first attempt diverges (see below).
+                      TypeCase{"3", "2", 7.375, std::nullopt, "power-on downshift"}),
     [](const ::testing::TestParamInfo<TypeCase>& info) {
       std::string name = std::string(info.param.car ? "car" : "hauler") + info.param.from + "to" + info.param.to + "at" + std::to_string(static_cast<int>(info.param.speed_kmh)) +
                          (info.param.pedal ? "pedal" + std::to_string(static_cast<int>(10 * *info.param.pedal)) : "roadload");

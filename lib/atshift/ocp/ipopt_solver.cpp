@@ -243,6 +243,7 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   app->Options()->SetNumericValue("obj_scaling_factor", nlp.objectiveScale());
   app->Options()->SetStringValue("hessian_approximation", "exact");
   app->Options()->SetIntegerValue("mumps_pivot_order", options.mumps_ordering);
+  app->Options()->SetNumericValue("mumps_pivtol", options.mumps_pivot_tolerance);
   if (options.warm_start && warm) {
     app->Options()->SetStringValue("warm_start_init_point", "yes");
     app->Options()->SetNumericValue("warm_start_bound_push", 1e-9);

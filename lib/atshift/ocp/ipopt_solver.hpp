@@ -41,6 +41,9 @@ struct IpoptOptions {
   /// banded, which AMD orders well, while the automatic choice picked at large N an ordering
   /// whose time per iteration grows faster than N (benchmarks/RESULTS.md, "Solver settings").
   int mumps_ordering = 0;
+  /// MUMPS's threshold for numerical pivoting (Ipopt's mumps_pivtol; its default 1e-6, and it
+  /// raises it towards mumps_pivtolmax when a solve looks inaccurate). 0 turns the pivoting off.
+  double mumps_pivot_tolerance = 1e-6;
   bool warm_start = false;      ///< start from `warm` primal and duals
   /// An Ipopt options file read after the settings above (and so overriding them), or empty for
   /// none. Ipopt by itself reads `ipopt.opt` from the working directory whenever one is there:

@@ -138,6 +138,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   ipopt.max_wall_time = std::min(ipopt.max_wall_time, max_seconds);
   if (!mu_strategy.empty()) ipopt.mu_strategy = mu_strategy;
   if (patient_) ipopt.diverging_dual_infeasibility = std::numeric_limits<double>::infinity();
+  if (without_pivoting_) ipopt.mumps_pivot_tolerance = 0.0;
   const bool same_structure = warm && warm->constraint_multipliers.size() == nlp.numConstraints();
   ipopt.warm_start = same_structure;
   ShiftSolution solution;
@@ -311,14 +312,15 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
 }
 
 namespace {
-/// Sets a flag for a scope, also if the scope throws.
-struct ScopedFlag {
-  ScopedFlag(bool& flag, bool value) : flag_(flag), before_(flag) { flag_ = value; }
-  ~ScopedFlag() { flag_ = before_; }
-  ScopedFlag(const ScopedFlag&) = delete;
-  ScopedFlag& operator=(const ScopedFlag&) = delete;
-  bool& flag_;
-  const bool before_;
+/// Sets a member for a scope, also if the scope throws.
+template <class T>
+struct Scoped {
+  Scoped(T& member, T value) : member_(member), before_(member) { member_ = value; }
+  ~Scoped() { member_ = before_; }
+  Scoped(const Scoped&) = delete;
+  Scoped& operator=(const Scoped&) = delete;
+  T& member_;
+  const T before_;
 };
 }  // namespace
 
@@ -334,6 +336,19 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   int attempts = 1;
   const Eigen::VectorXd last_iterate = s.solver.primal;
   const double T = guessDuration();
+  // The attempts after the first factor the KKT systems without numerical pivoting. Where the
+  // first failed, its multipliers typically diverged, and MUMPS's threshold pivoting (even at
+  // 1e-8) then delays so many pivots that its workspace is reallocated again and again and one
+  // iteration takes from seconds to over a minute: the hauler's 3-2 at 7.375 km/h spent a
+  // 60 s budget in 2 attempts with it, and converges in 74 iterations (1.3 s) without it.
+  // Not for every solve: without pivoting, some that converge with it take far longer.
+  const Scoped<bool> pivoting_off(without_pivoting_, true);
+  ++attempts;
+  s = solve(ShiftObjective::MinTime, 0.0, linearStart(T), nullptr, std::min(limit, kFirstAttemptIterations));
+  if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound) {
+    s.attempts = attempts;
+    return s;
+  }
   // A homotopy: a long shift is an easy problem (the slips have time to close, the friction
   // directions hold with room to spare), and its smoothest solution is a feasible start from
   // which min T only has to shorten the shift. It also tests the duration's upper bound, which
@@ -370,7 +385,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
       break;
     }
     ++attempts;
-    const ScopedFlag patient(patient_, i + 1 == ladder.size());
+    const Scoped<bool> patient(patient_, i + 1 == ladder.size());
     s = solve(ShiftObjective::MinTime, 0.0, ladder[i].first, nullptr, limit, 1e6, ladder[i].second);
     if (s.converged()) break;
   }
@@ -392,7 +407,7 @@ void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts
   ++attempts;
   ShiftSolution relaxed;
   {
-    const ScopedFlag scope(free_slip_directions_, true);  // the relaxed form only for this solve
+    const Scoped<bool> scope(free_slip_directions_, true);  // the relaxed form only for this solve
     relaxed = solve(ShiftObjective::MinTime, 0.0, linearStart(guessDuration()), nullptr,
                     std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
   }

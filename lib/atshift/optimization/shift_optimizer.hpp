@@ -271,6 +271,9 @@ class ShiftOptimizer {
   /// While set, no attempt is abandoned as diverging (the ladder's last: a problem with no
   /// feasible point reaches Ipopt's infeasibility verdict only through diverging multipliers).
   bool patient_ = false;
+  /// While set, MUMPS factors without numerical pivoting (IpoptOptions::mumps_pivot_tolerance 0):
+  /// min T's attempts after the first (see there).
+  bool without_pivoting_ = false;
 
   ShiftProblem problem_;  // a copy (cheap: it shares its dynamics)
   ShiftSolveOptions options_;

@@ -190,7 +190,18 @@ double ShiftProblem::estimateTimeScale() {
   const double dw_e = x_final_[StateLayout::engineSpeed()] - x_initial_[StateLayout::engineSpeed()];
   u[0] = dw_e < 0.0 ? 0.0 : model_->powertrain().engine.fuelMax();
   m.calc(data, x_initial_, u, TableBounds::Extend);
-  const double rate = data.values[StateLayout::engineSpeed()];
+  double rate = data.values[StateLayout::engineSpeed()];
+  if (dw_e > 0.0) {
+    // A downshift's engine rises under a converter that the turbine unloads as the on-coming
+    // elements pull it to its target speed, far sooner (the sync scale): the mean of the rates at
+    // the start and with the turbine there (at the start's engine speed), when faster. At the
+    // start alone a full-load start has no torque to spare (the car's 3-2 at 86 km/h, pedal 1:
+    // 2.4 s, for a shift of about 0.3 s; the mean gives 32 ms).
+    Eigen::VectorXd unloaded = x_final_;
+    unloaded[StateLayout::engineSpeed()] = x_initial_[StateLayout::engineSpeed()];
+    m.calc(data, unloaded, u, TableBounds::Extend);
+    rate = std::max(rate, 0.5 * (rate + data.values[StateLayout::engineSpeed()]));
+  }
   if (engine_end_ == EngineEnd::AtPoint && dw_e * rate > 0.0) scale = std::max(scale, dw_e / rate);
   // Neither moves the right way at the start (a shift the estimates cannot see into): the
   // drive shaft's period is then the only time scale at hand.
