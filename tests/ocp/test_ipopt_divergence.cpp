@@ -73,11 +73,44 @@ TEST(IpoptDivergence, ASolveAboveTheThresholdForTheGivenIterationsInARowIsAbando
       << r.solver_message;
   EXPECT_LT(r.iterations, patient.iterations);
   EXPECT_TRUE(std::isfinite(r.primal[0]));
-  // One iteration more than the longest run: never abandoned.
-  options.diverging_iterations = longest + 1;
+  // In a row, not in total: a threshold that the unabandoned solve crosses in more than one
+  // run, and a count above its longest run but not above its total, never abandons.
+  double threshold = 0.0;
+  int longest_run = 0, total = 0;
+  for (const double candidate : dual) {
+    int run = 0, longest_here = 0, total_here = 0;
+    for (const double d : dual) {
+      run = d > candidate ? run + 1 : 0;
+      longest_here = std::max(longest_here, run);
+      total_here += d > candidate;
+    }
+    if (total_here > longest_here + 1 && longest_here >= 1) {
+      threshold = candidate;
+      longest_run = longest_here;
+      total = total_here;
+      break;
+    }
+  }
+  ASSERT_GT(total, longest_run + 1) << "no threshold crossed in two runs";
+  options.diverging_dual_infeasibility = threshold;
+  options.diverging_iterations = longest_run + 1;
   const SolverResult again = solveWithIpopt(degenerate, Eigen::VectorXd::Constant(1, 1.0), options);
   EXPECT_EQ(again.status, SolveStatus::Optimal) << again.solver_message;
   EXPECT_EQ(again.iterations, patient.iterations);
+}
+
+TEST(IpoptDivergence, AnInfeasibleProblemKeepsItsVerdictAtTheShiftOptimizersThreshold) {
+  // x² <= -1 has no feasible point. Ipopt's way to that verdict passes through dual
+  // infeasibilities up to 2e17 (iterations 3 to 30, in runs above 1e10 of 2 and 9), then its
+  // restoration phase: at the shift optimizer's setting (above 1e10 for 10 iterations in a row,
+  // ShiftSolveOptions) the verdict stands; at 5 in a row the solve would be abandoned.
+  OneSquare infeasible(1.0, -1.0);
+  IpoptOptions options;
+  options.diverging_dual_infeasibility = 1e10;
+  options.diverging_iterations = 10;
+  EXPECT_EQ(solveWithIpopt(infeasible, Eigen::VectorXd::Constant(1, 1.0), options).status, SolveStatus::Infeasible);
+  options.diverging_iterations = 5;
+  EXPECT_EQ(solveWithIpopt(infeasible, Eigen::VectorXd::Constant(1, 1.0), options).status, SolveStatus::NumericalFailure);
 }
 
 TEST(IpoptDivergence, AHealthySolveIsNotAbandoned) {

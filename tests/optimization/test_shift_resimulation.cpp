@@ -289,7 +289,9 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   // Optimal, or Ipopt's acceptable level where the attempt that converged factored its KKT
   // systems without pivoting (ShiftOptimizer::minTime).
   ASSERT_TRUE(s.converged()) << ocp::toString(s.solver.status) << ": " << s.message;
-  if (s.attempts == 1) EXPECT_EQ(s.solver.status, ocp::SolveStatus::Optimal);
+  if (s.attempts == 1) {
+    EXPECT_EQ(s.solver.status, ocp::SolveStatus::Optimal);
+  }
   const std::string label = c.from + "-" + c.to + " " + c.type;
   expectHonestDiscretisation(pt, problem, s, label);
 
@@ -359,6 +361,23 @@ TEST_F(ShiftResimulationTest, ADoubleSwapDownshiftWhoseFirstAttemptDivergesSolve
   EXPECT_EQ(s.attempts, 2);
   EXPECT_GT(s.duration, 0.1);
   EXPECT_LT(s.duration, 0.3);
+}
+
+TEST_F(ShiftResimulationTest, AFullLoadDownshiftsTimeScaleSeesTheConverterUnloadedAndItsFirstAttemptSolves) {
+  // The car's 3-2 at 85.775 km/h, pedal 1: at the start the engine is at full load and has no
+  // torque to spare, so its rate there alone gave a time scale of 2.4 s, 20 times the shift; the
+  // first attempt then ran at 32 RK4 steps per interval and failed, and so did the budget. With
+  // the turbine at its target the converter takes less: the mean rate gives a scale of the
+  // shift's own order, and min T converges at the first attempt.
+  const Powertrain& pt = passengerCar();
+  const ShiftProblem problem(pt, *pt.gearTable().findShift(pt.gearbox(), "3", "2"), 85.775, 0.0, 1.0);
+  ShiftSolveOptions options;
+  options.time_budget = 120.0;
+  const ShiftSolution s = ShiftOptimizer(problem, options).minTime();
+  ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+  EXPECT_EQ(s.attempts, 1);
+  EXPECT_LT(problem.timeScale(), 3.0 * s.duration);
+  EXPECT_GT(problem.timeScale(), s.duration / ShiftProblem::kDurationRange);
 }
 
 TEST_F(ShiftResimulationTest, APedalShiftEndingAtSyncSettlesToTheQuasiSteadyPointOfItsEndSpeed) {

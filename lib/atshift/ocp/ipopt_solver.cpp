@@ -192,7 +192,7 @@ void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Index n, const 
   if (ip_cq) result_.constraint_violation = ip_cq->unscaled_curr_nlp_constraint_violation(Ipopt::NORM_MAX);
 }
 
-bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, Number obj_value, Number inf_pr, Number inf_du,
+bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number obj_value, Number inf_pr, Number inf_du,
                                          Number, Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                                          Ipopt::IpoptCalculatedQuantities*) {
   result_.iterations = iter;
@@ -201,9 +201,7 @@ bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, 
     stopped_ = true;
     return false;
   }
-  // Only in the regular mode: the restoration phase is how Ipopt proves a problem infeasible.
-  const bool diverging = mode == Ipopt::RegularMode && inf_du > options_.diverging_dual_infeasibility;
-  diverging_run_ = diverging ? diverging_run_ + 1 : 0;
+  diverging_run_ = inf_du > options_.diverging_dual_infeasibility ? diverging_run_ + 1 : 0;
   if (diverging_run_ >= options_.diverging_iterations) {
     diverged_ = true;
     return false;

@@ -137,7 +137,6 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   ipopt.max_iterations = std::min(ipopt.max_iterations, max_iterations);
   ipopt.max_wall_time = std::min(ipopt.max_wall_time, max_seconds);
   if (!mu_strategy.empty()) ipopt.mu_strategy = mu_strategy;
-  if (patient_) ipopt.diverging_dual_infeasibility = std::numeric_limits<double>::infinity();
   if (without_pivoting_) ipopt.mumps_pivot_tolerance = 0.0;
   const bool same_structure = warm && warm->constraint_multipliers.size() == nlp.numConstraints();
   ipopt.warm_start = same_structure;
@@ -336,15 +335,19 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   int attempts = 1;
   const Eigen::VectorXd last_iterate = s.solver.primal;
   const double T = guessDuration();
-  // The attempts after the first factor the KKT systems without numerical pivoting. Where the
-  // first failed, its multipliers typically diverged, and MUMPS's threshold pivoting (even at
-  // 1e-8) then delays so many pivots that its workspace is reallocated again and again and one
-  // iteration takes from seconds to over a minute: the hauler's 3-2 at 7.375 km/h spent a
-  // 60 s budget in 2 attempts with it, and converges in 74 iterations (1.3 s) without it.
-  // Not for every solve: without pivoting, some that converge with it take far longer.
-  const Scoped<bool> pivoting_off(without_pivoting_, true);
+  // The second attempt, from the same start, factors the KKT systems without numerical
+  // pivoting, and so do the restarts of the ladder below. Where the first failed, its
+  // multipliers typically diverged, and MUMPS's threshold pivoting (even at 1e-8) then delays so
+  // many pivots that its workspace is reallocated again and again and one iteration takes from
+  // seconds to over a minute: the hauler's 3-2 at 7.375 km/h spent a 60 s budget in 2 attempts
+  // with it, and converges in 74 iterations (1.3 s) without it. Not for every solve: the first
+  // attempt and the homotopy keep the pivoting, with which some solves converge that do not
+  // without it (the hauler's 5-4 at 3.56 km/h: the homotopy's min-jerk shift).
   ++attempts;
-  s = solve(ShiftObjective::MinTime, 0.0, linearStart(T), nullptr, std::min(limit, kFirstAttemptIterations));
+  {
+    const Scoped<bool> pivoting_off(without_pivoting_, true);
+    s = solve(ShiftObjective::MinTime, 0.0, linearStart(T), nullptr, std::min(limit, kFirstAttemptIterations));
+  }
   if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound) {
     s.attempts = attempts;
     return s;
@@ -379,14 +382,14 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
       {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
   bool cut_short = false;  // the budget stopped the ladder before its end
-  for (std::size_t i = 0; i < ladder.size(); ++i) {
+  for (const auto& [start, mu] : ladder) {
     if (outOfBudget()) {
       cut_short = true;
       break;
     }
     ++attempts;
-    const Scoped<bool> patient(patient_, i + 1 == ladder.size());
-    s = solve(ShiftObjective::MinTime, 0.0, ladder[i].first, nullptr, limit, 1e6, ladder[i].second);
+    const Scoped<bool> pivoting_off(without_pivoting_, true);
+    s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, limit, 1e6, mu);
     if (s.converged()) break;
   }
   if (!s.converged() && s.solver.status != ocp::SolveStatus::Interrupted && options_.end == ShiftEnd::Steady &&
@@ -394,8 +397,10 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     diagnoseSlipDirections(s, attempts);
   if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
     s.solver.status = ocp::SolveStatus::MaximumTime;
+    // (An attempt that found the budget spent says so itself: one sentence, with the count.)
+    const bool said = s.message.rfind("the time budget", 0) == 0;
     s.message = formatMessage("the time budget of %.4g s for this result ran out after %.0f attempt", options_.time_budget,
-                              attempts) + (attempts == 1 ? "" : "s") + (s.message.empty() ? "" : "; " + s.message);
+                              attempts) + (attempts == 1 ? "" : "s") + (s.message.empty() || said ? "" : "; " + s.message);
   }
   s.attempts = attempts;
   return s;

@@ -268,11 +268,8 @@ class ShiftOptimizer {
   void diagnoseSlipDirections(ShiftSolution& failed, int& attempts);
   /// While set, transcribe() builds the problem with free slip directions (the diagnosis only).
   bool free_slip_directions_ = false;
-  /// While set, no attempt is abandoned as diverging (the ladder's last: a problem with no
-  /// feasible point reaches Ipopt's infeasibility verdict only through diverging multipliers).
-  bool patient_ = false;
   /// While set, MUMPS factors without numerical pivoting (IpoptOptions::mumps_pivot_tolerance 0):
-  /// min T's attempts after the first (see there).
+  /// min T's second attempt and the restarts of its ladder (see there).
   bool without_pivoting_ = false;
 
   ShiftProblem problem_;  // a copy (cheap: it shares its dynamics)
