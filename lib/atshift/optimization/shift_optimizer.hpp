@@ -165,11 +165,14 @@ class ShiftOptimizer {
   const ShiftSolveOptions& options() const { return options_; }
 
   /// From `warm` when given (one solve); otherwise from the linear guess (at most
-  /// kFirstAttemptIterations), then a homotopy (min-jerk at durationUpper() and
+  /// kFirstAttemptIterations), then from it again without MUMPS's pivoting (docs/model.md §16),
+  /// then a homotopy (min-jerk at durationUpper() and
   /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
   /// new upper bound), then a fixed ladder (the two-element swaps are sensitive to the start):
   /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
-  /// linear guesses of half and twice the guess duration. The first that converges is returned.
+  /// linear guesses of half and twice the guess duration, all without pivoting. The first that
+  /// converges is returned. An attempt whose multipliers diverge is abandoned
+  /// (IpoptOptions::diverging_dual_infeasibility).
   /// When none does (steady ends), the shift is solved once more with its slip directions free
   /// (ShiftProblem::ocpWithFreeSlipDirections): if that optimum keeps every slip in its
   /// direction it is feasible here too, and the shift is solved from it; if a slip changes sign,
