@@ -157,6 +157,7 @@ TEST(ShiftFormulation, ATimeBudgetStopsEveryAttemptOfOneResultAndSaysSo) {
     EXPECT_LE(s.attempts, 2);
     // The count the message gives is the result's.
     EXPECT_NE(s.message.find("ran out after " + std::to_string(s.attempts) + " attempt"), std::string::npos) << s.message;
+    EXPECT_EQ(s.message.find("time budget"), s.message.rfind("time budget")) << "said once: " << s.message;
   }
   const ShiftSolution free = ShiftOptimizer(problem, {}).minTime();
   EXPECT_EQ(free.solver.status, ocp::SolveStatus::Optimal);

@@ -154,8 +154,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   if (budget_end_ >= 0.0) {
     const double remaining = budget_end_ - spent_.seconds;
     if (!(remaining > 0.0))
-      return unsolved(ocp::SolveStatus::MaximumTime,
-                      formatMessage("the time budget of %.4g s for this result ran out", options_.time_budget));
+      return unsolved(ocp::SolveStatus::MaximumTime, budgetSpent());
     ipopt.max_wall_time = std::min(ipopt.max_wall_time, remaining);
   }
   // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
@@ -278,6 +277,10 @@ std::string ShiftOptimizer::endFuelProblem(const ShiftSolution& s) const {
   return end ? problem_.endFuelProblem(*end) : "";
 }
 
+std::string ShiftOptimizer::budgetSpent() const {
+  return formatMessage("the time budget of %.4g s for this result ran out", options_.time_budget);
+}
+
 // The budget of one result, opened by the outermost public solve and closed when it returns or
 // throws; the inner ones (minTime's min-jerk homotopy) spend from it.
 class ShiftOptimizer::Budget {
@@ -397,10 +400,10 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     diagnoseSlipDirections(s, attempts);
   if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
     s.solver.status = ocp::SolveStatus::MaximumTime;
-    // (An attempt that found the budget spent says so itself: one sentence, with the count.)
-    const bool said = s.message.rfind("the time budget", 0) == 0;
-    s.message = formatMessage("the time budget of %.4g s for this result ran out after %.0f attempt", options_.time_budget,
-                              attempts) + (attempts == 1 ? "" : "s") + (s.message.empty() || said ? "" : "; " + s.message);
+    // One sentence, with the count (an attempt that found the budget spent said only that).
+    const bool said = s.message == budgetSpent();
+    s.message = budgetSpent() + formatMessage(" after %.0f attempt", attempts) + (attempts == 1 ? "" : "s") +
+                (s.message.empty() || said ? "" : "; " + s.message);
   }
   s.attempts = attempts;
   return s;

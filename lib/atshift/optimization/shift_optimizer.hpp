@@ -62,7 +62,7 @@ struct ShiftSolveOptions {
   static constexpr int kMinimumSubsteps = 4;
   /// Ipopt's settings, with diverging attempts abandoned (IpoptOptions::diverging_dual_infeasibility):
   /// the downshifts that failed in the robustness sweep spent their whole budget in one attempt
-  /// whose dual infeasibility climbed to 1e13 at 0.7 s an iteration (docs/model.md §20); an
+  /// whose dual infeasibility climbed to 1e13 at 0.7 s an iteration (docs/model.md §16); an
   /// attempt abandoned leaves the budget to the next one of min T's ladder and to the diagnosis.
   ocp::IpoptOptions ipopt = [] {
     ocp::IpoptOptions o;
@@ -225,6 +225,8 @@ class ShiftOptimizer {
   double budget_end_ = -1.0;
   class Budget;
   bool outOfBudget() const { return budget_end_ >= 0.0 && spent_.seconds >= budget_end_; }
+  /// The message of a result whose budget ran out (solveOnce's; minTime adds its attempt count).
+  std::string budgetSpent() const;
   /// solve() as one result: within one time budget (Budget), with its totals (what every solve
   /// inside it cost) in ShiftSolution::total_iterations and total_solve_time.
   template <class Solve>
