@@ -21,7 +21,7 @@ class QuasiSteadyEndTest : public testing::ReferencePowertrainTest {
     double speed_kmh, pedal;
   };
   // Power-on and power-off, up and down; the demand below and above the full-load curve.
-  const std::vector<Case> cases{{"2", "1", 6.0, 1.0}, {"1", "2", 6.0, 0.5}, {"4", "5", 15.0, 0.0}, {"5", "4", 15.0, 0.3}};
+  const std::vector<Case> cases{{"2", "1", 6.0, 1.0}, {"1", "2", 6.0, 0.5}, {"4", "5", 15.0, 0.0}, {"5", "4", 15.0, 0.3}, {"5", "4", 15.0, 0.0}};
 
   std::shared_ptr<const ocp::StageFunction> endOf(const ShiftProblem& problem) const {
     return problem.ocp(ShiftObjective::MinTime).final_conditions;
@@ -39,8 +39,7 @@ TEST_F(QuasiSteadyEndTest, ConditionsVanishAtTheTargetGearsQuasiSteadyPointsAndO
     const auto end = endOf(problem);
     ASSERT_TRUE(end);
     const bool free_engine = problem.engineEnd() == EngineEnd::Free;
-    EXPECT_EQ(free_engine, problem.shift().upshift() && problem.typeName() == "power-off upshift")
-        << "the engine is free in a power-off upshift only";
+    EXPECT_EQ(free_engine, problem.typeName().rfind("power-off", 0) == 0) << "the engine is free in a power-off shift only";
     EXPECT_EQ(end->nh(), problem.model().nx() - (free_engine ? 2 : 1))
         << "one degree of freedom left: the end speed; and the engine speed with a free engine";
     auto data = end->createData();
@@ -76,8 +75,7 @@ TEST_F(QuasiSteadyEndTest, AFreeEngineEndHoldsAtAnyEngineSpeedWithTheTwistOfItsC
   // A power-off upshift's end (EngineEnd::Free): from the quasi-steady point, raise the engine
   // speed; the twist that makes the driveline move rigidly again is found here from the target
   // gear's dynamics directly (turbine and wheel accelerate in proportion, by a secant on the
-  // twist), and there the conditions vanish. With the engine row (a pedal-0 downshift's end)
-  // the same state is off the point.
+  // twist), and there the conditions vanish.
   const ShiftProblem problem(*powertrain, shift("4", "5"), 15.0, 0.0, 0.0);
   ASSERT_EQ(problem.engineEnd(), EngineEnd::Free);
   const PowertrainDynamics& gear = problem.targetModel();
@@ -108,7 +106,8 @@ TEST_F(QuasiSteadyEndTest, AFreeEngineEndHoldsAtAnyEngineSpeedWithTheTwistOfItsC
   end->calc(*end_data, x_shift, Eigen::VectorXd(0));
   EXPECT_LT(end_data->values.cwiseAbs().maxCoeff(), 1e-9 * x.cwiseAbs().maxCoeff()) << end_data->values.transpose();
   const ShiftProblem down(*powertrain, shift("5", "4"), 15.0, 0.0, 0.0);
-  EXPECT_EQ(down.engineEnd(), EngineEnd::AtPoint) << "a power-off downshift's engine can be fuelled up to its point";
+  EXPECT_EQ(down.engineEnd(), EngineEnd::Free) << "a power-off downshift is unfuelled too: the engine is drawn up after it";
+  EXPECT_EQ(down.ocp(ShiftObjective::MinTime).u_upper[0], down.demandedFuel()) << "no throttle blip";
   // The rule is the type's: a little fuel that does not cover the engine's friction is power-off
   // too (free, the fuel held at the demand), enough to drive it is power-on (the engine row).
   const ShiftProblem trickle(*powertrain, shift("1", "2"), 6.0, 0.0, 0.01), driven(*powertrain, shift("1", "2"), 6.0, 0.0, 0.1);

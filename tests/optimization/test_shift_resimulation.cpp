@@ -259,15 +259,19 @@ Continuation expectEngineSettlesAndTheDrivelineMovesRigidly(const Powertrain& pt
                                                             const Eigen::VectorXd& x_end) {
   const Eigen::VectorXd x0 = problem.targetState(x_end);
   const Continuation c = continueInTargetGear(pt, problem, x0);
-  EXPECT_GT(c.excess_start, 0.0) << "the engine ends above its quasi-steady speed (fuel cut, the turbine came down from above)";
-  EXPECT_LT(std::abs(c.excess_end), 0.05 * c.excess_start) << "and settles to it within 2 s";
+  if (problem.shift().upshift()) {
+    EXPECT_GT(c.excess_start, 0.0) << "the engine ends above its quasi-steady speed (fuel cut, the turbine came down from above)";
+  } else {
+    EXPECT_LT(c.excess_start, 0.0) << "the engine ends below its quasi-steady speed (unfuelled, the turbine was pulled up ahead of it)";
+  }
+  EXPECT_LT(std::abs(c.excess_end), 0.05 * std::abs(c.excess_start)) << "and settles to it within 2 s";
   EXPECT_GT(c.twist_order_ratio, 7.0) << "the twist moves as h^3 after the shift";
   EXPECT_LT(c.twist_order_ratio, 9.0) << "the twist moves as h^3 after the shift";
   Eigen::VectorXd twisted = x0;
   twisted[problem.targetModel().state().torsion()] *= 1.02;
   const double off = continueInTargetGear(pt, problem, twisted).twist_order_ratio;
   EXPECT_LT(off, 4.5) << "a twist 2 % off moves as h^2 (the check can see it)";
-  std::printf("%s: the engine ends %.3g rad/s above its quasi-steady speed, %.3g off it 2 s later; twist order ratio "
+  std::printf("%s: the engine ends %.3g rad/s off (above: +) its quasi-steady speed, %.3g off it 2 s later; twist order ratio "
               "%.3f (2 %% off: %.3f)\n",
               problem.label().c_str(), c.excess_start, c.excess_end, c.twist_order_ratio, off);
   return c;
@@ -327,8 +331,8 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   double w_e_settled = x_end[StateLayout::engineSpeed()];
   if (c.pedal && problem.engineEnd() == EngineEnd::Free) {
     w_e_settled -= expectEngineSettlesAndTheDrivelineMovesRigidly(pt, problem, x_end).excess_start;
-    EXPECT_EQ(g.U.row(0).minCoeff(), problem.demandedFuel()) << "a power-off upshift is made at the demanded fuel";
-    EXPECT_EQ(g.U.row(0).maxCoeff(), problem.demandedFuel()) << "a power-off upshift is made at the demanded fuel";
+    EXPECT_EQ(g.U.row(0).minCoeff(), problem.demandedFuel()) << "a power-off shift is made at the demanded fuel";
+    EXPECT_EQ(g.U.row(0).maxCoeff(), problem.demandedFuel()) << "a power-off shift is made at the demanded fuel";
   }
   const OutputLayout& y = m.outputs();
   if (!problem.shift().upshift() && c.type.rfind("power-on", 0) == 0) {
@@ -339,12 +343,14 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
         << "the engine's full-load torque limits how fast";
   }
   // Every upshift lowers the engine speed (a power-off one with the engine dragged down, and
-  // with a free engine on down to where it settles), every downshift raises it.
+  // with a free engine on down to where it settles), every downshift raises it (a power-off one
+  // with the engine drawn up through the converter, and on up to where it settles).
   if (problem.shift().upshift()) {
     EXPECT_LT(w_e1, w_e0) << "an upshift lowers the engine speed";
     EXPECT_LT(w_e_settled, w_e0 * 0.95) << "an upshift lowers the engine speed";
   } else {
-    EXPECT_GT(w_e1, w_e0 * 1.05) << "a downshift raises the engine speed";
+    EXPECT_GT(w_e1, w_e0) << "a downshift raises the engine speed";
+    EXPECT_GT(w_e_settled, w_e0 * 1.05) << "a downshift raises the engine speed";
   }
 }
 
@@ -361,6 +367,24 @@ TEST_F(ShiftResimulationTest, ADoubleSwapDownshiftWhoseFirstAttemptDivergesSolve
   EXPECT_EQ(s.attempts, 2);
   EXPECT_GT(s.duration, 0.1);
   EXPECT_LT(s.duration, 0.3);
+}
+
+TEST_F(ShiftResimulationTest, APowerOffDoubleSwapDownshiftSolvesAtItsFirstAttemptWithTheRegularisationCapped) {
+  // The hauler's 3-2 at 12.0875 km/h, pedal 0 (B3 B5 -> K3 B4, the engine free): with Ipopt's
+  // Hessian regularisation uncapped, its first attempt ran 104 iterations in 1.7 s and then one
+  // of 166 s at a regularisation of 1e11, MUMPS's workspace reallocated four times, and the
+  // shift failed on its budget. Capped at 1e10 (ShiftSolveOptions), the attempt goes through
+  // Ipopt's restoration phase instead and converges.
+  const ShiftProblem problem(*powertrain, shift("3", "2"), 12.0875, 0.0, 0.0);
+  ASSERT_EQ(problem.typeName(), "power-off downshift");
+  ShiftSolveOptions options;
+  options.time_budget = 120.0;
+  const ShiftSolution s = ShiftOptimizer(problem, options).minTime();
+  ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
+  EXPECT_EQ(s.attempts, 1);
+  EXPECT_GT(s.duration, 0.1);
+  EXPECT_LT(s.duration, 0.5);
+  EXPECT_TRUE(s.replay_message.empty()) << s.replay_message;
 }
 
 TEST_F(ShiftResimulationTest, AFullLoadDownshiftsTimeScaleSeesTheConverterUnloadedAndItsFirstAttemptSolves) {

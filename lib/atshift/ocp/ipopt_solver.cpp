@@ -193,10 +193,10 @@ void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Index n, const 
 }
 
 bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number obj_value, Number inf_pr, Number inf_du,
-                                         Number, Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
-                                         Ipopt::IpoptCalculatedQuantities*) {
+                                         Number, Number, Number regularization_size, Number, Number, Index,
+                                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
   result_.iterations = iter;
-  if (options_.on_iteration) options_.on_iteration(IterationReport{iter, obj_value, inf_pr, inf_du});
+  if (options_.on_iteration) options_.on_iteration(IterationReport{iter, obj_value, inf_pr, inf_du, regularization_size});
   if (options_.stop_requested && options_.stop_requested()) {
     stopped_ = true;
     return false;
@@ -242,6 +242,7 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   app->Options()->SetStringValue("hessian_approximation", "exact");
   app->Options()->SetIntegerValue("mumps_pivot_order", options.mumps_ordering);
   app->Options()->SetNumericValue("mumps_pivtol", options.mumps_pivot_tolerance);
+  app->Options()->SetNumericValue("max_hessian_perturbation", options.max_hessian_perturbation);
   if (options.warm_start && warm) {
     app->Options()->SetStringValue("warm_start_init_point", "yes");
     app->Options()->SetNumericValue("warm_start_bound_push", 1e-9);

@@ -17,6 +17,7 @@ namespace atshift::ocp {
 struct IterationReport {
   int iteration = 0;
   double objective = 0.0, primal_infeasibility = 0.0, dual_infeasibility = 0.0;
+  double regularization = 0.0;  ///< the Hessian regularisation δ of the iteration's step (0: none)
 };
 
 struct IpoptOptions {
@@ -44,6 +45,11 @@ struct IpoptOptions {
   /// MUMPS's threshold for numerical pivoting (Ipopt's mumps_pivtol; its default 1e-6, and it
   /// raises it towards mumps_pivtolmax when a solve looks inaccurate). 0 turns the pivoting off.
   double mumps_pivot_tolerance = 1e-6;
+  /// The largest Hessian regularisation Ipopt may add to correct the inertia of its KKT system
+  /// (its max_hessian_perturbation, default 1e20). Past it, Ipopt's step computation fails and it
+  /// enters its restoration phase instead of taking a step from a system regularised that far,
+  /// whose factorisation, with delayed pivots, can fill MUMPS's workspace again and again.
+  double max_hessian_perturbation = 1e20;
   bool warm_start = false;      ///< start from `warm` primal and duals
   /// An Ipopt options file read after the settings above (and so overriding them), or empty for
   /// none. Ipopt by itself reads `ipopt.opt` from the working directory whenever one is there:

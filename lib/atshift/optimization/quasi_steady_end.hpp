@@ -22,7 +22,8 @@
 // C2 table, exact to second order); ShiftProblem checks the branch at the solution's end.
 //
 // EngineEnd::Free drops the engine row (nx − 2 conditions, the engine speed free at t_f): the end
-// of a power-off upshift (docs/model.md §14), made at the demanded fuel. The fuel cannot take
+// of a power-off shift, up or down (docs/model.md §14), made at the demanded fuel. In an upshift
+// the fuel cannot take
 // away more than the demand, so nothing but the converter brings the engine down onto its
 // quasi-steady speed; while the turbine comes down to its target monotonically, the engine's
 // excess e = w_e − w_e*(w_t) obeys de/dt = −k·e − (dw_e*/dw_t)·dw_t/dt with both terms keeping
@@ -30,7 +31,10 @@
 // turbine below its target and back: a contorted optimum). The shift then ends when the gearbox
 // is in the target gear and the driveline moves rigidly (the turbine row, with the converter
 // torque of the engine speed the shift ends at); the engine settles through the converter
-// afterwards, which the gearbox does not control.
+// afterwards, which the gearbox does not control. In a power-off downshift the engine lags below
+// its point (the turbine is pulled up ahead of it) and the converter draws it up after the shift:
+// without fuel (the overrun cut-off a driver off the pedal gets), a point approached from below
+// is reached only as t → ∞ too.
 
 #include <Eigen/Core>
 #include <memory>

@@ -64,12 +64,18 @@ struct ShiftSolveOptions {
   /// the downshifts that failed in the robustness sweep spent their whole budget in one attempt
   /// whose dual infeasibility climbed to 1e13 at 0.7 s an iteration (docs/model.md §16); an
   /// attempt abandoned leaves the budget to the next one of min T's ladder and to the diagnosis.
+  /// The Hessian regularisation is capped (IpoptOptions::max_hessian_perturbation): past 1e10 the
+  /// attempt goes to Ipopt's restoration phase. Uncapped, one iteration of the hauler's power-off
+  /// 3-2 at 12.1 km/h took 166 s, its regularisation at 1e11 and MUMPS's workspace reallocated four
+  /// times; capped, its first attempt converges in 185 iterations (docs/model.md §16).
   ocp::IpoptOptions ipopt = [] {
     ocp::IpoptOptions o;
     o.diverging_dual_infeasibility = kDivergingDualInfeasibility;
+    o.max_hessian_perturbation = kMaxHessianPerturbation;
     return o;
   }();
   static constexpr double kDivergingDualInfeasibility = 1e10;
+  static constexpr double kMaxHessianPerturbation = 1e10;
   /// Try the paper's zero-jerk problem (a = 0 at the interior nodes) for the front's end before
   /// the bisection. Off by default: it is degenerate (N − 1 rows on one output), with the
   /// state-only rows at every RK4 stage point its KKT factorisations take seconds (a time

@@ -65,10 +65,10 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, dou
     start_ = quasiSteadyOperatingPoint(powertrain, shift.from, speed_kmh, demanded_fuel_, grade_percent);
     end_ = quasiSteadyOperatingPoint(powertrain, shift.to, speed_kmh, demanded_fuel_, grade_percent);
     end_fuel_ = end_.full_load ? EndFuel::FullLoad : EndFuel::Demand;
-    // A power-off upshift (the engine delivers no torque at the start, typeName()) is made at
-    // the demanded fuel and ends with the gearbox in the target gear, the engine settling through
-    // the converter after it (quasi_steady_end.hpp, docs/model.md §14).
-    if (shift.upshift() && !powerOn()) engine_end_ = EngineEnd::Free;
+    // A power-off shift, up or down (the engine delivers no torque at the start, typeName()), is
+    // made at the demanded fuel and ends with the gearbox in the target gear, the engine settling
+    // through the converter after it (quasi_steady_end.hpp, docs/model.md §14).
+    if (!powerOn()) engine_end_ = EngineEnd::Free;
   } else {
     start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);
     end_ = steadyOperatingPoint(powertrain, shift.to, speed_kmh, grade_percent);
@@ -186,7 +186,7 @@ double ShiftProblem::estimateTimeScale() {
   // period 25 ms).
   if (engine_end_ == EngineEnd::Free) scale = std::max(scale, 0.5 * M_PI / fastest_mode_);
   sync_scale_ = scale;
-  // (Not when the end leaves the engine free: a power-off upshift's engine settles after it.)
+  // (Not when the end leaves the engine free: a power-off shift's engine settles after it.)
   const double dw_e = x_final_[StateLayout::engineSpeed()] - x_initial_[StateLayout::engineSpeed()];
   u[0] = dw_e < 0.0 ? 0.0 : model_->powertrain().engine.fuelMax();
   m.calc(data, x_initial_, u, TableBounds::Extend);
@@ -237,7 +237,7 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   p.x_final = end_.state;
   const bool runs_on = pedal_ && engine_end_ == EngineEnd::Free;
   if (runs_on) {
-    // A power-off upshift: at the demanded fuel the target gear settles only as t → ∞
+    // A power-off shift: at the demanded fuel the target gear settles only as t → ∞
     // (quasi_steady_end.hpp), so the settle phase has no end condition and a fixed horizon: it
     // shows the engine coming down and what the driveline does meanwhile.
     p.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -455,7 +455,7 @@ ocp::GridTrajectory ShiftProblem::linearGuess(int intervals, double t_final) con
   for (int k = 0; k <= intervals; ++k) {
     const double a = static_cast<double>(k) / intervals;
     g.X.col(k) = (1.0 - a) * x_initial_ + a * x_final_;
-    // A free engine (a power-off upshift) lags far behind its quasi-steady speed in a short
+    // A free engine (a power-off shift) lags far behind its quasi-steady speed in a short
     // shift: the guess keeps it where it starts.
     if (engine_end_ == EngineEnd::Free) g.X(StateLayout::engineSpeed(), k) = x_initial_[StateLayout::engineSpeed()];
   }

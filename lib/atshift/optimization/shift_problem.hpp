@@ -15,8 +15,8 @@
 //   x(0)    the quasi-steady point of the gear shifted from at the scenario speed
 //   x(t_f)  a quasi-steady point of the target gear at whatever speed the vehicle has then:
 //           final conditions on x(t_f) (quasi_steady_end.hpp), the end speed free; in a
-//           power-off upshift (no fuel demanded) without the engine's row, the engine settling
-//           through the converter after the shift (engineEnd())
+//           power-off shift, up or down (no fuel demanded), without the engine's row, the
+//           engine settling through the converter after the shift (engineEnd())
 //   ends    nothing on the first and last interval's controls: the end states are steady
 //           under their holding controls, applied before t = 0 and after t_f, and the controls
 //           may jump at both ends (docs/model.md §14; stationarity rows there would idle the two end
@@ -106,7 +106,7 @@ class ShiftProblem {
   /// Which branch of the end fuel min(demand, full load) the final conditions use (pedal only).
   EndFuel endFuelBranch() const { return end_fuel_; }
   /// Whether the end puts the engine on its quasi-steady speed (AtPoint) or leaves it free
-  /// (Free: a power-off upshift, the engine settles through the converter after the shift;
+  /// (Free: a power-off shift, the engine settles through the converter after the shift;
   /// quasi_steady_end.hpp). AtPoint with road load, where the whole state is the steady point.
   EngineEnd engineEnd() const { return engine_end_; }
   /// Why the end state x does not hold under the branch chosen ("" when it does): the demand

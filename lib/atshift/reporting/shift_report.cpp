@@ -88,8 +88,9 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   const int wheel = problem.targetModel().state().wheelSpeed();
   if (end) json.key("end_speed_kmh").value(problem.powertrain().vehicle.speedKmhFromWheelSpeed((*end)[wheel]));
   if (problem.pedal()) {
-    // The engine at the end: on its quasi-steady speed, or free (a power-off upshift: it comes
-    // down through the converter after the shift), then how far above that speed it ends.
+    // The engine at the end: on its quasi-steady speed, or free (a power-off shift: it settles
+    // through the converter after the shift), then how far above that speed it ends (below it,
+    // negative, after a downshift).
     const bool free_engine = problem.engineEnd() == EngineEnd::Free;
     json.key("engine_end").value(free_engine ? "free" : "quasi-steady");
     if (free_engine && end) {
