@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "atshift/ocp/ipopt_solver.hpp"
@@ -53,8 +54,9 @@ TEST(IpoptRegularization, AboveTheCapIpoptTakesNoRegularisedStep) {
   ASSERT_EQ(free_run.status, SolveStatus::Optimal) << free_run.solver_message;
   EXPECT_NEAR(std::abs(free_run.primal[0]), std::sqrt(0.5), 1e-7);
   EXPECT_GT(largest, 1.88) << "the first step needs the regularisation";
-  // Capped below what the step needs: no step is taken with a regularisation above the cap, and
-  // without a restoration phase to go to (no constraints) the solve ends without an optimum.
+  // Capped below what the step needs: no step is taken with a regularisation above the cap; Ipopt
+  // goes to its restoration phase, which at a point without constraints to restore fails at
+  // once, and the solve ends without an optimum.
   largest = 0.0;
   options.max_hessian_perturbation = 1.0;
   const SolverResult capped = solveWithIpopt(nlp, Eigen::VectorXd::Constant(1, 0.1), options);

@@ -117,6 +117,10 @@ TEST_F(QuasiSteadyEndTest, AFreeEngineEndHoldsAtAnyEngineSpeedWithTheTwistOfItsC
   EXPECT_EQ(held.u_lower[0], trickle.demandedFuel());
   EXPECT_EQ(held.u_upper[0], trickle.demandedFuel());
   EXPECT_GT(trickle.demandedFuel(), 0.0);
+  const ShiftProblem trickle_down(*powertrain, shift("2", "1"), 6.0, 0.0, 0.01);
+  EXPECT_EQ(trickle_down.typeName(), "power-off downshift");
+  EXPECT_EQ(trickle_down.engineEnd(), EngineEnd::Free);
+  EXPECT_EQ(trickle_down.ocp(ShiftObjective::MinTime).u_upper[0], trickle_down.demandedFuel());
   EXPECT_EQ(driven.typeName(), "power-on upshift");
   EXPECT_EQ(driven.engineEnd(), EngineEnd::AtPoint);
   EXPECT_EQ(driven.ocp(ShiftObjective::MinTime).u_lower[0], 0.0) << "a power-on shift may cut the fuel";

@@ -194,7 +194,8 @@ TEST_F(ShiftResimulationTest, ReSimulationReproducesTheOptimalStatesAtEveryNode)
 // and closes the energy account; a pedal shift ends at the target gear's quasi-steady point at
 // its own end speed (found by the independent bisection of quasi_steady_point.cpp); and the
 // physics of each type holds: a power-on downshift raises the engine speed and uses the full-load
-// torque, a power-off upshift lowers the engine speed with no fuel.
+// torque, a power-off upshift lowers the engine speed and a power-off downshift raises it, at the
+// demanded fuel.
 struct TypeCase {
   std::string from, to;
   double speed_kmh;
@@ -208,8 +209,9 @@ const Powertrain& passengerCar() {
   return car;
 }
 
-// A power-off upshift ends with the engine free (quasi_steady_end.hpp): above its quasi-steady
-// speed, from which, in the target gear under no fuel, it comes down on its own. Integrated on
+// A power-off shift ends with the engine free (quasi_steady_end.hpp): after an upshift above its
+// quasi-steady speed, after a (single-swap) downshift below it, from where, in the target gear at
+// the demanded fuel, it settles on its own. Integrated on
 // from x(t_f) by the independent Dormand–Prince: the engine's excess over the quasi-steady speed
 // of the vehicle's speed dies out within 2 s; and the driveline leaves the shift moving
 // rigidly: the twist rate and the twist's acceleration are zero at t_f (the final conditions'
@@ -385,6 +387,12 @@ TEST_F(ShiftResimulationTest, APowerOffDoubleSwapDownshiftSolvesAtItsFirstAttemp
   EXPECT_GT(s.duration, 0.1);
   EXPECT_LT(s.duration, 0.5);
   EXPECT_TRUE(s.replay_message.empty()) << s.replay_message;
+  // A double swap: the excess may end of either sign (docs/model.md §14); it settles either way.
+  const Continuation c = continueInTargetGear(*powertrain, problem, problem.targetState(s.grid.X.col(s.grid.X.cols() - 1)));
+  EXPECT_GT(std::abs(c.excess_start), 1.0);
+  EXPECT_LT(std::abs(c.excess_end), 0.05 * std::abs(c.excess_start)) << "the engine settles within 2 s";
+  std::printf("3-2 at 12.0875 km/h, pedal 0: the engine ends %.3g rad/s off its quasi-steady speed, %.3g 2 s later\n",
+              c.excess_start, c.excess_end);
 }
 
 TEST_F(ShiftResimulationTest, AFullLoadDownshiftsTimeScaleSeesTheConverterUnloadedAndItsFirstAttemptSolves) {

@@ -31,10 +31,10 @@
 // turbine below its target and back: a contorted optimum). The shift then ends when the gearbox
 // is in the target gear and the driveline moves rigidly (the turbine row, with the converter
 // torque of the engine speed the shift ends at); the engine settles through the converter
-// afterwards, which the gearbox does not control. In a power-off downshift the engine lags below
-// its point (the turbine is pulled up ahead of it) and the converter draws it up after the shift:
-// without fuel (the overrun cut-off a driver off the pedal gets), a point approached from below
-// is reached only as t → ∞ too.
+// afterwards, which the gearbox does not control. In a power-off downshift whose turbine is pulled
+// up monotonically (a single swap) the engine lags below its point and the converter draws it up
+// after the shift: at the demanded fuel (none at pedal 0, the overrun cut-off), a point approached
+// from below is reached only as t → ∞ too.
 
 #include <Eigen/Core>
 #include <memory>

@@ -181,7 +181,7 @@ double ShiftProblem::estimateTimeScale() {
   // With the engine free, at least a quarter of the period of the fastest mode (the drive
   // shaft's, typically): the start's rate sees only the turbine's inertia against the on-coming
   // capacity (1.4 ms for the hauler's 1-2 at 6 km/h, pedal 0, whose optimum takes 82 ms: the
-  // converter drives the slowing turbine), and the end asks the driveline to move rigidly, which
+  // converter acts on the turbine too, in an upshift driving the slowing turbine), and the end asks the driveline to move rigidly, which
   // takes it of that order once the slips close (the car's 1-2 at 20 km/h: 55 ms, its shaft's
   // period 25 ms).
   if (engine_end_ == EngineEnd::Free) scale = std::max(scale, 0.5 * M_PI / fastest_mode_);
@@ -239,7 +239,7 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   if (runs_on) {
     // A power-off shift: at the demanded fuel the target gear settles only as t → ∞
     // (quasi_steady_end.hpp), so the settle phase has no end condition and a fixed horizon: it
-    // shows the engine coming down and what the driveline does meanwhile.
+    // shows the engine settling and what the driveline does meanwhile.
     p.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
   } else if (pedal_) {
     // The target gear settles to a quasi-steady point at a free speed: the conditions of
@@ -360,7 +360,7 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
   p.u_upper = Eigen::VectorXd::Zero(m.nu());
   p.u_upper[0] = pt.engine.fuelMax();
   // With the engine free at the end nothing would ask the fuel back to the demand: a power-off
-  // upshift is made at the demanded fuel (without this, --end sync at pedal 0 fuelled the engine
+  // shift is made at the demanded fuel (without this, --end sync at pedal 0 fuelled the engine
   // to 283 of 300 mg to push the coasting vehicle).
   if (engine_end_ == EngineEnd::Free) p.u_lower[0] = p.u_upper[0] = demanded_fuel_;
   std::vector<double> capacity(s);

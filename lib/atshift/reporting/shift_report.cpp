@@ -111,7 +111,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("end").value(toString(options.end));
   if (options.end == ShiftEnd::Sync) json.key("settle_duration_s").value(s.settle_grid.t_final);
   json.key("sync_time_s").value(s.sync_time).key("settling_time_s");
-  // A free engine has not settled when the shift ends: it comes down through the converter after it.
+  // A free engine has not settled when the shift ends: it settles through the converter after it.
   if (problem.pedal() && problem.engineEnd() == EngineEnd::Free) json.null();
   else json.value(s.settling_time);
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
