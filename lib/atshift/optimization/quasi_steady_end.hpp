@@ -23,8 +23,8 @@
 //
 // EngineEnd::Free drops the engine row (nx − 2 conditions, the engine speed free at t_f): the end
 // of a power-off shift, up or down (docs/model.md §14), made at the demanded fuel. In an upshift
-// the fuel cannot take
-// away more than the demand, so nothing but the converter brings the engine down onto its
+// the fuel cannot take away more than the demand, so nothing but the converter brings the engine
+// down onto its
 // quasi-steady speed; while the turbine comes down to its target monotonically, the engine's
 // excess e = w_e − w_e*(w_t) obeys de/dt = −k·e − (dw_e*/dw_t)·dw_t/dt with both terms keeping
 // e > 0, and the point is reached only as t → ∞ (a double swap can reach it by pulling the

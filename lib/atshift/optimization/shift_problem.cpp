@@ -181,9 +181,9 @@ double ShiftProblem::estimateTimeScale() {
   // With the engine free, at least a quarter of the period of the fastest mode (the drive
   // shaft's, typically): the start's rate sees only the turbine's inertia against the on-coming
   // capacity (1.4 ms for the hauler's 1-2 at 6 km/h, pedal 0, whose optimum takes 82 ms: the
-  // converter acts on the turbine too, in an upshift driving the slowing turbine), and the end asks the driveline to move rigidly, which
-  // takes it of that order once the slips close (the car's 1-2 at 20 km/h: 55 ms, its shaft's
-  // period 25 ms).
+  // converter acts on the turbine too, in an upshift driving the slowing turbine), and the end
+  // asks the driveline to move rigidly, which takes it of that order once the slips close (the
+  // car's 1-2 at 20 km/h: 55 ms, its shaft's period 25 ms).
   if (engine_end_ == EngineEnd::Free) scale = std::max(scale, 0.5 * M_PI / fastest_mode_);
   sync_scale_ = scale;
   // (Not when the end leaves the engine free: a power-off shift's engine settles after it.)

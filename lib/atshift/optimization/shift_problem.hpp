@@ -15,8 +15,8 @@
 //   x(0)    the quasi-steady point of the gear shifted from at the scenario speed
 //   x(t_f)  a quasi-steady point of the target gear at whatever speed the vehicle has then:
 //           final conditions on x(t_f) (quasi_steady_end.hpp), the end speed free; in a
-//           power-off shift, up or down (no fuel demanded), without the engine's row, the
-//           engine settling through the converter after the shift (engineEnd())
+//           power-off shift, up or down (a demand below the engine's friction), without the
+//           engine's row, the engine settling through the converter after the shift (engineEnd())
 //   ends    nothing on the first and last interval's controls: the end states are steady
 //           under their holding controls, applied before t = 0 and after t_f, and the controls
 //           may jump at both ends (docs/model.md §14; stationarity rows there would idle the two end

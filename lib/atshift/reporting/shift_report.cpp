@@ -90,7 +90,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   if (problem.pedal()) {
     // The engine at the end: on its quasi-steady speed, or free (a power-off shift: it settles
     // through the converter after the shift), then how far above that speed it ends (below it,
-    // negative, after a downshift).
+    // negative, after a single-swap downshift).
     const bool free_engine = problem.engineEnd() == EngineEnd::Free;
     json.key("engine_end").value(free_engine ? "free" : "quasi-steady");
     if (free_engine && end) {
