@@ -138,6 +138,26 @@ TEST(MultipleShootingOcp, SpeedLimitedMinimumTimeMatchesClosedFormWithTheLimitOn
   EXPECT_EQ(rows[1] - rows[0], 40 * (4 * 2 - 1) - (40 - 1));
 }
 
+TEST(MultipleShootingOcp, StateOnlyConstraintsAreThinnedToEveryStrideThStagePointFromEightSubsteps) {
+  // The speed-limited problem above at N = 8 (the switches at 1 s and 3 s fall on nodes): the
+  // optimum is the same at M = 12, where the limit is imposed at every third stage point, and
+  // the rows per interval are floor((4M − 1)/s) with s = max(1, floor(M/4)): every stage point
+  // up to M = 7, then 15 to 18 whatever M.
+  OcpProblem p = doubleIntegratorProblem(0.0, 3.0, 1.0);
+  p.time_weight = 1.0;
+  p.t_final_lower = 0.1;
+  p.t_final_upper = 20.0;
+  p.path_constraints = {{0, -kInfinity, 1.0, true}};
+  const int N = 8;
+  const int base = MultipleShooting(p, {N, 1}).numConstraints() - N * 3;  // M = 1: 3 inner points
+  for (const auto& [M, points] : std::vector<std::pair<int, int>>{{4, 15}, {7, 27}, {8, 15}, {11, 21}, {64, 15}, {71, 16}})
+    EXPECT_EQ(MultipleShooting(p, {N, M}).numConstraints(), base + N * points) << "M = " << M;
+  MultipleShooting nlp(p, {N, 12});
+  const SolverResult r = solveWithIpopt(nlp, nlp.pack(straightGuess(N, 3.0, 5.0)), IpoptOptions{});
+  ASSERT_EQ(r.status, SolveStatus::Optimal) << r.solver_message;
+  EXPECT_NEAR(nlp.unpack(r.primal).t_final, 4.0, 1e-6);
+}
+
 TEST(MultipleShootingOcp, StateOnlyConstraintOnAControlDependentOutputIsRejected) {
   OcpProblem p = doubleIntegratorProblem(0.0, 1.0, 1.0);
   p.path_constraints = {{3, -1.0, 1.0, true}};  // h_3 = v²·a depends on a
@@ -212,7 +232,7 @@ TEST(MultipleShootingOcp, MinimumTimeToAFinalConditionMatchesClosedForm) {
   EXPECT_NEAR(t.X(1, N), std::sqrt(2.0 / 3.0), 1e-6);
 }
 
-class NlpDerivatives : public ::testing::Test {
+class NlpDerivatives : public ::testing::TestWithParam<int> {
  protected:
   void SetUp() override {
     OcpProblem p = doubleIntegratorProblem(0.3, 1.0, 3.0);
@@ -225,7 +245,7 @@ class NlpDerivatives : public ::testing::Test {
     p.final_conditions = std::make_shared<EndConditions>();
     p.final_lower = Eigen::Vector2d(0.5, -1.0);
     p.final_upper = Eigen::Vector2d(0.5, 1.0);
-    nlp = std::make_unique<MultipleShooting>(p, MultipleShootingOptions{6, 3});
+    nlp = std::make_unique<MultipleShooting>(p, MultipleShootingOptions{6, GetParam()});
     std::mt19937 generator(3);
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
     w = Eigen::VectorXd(nlp->numVariables());
@@ -238,17 +258,21 @@ class NlpDerivatives : public ::testing::Test {
   Eigen::VectorXd w, lambda;
 };
 
-TEST_F(NlpDerivatives, GradientAndJacobianMatchCentralDifferences) {
+TEST_P(NlpDerivatives, GradientAndJacobianMatchCentralDifferences) {
   testing::DifferenceChecker checker("objective gradient and constraint Jacobian");
   testing::checkGradientAndJacobian(checker, *nlp, w, testing::gridScales(*nlp, nlp->unpack(w)));
   EXPECT_TRUE(checker.notVacuous());
 }
 
-TEST_F(NlpDerivatives, HessianOfLagrangianMatchesDifferencesOfItsGradient) {
+TEST_P(NlpDerivatives, HessianOfLagrangianMatchesDifferencesOfItsGradient) {
   testing::DifferenceChecker checker("Hessian of the Lagrangian");
   testing::checkHessian(checker, *nlp, w, 0.8, lambda, testing::gridScales(*nlp, nlp->unpack(w)));
   EXPECT_TRUE(checker.notVacuous());
 }
+
+// M = 3: the state-only rows at every stage point; M = 9: at every second one (pointStride()),
+// where an inner point's adjoint seed lands on a stage between steps and on a step point.
+INSTANTIATE_TEST_SUITE_P(Substeps, NlpDerivatives, ::testing::Values(3, 9));
 
 }  // namespace
 }  // namespace atshift::ocp

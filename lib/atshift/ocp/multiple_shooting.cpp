@@ -298,10 +298,10 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
         }
         evaluateAugmented(r.X, u, r);
         // The first stage point is the start node (x_k, u_k): its values are r.h, and its whole
-        // Jacobian is kept for the node constraints. Every other stage point is an inner point,
-        // where the state-only constraints are imposed.
+        // Jacobian is kept for the node constraints. The inner points (every pointStride()-th
+        // stage point after it) are where the state-only constraints are imposed.
         if (s == 0 && i == 0) start_jacobians_[k] = stage_data_->jacobian;
-        if (s > 0 || i > 0)
+        if (innerPointIndex(s * 4 + i) >= 0)
           for (int c = 0; c < nc_; ++c)
             r.Jc.row(c) = stage_data_->jacobian.row(problem_.path_constraints[stage_path_[c]].index).head(nx_);
         r.SK.noalias() = r.J.leftCols(nx_).lazyProduct(r.SX);  // tiny: no blocked GEMM
@@ -448,12 +448,12 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       for (const SquaredOutput& sq : problem_.integrand) weights_[sq.index] += 2.0 * wq * sq.weight * r.h[sq.index];
       // The first stage point is the start node (x_k, u_k), where dZ = [I 0]: its constraints'
       // Hessian joins this stage's and lands in the (x_k, u_k) block, saving a model Hessian.
-      // Every other stage point X_i(z) is an inner point, where the state-only constraints
+      // At an inner point X_i(z) (innerPointIndex) the state-only constraints
       // c(X_i(z)) are imposed: their second derivatives join this stage's Hessian (the term
       // dX_i'·∇²c·dX_i, through dZ below) and their gradient seeds the stage's adjoint Xbar_i
       // (the term Σ ∇c_j·∇²X_i,j, through the reverse sweep over the earlier stages).
       if (s == 0 && i == 0) weights_ += start_weights_;
-      const int q = s * 4 + i - 1;  // inner point index (the start node, q = -1, is not one)
+      const int q = innerPointIndex(s * 4 + i);  // -1: not an inner point (the start node is not one)
       if (q >= 0)
         for (int c = 0; c < nc_; ++c) weights_[problem_.path_constraints[stage_path_[c]].index] += stage_weights_[q * nc_ + c];
       // calcDiff first: the integrand's outer products need the Jacobian at this stage point.

@@ -26,12 +26,19 @@
 //         is active the two equal rows make the constraint Jacobian rank deficient and the
 //         multipliers non-unique, which Ipopt pays for in regularisation and iterations)
 //     interior node constraints at (x_k, u_k), k >= 1
-//     state-only path constraints at every RK4 stage point of the interval but its start node
-//         (4M − 1 points: the step points Y_1..Y_{M-1} and the stages between them, where the
-//         integrator evaluates the model): a slip direction or a speed ratio imposed at the
-//         nodes only can be violated in between (docs/model.md §16). At the step points alone a slip
-//         still crossed zero inside a step (2-3 min T: 9.7e-3 of an element's dissipation in a
-//         replay); with the stage points too, 1e-5.
+//     state-only path constraints at the RK4 stage points of the interval but its start node
+//         (the step points Y_1..Y_{M-1} and the stages between them, where the integrator
+//         evaluates the model): a slip direction or a speed ratio imposed at the nodes only can
+//         be violated in between (docs/model.md §16). At the step points alone a slip still
+//         crossed zero inside a step (2-3 min T at M = 4: 9.7e-3 of an element's dissipation in
+//         a replay); with the stage points too, 1e-5. Up to M = 7 at every one of the 4M − 1;
+//         from M = 8 at every s-th, s = floor(M/4) (pointStride()): 15 to 18 points, spread
+//         over the interval as M = 4's are. Why not all: the points resolve the trajectory
+//         between the controls' switches, which M = 4's already do, while a larger M resolves a
+//         stiff mode for the integration; and the rows of one interval all depend on the same
+//         z_k, so MUMPS amalgamates them into one dense front of their number. At M = 64 (the
+//         car's 1-4 at road load, 1.7 s) 4M − 1 points made 65 205 rows and 1.5 s of MUMPS
+//         per iteration.
 // and after the intervals, the final conditions e(x_N) of the problem (if any).
 // Objective: c_T·t_0 + Σ_k q_k(end).
 //
@@ -52,6 +59,7 @@
 // calcDiff before it only where it needs the Jacobian itself (the integrand's outer products).
 // Forward sweeps are cached by w: f, ∇f, g and the Jacobian at one w cost one sweep.
 
+#include <algorithm>
 #include <Eigen/Core>
 #include <memory>
 #include <vector>
@@ -159,10 +167,17 @@ class MultipleShooting : public Nlp {
   int linkRows(int interval) const { return interval + 1 < N_ && problem_.freeFinalTime() ? 1 : 0; }
   int pathRow(int interval) const { return interval_row_[interval] + nx_ + linkRows(interval); }
   /// Points of an interval where the state-only constraints hold besides its start node: every
-  /// RK4 stage point but the first (the inner step points and the stages between them).
-  int innerPoints() const { return 4 * M_ - 1; }
+  /// pointStride()-th RK4 stage point after the first (the inner step points and the stages
+  /// between them; every one for M < 2·kSubstepsPerStride = 8).
+  int innerPoints() const { return (4 * M_ - 1) / pointStride(); }
+  int pointStride() const { return std::max(1, M_ / kSubstepsPerStride); }
+  static constexpr int kSubstepsPerStride = 4;
+  /// Whether stage j (0..4M−1, in the order of the steps) of an interval is an inner point, and which.
+  int innerPointIndex(int stage) const {
+    return stage > 0 && stage % pointStride() == 0 ? stage / pointStride() - 1 : -1;
+  }
   const StageRecord& innerPoint(int interval, int q) const {
-    return stages_[static_cast<std::size_t>(interval) * M_ * 4 + q + 1];
+    return stages_[static_cast<std::size_t>(interval) * M_ * 4 + static_cast<std::size_t>(q + 1) * pointStride()];
   }
   /// First row of interval k's state-only constraints at its inner points (innerPoints()·nc rows).
   int stageRow(int interval) const {
