@@ -78,7 +78,7 @@ struct ShiftSolveOptions {
   static constexpr double kMaxHessianPerturbation = 1e10;
   /// Try the paper's zero-jerk problem (a = 0 at the interior nodes) for the front's end before
   /// the bisection. Off by default: it is degenerate (N − 1 rows on one output), with the
-  /// state-only rows at every RK4 stage point its KKT factorisations take seconds (a time
+  /// state-only rows at the RK4 stage points its KKT factorisations take seconds (a time
   /// limit cannot interrupt one), it hit its limit on both reference shifts, and a = 0 at the
   /// nodes does not make the jerk between them zero.
   bool zero_jerk_end = false;
@@ -256,7 +256,7 @@ class ShiftOptimizer {
   static constexpr int kWideningFailures = 2;
   /// The solves the optimizer starts on its own (the homotopy, the growth of the front's end)
   /// stay at durations that need at most kAffordableSubsteps RK4 steps per interval: the
-  /// state-only rows grow with M (4M − 1 per interval), and a long shift at M = 300 costs more
+  /// integration and its sensitivities grow with M, and a long shift at M = 300 costs more
   /// than everything else together while it is only a start or a bracket.
   static constexpr int kAffordableSubsteps = 16;
   bool affordable(double duration) const;
