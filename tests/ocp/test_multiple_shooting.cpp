@@ -107,6 +107,16 @@ TEST(MultipleShootingOcp, MinimumTimeDoubleIntegratorIsBangBang) {
   for (int k = 0; k < N; ++k) EXPECT_NEAR(t.U(0, k), k < N / 2 ? u_max : -u_max, 1e-4) << "interval " << k;
 }
 
+/// From rest at 0 to rest at 3 in minimum time with |a| <= 1 and the speed limit v <= 1.
+OcpProblem speedLimitedProblem(bool state_only) {
+  OcpProblem p = doubleIntegratorProblem(0.0, 3.0, 1.0);
+  p.time_weight = 1.0;
+  p.t_final_lower = 0.1;
+  p.t_final_upper = 20.0;
+  p.path_constraints = {{0, -kInfinity, 1.0, state_only}};
+  return p;
+}
+
 TEST(MultipleShootingOcp, SpeedLimitedMinimumTimeMatchesClosedFormWithTheLimitOncePerNode) {
   // From rest at 0 to rest at d = 3 with |a| <= 1 and v <= 1: accelerate for 1 s, cruise for
   // 2 s, brake for 1 s; T = d/v_max + v_max/a_max = 4. The switches fall on nodes for N = 40,
@@ -117,11 +127,7 @@ TEST(MultipleShootingOcp, SpeedLimitedMinimumTimeMatchesClosedFormWithTheLimitOn
   double durations[2] = {0.0, 0.0};
   int rows[2] = {0, 0};
   for (const bool state_only : {false, true}) {
-    OcpProblem p = doubleIntegratorProblem(0.0, 3.0, 1.0);
-    p.time_weight = 1.0;
-    p.t_final_lower = 0.1;
-    p.t_final_upper = 20.0;
-    p.path_constraints = {{0, -kInfinity, 1.0, state_only}};
+    const OcpProblem p = speedLimitedProblem(state_only);
     const int N = 40;
     MultipleShooting nlp(p, {N, 2});
     const SolverResult r = solveWithIpopt(nlp, nlp.pack(straightGuess(N, 3.0, 5.0)), IpoptOptions{});
@@ -143,11 +149,7 @@ TEST(MultipleShootingOcp, StateOnlyConstraintsAreThinnedToEveryStrideThStagePoin
   // optimum is the same at M = 12, where the limit is imposed at every third stage point, and
   // the rows per interval are floor((4M − 1)/s) with s = max(1, floor(M/4)): every stage point
   // up to M = 7, then 15 to 18 whatever M.
-  OcpProblem p = doubleIntegratorProblem(0.0, 3.0, 1.0);
-  p.time_weight = 1.0;
-  p.t_final_lower = 0.1;
-  p.t_final_upper = 20.0;
-  p.path_constraints = {{0, -kInfinity, 1.0, true}};
+  const OcpProblem p = speedLimitedProblem(true);
   const int N = 8;
   const int base = MultipleShooting(p, {N, 1}).numConstraints() - N * 3;  // M = 1: 3 inner points
   for (const auto& [M, points] : std::vector<std::pair<int, int>>{{4, 15}, {7, 27}, {8, 15}, {11, 21}, {64, 15}, {71, 16}})
