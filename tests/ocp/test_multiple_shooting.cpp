@@ -148,7 +148,7 @@ TEST(MultipleShootingOcp, StateOnlyConstraintsAreThinnedToEveryStrideThStagePoin
   // The speed-limited problem above at N = 8 (the switches at 1 s and 3 s fall on nodes): the
   // optimum is the same at M = 12, where the limit is imposed at every third stage point, and
   // the rows per interval are floor((4M − 1)/s) with s = max(1, floor(M/4)): every stage point
-  // up to M = 7, then 15 to 18 whatever M.
+  // up to M = 7, then 15 to 21 whatever M.
   const OcpProblem p = speedLimitedProblem(true);
   const int N = 8;
   const int base = MultipleShooting(p, {N, 1}).numConstraints() - N * 3;  // M = 1: 3 inner points

@@ -32,13 +32,12 @@
 //         be violated in between (docs/model.md §16). At the step points alone a slip still
 //         crossed zero inside a step (2-3 min T at M = 4: 9.7e-3 of an element's dissipation in
 //         a replay); with the stage points too, 1e-5. Up to M = 7 at every one of the 4M − 1;
-//         from M = 8 at every s-th, s = floor(M/4) (pointStride()): 15 to 18 points, spread
+//         from M = 8 at every s-th, s = floor(M/4) (pointStride()): 15 to 21 points, spread
 //         over the interval as M = 4's are. Why not all: the points resolve the trajectory
 //         between the controls' switches, which M = 4's already do, while a larger M resolves a
 //         stiff mode for the integration; and the rows of one interval all depend on the same
-//         z_k, so MUMPS amalgamates them into one dense front of their number. At M = 64 (the
-//         car's 1-4 at road load, 1.7 s) 4M − 1 points made 65 205 rows and 1.5 s of MUMPS
-//         per iteration.
+//         z_k, so MUMPS amalgamates them into one dense front of their number (docs/model.md
+//         §16 has a long shift's cost either way).
 // and after the intervals, the final conditions e(x_N) of the problem (if any).
 // Objective: c_T·t_0 + Σ_k q_k(end).
 //

@@ -84,8 +84,9 @@ struct ShiftSolveOptions {
   bool zero_jerk_end = false;
   /// Solver seconds for one result, all its attempts together (min T's ladder, the homotopy, the
   /// diagnosis); 0: no budget. Each attempt gets what is left as Ipopt's CPU-time limit, and
-  /// is charged its wall time, so on a loaded machine a result gets fewer attempts. When it runs out, the attempts stop and the result has the status
-  /// MaximumTime with the reason (a sweep's or a map's cap on what one failing shift may cost).
+  /// is charged its wall time, so on a loaded machine a result gets fewer attempts. When it
+  /// runs out, the attempts stop and the result has the status MaximumTime with the reason (a
+  /// sweep's or a map's cap on what one failing shift may cost).
   double time_budget = 0.0;
   int zero_jerk_max_iterations = 300;
   /// The zero-jerk problem can be degenerate (docs/model.md §15): its attempt is capped in time too.
