@@ -130,7 +130,7 @@ struct Row {
   std::string shift, type, demand, objective, status, message;
   double speed = 0.0, duration = NAN, jerk = NAN, sync = NAN;
   /// The replayed controls' worst element: −∫min(0, −tau·slip) over its dissipated energy.
-  double negative_fraction = NAN, replay_error = NAN, solve_time = NAN;
+  double negative_fraction = NAN, replay_error = NAN, solve_time = NAN, cpu_time = NAN;
   int iterations = 0;  ///< over every solve the result took (ShiftSolution::total_iterations)
   bool finite = true;
 };
@@ -199,6 +199,7 @@ int run(const Options& o) {
           row.jerk = s.jerk_integral;
           row.iterations = s.total_iterations;
           row.solve_time = s.total_solve_time;
+          row.cpu_time = s.total_cpu_time;
           row.sync = s.sync_time;
           row.negative_fraction = s.worstNegativeDissipationFraction();
           row.replay_error = s.replay_state_error;
@@ -212,9 +213,9 @@ int run(const Options& o) {
         }
         if (interruptRequested())
           return reportInterrupted("during " + label + " at " + numberText(v) + " km/h; nothing written to " + o.out);
-        std::printf("%-5s %-5s %7.2f km/h %-9s %-18s T = %.5f s  sync %.5f s  A = %.4g  %d iterations %.2f s  motoring %.1e%s\n",
+        std::printf("%-5s %-5s %7.2f km/h %-9s %-18s T = %.5f s  sync %.5f s  A = %.4g  %d iterations %.2f s (CPU %.2f s)  motoring %.1e%s\n",
                     label.c_str(), demand.c_str(), v, objective.c_str(), row.status.c_str(), row.duration, row.sync,
-                    row.jerk, row.iterations, row.solve_time, row.negative_fraction, row.finite ? "" : "  NON-FINITE OUTPUT");
+                    row.jerk, row.iterations, row.solve_time, row.cpu_time, row.negative_fraction, row.finite ? "" : "  NON-FINITE OUTPUT");
         std::fflush(stdout);
         rows.push_back(row);
       }
@@ -246,13 +247,14 @@ int run(const Options& o) {
   }
   writeFileAtomically(o.out + "/sweep.csv", [&](std::ostream& out) {
     out << "shift,type,pedal,speed_kmh,objective,status,duration_s,jerk_integral,iterations,finite,sync_time_s,"
-           "negative_dissipation_fraction,replay_node_error,solve_time_s,message\n";
+           "negative_dissipation_fraction,replay_node_error,solve_time_s,cpu_time_s,message\n";
     for (const Row& r : rows)
       out << r.shift << ',' << r.type << ',' << r.demand << ',' << JsonWriter::number(r.speed) << ',' << r.objective << ','
           << r.status << ',' << JsonWriter::number(r.duration) << ',' << JsonWriter::number(r.jerk) << ',' << r.iterations
           << ',' << (r.finite ? "yes" : "no") << ',' << JsonWriter::number(r.sync) << ','
           << JsonWriter::number(r.negative_fraction) << ',' << JsonWriter::number(r.replay_error) << ','
-          << JsonWriter::number(r.solve_time) << ',' << JsonWriter::escape(r.message) << '\n';
+          << JsonWriter::number(r.solve_time) << ',' << JsonWriter::number(r.cpu_time) << ',' << JsonWriter::escape(r.message)
+          << '\n';
   });
   auto writeTally = [](JsonWriter& json, const Tally& t) {
     json.key("solved").value(t.solved).key("not_representable").value(t.not_representable)
@@ -307,8 +309,9 @@ void registerSweep(CLI::App& app, Action& action) {
   command->add_option("--max-iterations", o->max_iterations,
                       "Ipopt iteration limit of each solve (default 3000; min T's ladder makes up to eight)");
   command->add_option("--time-budget", o->time_budget,
-                      "solver seconds per run, all its attempts together (default 120; 0: none): a run that "
-                      "spends it is reported time_limit, a failure");
+                      "solver CPU seconds per run, all its attempts together, on the solving thread's clock "
+                      "(the machine's load does not change it; default 120; 0: none): a run that spends it is "
+                      "reported time_limit, a failure");
   command->add_option("--end", o->end, "steady (default) or sync: where each shift ends (see optimize --end)");
   command->add_option("--out", o->out, "output directory")->required();
   command->callback([o, &action] { action = [o] { return run(*o); }; });

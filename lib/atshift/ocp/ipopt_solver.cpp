@@ -8,6 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "atshift/core/thread_cpu_clock.hpp"
 #include "atshift/ocp/ipopt_tnlp_internal.hpp"
 
 namespace atshift::ocp {
@@ -55,7 +56,7 @@ bool evaluated(Evaluation&& evaluation) {
 }  // namespace
 
 IpoptAdapter::IpoptAdapter(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm)
-    : nlp_(nlp), w0_(w0), options_(options), warm_(warm) {
+    : nlp_(nlp), w0_(w0), options_(options), warm_(warm), cpu_start_(threadCpuSeconds()) {
   scale_.resize(nlp.numVariables());
   nlp.variableScale(scale_);
   for (int i = 0; i < scale_.size(); ++i)
@@ -172,7 +173,9 @@ void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Index n, const 
     case Ipopt::MAXITER_EXCEEDED: result_.status = SolveStatus::MaximumIterations; break;
     case Ipopt::CPUTIME_EXCEEDED: result_.status = SolveStatus::MaximumTime; break;
     case Ipopt::USER_REQUESTED_STOP:
-      result_.status = diverged_ ? SolveStatus::NumericalFailure : SolveStatus::Interrupted;
+      result_.status = diverged_      ? SolveStatus::NumericalFailure
+                       : out_of_time_ ? SolveStatus::MaximumTime
+                                      : SolveStatus::Interrupted;
       break;
     case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
     case Ipopt::INVALID_NUMBER_DETECTED:
@@ -201,6 +204,10 @@ bool IpoptAdapter::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Numbe
     stopped_ = true;
     return false;
   }
+  if (threadCpuSeconds() - cpu_start_ > options_.max_cpu_time) {
+    out_of_time_ = true;
+    return false;
+  }
   diverging_run_ = inf_du > options_.diverging_dual_infeasibility ? diverging_run_ + 1 : 0;
   if (diverging_run_ >= options_.diverging_iterations) {
     diverged_ = true;
@@ -227,6 +234,7 @@ std::string checkIpoptOptionsFile(const std::string& path) {
 SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm) {
   if (w0.size() != nlp.numVariables()) throw std::invalid_argument("solveWithIpopt: w0 has the wrong size");
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = threadCpuSeconds();
   Ipopt::SmartPtr<internal::IpoptAdapter> adapter = new internal::IpoptAdapter(nlp, w0, options, warm);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", options.print_level);
@@ -234,7 +242,6 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   app->Options()->SetIntegerValue("max_iter", options.max_iterations);
   app->Options()->SetNumericValue("tol", options.tolerance);
   app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
-  app->Options()->SetNumericValue("max_cpu_time", options.max_wall_time);
   app->Options()->SetStringValue("mu_strategy", options.mu_strategy);
   app->Options()->SetStringValue("mu_oracle", options.mu_oracle);
   app->Options()->SetNumericValue("mu_min", options.mu_min);
@@ -270,6 +277,7 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
     result.primal = w0;
   }
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.cpu_time = threadCpuSeconds() - cpu_start;
   return result;
 }
 

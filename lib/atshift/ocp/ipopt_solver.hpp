@@ -25,7 +25,10 @@ struct IpoptOptions {
   int max_iterations = 3000;
   double tolerance = 1e-8;
   double acceptable_tolerance = 1e-6;
-  double max_wall_time = 1e6;   ///< [s]
+  /// The solving thread's CPU seconds (threadCpuSeconds): the solve stops at the first
+  /// iteration past it with SolveStatus::MaximumTime. Counted on the thread's own clock, not by
+  /// Ipopt's max_cpu_time, which counts the whole process.
+  double max_cpu_time = 1e6;
   std::string mu_strategy = "adaptive";
   /// How the adaptive strategy picks mu: Ipopt's quality function or Mehrotra's "probing".
   /// The quality function took half the iterations over the min-T runs of `atshift sweep`

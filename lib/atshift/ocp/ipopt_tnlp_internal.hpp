@@ -66,6 +66,8 @@ class IpoptAdapter : public Ipopt::TNLP {
   SolverResult result_;
   bool stopped_ = false;
   bool diverged_ = false;
+  bool out_of_time_ = false;  // past IpoptOptions::max_cpu_time
+  const double cpu_start_;    // threadCpuSeconds() when the solve began
   int diverging_run_ = 0;  // consecutive iterations above the divergence threshold
 };
 

@@ -34,6 +34,7 @@ struct SolverResult {
   Eigen::VectorXd constraint_multipliers, lower_bound_multipliers, upper_bound_multipliers;
   double constraint_violation = 0.0;  ///< max over constraints and bounds, unscaled
   double wall_time = 0.0;       ///< whole solve [s]
+  double cpu_time = 0.0;        ///< whole solve, the solving thread's CPU time [s]
   double callback_time = 0.0;   ///< inside the NLP's evaluations [s]
   int callback_calls = 0;
 };

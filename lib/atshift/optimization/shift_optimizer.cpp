@@ -135,7 +135,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   ocp::Nlp& nlp = transcription.nlp();
   ocp::IpoptOptions ipopt = options_.ipopt;
   ipopt.max_iterations = std::min(ipopt.max_iterations, max_iterations);
-  ipopt.max_wall_time = std::min(ipopt.max_wall_time, max_seconds);
+  ipopt.max_cpu_time = std::min(ipopt.max_cpu_time, max_seconds);
   if (!mu_strategy.empty()) ipopt.mu_strategy = mu_strategy;
   if (without_pivoting_) ipopt.mumps_pivot_tolerance = 0.0;
   const bool same_structure = warm && warm->constraint_multipliers.size() == nlp.numConstraints();
@@ -155,13 +155,14 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
     const double remaining = budget_end_ - spent_.seconds;
     if (!(remaining > 0.0))
       return unsolved(ocp::SolveStatus::MaximumTime, budgetSpent());
-    ipopt.max_wall_time = std::min(ipopt.max_wall_time, remaining);
+    ipopt.max_cpu_time = std::min(ipopt.max_cpu_time, remaining);
   }
   // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
   if (ipopt.stop_requested && ipopt.stop_requested()) return unsolved(ocp::SolveStatus::Interrupted, "");
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
   spent_.iterations += solution.solver.iterations;
-  spent_.seconds += solution.solver.wall_time;
+  spent_.seconds += solution.solver.cpu_time;
+  spent_.wall_seconds += solution.solver.wall_time;
   transcription.unpack(solution.solver.primal, solution);
   evaluate(solution, transcription);
   const ocp::OcpProblem& p = transcription.inertia().problem();
@@ -305,7 +306,8 @@ ShiftSolution ShiftOptimizer::asResult(const Solve& solve) {
   const Spent before = spent_;
   ShiftSolution s = solve();
   s.total_iterations = spent_.iterations - before.iterations;
-  s.total_solve_time = spent_.seconds - before.seconds;
+  s.total_solve_time = spent_.wall_seconds - before.wall_seconds;
+  s.total_cpu_time = spent_.seconds - before.seconds;
   return s;
 }
 
@@ -382,6 +384,18 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     }
     break;
   }
+  // With the steady end, next from the shift ended at synchronisation, and where that fails
+  // too, the diagnosis from it (fromSyncEnded). After the homotopy: placed second, it cost the
+  // hauler's 3-2 (which the second attempt solves) the budget at 7 of its 12 runs in the sweep.
+  bool diagnosed = false;
+  if (options_.end == ShiftEnd::Steady && !outOfBudget()) {
+    std::optional<ShiftSolution> joined = fromSyncEnded(attempts, diagnosed);
+    if (joined && (joined->converged() || joined->solver.status == ocp::SolveStatus::AtArtificialBound ||
+                   joined->not_representable)) {
+      joined->attempts = attempts;
+      return std::move(*joined);
+    }
+  }
   const std::vector<std::pair<Eigen::VectorXd, std::string>> ladder{
       {linearStart(T), "monotone"}, {last_iterate, ""}, {linearStart(0.5 * T), ""}, {linearStart(2.0 * T), ""}};
   bool cut_short = false;  // the budget stopped the ladder before its end
@@ -396,8 +410,8 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     if (s.converged()) break;
   }
   if (!s.converged() && s.solver.status != ocp::SolveStatus::Interrupted && options_.end == ShiftEnd::Steady &&
-      !outOfBudget())
-    diagnoseSlipDirections(s, attempts);
+      !diagnosed && !outOfBudget())
+    diagnoseSlipDirections(s, attempts, linearStart(guessDuration()));
   if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
     s.solver.status = ocp::SolveStatus::MaximumTime;
     // One sentence, with the count (an attempt that found the budget spent said only that).
@@ -409,15 +423,50 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   return s;
 }
 
-void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts) {
+std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts, bool& diagnosed) {
+  // The sync end asks less of the inertia phase (its slips zero at T_0, the settling after it
+  // to the locked gear with only the fuel to steer), and it converges from the linear guess
+  // where the steady end does not: the hauler's input-clutch swaps (docs/model.md §20). Its
+  // two phases joined are a shift that ends at the steady point with every slip on its side,
+  // a start from which min T only has to shorten the settling. It is not always a shift of
+  // this form: after synchronisation the on-coming elements hold with whatever reaction the
+  // gear needs, which may be against their slip direction (the hauler's 9-5 at road load:
+  // both), while here an element's torque keeps its friction direction at zero slip too. Under
+  // the friction law alone (the diagnosis) it is a shift, so the diagnosis starts from it.
+  ++attempts;
+  ShiftSolution sync;
+  {
+    const Scoped<ShiftEnd> end(options_.end, ShiftEnd::Sync);
+    sync = solve(ShiftObjective::MinTime, 0.0, startFrom(nullptr, 0.0), nullptr,
+                 std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
+  }
+  // (A sync end on an artificial bound is no start, and no result of this steady-ended min T.)
+  if (!sync.converged() || outOfBudget()) return std::nullopt;
+  const ocp::GridTrajectory joined = problem_.joinedAtSynchronisation(sync.grid, sync.settle_grid, options_.intervals);
+  // A converged shift of this length exists: the duration's bound admits it (as the homotopy's).
+  duration_upper_ = std::max(duration_upper_, joined.t_final * (1.0 + 1e-9));
+  const Eigen::VectorXd start = pack(joined, nullptr);
+  ++attempts;
+  ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, options_.ipopt.max_iterations);
+  if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound || s.solver.status == ocp::SolveStatus::Interrupted ||
+      outOfBudget())
+    return s;
+  diagnosed = true;
+  diagnoseSlipDirections(s, attempts, start);
+  if (s.not_representable)
+    s.message += formatMessage("; with --end sync (the on-coming elements lock at synchronisation) it synchronises at %.4g s",
+                               sync.duration);
+  return s;
+}
+
+void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start) {
   // The friction law alone (tau·slip <= 0) instead of fixed directions: a superset of the
   // shifts of this form. Its optimum, where it keeps every slip on its side, is one of them.
   ++attempts;
   ShiftSolution relaxed;
   {
     const Scoped<bool> scope(free_slip_directions_, true);  // the relaxed form only for this solve
-    relaxed = solve(ShiftObjective::MinTime, 0.0, linearStart(guessDuration()), nullptr,
-                    std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
+    relaxed = solve(ShiftObjective::MinTime, 0.0, start, nullptr, std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
   }
   if (!relaxed.converged()) return;  // no shift either way: the failure stands
   const std::string changed = slipsAgainstTheirDirections(relaxed.grid);

@@ -82,11 +82,12 @@ struct ShiftSolveOptions {
   /// limit cannot interrupt one), it hit its limit on both reference shifts, and a = 0 at the
   /// nodes does not make the jerk between them zero.
   bool zero_jerk_end = false;
-  /// Solver seconds for one result, all its attempts together (min T's ladder, the homotopy, the
-  /// diagnosis); 0: no budget. Each attempt gets what is left as Ipopt's CPU-time limit, and
-  /// is charged its wall time, so on a loaded machine a result gets fewer attempts. When it
-  /// runs out, the attempts stop and the result has the status MaximumTime with the reason (a
-  /// sweep's or a map's cap on what one failing shift may cost).
+  /// Solver CPU seconds for one result, all its attempts together (min T's ladder, the homotopy,
+  /// the diagnosis); 0: no budget. Counted on the solving thread's clock (threadCpuSeconds), so
+  /// that neither a loaded machine nor the other threads of a parallel sweep change what a
+  /// result gets; each attempt gets what is left as its limit (IpoptOptions::max_cpu_time).
+  /// When it runs out, the attempts stop and the result has the status MaximumTime with the
+  /// reason (a sweep's or a map's cap on what one failing shift may cost).
   double time_budget = 0.0;
   int zero_jerk_max_iterations = 300;
   /// The zero-jerk problem can be degenerate (docs/model.md §15): its attempt is capped in time too.
@@ -139,10 +140,12 @@ struct ShiftSolution {
   SampledTrajectory trajectory;
   int substeps = 0;  ///< M used
   int attempts = 1;  ///< solves tried before this one converged (or the last one failed)
-  /// Ipopt's iterations and wall time over every solve this result took (the ladder's failed
-  /// attempts and the homotopy included); solver.iterations and solver.wall_time are the last solve's.
+  /// Ipopt's iterations, wall time and CPU time over every solve this result took (the ladder's
+  /// failed attempts and the homotopy included); solver.iterations, solver.wall_time and
+  /// solver.cpu_time are the last solve's. The time budget counts total_cpu_time.
   int total_iterations = 0;
   double total_solve_time = 0.0;
+  double total_cpu_time = 0.0;
   std::string message;  ///< why the status is what it is, where the solver's word is not enough
   /// min T found no shift, and the same shift with the slip directions free found one whose
   /// slips change sign (ShiftOptimizer::minTime): the optimum needs what this form of the
@@ -176,15 +179,17 @@ class ShiftOptimizer {
   /// kFirstAttemptIterations), then from it again without MUMPS's pivoting (docs/model.md §16),
   /// then a homotopy (min-jerk at durationUpper() and
   /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
-  /// new upper bound), then a fixed ladder (the two-element swaps are sensitive to the start):
+  /// new upper bound), then from the shift ended at synchronisation (fromSyncEnded, steady end
+  /// only), then a fixed ladder (the two-element swaps are sensitive to the start):
   /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
   /// linear guesses of half and twice the guess duration, all without pivoting. The first that
   /// converges is returned. An attempt whose multipliers diverge is abandoned
   /// (IpoptOptions::diverging_dual_infeasibility).
   /// When none does (steady ends), the shift is solved once more with its slip directions free
-  /// (ShiftProblem::ocpWithFreeSlipDirections): if that optimum keeps every slip in its
-  /// direction it is feasible here too, and the shift is solved from it; if a slip changes sign,
-  /// the result is marked not representable, with the element named.
+  /// (ShiftProblem::ocpWithFreeSlipDirections), from the joined sync-ended shift where there is
+  /// one, else from the linear guess: if that optimum keeps every slip in its direction, the
+  /// shift is solved from it; if a slip changes sign, the result is marked not representable,
+  /// with the element named.
   ShiftSolution minTime(const ShiftSolution* warm = nullptr);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm = nullptr);
   ShiftSolution zeroJerk(const ShiftSolution* warm = nullptr);
@@ -225,7 +230,8 @@ class ShiftOptimizer {
   /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference (asResult).
   struct Spent {
     int iterations = 0;
-    double seconds = 0.0;
+    double seconds = 0.0;       ///< CPU time (what the budget counts)
+    double wall_seconds = 0.0;
   };
   Spent spent_;
   /// spent_.seconds at which the current result's time_budget runs out; < 0 outside a result or
@@ -277,8 +283,12 @@ class ShiftOptimizer {
 
   /// ShiftProblem::endFuelProblem at the solution's end state (the settle phase's with the sync end).
   std::string endFuelProblem(const ShiftSolution& s) const;
-  /// The diagnosis at the end of minTime's ladder (see there).
-  void diagnoseSlipDirections(ShiftSolution& failed, int& attempts);
+  /// The diagnosis of minTime's ladder (see there), its relaxed solve from `start`.
+  void diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start);
+  /// min T's rung after the homotopy with the steady end: min T with the sync end from the linear guess, then, where it converges, min T from its two phases joined
+  /// (ShiftProblem::joinedAtSynchronisation) and, where that fails, the diagnosis from them
+  /// (`diagnosed` set). Nothing where the sync-ended min T does not converge.
+  std::optional<ShiftSolution> fromSyncEnded(int& attempts, bool& diagnosed);
   /// While set, transcribe() builds the problem with free slip directions (the diagnosis only).
   bool free_slip_directions_ = false;
   /// While set, MUMPS factors without numerical pivoting (IpoptOptions::mumps_pivot_tolerance 0):

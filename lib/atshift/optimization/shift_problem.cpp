@@ -1,11 +1,13 @@
 #include "atshift/optimization/shift_problem.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "atshift/core/domain_error.hpp"
 #include "atshift/core/format_number.hpp"
@@ -464,6 +466,70 @@ ocp::GridTrajectory ShiftProblem::linearGuess(int intervals, double t_final) con
     g.U.col(k) = (1.0 - a) * u_initial_ + a * u_final_;
   }
   g.t_final = t_final;
+  return g;
+}
+
+Eigen::VectorXd ShiftProblem::shiftState(const Eigen::VectorXd& x_gear) const {
+  const PowertrainDynamics& g = *target_model_;
+  const Eigen::VectorXd speeds = g.speedMap() * x_gear.segment(1, g.state().d);
+  return model_->stateFromBodySpeeds(x_gear[StateLayout::engineSpeed()], speeds, x_gear[g.state().torsion()],
+                                     x_gear[g.state().wheelSpeed()]);
+}
+
+Eigen::VectorXd ShiftProblem::holdingTorques(const Eigen::VectorXd& x, double fuel) const {
+  const PowertrainDynamics& m = *model_;
+  const int nx = m.nx(), n_off = static_cast<int>(shift_.off_going.size()), n_on = m.state().s - n_off;
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(m.nu());
+  u[StateLayout::fuel()] = fuel;
+  PowertrainDynamicsData data = m.createData();
+  m.calcDiff(data, x, u, TableBounds::Extend);
+  // S·(f(x, u) + B_on·tau) = 0, B_on the on-coming torques' columns of df/du.
+  const Eigen::MatrixXd lhs = oncoming_slips_ * data.jacobian.block(0, nx + 1 + n_off, nx, n_on);
+  const Eigen::VectorXd rhs = -oncoming_slips_ * data.f(nx);
+  u.segment(1 + n_off, n_on) = lhs.fullPivLu().solve(rhs);
+  return u;
+}
+
+ocp::GridTrajectory ShiftProblem::joinedAtSynchronisation(const ocp::GridTrajectory& inertia,
+                                                          const ocp::GridTrajectory& settle, int intervals) const {
+  const int N0 = static_cast<int>(inertia.U.cols()), N1 = static_cast<int>(settle.U.cols());
+  const double T0 = inertia.t_final, T1 = settle.t_final, T = T0 + T1;
+  // The joined nodes: times, states in the shift's coordinates, and each interval's controls.
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> states, controls;
+  for (int k = 0; k <= N0; ++k) {
+    times.push_back(T0 * k / N0);
+    states.push_back(inertia.X.col(k));
+    if (k < N0) controls.push_back(inertia.U.col(k));
+  }
+  for (int k = 1; k <= N1; ++k) {
+    times.push_back(T0 + T1 * k / N1);
+    states.push_back(shiftState(settle.X.col(k)));
+    const Eigen::VectorXd start = shiftState(settle.X.col(k - 1));
+    controls.push_back(holdingTorques(start, settle.U(StateLayout::fuel(), k - 1)));
+  }
+  ocp::GridTrajectory g;
+  g.t_final = T;
+  g.X.resize(model_->nx(), intervals + 1);
+  g.U.resize(model_->nu(), intervals);
+  std::size_t i = 0;  // times[i] <= t < times[i + 1]
+  for (int k = 0; k <= intervals; ++k) {
+    const double t = T * k / intervals;
+    while (i + 2 < times.size() && times[i + 1] <= t) ++i;
+    const double a = std::clamp((t - times[i]) / (times[i + 1] - times[i]), 0.0, 1.0);
+    g.X.col(k) = (1.0 - a) * states[i] + a * states[i + 1];
+  }
+  // Each interval's control is the mean over it of the joined controls: the impulse of every
+  // torque is kept, so that a violent inertia phase shorter than one interval still delivers
+  // the speed changes it made.
+  for (int k = 0; k < intervals; ++k) {
+    const double a = T * k / intervals, b = T * (k + 1) / intervals;
+    g.U.col(k).setZero();
+    for (std::size_t j = 0; j + 1 < times.size(); ++j) {
+      const double overlap = std::min(b, times[j + 1]) - std::max(a, times[j]);
+      if (overlap > 0.0) g.U.col(k) += overlap / (b - a) * controls[j];
+    }
+  }
   return g;
 }
 

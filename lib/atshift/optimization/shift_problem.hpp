@@ -200,6 +200,21 @@ class ShiftProblem {
                                             double longest = ocp::kInfinity) const;
   /// States interpolated linearly between the end points, controls between the end controls.
   ocp::GridTrajectory linearGuess(int intervals, double t_final) const;
+  /// A shift ended at synchronisation (`inertia`, then the target gear's `settle` phase) as one
+  /// inertia phase of T_0 + T_1 on `intervals` equal intervals: the start that ocp()'s steady
+  /// end gets from a sync-ended min T. A settle node's state is lifted into the shift's
+  /// coordinates (its on-coming slips zero); its controls are the fuel, the off-going elements
+  /// released and the on-coming ones at their holding torques (holdingTorques). States are
+  /// linear in time between the nodes; an interval's controls are their mean over it.
+  ocp::GridTrajectory joinedAtSynchronisation(const ocp::GridTrajectory& inertia, const ocp::GridTrajectory& settle,
+                                              int intervals) const;
+  /// The inertia phase's state of a target-gear state (the inverse of targetState on the states
+  /// whose on-coming slips are zero).
+  Eigen::VectorXd shiftState(const Eigen::VectorXd& x_gear) const;
+  /// The controls with `fuel`, the off-going elements released and the on-coming ones holding
+  /// their slips at zero rate at `x` (whose on-coming slips are zero): S·f(x, u) = 0 for S the
+  /// on-coming slips' rows, which f's affinity in the element torques makes a linear system.
+  Eigen::VectorXd holdingTorques(const Eigen::VectorXd& x, double fuel) const;
 
  private:
   Shift shift_;

@@ -129,6 +129,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.endObject();
   json.key("ipopt_iterations").value(s.solver.iterations).key("attempts").value(s.attempts).key("solve_wall_time_s").value(s.solver.wall_time);
   json.key("total_ipopt_iterations").value(s.total_iterations).key("total_solve_wall_time_s").value(s.total_solve_time);
+  json.key("total_solve_cpu_time_s").value(s.total_cpu_time);
   json.key("callback_time_s").value(s.solver.callback_time).key("constraint_violation").value(s.solver.constraint_violation);
   json.key("intervals").value(options.intervals).key("substeps").value(s.substeps);
   json.key("substeps_chosen").value(options.substeps == 0);

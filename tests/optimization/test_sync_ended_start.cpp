@@ -1,0 +1,127 @@
+// min T's start from the sync end (ShiftOptimizer::fromSyncEnded, docs/model.md §16): the
+// target gear's states lifted into the shift's coordinates, the on-coming elements' holding
+// torques, the two phases joined onto the steady end's grid, and the steady end solved from it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
+#include "support/test_paths.hpp"
+
+namespace atshift {
+namespace {
+
+const Powertrain& hauler() {
+  static const Powertrain pt = loadPowertrain(testing::referencePowertrain());
+  return pt;
+}
+
+ShiftProblem problemOf(const std::string& from, const std::string& to, double speed_kmh) {
+  const Powertrain& pt = hauler();
+  static const GearTable table = pt.gearTable();
+  return ShiftProblem(pt, *table.findShift(pt.gearbox(), from, to), speed_kmh);
+}
+
+/// The on-coming slips of an inertia-phase state (model().slipping() after the off-going ones).
+Eigen::VectorXd onComingSlips(const ShiftProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+  const PowertrainDynamics& m = p.model();
+  PowertrainDynamicsData data = m.createData();
+  m.calc(data, x, u, TableBounds::Extend);
+  const int n_off = static_cast<int>(p.shift().off_going.size());
+  Eigen::VectorXd slips(m.state().s - n_off);
+  for (int k = n_off; k < m.state().s; ++k) slips[k - n_off] = data.values[m.nx() + m.outputs().slip(k)];
+  return slips;
+}
+
+TEST(SyncEndedStart, ALiftedTargetStateHasItsOnComingSlipsZeroAndMapsBack) {
+  // 9-5 (K2 B2 -> K1 B1, held K3): the target gear's steady state and two states off it.
+  const ShiftProblem p = problemOf("9", "5", 12.75);
+  const Eigen::VectorXd x_gear = p.targetState(p.finalState());
+  for (const double factor : {1.0, 0.7, 1.3}) {
+    Eigen::VectorXd xg = x_gear;
+    xg.head(xg.size() - 1) *= factor;  // the engine, the gear's speed and the twist moved together
+    const Eigen::VectorXd x = p.shiftState(xg);
+    EXPECT_LT((p.targetState(x) - xg).cwiseAbs().maxCoeff(), 1e-9 * xg.cwiseAbs().maxCoeff());
+    EXPECT_LT(onComingSlips(p, x, p.finalControl()).cwiseAbs().maxCoeff(), 1e-9 * xg.cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT((p.shiftState(x_gear) - p.finalState()).cwiseAbs().maxCoeff(), 1e-9 * x_gear.cwiseAbs().maxCoeff());
+}
+
+TEST(SyncEndedStart, HoldingTorquesKeepTheOnComingSlipsAtZeroRate) {
+  // At the steady end they are the holding controls found by the other route (least squares on
+  // the whole dynamics at rate 0); off the steady point, a step along f leaves the slips zero.
+  const ShiftProblem p = problemOf("9", "5", 12.75);
+  const Eigen::VectorXd& x = p.finalState();
+  const Eigen::VectorXd& u_end = p.finalControl();
+  const Eigen::VectorXd u = p.holdingTorques(x, u_end[StateLayout::fuel()]);
+  const int n_off = static_cast<int>(p.shift().off_going.size());
+  EXPECT_EQ(u.head(1 + n_off), u_end.head(1 + n_off));
+  EXPECT_LT((u - u_end).cwiseAbs().maxCoeff(), 1e-6 * u_end.cwiseAbs().maxCoeff()) << u.transpose() << "\n" << u_end.transpose();
+  // Off it: the engine at 1.2 times its speed and the fuel cut (the settle phase's kind of state).
+  Eigen::VectorXd off = x;
+  off[StateLayout::engineSpeed()] *= 1.2;
+  const Eigen::VectorXd held = p.holdingTorques(off, 0.0);
+  const PowertrainDynamics& m = p.model();
+  PowertrainDynamicsData data = m.createData();
+  m.calc(data, off, held, TableBounds::Extend);
+  const double h = 1e-3;  // slips are linear in x: a step along f moves them by h·(their rate)
+  const Eigen::VectorXd moved = off + h * Eigen::VectorXd(data.f(m.nx()));
+  const double scale = h * data.f(m.nx()).cwiseAbs().maxCoeff();
+  EXPECT_LT(onComingSlips(p, moved, held).cwiseAbs().maxCoeff(), 1e-9 * scale);
+  // ...which the controls of the end, held at this state, would not do.
+  const Eigen::VectorXd other = p.holdingTorques(x, 0.0);
+  m.calc(data, off, other, TableBounds::Extend);
+  const Eigen::VectorXd drifted = off + h * Eigen::VectorXd(data.f(m.nx()));
+  EXPECT_GT(onComingSlips(p, drifted, other).cwiseAbs().maxCoeff(), 1e-6 * scale);
+}
+
+TEST(SyncEndedStart, TheJoinedShiftKeepsItsEndsItsDurationAndEveryTorquesImpulse) {
+  const ShiftProblem p = problemOf("9", "5", 12.75);
+  const ocp::GridTrajectory inertia = p.linearGuess(10, 0.01);
+  ocp::GridTrajectory settle = p.settleGuess(7);
+  settle.t_final = 0.05;
+  for (int k = 0; k < 7; ++k) settle.U(0, k) *= 0.5 + 0.1 * k;  // a fuel that varies
+  const int N = 12;  // T0 = 0.01 s falls on node 2 of 12 over 0.06 s
+  const ocp::GridTrajectory g = p.joinedAtSynchronisation(inertia, settle, N);
+  ASSERT_EQ(g.X.cols(), N + 1);
+  ASSERT_EQ(g.U.cols(), N);
+  EXPECT_DOUBLE_EQ(g.t_final, 0.06);
+  const double tol = 1e-9 * p.finalState().cwiseAbs().maxCoeff();
+  EXPECT_LT((g.X.col(0) - inertia.X.col(0)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((g.X.col(2) - inertia.X.col(10)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((g.X.col(N) - p.shiftState(settle.X.col(7))).cwiseAbs().maxCoeff(), tol);
+  // Impulses: every control integrated over the joined grid equals its integral over the phases.
+  Eigen::VectorXd phases = inertia.U.rowwise().sum() * (0.01 / 10);
+  for (int k = 0; k < 7; ++k)
+    phases += p.holdingTorques(p.shiftState(settle.X.col(k)), settle.U(0, k)) * (0.05 / 7);
+  const Eigen::VectorXd joined = g.U.rowwise().sum() * (0.06 / N);
+  EXPECT_LT((joined - phases).cwiseAbs().maxCoeff(), 1e-9 * phases.cwiseAbs().maxCoeff()) << joined.transpose() << "\n"
+                                                                                          << phases.transpose();
+}
+
+TEST(SyncEndedStart, FromTheJoinedShiftTheSteadyEndFindsTheSameOptimum) {
+  // The reference 1-2 at 6 km/h (B5 -> K3, held K1 B4): from min T with the sync end, its two
+  // phases joined, min T with the steady end converges to the min T from nothing.
+  const ShiftProblem p = problemOf("1", "2", 6.0);
+  ShiftSolveOptions sync_options;
+  sync_options.end = ShiftEnd::Sync;
+  const ShiftSolution sync = ShiftOptimizer(p, sync_options).minTime();
+  ASSERT_TRUE(sync.converged()) << sync.message;
+  const ShiftSolveOptions options;
+  const ocp::GridTrajectory joined = p.joinedAtSynchronisation(sync.grid, sync.settle_grid, options.intervals);
+  EXPECT_NEAR(joined.t_final, sync.grid.t_final + sync.settle_grid.t_final, 1e-12);
+  const ShiftSolution cold = ShiftOptimizer(p, options).minTime();
+  ASSERT_TRUE(cold.converged()) << cold.message;
+  ShiftSolution warm;
+  warm.objective = ShiftObjective::MinTime;
+  warm.grid = joined;
+  ShiftOptimizer optimizer(p, options);
+  const ShiftSolution from_sync = optimizer.minTime(&warm);
+  ASSERT_TRUE(from_sync.converged()) << from_sync.message;
+  EXPECT_NEAR(from_sync.duration, cold.duration, 1e-3 * cold.duration);
+}
+
+}  // namespace
+}  // namespace atshift
