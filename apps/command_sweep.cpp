@@ -310,7 +310,7 @@ void registerSweep(CLI::App& app, Action& action) {
                       "Ipopt iteration limit of each solve (default 3000; min T's ladder makes up to eight)");
   command->add_option("--time-budget", o->time_budget,
                       "solver CPU seconds per run, all its attempts together, on the solving thread's clock "
-                      "(the machine's load does not change it; default 120; 0: none): a run that spends it is "
+                      "(waiting for the processor does not count; default 120; 0: none): a run that spends it is "
                       "reported time_limit, a failure");
   command->add_option("--end", o->end, "steady (default) or sync: where each shift ends (see optimize --end)");
   command->add_option("--out", o->out, "output directory")->required();

@@ -54,7 +54,7 @@ TEST(IpoptCpuLimit, ASolvePastItsLimitStopsAsMaximumTimeAndWaitingIsNotCounted) 
   EXPECT_EQ(waiting.status, SolveStatus::Optimal) << toString(waiting.status);
   EXPECT_GT(waiting.iterations, 10);
   EXPECT_GT(waiting.wall_time, 0.2) << "it waited over 10 iterations";
-  EXPECT_LT(waiting.cpu_time, waiting.wall_time);
+  EXPECT_LT(waiting.cpu_time, options.max_cpu_time) << "the waits were counted";
 }
 
 }  // namespace

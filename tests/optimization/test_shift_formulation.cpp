@@ -141,8 +141,8 @@ TEST(ShiftFormulation, APowerOffUpshiftsTimeScaleHasTheShaftsPaceAndItsFirstAtte
 }
 
 TEST(ShiftFormulation, ATimeBudgetStopsEveryAttemptOfOneResultAndSaysSo) {
-  // ShiftSolveOptions::time_budget covers all of min T's attempts together: a budget far below
-  // one solve's cost ends the first attempt by Ipopt's time limit and skips the rest of the
+  // ShiftSolveOptions::time_budget covers all of min T's attempts together, in CPU time: a budget
+  // far below one solve's cost ends the first attempt by its CPU limit and skips the rest of the
   // ladder; the result is MaximumTime with the reason, and its totals stay near the budget. The
   // next result gets a budget of its own, and without one the same shift solves.
   const ShiftProblem problem(reference().powertrain, reference().table.upshifts[0], 6.0);
@@ -154,6 +154,8 @@ TEST(ShiftFormulation, ATimeBudgetStopsEveryAttemptOfOneResultAndSaysSo) {
     EXPECT_EQ(s.solver.status, ocp::SolveStatus::MaximumTime) << s.message;
     EXPECT_NE(s.message.find("time budget"), std::string::npos) << s.message;
     EXPECT_LT(s.total_solve_time, 0.5) << "the ladder stopped";
+    EXPECT_GT(s.total_cpu_time, 1e-3) << "the budget is spent in CPU time";
+    EXPECT_LT(s.total_cpu_time, 0.5);
     EXPECT_LE(s.attempts, 2);
     // The count the message gives is the result's.
     EXPECT_NE(s.message.find("ran out after " + std::to_string(s.attempts) + " attempt"), std::string::npos) << s.message;

@@ -387,9 +387,8 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   // With the steady end, next from the shift ended at synchronisation, and where that fails
   // too, the diagnosis from it (fromSyncEnded). After the homotopy: placed second, it cost the
   // hauler's 3-2 (which the second attempt solves) the budget at 7 of its 12 runs in the sweep.
-  bool diagnosed = false;
   if (options_.end == ShiftEnd::Steady && !outOfBudget()) {
-    std::optional<ShiftSolution> joined = fromSyncEnded(attempts, diagnosed);
+    std::optional<ShiftSolution> joined = fromSyncEnded(attempts);
     if (joined && (joined->converged() || joined->solver.status == ocp::SolveStatus::AtArtificialBound ||
                    joined->not_representable)) {
       joined->attempts = attempts;
@@ -410,7 +409,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     if (s.converged()) break;
   }
   if (!s.converged() && s.solver.status != ocp::SolveStatus::Interrupted && options_.end == ShiftEnd::Steady &&
-      !diagnosed && !outOfBudget())
+      !outOfBudget())
     diagnoseSlipDirections(s, attempts, linearStart(guessDuration()));
   if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
     s.solver.status = ocp::SolveStatus::MaximumTime;
@@ -423,11 +422,12 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   return s;
 }
 
-std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts, bool& diagnosed) {
+std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
   // The sync end asks less of the inertia phase (its slips zero at T_0, the settling after it
   // to the locked gear with only the fuel to steer), and it converges from the linear guess
   // where the steady end does not: the hauler's input-clutch swaps (docs/model.md §20). Its
-  // two phases joined are a shift that ends at the steady point with every slip on its side,
+  // two phases joined are a shift that ends where the steady end does (the target gear's end
+  // point; a power-off pedal shift's free settle phase only near it) with every slip on its side,
   // a start from which min T only has to shorten the settling. It is not always a shift of
   // this form: after synchronisation the on-coming elements hold with whatever reaction the
   // gear needs, which may be against their slip direction (the hauler's 9-5 at road load:
@@ -436,22 +436,35 @@ std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts, bool& 
   ++attempts;
   ShiftSolution sync;
   {
+    // The sync end's solve leaves nothing behind: its end mode, and the end-fuel branch that a
+    // pedal shift's solve may switch (solve()) on the settle phase's end state.
     const Scoped<ShiftEnd> end(options_.end, ShiftEnd::Sync);
-    sync = solve(ShiftObjective::MinTime, 0.0, startFrom(nullptr, 0.0), nullptr,
-                 std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
+    const EndFuel branch = problem_.endFuelBranch();
+    try {
+      sync = solve(ShiftObjective::MinTime, 0.0, startFrom(nullptr, 0.0), nullptr,
+                   std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
+    } catch (const UnsafeStepError&) {  // a given --substeps too few for the settle phase: no start
+      problem_.setEndFuelBranch(branch);
+      return std::nullopt;
+    }
+    problem_.setEndFuelBranch(branch);
   }
   // (A sync end on an artificial bound is no start, and no result of this steady-ended min T.)
   if (!sync.converged() || outOfBudget()) return std::nullopt;
   const ocp::GridTrajectory joined = problem_.joinedAtSynchronisation(sync.grid, sync.settle_grid, options_.intervals);
-  // A converged shift of this length exists: the duration's bound admits it (as the homotopy's).
+  // As the homotopy, only at durations whose RK4 steps are affordable. The bound admits the
+  // joined shift's duration while min T starts from it, and keeps it only if min T converges
+  // (the joined shift need not be one of this form).
+  if (!affordable(joined.t_final)) return std::nullopt;
+  const double upper = duration_upper_;
   duration_upper_ = std::max(duration_upper_, joined.t_final * (1.0 + 1e-9));
   const Eigen::VectorXd start = pack(joined, nullptr);
   ++attempts;
   ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, options_.ipopt.max_iterations);
+  if (!s.converged()) duration_upper_ = upper;
   if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound || s.solver.status == ocp::SolveStatus::Interrupted ||
       outOfBudget())
     return s;
-  diagnosed = true;
   diagnoseSlipDirections(s, attempts, start);
   if (s.not_representable)
     s.message += formatMessage("; with --end sync (the on-coming elements lock at synchronisation) it synchronises at %.4g s",

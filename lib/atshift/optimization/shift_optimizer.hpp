@@ -84,8 +84,8 @@ struct ShiftSolveOptions {
   bool zero_jerk_end = false;
   /// Solver CPU seconds for one result, all its attempts together (min T's ladder, the homotopy,
   /// the diagnosis); 0: no budget. Counted on the solving thread's clock (threadCpuSeconds), so
-  /// that neither a loaded machine nor the other threads of a parallel sweep change what a
-  /// result gets; each attempt gets what is left as its limit (IpoptOptions::max_cpu_time).
+  /// that neither waiting for the processor nor the other threads of a parallel sweep (issue
+  /// 14's) count; each attempt gets what is left as its limit (IpoptOptions::max_cpu_time).
   /// When it runs out, the attempts stop and the result has the status MaximumTime with the
   /// reason (a sweep's or a map's cap on what one failing shift may cost).
   double time_budget = 0.0;
@@ -242,7 +242,7 @@ class ShiftOptimizer {
   /// The message of a result whose budget ran out (solveOnce's; minTime adds its attempt count).
   std::string budgetSpent() const;
   /// solve() as one result: within one time budget (Budget), with its totals (what every solve
-  /// inside it cost) in ShiftSolution::total_iterations and total_solve_time.
+  /// inside it cost) in ShiftSolution::total_iterations, total_solve_time and total_cpu_time.
   template <class Solve>
   ShiftSolution asResult(const Solve& solve);
   Eigen::VectorXd startFrom(const ShiftSolution* warm, double duration) const;
@@ -286,9 +286,10 @@ class ShiftOptimizer {
   /// The diagnosis of minTime's ladder (see there), its relaxed solve from `start`.
   void diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start);
   /// min T's rung after the homotopy with the steady end: min T with the sync end from the linear guess, then, where it converges, min T from its two phases joined
-  /// (ShiftProblem::joinedAtSynchronisation) and, where that fails, the diagnosis from them
-  /// (`diagnosed` set). Nothing where the sync-ended min T does not converge.
-  std::optional<ShiftSolution> fromSyncEnded(int& attempts, bool& diagnosed);
+  /// (ShiftProblem::joinedAtSynchronisation) and, where that fails, the diagnosis from them.
+  /// Nothing where the sync-ended min T does not converge or its joined duration is not
+  /// affordable.
+  std::optional<ShiftSolution> fromSyncEnded(int& attempts);
   /// While set, transcribe() builds the problem with free slip directions (the diagnosis only).
   bool free_slip_directions_ = false;
   /// While set, MUMPS factors without numerical pivoting (IpoptOptions::mumps_pivot_tolerance 0):
