@@ -38,7 +38,7 @@ TEST(ThreadCpuClock, CountsTheCallingThreadsWorkAndNotAnothersOrWaiting) {
 
 TEST(IpoptCpuLimit, ASolvePastItsLimitStopsAsMaximumTimeAndWaitingIsNotCounted) {
   // The degenerate problem takes about 20 iterations; each iteration's callback burns 20 ms
-  // of CPU, or sleeps for 20 ms.
+  // of CPU, or sleeps.
   OneSquare degenerate(1.0, 0.0);
   const Eigen::VectorXd start = Eigen::VectorXd::Constant(1, 1.0);
   IpoptOptions options;
@@ -49,11 +49,14 @@ TEST(IpoptCpuLimit, ASolvePastItsLimitStopsAsMaximumTimeAndWaitingIsNotCounted) 
   EXPECT_LE(busy.iterations, 7);
   EXPECT_GE(busy.cpu_time, 0.1);
   EXPECT_LT(busy.cpu_time, 0.5);
-  options.on_iteration = [](const IterationReport&) { std::this_thread::sleep_for(std::chrono::milliseconds(20)); };
+  // Sleeping 100 ms per iteration under a limit of 0.5 s: over 10 iterations it waits 1 s, while
+  // the solve's own work stays well below the limit (0.1 s under AddressSanitizer).
+  options.max_cpu_time = 0.5;
+  options.on_iteration = [](const IterationReport&) { std::this_thread::sleep_for(std::chrono::milliseconds(100)); };
   const SolverResult waiting = solveWithIpopt(degenerate, start, options);
   EXPECT_EQ(waiting.status, SolveStatus::Optimal) << toString(waiting.status);
   EXPECT_GT(waiting.iterations, 10);
-  EXPECT_GT(waiting.wall_time, 0.2) << "it waited over 10 iterations";
+  EXPECT_GT(waiting.wall_time, 1.0) << "it waited over 10 iterations";
   EXPECT_LT(waiting.cpu_time, options.max_cpu_time) << "the waits were counted";
 }
 
