@@ -234,7 +234,6 @@ std::string checkIpoptOptionsFile(const std::string& path) {
 SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm) {
   if (w0.size() != nlp.numVariables()) throw std::invalid_argument("solveWithIpopt: w0 has the wrong size");
   const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = threadCpuSeconds();
   Ipopt::SmartPtr<internal::IpoptAdapter> adapter = new internal::IpoptAdapter(nlp, w0, options, warm);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", options.print_level);
@@ -277,7 +276,7 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
     result.primal = w0;
   }
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.cpu_time = threadCpuSeconds() - cpu_start;
+  result.cpu_time = threadCpuSeconds() - adapter->cpuStart();
   return result;
 }
 

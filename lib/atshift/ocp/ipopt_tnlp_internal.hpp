@@ -45,6 +45,8 @@ class IpoptAdapter : public Ipopt::TNLP {
   bool stoppedByRequest() const { return stopped_; }
   /// Stopped because the dual infeasibility diverged (IpoptOptions::diverging_dual_infeasibility).
   bool abandonedAsDiverging() const { return diverged_; }
+  /// threadCpuSeconds() when the solve began (what IpoptOptions::max_cpu_time counts from).
+  double cpuStart() const { return cpu_start_; }
 
  private:
   const Eigen::VectorXd& unscaled(const Ipopt::Number* x);

@@ -443,10 +443,8 @@ std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
     try {
       sync = solve(ShiftObjective::MinTime, 0.0, startFrom(nullptr, 0.0), nullptr,
                    std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
-    } catch (const UnsafeStepError&) {  // a given --substeps too few for the settle phase: no start
-      problem_.setEndFuelBranch(branch);
-      return std::nullopt;
-    }
+    } catch (const UnsafeStepError&) {  // a given --substeps too few for the settle phase: sync
+    }                                   // stays unsolved, no start
     problem_.setEndFuelBranch(branch);
   }
   // (A sync end on an artificial bound is no start, and no result of this steady-ended min T.)
@@ -859,8 +857,7 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcript
     const int n_off = static_cast<int>(problem_.shift().off_going.size());
     auto store_settle = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
       target.calc(gear, x, u, TableBounds::Extend);
-      const Eigen::VectorXd speeds = target.speedMap() * x.segment(1, target.state().d);
-      const Eigen::VectorXd xs = m.stateFromBodySpeeds(x[0], speeds, x[target.state().torsion()], x[target.state().wheelSpeed()]);
+      const Eigen::VectorXd xs = problem_.shiftState(x);
       Eigen::VectorXd us = Eigen::VectorXd::Zero(m.nu());
       us[0] = u[0];
       for (int k = n_off; k < s; ++k)

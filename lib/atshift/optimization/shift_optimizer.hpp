@@ -186,8 +186,8 @@ class ShiftOptimizer {
   /// converges is returned. An attempt whose multipliers diverge is abandoned
   /// (IpoptOptions::diverging_dual_infeasibility).
   /// When none does (steady ends), the shift is solved once more with its slip directions free
-  /// (ShiftProblem::ocpWithFreeSlipDirections), from the joined sync-ended shift where there is
-  /// one, else from the linear guess: if that optimum keeps every slip in its direction, the
+  /// (ShiftProblem::ocpWithFreeSlipDirections), from the joined sync-ended shift where
+  /// fromSyncEnded got one, and (where that found no verdict) from the linear guess: if that optimum keeps every slip in its direction, the
   /// shift is solved from it; if a slip changes sign, the result is marked not representable,
   /// with the element named.
   ShiftSolution minTime(const ShiftSolution* warm = nullptr);
