@@ -62,10 +62,10 @@ int runOptimize(const ShiftCommandOptions& o) {
     std::printf("%s %s (%s) at %g km/h%s%s: %s %s, duration %.5f s (sync %.5f s), jerk integral %.4g, %d iterations, %.3f s (%d attempt%s)%s%s\n",
                 pt.name.c_str(), problem.label().c_str(), typeText(problem).c_str(), c.speed_kmh,
                 gradeText(c.grade_percent).c_str(), pedalText(c.pedal).c_str(), toString(solution.objective),
-                solution.statusName().c_str(), solution.duration, solution.sync_time, solution.jerk_integral,
+                solution.statusName().c_str(), solution.shiftDuration(), solution.sync_time, solution.jerk_integral,
                 solution.total_iterations, solution.total_solve_time, solution.attempts, solution.attempts == 1 ? "" : "s",
                 definition.empty() ? "" : "; asked for zero-jerk, end of the front: ", definition.c_str());
-    if (solution.not_representable) std::printf("  %s\n", solution.message.c_str());
+    if (solution.not_representable || solution.in_two_stages) std::printf("  %s\n", solution.message.c_str());
     all_converged = all_converged && solution.converged();
   }
   return all_converged ? kExitOk : kExitNotConverged;

@@ -44,13 +44,13 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
         std::snprintf(cell, sizeof cell, "%s%s %.1f", k ? ", " : "", box.elements[m.slipping()[k]].name.c_str(), s->dissipated_energy[k]);
         energies += cell;
       }
-      std::printf("%-12s %-11s %9.5fs %9.5fs %12.4g  %s\n", rows[r].label.c_str(), name, s->duration, s->sync_time,
+      std::printf("%-12s %-11s %9.5fs %9.5fs %12.4g  %s\n", rows[r].label.c_str(), name, s->shiftDuration(), s->sync_time,
                   s->jerk_integral, energies.c_str());
     }
     const ShiftSolution& t = f.points.front();
     const ShiftSolution& c = f.points[f.compromise];
     std::printf("%-12s compromise: duration %+.2f %%, jerk %+.1f %% against min T (paper: +0.22 %%/-64.7 %% for 1-2, +4 %%/-55.9 %% for 4-5)\n",
-                rows[r].label.c_str(), 100.0 * (c.duration / t.duration - 1.0), 100.0 * (c.jerk_integral / t.jerk_integral - 1.0));
+                rows[r].label.c_str(), 100.0 * (c.shiftDuration() / t.shiftDuration() - 1.0), 100.0 * (c.jerk_integral / t.jerk_integral - 1.0));
   }
 }
 

@@ -195,7 +195,7 @@ int run(const Options& o) {
           row.message = s.message.empty() || s.message == definition ? definition
                         : definition.empty()                         ? s.message
                                                                      : definition + "; " + s.message;
-          row.duration = s.duration;
+          row.duration = s.shiftDuration();
           row.jerk = s.jerk_integral;
           row.iterations = s.total_iterations;
           row.solve_time = s.total_solve_time;

@@ -260,8 +260,30 @@ TEST(CliOptimize, APowerOffUpshiftSaysItsEngineIsFreeAndWhatItsAttemptsCost) {
   EXPECT_EQ(summary["engine_end"].as<std::string>(), "free");
   EXPECT_GT(summary["end_engine_excess_rad_s"].as<double>(), 1.0);
   EXPECT_TRUE(summary["settling_time_s"].IsNull());
+  EXPECT_FALSE(summary["in_two_stages"].as<bool>());
+  EXPECT_FALSE(summary["settle_duration_s"]) << "one phase";
   EXPECT_GE(summary["total_ipopt_iterations"].as<int>(), summary["ipopt_iterations"].as<int>());
   EXPECT_GE(summary["total_solve_wall_time_s"].as<double>(), summary["solve_wall_time_s"].as<double>());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliOptimize, ASkipShiftThatOnlyTwoStagesReachSaysSoAndReportsTheTimeToTheSteadyPoint) {
+  // The hauler's 9-5 at road load: the one-phase attempts of min T's ladder fail, the sync end
+  // converges, the one-phase form fails from it too, and min T in two stages is the result
+  // (docs/model.md §16). Its duration is the time to the steady point, not the lock.
+  const std::string dir = tempPath("opt_two_stages");
+  const CliRun run = runCli({"optimize", referencePowertrain(), "--shift", "9-5", "--speed-kmh", "15", "--no-plots", "--out", dir});
+  ASSERT_EQ(run.status, 0) << run.err << run.out;
+  EXPECT_NE(run.out.find("9-5 (power-on downshift, skip) at 15 km/h: min-time optimal"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("reached in two stages"), std::string::npos) << run.out;
+  const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["end"].as<std::string>(), "steady");
+  EXPECT_TRUE(summary["in_two_stages"].as<bool>());
+  const double duration = summary["shift_duration_s"].as<double>(), sync = summary["sync_time_s"].as<double>();
+  EXPECT_DOUBLE_EQ(duration, summary["settling_time_s"].as<double>());
+  EXPECT_NEAR(duration, sync + summary["settle_duration_s"].as<double>(), 1e-12);
+  EXPECT_GT(duration, 3.0 * sync);
+  EXPECT_GT(summary["attempts"].as<int>(), 3);
   std::filesystem::remove_all(dir);
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <utility>
 
 #include "atshift/ocp/multi_phase_shooting.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
@@ -579,10 +580,17 @@ TEST(ShiftEndingAtSync, TheFrontEndsWhereTheShiftUpToSynchronisationIsJerkFree) 
 }
 
 TEST(ShiftEndingAtSync, ExactDerivativesOfTheTwoPhaseNlpMatchFiniteDifferences) {
+  // The sync end's min T and min A, and the steady end in two stages (the settle duration
+  // weighed by 1 in min T: its gradient entry differs).
   const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.0);
-  for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk}) {
-    SCOPED_TRACE(toString(objective));
-    ocp::MultiPhaseShooting nlp(problem.syncEnded(objective, 0.05, ocp::kInfinity, {3, 2}, {3, 2}, 0.4));
+  for (const auto& [objective, weight] : {std::pair{ShiftObjective::MinTime, ShiftProblem::kSettleTieBreak},
+                                          std::pair{ShiftObjective::MinJerk, ShiftProblem::kSettleTieBreak},
+                                          std::pair{ShiftObjective::MinTime, 1.0}}) {
+    SCOPED_TRACE(std::string(toString(objective)) + ", settle weight " + std::to_string(weight));
+    ocp::MultiPhaseShooting nlp(problem.syncEnded(objective, 0.05, ocp::kInfinity, {3, 2}, {3, 2}, 0.4, weight));
+    if (objective == ShiftObjective::MinTime) {
+      EXPECT_EQ(nlp.phase(1).problem().time_weight, weight);
+    }
     ocp::GridTrajectory first = problem.linearGuess(3, 0.05);
     ocp::GridTrajectory second = problem.settleGuess(3);
     std::mt19937 generator(5);

@@ -5,9 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/powertrain/operating_point.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -121,6 +124,113 @@ TEST(SyncEndedStart, FromTheJoinedShiftTheSteadyEndFindsTheSameOptimum) {
   const ShiftSolution from_sync = optimizer.minTime(&warm);
   ASSERT_TRUE(from_sync.converged()) << from_sync.message;
   EXPECT_NEAR(from_sync.duration, cold.duration, 1e-3 * cold.duration);
+}
+
+// The steady end reached in two stages (ShiftOptimizer::minTimeInTwoStages, docs/model.md §16):
+// the hauler's 9-5 at road load (K2 B2 -> K1 B1), which the one-phase form does not solve.
+struct TwoStages : ::testing::Test {
+  static void SetUpTestSuite() {
+    problem = std::make_unique<ShiftProblem>(problemOf("9", "5", 15.0));
+    ShiftSolveOptions sync_options;
+    sync_options.end = ShiftEnd::Sync;
+    sync = std::make_unique<ShiftSolution>(ShiftOptimizer(*problem, sync_options).minTime());
+    ASSERT_TRUE(sync->converged()) << sync->message;
+    optimizer = std::make_unique<ShiftOptimizer>(*problem, ShiftSolveOptions{});
+    staged = std::make_unique<ShiftSolution>(optimizer->minTimeInTwoStages(*sync));
+  }
+  static void TearDownTestSuite() {
+    staged.reset();
+    optimizer.reset();
+    sync.reset();
+    problem.reset();
+  }
+  static std::unique_ptr<ShiftProblem> problem;
+  static std::unique_ptr<ShiftSolution> sync, staged;
+  static std::unique_ptr<ShiftOptimizer> optimizer;
+};
+std::unique_ptr<ShiftProblem> TwoStages::problem;
+std::unique_ptr<ShiftSolution> TwoStages::sync, TwoStages::staged;
+std::unique_ptr<ShiftOptimizer> TwoStages::optimizer;
+
+TEST_F(TwoStages, MinTimeIsTheTimeToTheSteadyPointAndShorterThanTheSyncEndsSettling) {
+  ASSERT_EQ(staged->solver.status, ocp::SolveStatus::Optimal) << staged->message;
+  EXPECT_TRUE(staged->in_two_stages);
+  EXPECT_NEAR(staged->settling_time, staged->grid.t_final + staged->settle_grid.t_final, 1e-12);
+  EXPECT_EQ(staged->shiftDuration(), staged->settling_time);
+  EXPECT_EQ(staged->sync_time, staged->grid.t_final);
+  // The sync end minimises the synchronisation time and then the settling; the two stages the
+  // sum: each is shorter in what it minimises (the sync end's solution is feasible here).
+  EXPECT_LT(staged->settling_time, sync->settling_time * (1.0 - 1e-3));
+  EXPECT_GT(staged->sync_time, sync->sync_time * (1.0 + 1e-3));
+  // The whole jerk is the shift's: it ends at the steady point.
+  EXPECT_EQ(staged->shiftJerkIntegral(), staged->jerk_integral);
+  std::printf("9-5 at 15 km/h: two stages lock at %.4f s, steady at %.4f s; the sync end locks at %.4f s, steady at %.4f s\n",
+              staged->sync_time, staged->settling_time, sync->sync_time, sync->settling_time);
+}
+
+TEST_F(TwoStages, TheShiftLocksAtTheJunctionAndTheLockedGearReachesItsSteadyPointWithinCapacity) {
+  ASSERT_TRUE(staged->converged()) << staged->message;
+  const ShiftProblem& p = *problem;
+  const ocp::GridTrajectory& g = staged->grid;
+  const ocp::GridTrajectory& settle = staged->settle_grid;
+  const Eigen::VectorXd x_sync = g.X.col(g.X.cols() - 1);
+  const double scale = p.finalState().cwiseAbs().maxCoeff();
+  EXPECT_LT(onComingSlips(p, x_sync, g.U.col(g.U.cols() - 1)).cwiseAbs().maxCoeff(), 1e-6 * scale);
+  EXPECT_LT((settle.X.col(0) - p.targetState(x_sync)).cwiseAbs().maxCoeff(), 1e-6 * scale);
+  // The end: the target gear's steady point at the start speed (operating_point.cpp's own solve).
+  const OperatingPoint steady = steadyOperatingPoint(hauler(), p.shift().to, 15.0);
+  const Eigen::VectorXd x_end = settle.X.col(settle.X.cols() - 1);
+  EXPECT_LT((x_end - steady.state).cwiseQuotient(steady.state.cwiseAbs().cwiseMax(1e-3)).cwiseAbs().maxCoeff(), 1e-6)
+      << x_end.transpose() << "\n" << steady.state.transpose();
+  // Every engaged element of gear 5 holds within its capacity at every settle node; and an
+  // on-coming one holds against its slip direction, which the one-phase form cannot (why the
+  // one-phase form finds no shift here: docs/model.md §20).
+  const PowertrainDynamics& gear = p.targetModel();
+  PowertrainDynamicsData data = gear.createData();
+  const Gearbox& box = hauler().gearbox();
+  const int n_off = static_cast<int>(p.shift().off_going.size());
+  double against = 0.0;
+  for (Eigen::Index k = 0; k < settle.U.cols(); ++k) {
+    for (const Eigen::Index node : {k, k + 1}) {
+      gear.calc(data, settle.X.col(node), settle.U.col(k), TableBounds::Extend);
+      for (int l = 0; l < gear.outputs().L; ++l) {
+        const int element = gear.locked()[l];
+        const double reaction = data.values[gear.nx() + gear.outputs().reactionTorque(l)];
+        EXPECT_LE(std::abs(reaction), box.elements[element].capacity * (1.0 + 1e-6)) << box.elements[element].name;
+        for (int j = n_off; j < p.model().state().s; ++j)
+          if (p.model().slipping()[j] == element) against = std::max(against, p.slipSigns()[j] * reaction);
+      }
+    }
+  }
+  EXPECT_GT(against, 10.0) << "N·m held against an on-coming element's slip direction";
+}
+
+TEST_F(TwoStages, TheInertiaPhaseReplaysWithFrictionNeverMotoringAndTheEnergyAccountClosed) {
+  ASSERT_TRUE(staged->converged()) << staged->message;
+  EXPECT_TRUE(staged->replay_message.empty()) << staged->replay_message;
+  double dissipated = 0.0;
+  for (double e : staged->dissipated_energy) dissipated += e;
+  EXPECT_GT(dissipated, 0.0);
+  for (std::size_t k = 0; k < staged->dissipated_energy.size(); ++k) {
+    EXPECT_GE(staged->dissipated_energy[k], 0.0) << "element " << k;
+    EXPECT_LE(-staged->replay_negative_dissipation[k], 1e-9 * dissipated) << "element " << k;
+  }
+  const SimulationResult replay = optimizer->replaySimulation(*staged);
+  EXPECT_LE(replay.energyResidualRelative(), 1e-6);
+  EXPECT_LT(staged->replay_state_error, 1e-5);
+}
+
+TEST_F(TwoStages, AreRejectedWhereTheyDoNotApply) {
+  ShiftSolveOptions sync_options;
+  sync_options.end = ShiftEnd::Sync;
+  EXPECT_THROW(ShiftOptimizer(*problem, sync_options).minTimeInTwoStages(*sync), std::invalid_argument);
+  ShiftSolveOptions finer;
+  finer.intervals = 30;
+  EXPECT_THROW(ShiftOptimizer(*problem, finer).minTimeInTwoStages(*sync), std::invalid_argument);
+  const Powertrain& pt = hauler();
+  const ShiftProblem coasting(pt, *pt.gearTable().findShift(pt.gearbox(), "1", "2"), 6.0, 0.0, 0.0);
+  ASSERT_EQ(coasting.engineEnd(), EngineEnd::Free);
+  EXPECT_THROW(ShiftOptimizer(coasting, {}).minTimeInTwoStages(*sync), std::invalid_argument);
 }
 
 }  // namespace

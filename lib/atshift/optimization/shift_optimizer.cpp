@@ -86,7 +86,8 @@ ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objectiv
                        ? options_.substeps
                        : std::max(ShiftSolveOptions::kMinimumSubsteps,
                                   static_cast<int>(std::ceil(3.0 * settle / (N1 * problem_.largestSafeStep(3.0 * settle)))));
-    ocp::MultiPhaseProblem p = problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_);
+    ocp::MultiPhaseProblem p = problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_,
+                                                  in_two_stages_ ? 1.0 : ShiftProblem::kSettleTieBreak);
     ocp::OcpProblem& second = p.phases[1].problem;
     if (second.freeFinalTime()) second.t_final_upper = std::min(second.t_final_upper, problem_.longestResolvedDuration(N1 * M1));
     const double safe = problem_.largestSafeStep(second.t_final_upper);
@@ -113,6 +114,12 @@ double ShiftOptimizer::guessDuration() const {
 }
 
 Eigen::VectorXd ShiftOptimizer::startFrom(const ShiftSolution* warm, double duration) const {
+  // A steady end reached in two stages starts the one-phase form from its two phases joined.
+  if (warm && warm->in_two_stages && options_.end == ShiftEnd::Steady) {
+    ocp::GridTrajectory joined = problem_.joinedAtSynchronisation(warm->grid, warm->settle_grid, options_.intervals);
+    if (duration > 0.0) joined.t_final = duration;
+    return pack(joined, nullptr);
+  }
   ocp::GridTrajectory guess = warm ? warm->grid : problem_.linearGuess(options_.intervals, guessDuration());
   if (guess.U.cols() != options_.intervals) guess = resample(guess, options_.intervals);
   if (duration > 0.0) guess.t_final = duration;
@@ -431,8 +438,9 @@ std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
   // a start from which min T only has to shorten the settling. It is not always a shift of
   // this form: after synchronisation the on-coming elements hold with whatever reaction the
   // gear needs, which may be against their slip direction (the hauler's 9-5 at road load:
-  // both), while here an element's torque keeps its friction direction at zero slip too. Under
-  // the friction law alone (the diagnosis) it is a shift, so the diagnosis starts from it.
+  // both), while here an element's torque keeps its friction direction at zero slip too. Such a
+  // shift is the steady end in two stages (solveInTwoStages), tried next; under the friction law
+  // alone (the diagnosis) it is a shift too, so the diagnosis starts from it.
   ++attempts;
   ShiftSolution sync;
   {
@@ -463,11 +471,64 @@ std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
   if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound || s.solver.status == ocp::SolveStatus::Interrupted ||
       outOfBudget())
     return s;
+  // A free engine at the end (a power-off pedal shift) has no steady point to reach: its settle
+  // phase runs over a fixed horizon, and there are no two stages.
+  if (!(problem_.pedal() && problem_.engineEnd() == EngineEnd::Free)) {
+    ++attempts;
+    ShiftSolution staged = solveInTwoStages(sync);
+    if (staged.converged() || staged.solver.status == ocp::SolveStatus::AtArtificialBound) {
+      staged.message += " (no shift of the one-phase form, whose on-coming torques keep their friction directions to the "
+                        "end, was found)";
+      return staged;
+    }
+    if (outOfBudget()) return s;
+  }
   diagnoseSlipDirections(s, attempts, start);
   if (s.not_representable)
     s.message += formatMessage("; with --end sync (the on-coming elements lock at synchronisation) it synchronises at %.4g s",
                                sync.duration);
   return s;
+}
+
+ShiftSolution ShiftOptimizer::minTimeInTwoStages(const ShiftSolution& sync_ended) {
+  if (options_.end != ShiftEnd::Steady)
+    throw std::invalid_argument("minTimeInTwoStages: the two stages reach the steady end; this optimizer ends at synchronisation");
+  if (problem_.pedal() && problem_.engineEnd() == EngineEnd::Free)
+    throw std::invalid_argument("minTimeInTwoStages: a power-off pedal shift ends with the engine free, at no steady point");
+  if (sync_ended.settle_grid.U.cols() != options_.settle_intervals || sync_ended.grid.U.cols() != options_.intervals)
+    throw std::invalid_argument("minTimeInTwoStages: the start is not a sync-ended solution on this optimizer's grids");
+  return asResult([&] { return solveInTwoStages(sync_ended); });
+}
+
+ShiftSolution ShiftOptimizer::solveInTwoStages(const ShiftSolution& sync) {
+  // Where the one-phase form finds no shift even from the joined sync-ended one, the shift may
+  // need an on-coming element to hold against its slip direction before the end, which only a
+  // locked element can: the hauler's 9-5 at road load, whose K1 and B1 hold gear 5's steady
+  // point with reactions against theirs (docs/model.md §20). The sync end's two phases are such
+  // a shift; weighing the settle phase's duration like the synchronisation time makes min T the
+  // time to the steady point, the steady end's own objective. It starts from the sync-ended
+  // min T, which has the same variables and constraints (its multipliers too).
+  ShiftSolution staged;
+  const Scoped<ShiftEnd> end(options_.end, ShiftEnd::Sync);
+  const Scoped<bool> weighed(in_two_stages_, true);
+  const EndFuel branch = problem_.endFuelBranch();
+  try {
+    staged = solve(ShiftObjective::MinTime, 0.0, sync.solver.primal, &sync.solver, options_.ipopt.max_iterations);
+  } catch (const UnsafeStepError& e) {  // a given --substeps too few for the settle phase
+    staged.solver.status = ocp::SolveStatus::InvalidProblem;
+    staged.message = e.what();
+  }
+  // The end-fuel branch that solve() may have switched stays only with a converged solution.
+  if (!staged.converged()) problem_.setEndFuelBranch(branch);
+  staged.in_two_stages = true;
+  if (staged.converged() || staged.solver.status == ocp::SolveStatus::AtArtificialBound) {
+    const std::string why = staged.message;
+    staged.message = formatMessage("the steady end reached in two stages: every on-coming element locks at %.4g s, the target "
+                                   "gear reaches its steady point at %.4g s",
+                                   staged.sync_time, staged.settling_time) +
+                     (why.empty() ? "" : "; " + why);
+  }
+  return staged;
 }
 
 void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start) {
@@ -554,7 +615,7 @@ ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::str
 
 ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
                                                const std::function<void(const std::string&)>& progress) {
-  const double T0 = min_time.duration;
+  const double T0 = min_time.shiftDuration();
   // The shift's own jerk decides (shiftJerkIntegral): with the sync end the settle phase keeps
   // the jerk of the target gear settling on its own, which no longer shift removes, so the front
   // ends where the jerk up to synchronisation is below the tolerance (the settle phase's jerk
@@ -573,7 +634,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   auto nearest = [&](double T) -> const ShiftSolution* {
     const ShiftSolution* best = &min_time;
     for (const ShiftSolution& s : tried)
-      if (std::abs(s.duration - T) < std::abs(best->duration - T)) best = &s;
+      if (std::abs(s.duration - T) < std::abs(best->shiftDuration() - T)) best = &s;
     return best;
   };
   auto solveAt = [&](double T) {
@@ -730,7 +791,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
     std::snprintf(text, sizeof text,
                   "end not found: the smoothest converged shift of those tried up to %.4g s lasts %.4g s, its jerk%s "
                   "%.3g above the tolerance %.3g (zero-jerk %s)",
-                  widest, best.duration, whose, best.shiftJerkIntegral(), tolerance, zero_word);
+                  widest, best.shiftDuration(), whose, best.shiftJerkIntegral(), tolerance, zero_word);
     // The end was not found: this duration is the search's limit, not the shift's.
     if (best.converged()) {
       best.solver.status = ocp::SolveStatus::AtArtificialBound;
@@ -747,7 +808,7 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
     if (!progress || s.solver.status == ocp::SolveStatus::Interrupted) return;
     char line[200];
     std::snprintf(line, sizeof line, "%-10s T = %.5f s  sync %.5f s  A = %-10.4g  %s %s, %d iterations, %.2f s",
-                  what.c_str(), s.duration, s.sync_time, s.jerk_integral, toString(s.objective),
+                  what.c_str(), s.shiftDuration(), s.sync_time, s.jerk_integral, toString(s.objective),
                   ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
     progress(line);
   };
@@ -756,7 +817,7 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   if (!front.min_time.converged()) return front;
   ShiftSolution end = endOfFront(front.min_time, &front.end_definition, progress);
   tell("end", end);
-  const double T0 = front.min_time.duration, T1 = end.duration;
+  const double T0 = front.min_time.shiftDuration(), T1 = end.shiftDuration();
   front.points.push_back(front.min_time);
   const ShiftSolution* previous = &front.min_time;
   for (int i = 1; i + 1 < points; ++i) {
@@ -773,7 +834,7 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   const double A0 = front.points.front().jerk_integral, A1 = front.points.back().jerk_integral;
   double best = -1.0;
   for (std::size_t i = 0; i < front.points.size(); ++i) {
-    const double x = (front.points[i].duration - T0) / std::max(T1 - T0, 1e-12);
+    const double x = (front.points[i].shiftDuration() - T0) / std::max(T1 - T0, 1e-12);
     const double y = (front.points[i].jerk_integral - A1) / std::max(A0 - A1, 1e-12);
     const double distance = (1.0 - x - y) / std::sqrt(2.0);  // below the chord from (0,1) to (1,0)
     if (distance > best) {
@@ -964,3 +1025,4 @@ double ShiftOptimizer::synchronisationTime(const SampledTrajectory& tr, const Po
 }
 
 }  // namespace atshift
+

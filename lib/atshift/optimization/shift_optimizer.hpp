@@ -124,8 +124,9 @@ struct ShiftSolution {
   static constexpr double kSyncSlipFraction = 1e-2;
   double jerk_integral = 0.0;         ///< ∫(da/dt)² dt over the whole solution (both phases with ShiftEnd::Sync)
   double settle_jerk_integral = 0.0;  ///< its settle phase's part (ShiftEnd::Sync), or zero
-  /// The shift's own jerk: the inertia phase's, up to synchronisation with ShiftEnd::Sync.
-  double shiftJerkIntegral() const { return jerk_integral - settle_jerk_integral; }
+  /// The shift's own jerk: the inertia phase's, up to synchronisation with ShiftEnd::Sync; all of
+  /// it for the steady end reached in two stages (in_two_stages), whose shift ends at the steady point.
+  double shiftJerkIntegral() const { return in_two_stages ? jerk_integral : jerk_integral - settle_jerk_integral; }
   std::vector<double> dissipated_energy;  ///< per slipping element [J]
   /// The controls replayed as prescribed torques by the simulator's adaptive Dormand–Prince
   /// integrator (steps ending at every node, tolerance 1e-10), independent of the NLP's RK4:
@@ -147,6 +148,15 @@ struct ShiftSolution {
   double total_solve_time = 0.0;
   double total_cpu_time = 0.0;
   std::string message;  ///< why the status is what it is, where the solver's word is not enough
+  /// The steady end reached in two stages (ShiftOptimizer::minTime's last form): every on-coming
+  /// element locks at synchronisation (grid, duration T_0 = sync_time), and the target gear,
+  /// locked, then reaches its steady point (settle_grid); min T minimised the whole time to it,
+  /// settling_time = T_0 + T_1. A locked element holds with a reaction of either sign within its
+  /// capacity, where the one-phase form keeps an on-coming torque's friction direction to the end.
+  bool in_two_stages = false;
+  /// What min T minimises: the time to the steady point with the steady end (settling_time, which
+  /// is `duration` in the one-phase form), the synchronisation time with the sync end (`duration`).
+  double shiftDuration() const { return in_two_stages ? settling_time : duration; }
   /// min T found no shift, and the same shift with the slip directions free found one whose
   /// slips change sign (ShiftOptimizer::minTime): the optimum needs what this form of the
   /// problem cannot represent. The solver status stays that of the failed solve.
@@ -180,7 +190,8 @@ class ShiftOptimizer {
   /// then a homotopy (min-jerk at durationUpper() and
   /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
   /// new upper bound), then from the shift ended at synchronisation (fromSyncEnded, steady end
-  /// only), then a fixed ladder (the two-element swaps are sensitive to the start):
+  /// only; where the one-phase form fails from it, the steady end in two stages,
+  /// minTimeInTwoStages, is the result if it converges), then a fixed ladder (the two-element swaps are sensitive to the start):
   /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
   /// linear guesses of half and twice the guess duration, all without pivoting. The first that
   /// converges is returned. An attempt whose multipliers diverge is abandoned
@@ -191,6 +202,14 @@ class ShiftOptimizer {
   /// shift is solved from it; if a slip changes sign, the result is marked not representable,
   /// with the element named.
   ShiftSolution minTime(const ShiftSolution* warm = nullptr);
+  /// min T of the steady end in two stages (ShiftSolution::in_two_stages): the sync end's two
+  /// phases, the settle phase's duration weighed like the synchronisation time, so that min T
+  /// minimises the time to the steady point; one solve from `sync_ended`, a converged min T of
+  /// an optimizer like this one with ShiftEnd::Sync (the same grids). minTime's last form, where
+  /// the one-phase form finds no shift (docs/model.md §16). Throws std::invalid_argument when
+  /// this optimizer ends at synchronisation, when a power-off pedal shift's engine is free at the
+  /// end (no steady point), or when `sync_ended` is not on this optimizer's grids.
+  ShiftSolution minTimeInTwoStages(const ShiftSolution& sync_ended);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm = nullptr);
   ShiftSolution zeroJerk(const ShiftSolution* warm = nullptr);
   /// The end of the front and how it was defined; `progress` is told each min-jerk solve of the search.
@@ -286,12 +305,18 @@ class ShiftOptimizer {
   /// The diagnosis of minTime's ladder (see there), its relaxed solve from `start`.
   void diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start);
   /// min T's rung after the homotopy with the steady end: min T with the sync end from the linear guess, then, where it converges, min T from its two phases joined
-  /// (ShiftProblem::joinedAtSynchronisation) and, where that fails, the diagnosis from them.
+  /// (ShiftProblem::joinedAtSynchronisation), where that fails the steady end in two stages
+  /// from the sync-ended min T, and where that fails too the diagnosis from the joined shift.
   /// Nothing where the sync-ended min T does not converge or its joined duration is not
   /// affordable.
   std::optional<ShiftSolution> fromSyncEnded(int& attempts);
+  /// minTimeInTwoStages without the checks and the result's totals (min T's rung, fromSyncEnded).
+  ShiftSolution solveInTwoStages(const ShiftSolution& sync);
   /// While set, transcribe() builds the problem with free slip directions (the diagnosis only).
   bool free_slip_directions_ = false;
+  /// While set (with ShiftEnd::Sync), min T weighs the settle phase's duration by 1: the time
+  /// to the steady point (inTwoStages only).
+  bool in_two_stages_ = false;
   /// While set, MUMPS factors without numerical pivoting (IpoptOptions::mumps_pivot_tolerance 0):
   /// min T's second attempt and the restarts of its ladder (see there).
   bool without_pivoting_ = false;

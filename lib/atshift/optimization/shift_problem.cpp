@@ -212,7 +212,7 @@ double ShiftProblem::estimateTimeScale() {
   return scale;
 }
 
-ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settle) const {
+ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settle, double settle_time_weight) const {
   // The target gear, locked, from synchronisation to its steady point: fuel is the only
   // control, and every engaged element (the on-coming ones included) must hold.
   const PowertrainDynamics& g = *target_model_;
@@ -257,8 +257,9 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
     p.t_final_lower = p.t_final_upper = settle > 0.0 ? settle : settle_horizon_;
   } else {
     // min T minimises the synchronisation time; the settle phase takes what it needs, and a
-    // tie-break makes that as short as it can be without trading sync time for it.
-    p.time_weight = kSettleTieBreak;
+    // tie-break makes that as short as it can be without trading sync time for it. (Weight 1:
+    // the whole time to the steady point, the steady end reached in two stages.)
+    p.time_weight = settle_time_weight;
     p.t_final_lower = durationLower();
     p.t_final_upper = settleUpper();
   }
@@ -280,7 +281,8 @@ ocp::LinearJunction ShiftProblem::synchronisation() const {
 
 ocp::MultiPhaseProblem ShiftProblem::syncEnded(ShiftObjective objective, double duration, double longest,
                                                const ocp::MultipleShootingOptions& inertia,
-                                               const ocp::MultipleShootingOptions& settle_options, double settle) const {
+                                               const ocp::MultipleShootingOptions& settle_options, double settle,
+                                               double settle_time_weight) const {
   ocp::MultiPhaseProblem problem;
   ocp::OcpProblem first = ocp(objective, duration, longest);
   first.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -292,7 +294,7 @@ ocp::MultiPhaseProblem ShiftProblem::syncEnded(ShiftObjective objective, double 
   }
   problem.objective_scale = first.objective_scale;
   problem.phases.push_back({std::move(first), inertia});
-  problem.phases.push_back({settlePhase(objective, settle), settle_options});
+  problem.phases.push_back({settlePhase(objective, settle, settle_time_weight), settle_options});
   problem.junctions.push_back(synchronisation());
   return problem;
 }

@@ -155,12 +155,18 @@ class ShiftProblem {
   /// target gear locked for settleHorizon() seconds, to its steady point. `duration` fixes the
   /// synchronisation time for MinJerk; a min T minimises it.
   /// `settle` fixes the settle phase's duration for MinJerk (0: settleHorizon()).
+  /// `settle_time_weight` is the settle duration's weight in min T: kSettleTieBreak for the sync
+  /// end (min T minimises the synchronisation time), 1 for the steady end reached in two stages
+  /// (min T minimises the time to the steady point, T_0 + T_1; docs/model.md §16).
   ocp::MultiPhaseProblem syncEnded(ShiftObjective objective, double duration, double longest,
                                    const ocp::MultipleShootingOptions& inertia,
-                                   const ocp::MultipleShootingOptions& settle_options, double settle = 0.0) const;
+                                   const ocp::MultipleShootingOptions& settle_options, double settle = 0.0,
+                                   double settle_time_weight = kSettleTieBreak) const;
   /// The target gear locked, its reactions within capacity, fuel the control, ending at its
-  /// steady point; MinJerk counts its jerk over a fixed `settle` (0: settleHorizon()).
-  ocp::OcpProblem settlePhase(ShiftObjective objective, double settle = 0.0) const;
+  /// steady point; MinJerk counts its jerk over a fixed `settle` (0: settleHorizon()); min T
+  /// weighs its duration by `settle_time_weight` (syncEnded).
+  ocp::OcpProblem settlePhase(ShiftObjective objective, double settle = 0.0,
+                              double settle_time_weight = kSettleTieBreak) const;
   /// At the switch: every on-coming slip zero, and the target gear's state mapped from the
   /// inertia phase's (rows A·x_shift + B·x_gear = 0).
   ocp::LinearJunction synchronisation() const;

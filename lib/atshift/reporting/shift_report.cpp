@@ -107,16 +107,19 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("objective").value(toString(s.objective));
   json.key("status").value(s.statusName()).key("solver_status").value(ocp::toString(s.solver.status)).key("converged").value(s.converged());
   json.key("objective_value").value(s.solver.objective);
-  json.key("shift_duration_s").value(s.duration);
+  // What min T minimises: the time to the steady point, or to synchronisation with the sync end.
+  json.key("shift_duration_s").value(s.shiftDuration());
   json.key("end").value(toString(options.end));
-  if (options.end == ShiftEnd::Sync) json.key("settle_duration_s").value(s.settle_grid.t_final);
+  json.key("in_two_stages").value(s.in_two_stages);
+  const bool settles = s.settle_grid.U.cols() > 0;  // the sync end, or a steady end in two stages
+  if (settles) json.key("settle_duration_s").value(s.settle_grid.t_final);
   json.key("sync_time_s").value(s.sync_time).key("settling_time_s");
   // A free engine has not settled when the shift ends: it settles through the converter after it.
   if (problem.pedal() && problem.engineEnd() == EngineEnd::Free) json.null();
   else json.value(s.settling_time);
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(s.jerk_integral);
-  if (options.end == ShiftEnd::Sync) json.key("settle_jerk_integral").value(s.settle_jerk_integral);
+  if (settles) json.key("settle_jerk_integral").value(s.settle_jerk_integral);
   json.key("energy_dissipated_J").beginObject();
   for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.dissipated_energy[k]);
   json.endObject().key("replay").beginObject().key("negative_dissipation_J").beginObject();
@@ -142,7 +145,7 @@ void writeFrontCsv(const std::string& path, const TradeOffFront& front) {
     out << "point,duration_s,jerk_integral,status,compromise\n";
     for (std::size_t i = 0; i < front.points.size(); ++i) {
       char line[160];
-      std::snprintf(line, sizeof line, "%zu,%.10g,%.10g,%s,%d\n", i, front.points[i].duration, front.points[i].jerk_integral,
+      std::snprintf(line, sizeof line, "%zu,%.10g,%.10g,%s,%d\n", i, front.points[i].shiftDuration(), front.points[i].jerk_integral,
                     ocp::toString(front.points[i].solver.status), static_cast<int>(i) == front.compromise ? 1 : 0);
       out << line;
     }
