@@ -133,6 +133,7 @@ struct Row {
   double negative_fraction = NAN, replay_error = NAN, solve_time = NAN, cpu_time = NAN;
   int iterations = 0;  ///< over every solve the result took (ShiftSolution::total_iterations)
   bool finite = true;
+  int stages = 1;  ///< 2: the steady end reached in two stages (ShiftSolution::in_two_stages)
 };
 
 int run(const Options& o) {
@@ -201,6 +202,7 @@ int run(const Options& o) {
           row.solve_time = s.total_solve_time;
           row.cpu_time = s.total_cpu_time;
           row.sync = s.sync_time;
+          row.stages = s.in_two_stages ? 2 : 1;
           row.negative_fraction = s.worstNegativeDissipationFraction();
           row.replay_error = s.replay_state_error;
           if (!s.replay_message.empty()) row.message += (row.message.empty() ? "" : "; ") + ("replay: " + s.replay_message);
@@ -213,9 +215,10 @@ int run(const Options& o) {
         }
         if (interruptRequested())
           return reportInterrupted("during " + label + " at " + numberText(v) + " km/h; nothing written to " + o.out);
-        std::printf("%-5s %-5s %7.2f km/h %-9s %-18s T = %.5f s  sync %.5f s  A = %.4g  %d iterations %.2f s (CPU %.2f s)  motoring %.1e%s\n",
+        std::printf("%-5s %-5s %7.2f km/h %-9s %-18s T = %.5f s  sync %.5f s  A = %.4g  %d iterations %.2f s (CPU %.2f s)  motoring %.1e%s%s\n",
                     label.c_str(), demand.c_str(), v, objective.c_str(), row.status.c_str(), row.duration, row.sync,
-                    row.jerk, row.iterations, row.solve_time, row.cpu_time, row.negative_fraction, row.finite ? "" : "  NON-FINITE OUTPUT");
+                    row.jerk, row.iterations, row.solve_time, row.cpu_time, row.negative_fraction,
+                    row.stages == 2 ? "  in two stages" : "", row.finite ? "" : "  NON-FINITE OUTPUT");
         std::fflush(stdout);
         rows.push_back(row);
       }
@@ -247,13 +250,13 @@ int run(const Options& o) {
   }
   writeFileAtomically(o.out + "/sweep.csv", [&](std::ostream& out) {
     out << "shift,type,pedal,speed_kmh,objective,status,duration_s,jerk_integral,iterations,finite,sync_time_s,"
-           "negative_dissipation_fraction,replay_node_error,solve_time_s,cpu_time_s,message\n";
+           "negative_dissipation_fraction,replay_node_error,solve_time_s,cpu_time_s,stages,message\n";
     for (const Row& r : rows)
       out << r.shift << ',' << r.type << ',' << r.demand << ',' << JsonWriter::number(r.speed) << ',' << r.objective << ','
           << r.status << ',' << JsonWriter::number(r.duration) << ',' << JsonWriter::number(r.jerk) << ',' << r.iterations
           << ',' << (r.finite ? "yes" : "no") << ',' << JsonWriter::number(r.sync) << ','
           << JsonWriter::number(r.negative_fraction) << ',' << JsonWriter::number(r.replay_error) << ','
-          << JsonWriter::number(r.solve_time) << ',' << JsonWriter::number(r.cpu_time) << ',' << JsonWriter::escape(r.message)
+          << JsonWriter::number(r.solve_time) << ',' << JsonWriter::number(r.cpu_time) << ',' << r.stages << ',' << JsonWriter::escape(r.message)
           << '\n';
   });
   auto writeTally = [](JsonWriter& json, const Tally& t) {

@@ -44,7 +44,8 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
     std::vector<std::string> fields;
     std::stringstream row(lines[i]);
     for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
-    ASSERT_GE(fields.size(), 10u) << lines[i];
+    ASSERT_GE(fields.size(), 16u) << lines[i];
+    EXPECT_EQ(fields[15], "1") << lines[i];  // stages: the adjacent upshifts solve in one phase
     EXPECT_EQ(fields[1], "power-on upshift") << lines[i];  // shift,type,pedal,speed_kmh,objective,status,...
     EXPECT_EQ(fields[2], "road") << lines[i];
     EXPECT_TRUE(known.count(fields[5])) << lines[i];

@@ -612,6 +612,14 @@ TEST(ShiftEndingAtSync, ExactDerivativesOfTheTwoPhaseNlpMatchFiniteDifferences) 
     EXPECT_TRUE(jacobian.notVacuous());
     EXPECT_TRUE(hessian.notVacuous());
   }
+  // The weight is in the objective: at the same point, min T in two stages exceeds the sync
+  // end's min T by (1 − 1e-5)·T_1.
+  ocp::MultiPhaseShooting sync(problem.syncEnded(ShiftObjective::MinTime, 0.05, ocp::kInfinity, {3, 2}, {3, 2}, 0.4));
+  ocp::MultiPhaseShooting staged(problem.syncEnded(ShiftObjective::MinTime, 0.05, ocp::kInfinity, {3, 2}, {3, 2}, 0.4, 1.0));
+  ocp::GridTrajectory second = problem.settleGuess(3);
+  second.t_final = 0.4;
+  const Eigen::VectorXd w = sync.pack({problem.linearGuess(3, 0.05), second});
+  EXPECT_NEAR(staged.objective(w) - sync.objective(w), (1.0 - ShiftProblem::kSettleTieBreak) * 0.4, 1e-12);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "atshift/powertrain/operating_point.hpp"
+#include "support/dormand_prince.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -164,8 +165,10 @@ TEST_F(TwoStages, MinTimeIsTheTimeToTheSteadyPointAndShorterThanTheSyncEndsSettl
   EXPECT_GT(staged->sync_time, sync->sync_time * (1.0 + 1e-3));
   // The whole jerk is the shift's: it ends at the steady point.
   EXPECT_EQ(staged->shiftJerkIntegral(), staged->jerk_integral);
-  std::printf("9-5 at 15 km/h: two stages lock at %.4f s, steady at %.4f s; the sync end locks at %.4f s, steady at %.4f s\n",
-              staged->sync_time, staged->settling_time, sync->sync_time, sync->settling_time);
+  std::printf("9-5 at 15 km/h: two stages lock at %.4f s, steady at %.4f s (%d iterations, %.2f s); the sync end locks at %.4f "
+              "s, steady at %.4f s (%d iterations, %.2f s)\n",
+              staged->sync_time, staged->settling_time, staged->total_iterations, staged->total_cpu_time, sync->sync_time,
+              sync->settling_time, sync->total_iterations, sync->total_cpu_time);
 }
 
 TEST_F(TwoStages, TheShiftLocksAtTheJunctionAndTheLockedGearReachesItsSteadyPointWithinCapacity) {
@@ -205,6 +208,45 @@ TEST_F(TwoStages, TheShiftLocksAtTheJunctionAndTheLockedGearReachesItsSteadyPoin
   EXPECT_GT(against, 10.0) << "N·m held against an on-coming element's slip direction";
 }
 
+TEST_F(TwoStages, TheLockedGearsSecondStageReintegratesToItsNodesAndHoldsWithinCapacityBetweenThem) {
+  // The settle phase's fuel, held over each interval, integrated by the tests' own adaptive
+  // Dormand–Prince from its first node: every node is met (the optimiser's RK4 resolves the
+  // stage), and at every accepted step every reaction is within its capacity.
+  ASSERT_TRUE(staged->converged()) << staged->message;
+  const ocp::GridTrajectory& settle = staged->settle_grid;
+  const PowertrainDynamics& gear = problem->targetModel();
+  PowertrainDynamicsData data = gear.createData();
+  const Gearbox& box = hauler().gearbox();
+  const int N = static_cast<int>(settle.U.cols()), nx = gear.nx();
+  const double h = settle.t_final / N;
+  const Eigen::VectorXd scale = settle.X.cwiseAbs().rowwise().maxCoeff().cwiseMax(1e-3);
+  testing::DormandPrinceOptions options;
+  options.relative_tolerance = 1e-10;
+  options.absolute_tolerance = 1e-12 * scale;
+  Eigen::VectorXd x = settle.X.col(0);
+  double worst = 0.0, worst_reaction = 0.0;
+  for (int k = 0; k < N; ++k) {
+    const Eigen::VectorXd u = settle.U.col(k);
+    const auto f = [&](const Eigen::VectorXd& state) {
+      gear.calc(data, state, u, TableBounds::Extend);
+      return Eigen::VectorXd(data.values.head(nx));
+    };
+    const auto observe = [&](double, const Eigen::VectorXd& state) {
+      gear.calc(data, state, u, TableBounds::Extend);
+      for (int l = 0; l < gear.outputs().L; ++l)
+        worst_reaction = std::max(worst_reaction, std::abs(data.values[nx + gear.outputs().reactionTorque(l)]) /
+                                                      box.elements[gear.locked()[l]].capacity);
+    };
+    x = testing::integrateDormandPrince(f, x, k * h, (k + 1) * h, options, observe);
+    worst = std::max(worst, (x - settle.X.col(k + 1)).cwiseQuotient(scale).cwiseAbs().maxCoeff());
+    x = settle.X.col(k + 1);  // node by node, as the shooting does
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_LE(worst_reaction, 1.0 + 1e-6);
+  std::printf("settle stage: worst node error %.3g of the states' sizes, largest reaction %.3f of its capacity\n", worst,
+              worst_reaction);
+}
+
 TEST_F(TwoStages, TheInertiaPhaseReplaysWithFrictionNeverMotoringAndTheEnergyAccountClosed) {
   ASSERT_TRUE(staged->converged()) << staged->message;
   EXPECT_TRUE(staged->replay_message.empty()) << staged->replay_message;
@@ -224,6 +266,12 @@ TEST_F(TwoStages, AreRejectedWhereTheyDoNotApply) {
   ShiftSolveOptions sync_options;
   sync_options.end = ShiftEnd::Sync;
   EXPECT_THROW(ShiftOptimizer(*problem, sync_options).minTimeInTwoStages(*sync), std::invalid_argument);
+  ShiftSolution not_min_time = *sync;
+  not_min_time.objective = ShiftObjective::MinJerk;
+  EXPECT_THROW(optimizer->minTimeInTwoStages(not_min_time), std::invalid_argument);
+  ShiftSolution failed = *sync;
+  failed.solver.status = ocp::SolveStatus::Infeasible;
+  EXPECT_THROW(optimizer->minTimeInTwoStages(failed), std::invalid_argument);
   ShiftSolveOptions finer;
   finer.intervals = 30;
   EXPECT_THROW(ShiftOptimizer(*problem, finer).minTimeInTwoStages(*sync), std::invalid_argument);

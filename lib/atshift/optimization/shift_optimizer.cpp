@@ -86,8 +86,8 @@ ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objectiv
                        ? options_.substeps
                        : std::max(ShiftSolveOptions::kMinimumSubsteps,
                                   static_cast<int>(std::ceil(3.0 * settle / (N1 * problem_.largestSafeStep(3.0 * settle)))));
-    ocp::MultiPhaseProblem p = problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_,
-                                                  in_two_stages_ ? 1.0 : ShiftProblem::kSettleTieBreak);
+    ocp::MultiPhaseProblem p =
+        problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_, settle_time_weight_);
     ocp::OcpProblem& second = p.phases[1].problem;
     if (second.freeFinalTime()) second.t_final_upper = std::min(second.t_final_upper, problem_.longestResolvedDuration(N1 * M1));
     const double safe = problem_.largestSafeStep(second.t_final_upper);
@@ -429,6 +429,29 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   return s;
 }
 
+namespace {
+bool usable(const ShiftSolution& s) { return s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound; }
+}  // namespace
+
+ShiftSolution ShiftOptimizer::solveEndingAtSync(double settle_time_weight, const ShiftSolution* from, int max_iterations) {
+  // Leaves nothing behind: the end mode, the settle weight, and the end-fuel branch that a pedal
+  // shift's solve may switch (solve()) on the settle phase's end state, unless the solution is
+  // kept as a result (a usable one in two stages).
+  const Scoped<ShiftEnd> end(options_.end, ShiftEnd::Sync);
+  const Scoped<double> weight(settle_time_weight_, settle_time_weight);
+  const EndFuel branch = problem_.endFuelBranch();
+  ShiftSolution s;
+  try {
+    // The start is packed here, in the sync end's layout.
+    s = solve(ShiftObjective::MinTime, 0.0, from ? from->solver.primal : startFrom(nullptr, 0.0), nullptr, max_iterations);
+  } catch (const UnsafeStepError& e) {  // a given --substeps too few for the settle phase
+    s.solver.status = ocp::SolveStatus::InvalidProblem;
+    s.message = e.what();
+  }
+  if (!(settle_time_weight == 1.0 && usable(s))) problem_.setEndFuelBranch(branch);
+  return s;
+}
+
 std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
   // The sync end asks less of the inertia phase (its slips zero at T_0, the settling after it
   // to the locked gear with only the fuel to steer), and it converges from the linear guess
@@ -442,61 +465,52 @@ std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
   // shift is the steady end in two stages (solveInTwoStages), tried next; under the friction law
   // alone (the diagnosis) it is a shift too, so the diagnosis starts from it.
   ++attempts;
-  ShiftSolution sync;
-  {
-    // The sync end's solve leaves nothing behind: its end mode, and the end-fuel branch that a
-    // pedal shift's solve may switch (solve()) on the settle phase's end state.
-    const Scoped<ShiftEnd> end(options_.end, ShiftEnd::Sync);
-    const EndFuel branch = problem_.endFuelBranch();
-    try {
-      sync = solve(ShiftObjective::MinTime, 0.0, startFrom(nullptr, 0.0), nullptr,
-                   std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
-    } catch (const UnsafeStepError&) {  // a given --substeps too few for the settle phase: sync
-    }                                   // stays unsolved, no start
-    problem_.setEndFuelBranch(branch);
-  }
+  const ShiftSolution sync =
+      solveEndingAtSync(ShiftProblem::kSettleTieBreak, nullptr, std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
   // (A sync end on an artificial bound is no start, and no result of this steady-ended min T.)
   if (!sync.converged() || outOfBudget()) return std::nullopt;
   const ocp::GridTrajectory joined = problem_.joinedAtSynchronisation(sync.grid, sync.settle_grid, options_.intervals);
-  // As the homotopy, only at durations whose RK4 steps are affordable. The bound admits the
-  // joined shift's duration while min T starts from it, and keeps it only if min T converges
-  // (the joined shift need not be one of this form).
-  if (!affordable(joined.t_final)) return std::nullopt;
-  const double upper = duration_upper_;
-  duration_upper_ = std::max(duration_upper_, joined.t_final * (1.0 + 1e-9));
-  const Eigen::VectorXd start = pack(joined, nullptr);
-  ++attempts;
-  ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, start, nullptr, options_.ipopt.max_iterations);
-  if (!s.converged()) duration_upper_ = upper;
-  if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound || s.solver.status == ocp::SolveStatus::Interrupted ||
-      outOfBudget())
-    return s;
-  // A free engine at the end (a power-off pedal shift) has no steady point to reach: its settle
-  // phase runs over a fixed horizon, and there are no two stages.
-  if (!(problem_.pedal() && problem_.engineEnd() == EngineEnd::Free)) {
+  // As the homotopy, the one-phase form only at durations whose RK4 steps are affordable (the
+  // two stages keep the sync end's grids and steps). The bound admits the joined shift's
+  // duration while min T starts from it, and keeps it only if min T converges (the joined shift
+  // need not be one of this form).
+  std::optional<ShiftSolution> one_phase;
+  Eigen::VectorXd start;
+  if (affordable(joined.t_final)) {
+    const double upper = duration_upper_;
+    duration_upper_ = std::max(duration_upper_, joined.t_final * (1.0 + 1e-9));
+    start = pack(joined, nullptr);
+    ++attempts;
+    const EndFuel branch = problem_.endFuelBranch();
+    one_phase = solve(ShiftObjective::MinTime, 0.0, start, nullptr, options_.ipopt.max_iterations);
+    if (!one_phase->converged()) duration_upper_ = upper;
+    if (usable(*one_phase) || one_phase->solver.status == ocp::SolveStatus::Interrupted || outOfBudget()) return one_phase;
+    problem_.setEndFuelBranch(branch);  // a failed solve keeps nothing of what it tried
+  }
+  if (!freeEngineAtTheEnd()) {
     ++attempts;
     ShiftSolution staged = solveInTwoStages(sync);
-    if (staged.converged() || staged.solver.status == ocp::SolveStatus::AtArtificialBound) {
+    if (usable(staged)) {
       staged.message += " (no shift of the one-phase form, whose on-coming torques keep their friction directions to the "
-                        "end, was found)";
+                        "end, was found up to this attempt)";
       return staged;
     }
-    if (outOfBudget()) return s;
+    if (outOfBudget() || !one_phase) return one_phase;
   }
-  diagnoseSlipDirections(s, attempts, start);
-  if (s.not_representable)
-    s.message += formatMessage("; with --end sync (the on-coming elements lock at synchronisation) it synchronises at %.4g s",
-                               sync.duration);
-  return s;
+  if (!one_phase) return std::nullopt;
+  diagnoseSlipDirections(*one_phase, attempts, start);
+  if (one_phase->not_representable)
+    one_phase->message += formatMessage(
+        "; with --end sync (the on-coming elements lock at synchronisation) it synchronises at %.4g s", sync.duration);
+  return one_phase;
 }
 
 ShiftSolution ShiftOptimizer::minTimeInTwoStages(const ShiftSolution& sync_ended) {
   if (options_.end != ShiftEnd::Steady)
     throw std::invalid_argument("minTimeInTwoStages: the two stages reach the steady end; this optimizer ends at synchronisation");
-  if (problem_.pedal() && problem_.engineEnd() == EngineEnd::Free)
-    throw std::invalid_argument("minTimeInTwoStages: a power-off pedal shift ends with the engine free, at no steady point");
-  if (sync_ended.settle_grid.U.cols() != options_.settle_intervals || sync_ended.grid.U.cols() != options_.intervals)
-    throw std::invalid_argument("minTimeInTwoStages: the start is not a sync-ended solution on this optimizer's grids");
+  if (!(sync_ended.converged() && sync_ended.objective == ShiftObjective::MinTime) ||
+      sync_ended.settle_grid.U.cols() != options_.settle_intervals || sync_ended.grid.U.cols() != options_.intervals)
+    throw std::invalid_argument("minTimeInTwoStages: the start is not a converged sync-ended min T on this optimizer's grids");
   return asResult([&] { return solveInTwoStages(sync_ended); });
 }
 
@@ -507,21 +521,17 @@ ShiftSolution ShiftOptimizer::solveInTwoStages(const ShiftSolution& sync) {
   // point with reactions against theirs (docs/model.md §20). The sync end's two phases are such
   // a shift; weighing the settle phase's duration like the synchronisation time makes min T the
   // time to the steady point, the steady end's own objective. It starts from the sync-ended
-  // min T, which has the same variables and constraints (its multipliers too).
-  ShiftSolution staged;
-  const Scoped<ShiftEnd> end(options_.end, ShiftEnd::Sync);
-  const Scoped<bool> weighed(in_two_stages_, true);
-  const EndFuel branch = problem_.endFuelBranch();
-  try {
-    staged = solve(ShiftObjective::MinTime, 0.0, sync.solver.primal, &sync.solver, options_.ipopt.max_iterations);
-  } catch (const UnsafeStepError& e) {  // a given --substeps too few for the settle phase
-    staged.solver.status = ocp::SolveStatus::InvalidProblem;
-    staged.message = e.what();
-  }
-  // The end-fuel branch that solve() may have switched stays only with a converged solution.
-  if (!staged.converged()) problem_.setEndFuelBranch(branch);
+  // min T's primal point, which has the same variables: not from its multipliers, which belong
+  // to the tie-break's objective (the 9-5: 85 iterations so, 84 with them).
+  if (freeEngineAtTheEnd())
+    throw std::invalid_argument("minTimeInTwoStages: a power-off pedal shift ends with the engine free, at no steady point");
+  // The lock may come later than the one-phase bound on the duration allows: that bound comes
+  // from the time scale at the start, and the hauler's 3-2 at 2.99 km/h (T_s 4.4 ms) locked on it,
+  // at 20·T_s. In two stages the lock is bounded as the settling is (ShiftProblem::settleUpper).
+  const Scoped<double> bound(duration_upper_, std::max(duration_upper_, problem_.settleUpper()));
+  ShiftSolution staged = solveEndingAtSync(1.0, &sync, options_.ipopt.max_iterations);
   staged.in_two_stages = true;
-  if (staged.converged() || staged.solver.status == ocp::SolveStatus::AtArtificialBound) {
+  if (usable(staged)) {
     const std::string why = staged.message;
     staged.message = formatMessage("the steady end reached in two stages: every on-coming element locks at %.4g s, the target "
                                    "gear reaches its steady point at %.4g s",
@@ -591,7 +601,7 @@ ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm
 
 ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm, int max_iterations) {
   if (problem_.settleHorizonGiven()) settle_for_min_jerk_ = problem_.settleHorizon();
-  else if (warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
+  else if (options_.end == ShiftEnd::Sync && warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
     settle_for_min_jerk_ = warm->settle_grid.t_final;
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
   return asResult([&] {
@@ -634,7 +644,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   auto nearest = [&](double T) -> const ShiftSolution* {
     const ShiftSolution* best = &min_time;
     for (const ShiftSolution& s : tried)
-      if (std::abs(s.duration - T) < std::abs(best->shiftDuration() - T)) best = &s;
+      if (std::abs(s.shiftDuration() - T) < std::abs(best->shiftDuration() - T)) best = &s;
     return best;
   };
   auto solveAt = [&](double T) {

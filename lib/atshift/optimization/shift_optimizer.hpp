@@ -107,10 +107,12 @@ struct ShiftSolution {
   ShiftObjective objective = ShiftObjective::MinTime;
   ocp::SolverResult solver;
   ocp::GridTrajectory grid;          ///< the inertia phase
-  ocp::GridTrajectory settle_grid;   ///< the settle phase in the target gear (ShiftEnd::Sync), or empty
+  ocp::GridTrajectory settle_grid;   ///< the settle phase in the target gear (ShiftEnd::Sync, in_two_stages), or empty
   int settle_substeps = 0;
-  /// The inertia phase's duration t_f: with steady ends (the paper's x(t_f) = x_T), the time at which
-  /// the whole powertrain has reached the target gear's steady point.
+  /// The inertia phase's duration t_f: with steady ends in one phase (the paper's x(t_f) = x_T),
+  /// the time at which the whole powertrain has reached the target gear's steady point; with a
+  /// settle phase (the sync end, in_two_stages) the synchronisation time. shiftDuration() is
+  /// what min T minimises.
   double duration = 0.0;
   /// Synchronisation: from this time on every on-coming element's slip stays within
   /// kSyncSlipFraction of its slip at the start (linear between RK4 samples). The rest of the
@@ -119,11 +121,12 @@ struct ShiftSolution {
   /// slip has reached zero, a piecewise-constant torque cannot follow the holding torque, so
   /// the slip returns to zero at every node and dips by a fraction of a per cent between them.
   double sync_time = 0.0;
-  /// When the target steady point is reached: t_f with steady ends.
+  /// When the target steady point is reached: t_f with steady ends in one phase, T_0 + T_1 with a
+  /// settle phase.
   double settling_time = 0.0;
   static constexpr double kSyncSlipFraction = 1e-2;
-  double jerk_integral = 0.0;         ///< ∫(da/dt)² dt over the whole solution (both phases with ShiftEnd::Sync)
-  double settle_jerk_integral = 0.0;  ///< its settle phase's part (ShiftEnd::Sync), or zero
+  double jerk_integral = 0.0;         ///< ∫(da/dt)² dt over the whole solution (both phases where there is a settle phase)
+  double settle_jerk_integral = 0.0;  ///< its settle phase's part, or zero
   /// The shift's own jerk: the inertia phase's, up to synchronisation with ShiftEnd::Sync; all of
   /// it for the steady end reached in two stages (in_two_stages), whose shift ends at the steady point.
   double shiftJerkIntegral() const { return in_two_stages ? jerk_integral : jerk_integral - settle_jerk_integral; }
@@ -191,7 +194,7 @@ class ShiftOptimizer {
   /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
   /// new upper bound), then from the shift ended at synchronisation (fromSyncEnded, steady end
   /// only; where the one-phase form fails from it, the steady end in two stages,
-  /// minTimeInTwoStages, is the result if it converges), then a fixed ladder (the two-element swaps are sensitive to the start):
+  /// minTimeInTwoStages, is the result if it converges or stops on an artificial bound), then a fixed ladder (the two-element swaps are sensitive to the start):
   /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
   /// linear guesses of half and twice the guess duration, all without pivoting. The first that
   /// converges is returned. An attempt whose multipliers diverge is abandoned
@@ -300,7 +303,7 @@ class ShiftOptimizer {
   /// M for a shift of this duration (options_.substeps when given).
   int substepsFor(double duration) const;
 
-  /// ShiftProblem::endFuelProblem at the solution's end state (the settle phase's with the sync end).
+  /// ShiftProblem::endFuelProblem at the solution's end state (the settle phase's where there is one).
   std::string endFuelProblem(const ShiftSolution& s) const;
   /// The diagnosis of minTime's ladder (see there), its relaxed solve from `start`.
   void diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start);
@@ -310,13 +313,22 @@ class ShiftOptimizer {
   /// Nothing where the sync-ended min T does not converge or its joined duration is not
   /// affordable.
   std::optional<ShiftSolution> fromSyncEnded(int& attempts);
-  /// minTimeInTwoStages without the checks and the result's totals (min T's rung, fromSyncEnded).
+  /// minTimeInTwoStages without the checks of its start and the result's totals (min T's rung,
+  /// fromSyncEnded); throws std::invalid_argument when freeEngineAtTheEnd().
   ShiftSolution solveInTwoStages(const ShiftSolution& sync);
   /// While set, transcribe() builds the problem with free slip directions (the diagnosis only).
   bool free_slip_directions_ = false;
-  /// While set (with ShiftEnd::Sync), min T weighs the settle phase's duration by 1: the time
-  /// to the steady point (inTwoStages only).
-  bool in_two_stages_ = false;
+  /// The settle duration's weight in min T with ShiftEnd::Sync (ShiftProblem::syncEnded): the
+  /// tie-break, or 1 while solveInTwoStages solves.
+  double settle_time_weight_ = ShiftProblem::kSettleTieBreak;
+  /// min T with ShiftEnd::Sync and this settle weight, from the primal point of `from` (a
+  /// solution in the sync end's layout) or, without one, from the sync end's linear guess;
+  /// leaves the optimizer as it was (the end-fuel branch kept only with a usable two-stage
+  /// solution); an UnsafeStepError (a given --substeps too few for the settle phase) is an
+  /// InvalidProblem status.
+  ShiftSolution solveEndingAtSync(double settle_time_weight, const ShiftSolution* from, int max_iterations);
+  /// A power-off pedal shift: its end leaves the engine free (no steady point, no two stages).
+  bool freeEngineAtTheEnd() const { return problem_.pedal() && problem_.engineEnd() == EngineEnd::Free; }
   /// While set, MUMPS factors without numerical pivoting (IpoptOptions::mumps_pivot_tolerance 0):
   /// min T's second attempt and the restarts of its ladder (see there).
   bool without_pivoting_ = false;
