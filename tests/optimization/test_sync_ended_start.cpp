@@ -39,6 +39,13 @@ Eigen::VectorXd onComingSlips(const ShiftProblem& p, const Eigen::VectorXd& x, c
   return slips;
 }
 
+/// min T with the sync end, from nothing.
+ShiftSolution syncEndedMinTime(const ShiftProblem& p) {
+  ShiftSolveOptions options;
+  options.end = ShiftEnd::Sync;
+  return ShiftOptimizer(p, options).minTime();
+}
+
 TEST(SyncEndedStart, ALiftedTargetStateHasItsOnComingSlipsZeroAndMapsBack) {
   // 9-5 (K2 B2 -> K1 B1, held K3): the target gear's steady state and two states off it.
   const ShiftProblem p = problemOf("9", "5", 12.75);
@@ -109,9 +116,7 @@ TEST(SyncEndedStart, FromTheJoinedShiftTheSteadyEndFindsTheSameOptimum) {
   // The reference 1-2 at 6 km/h (B5 -> K3, held K1 B4): from min T with the sync end, its two
   // phases joined, min T with the steady end converges to the min T from nothing.
   const ShiftProblem p = problemOf("1", "2", 6.0);
-  ShiftSolveOptions sync_options;
-  sync_options.end = ShiftEnd::Sync;
-  const ShiftSolution sync = ShiftOptimizer(p, sync_options).minTime();
+  const ShiftSolution sync = syncEndedMinTime(p);
   ASSERT_TRUE(sync.converged()) << sync.message;
   const ShiftSolveOptions options;
   const ocp::GridTrajectory joined = p.joinedAtSynchronisation(sync.grid, sync.settle_grid, options.intervals);
@@ -132,9 +137,7 @@ TEST(SyncEndedStart, FromTheJoinedShiftTheSteadyEndFindsTheSameOptimum) {
 struct TwoStages : ::testing::Test {
   static void SetUpTestSuite() {
     problem = std::make_unique<ShiftProblem>(problemOf("9", "5", 15.0));
-    ShiftSolveOptions sync_options;
-    sync_options.end = ShiftEnd::Sync;
-    sync = std::make_unique<ShiftSolution>(ShiftOptimizer(*problem, sync_options).minTime());
+    sync = std::make_unique<ShiftSolution>(syncEndedMinTime(*problem));
     ASSERT_TRUE(sync->converged()) << sync->message;
     optimizer = std::make_unique<ShiftOptimizer>(*problem, ShiftSolveOptions{});
     staged = std::make_unique<ShiftSolution>(optimizer->minTimeInTwoStages(*sync));
@@ -278,7 +281,27 @@ TEST_F(TwoStages, AreRejectedWhereTheyDoNotApply) {
   const Powertrain& pt = hauler();
   const ShiftProblem coasting(pt, *pt.gearTable().findShift(pt.gearbox(), "1", "2"), 6.0, 0.0, 0.0);
   ASSERT_EQ(coasting.engineEnd(), EngineEnd::Free);
-  EXPECT_THROW(ShiftOptimizer(coasting, {}).minTimeInTwoStages(*sync), std::invalid_argument);
+  try {
+    ShiftOptimizer(coasting, {}).minTimeInTwoStages(*sync);
+    ADD_FAILURE() << "a power-off pedal shift's free engine has no steady point to reach in two stages";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("engine free"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TwoStagesNearStandstill, TheLockMayComeLaterThanTheOnePhaseBoundOnTheDuration) {
+  // The hauler's 3-2 at 2.99 km/h, road load (B3 B5 -> K3 B4): its time scale from the start's
+  // rates is 4.4 ms, and the two stages lock after 20 of them (the one-phase bound), at about
+  // 93 ms: they are bounded as the settling is (ShiftProblem::settleUpper).
+  const ShiftProblem p = problemOf("3", "2", 2.9875);
+  const ShiftSolution sync = syncEndedMinTime(p);
+  ASSERT_TRUE(sync.converged()) << sync.message;
+  const ShiftSolution staged = ShiftOptimizer(p, {}).minTimeInTwoStages(sync);
+  ASSERT_EQ(staged.solver.status, ocp::SolveStatus::Optimal) << staged.message;
+  EXPECT_GT(staged.sync_time, p.durationUpper() * (1.0 + 1e-3)) << "beyond the one-phase bound, 20 T_s";
+  EXPECT_LT(staged.sync_time, staged.settling_time);
+  std::printf("3-2 at 2.99 km/h: T_s %.4g s, the two stages lock at %.4f s and are steady at %.4f s (%d + %d iterations)\n",
+              p.timeScale(), staged.sync_time, staged.settling_time, sync.total_iterations, staged.total_iterations);
 }
 
 }  // namespace
