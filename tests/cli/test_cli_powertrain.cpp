@@ -262,6 +262,7 @@ TEST(CliOptimize, APowerOffUpshiftSaysItsEngineIsFreeAndWhatItsAttemptsCost) {
   EXPECT_TRUE(summary["settling_time_s"].IsNull());
   EXPECT_FALSE(summary["in_two_stages"].as<bool>());
   EXPECT_FALSE(summary["settle_duration_s"]) << "one phase";
+  EXPECT_FALSE(summary["settle_peak_reaction_torque_Nm"]) << "one phase";
   EXPECT_GE(summary["total_ipopt_iterations"].as<int>(), summary["ipopt_iterations"].as<int>());
   EXPECT_GE(summary["total_solve_wall_time_s"].as<double>(), summary["solve_wall_time_s"].as<double>());
   std::filesystem::remove_all(dir);
@@ -284,6 +285,13 @@ TEST(CliOptimize, ASkipShiftThatOnlyTwoStagesReachSaysSoAndReportsTheTimeToTheSt
   EXPECT_NEAR(duration, sync + summary["settle_duration_s"].as<double>(), 1e-12);
   EXPECT_GT(duration, 3.0 * sync);
   EXPECT_GT(summary["attempts"].as<int>(), 3);
+  // Gear 5's elements while it settles, the on-coming K1 and B1 among them, each holding something.
+  const YAML::Node settle = summary["settle_peak_reaction_torque_Nm"];
+  ASSERT_TRUE(settle.IsMap());
+  for (const char* element : {"K1", "B1"}) {
+    ASSERT_TRUE(settle[element]) << element;
+    EXPECT_GT(settle[element].as<double>(), 10.0) << element;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -209,6 +209,18 @@ TEST_F(TwoStages, TheShiftLocksAtTheJunctionAndTheLockedGearReachesItsSteadyPoin
     }
   }
   EXPECT_GT(against, 10.0) << "N·m held against an on-coming element's slip direction";
+  // The reported settle peaks: at least the nodes' reactions, within capacity.
+  ASSERT_EQ(staged->settle_peak_reaction.size(), static_cast<std::size_t>(gear.outputs().L));
+  for (int l = 0; l < gear.outputs().L; ++l) {
+    double at_nodes = 0.0;
+    for (Eigen::Index k = 0; k < settle.U.cols(); ++k) {
+      gear.calc(data, settle.X.col(k), settle.U.col(k), TableBounds::Extend);
+      at_nodes = std::max(at_nodes, std::abs(data.values[gear.nx() + gear.outputs().reactionTorque(l)]));
+    }
+    EXPECT_GE(staged->settle_peak_reaction[l], at_nodes * (1.0 - 1e-12));
+    EXPECT_LE(staged->settle_peak_reaction[l], box.elements[gear.locked()[l]].capacity * (1.0 + 1e-6));
+  }
+  EXPECT_TRUE(sync->settle_peak_reaction.size() == staged->settle_peak_reaction.size());
 }
 
 TEST_F(TwoStages, TheLockedGearsSecondStageReintegratesToItsNodesAndHoldsWithinCapacityBetweenThem) {

@@ -865,6 +865,7 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcript
   solution.jerk_integral = solution.settle_jerk_integral = 0.0;
   solution.dissipated_energy.assign(s, 0.0);
   solution.peak_reaction.assign(out.L, 0.0);
+  solution.settle_peak_reaction.assign(settles ? problem_.targetModel().outputs().L : 0, 0.0);
   SampledTrajectory& tr = solution.trajectory;
   const int N0 = static_cast<int>(g.U.cols()), M0 = solution.substeps;
   const int N1 = static_cast<int>(solution.settle_grid.U.cols()), M1 = solution.settle_substeps;
@@ -928,6 +929,9 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcript
     const int n_off = static_cast<int>(problem_.shift().off_going.size());
     auto store_settle = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
       target.calc(gear, x, u, TableBounds::Extend);
+      for (int l = 0; l < target.outputs().L; ++l)
+        solution.settle_peak_reaction[l] = std::max(solution.settle_peak_reaction[l],
+                                                    std::abs(gear.values[target.nx() + target.outputs().reactionTorque(l)]));
       const Eigen::VectorXd xs = problem_.shiftState(x);
       Eigen::VectorXd us = Eigen::VectorXd::Zero(m.nu());
       us[0] = u[0];

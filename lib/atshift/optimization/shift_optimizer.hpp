@@ -140,7 +140,10 @@ struct ShiftSolution {
   std::string replay_message;  ///< why there is no replay (it left a table), or empty
   /// max over elements of −replay_negative_dissipation / dissipated_energy.
   double worstNegativeDissipationFraction() const;
-  std::vector<double> peak_reaction;      ///< per locked element [N·m]
+  std::vector<double> peak_reaction;      ///< per locked element of the inertia phase (the held ones) [N·m]
+  /// Per locked element of the target gear in the settle phase (ShiftProblem::targetModel()'s
+  /// locked() order, the on-coming ones included) [N·m]; empty without a settle phase.
+  std::vector<double> settle_peak_reaction;
   SampledTrajectory trajectory;
   int substeps = 0;  ///< M used
   int attempts = 1;  ///< solves tried before this one converged (or the last one failed)

@@ -130,6 +130,13 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.endObject().key("peak_reaction_torque_Nm").beginObject();
   for (int l = 0; l < m.outputs().L; ++l) json.key(box.elements[m.locked()[l]].name).value(s.peak_reaction[l]);
   json.endObject();
+  if (settles) {
+    // The target gear's elements while it settles, the on-coming ones holding (their capacities beside).
+    const PowertrainDynamics& gear = problem.targetModel();
+    json.key("settle_peak_reaction_torque_Nm").beginObject();
+    for (int l = 0; l < gear.outputs().L; ++l) json.key(box.elements[gear.locked()[l]].name).value(s.settle_peak_reaction[l]);
+    json.endObject();
+  }
   json.key("ipopt_iterations").value(s.solver.iterations).key("attempts").value(s.attempts).key("solve_wall_time_s").value(s.solver.wall_time);
   json.key("total_ipopt_iterations").value(s.total_iterations).key("total_solve_wall_time_s").value(s.total_solve_time);
   json.key("total_solve_cpu_time_s").value(s.total_cpu_time);
