@@ -335,6 +335,11 @@ struct Scoped {
 };
 }  // namespace
 
+namespace {
+/// A result min T's ladder returns: converged, or on an artificial bound (reported as such).
+bool usable(const ShiftSolution& s) { return s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound; }
+}  // namespace
+
 ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   const int limit = options_.ipopt.max_iterations;
   // From nothing, the first attempt gets fewer iterations: the solves that converge from the
@@ -343,7 +348,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   // and the iterations of a long failing solve become 20 times dearer).
   ShiftSolution s = solve(ShiftObjective::MinTime, 0.0, startFrom(warm, 0.0), nullptr,
                           warm ? limit : std::min(limit, kFirstAttemptIterations));
-  if (s.converged() || warm || s.solver.status == ocp::SolveStatus::AtArtificialBound) return s;
+  if (usable(s) || warm) return s;
   int attempts = 1;
   const Eigen::VectorXd last_iterate = s.solver.primal;
   const double T = guessDuration();
@@ -360,7 +365,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     const Scoped<bool> pivoting_off(without_pivoting_, true);
     s = solve(ShiftObjective::MinTime, 0.0, linearStart(T), nullptr, std::min(limit, kFirstAttemptIterations));
   }
-  if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound) {
+  if (usable(s)) {
     s.attempts = attempts;
     return s;
   }
@@ -385,7 +390,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     duration_upper_ = std::max(problem_.durationUpper(), trial);
     ++attempts;
     s = solve(ShiftObjective::MinTime, 0.0, startFrom(&smooth, 0.0), nullptr, limit);
-    if (s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound) {
+    if (usable(s)) {
       s.attempts = attempts;
       return s;
     }
@@ -396,7 +401,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   // hauler's 3-2 (which the second attempt solves) the budget at 7 of its 12 runs in the sweep.
   if (options_.end == ShiftEnd::Steady && !outOfBudget()) {
     std::optional<ShiftSolution> joined = fromSyncEnded(attempts);
-    if (joined && (joined->converged() || joined->solver.status == ocp::SolveStatus::AtArtificialBound ||
+    if (joined && (usable(*joined) ||
                    joined->not_representable)) {
       joined->attempts = attempts;
       return std::move(*joined);
@@ -429,11 +434,8 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   return s;
 }
 
-namespace {
-bool usable(const ShiftSolution& s) { return s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound; }
-}  // namespace
-
-ShiftSolution ShiftOptimizer::solveEndingAtSync(double settle_time_weight, const ShiftSolution* from, int max_iterations) {
+ShiftSolution ShiftOptimizer::solveEndingAtSync(double settle_time_weight, const ShiftSolution* from, int max_iterations,
+                                                SyncSolve kind) {
   // Leaves nothing behind: the end mode, the settle weight, and the end-fuel branch that a pedal
   // shift's solve may switch (solve()) on the settle phase's end state, unless the solution is
   // kept as a result (a usable one in two stages).
@@ -448,7 +450,7 @@ ShiftSolution ShiftOptimizer::solveEndingAtSync(double settle_time_weight, const
     s.solver.status = ocp::SolveStatus::InvalidProblem;
     s.message = e.what();
   }
-  if (!(settle_time_weight == 1.0 && usable(s))) problem_.setEndFuelBranch(branch);
+  if (!(kind == SyncSolve::Result && usable(s))) problem_.setEndFuelBranch(branch);
   return s;
 }
 
@@ -466,7 +468,8 @@ std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
   // alone (the diagnosis) it is a shift too, so the diagnosis starts from it.
   ++attempts;
   const ShiftSolution sync =
-      solveEndingAtSync(ShiftProblem::kSettleTieBreak, nullptr, std::min(options_.ipopt.max_iterations, kFirstAttemptIterations));
+      solveEndingAtSync(ShiftProblem::kSettleTieBreak, nullptr, std::min(options_.ipopt.max_iterations, kFirstAttemptIterations),
+                        SyncSolve::Start);
   // (A sync end on an artificial bound is no start, and no result of this steady-ended min T.)
   if (!sync.converged() || outOfBudget()) return std::nullopt;
   const ocp::GridTrajectory joined = problem_.joinedAtSynchronisation(sync.grid, sync.settle_grid, options_.intervals);
@@ -487,7 +490,7 @@ std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
     if (usable(*one_phase) || one_phase->solver.status == ocp::SolveStatus::Interrupted || outOfBudget()) return one_phase;
     problem_.setEndFuelBranch(branch);  // a failed solve keeps nothing of what it tried
   }
-  if (!freeEngineAtTheEnd()) {
+  if (problem_.engineEnd() != EngineEnd::Free) {
     ++attempts;
     ShiftSolution staged = solveInTwoStages(sync);
     if (usable(staged)) {
@@ -523,13 +526,13 @@ ShiftSolution ShiftOptimizer::solveInTwoStages(const ShiftSolution& sync) {
   // time to the steady point, the steady end's own objective. It starts from the sync-ended
   // min T's primal point, which has the same variables: not from its multipliers, which belong
   // to the tie-break's objective (the 9-5: 85 iterations so, 84 with them).
-  if (freeEngineAtTheEnd())
+  if (problem_.engineEnd() == EngineEnd::Free)
     throw std::invalid_argument("minTimeInTwoStages: a power-off pedal shift ends with the engine free, at no steady point");
   // The lock may come later than the one-phase bound on the duration allows: that bound comes
   // from the time scale at the start, and the hauler's 3-2 at 2.99 km/h (T_s 4.4 ms) locked on it,
   // at 20·T_s. In two stages the lock is bounded as the settling is (ShiftProblem::settleUpper).
   const Scoped<double> bound(duration_upper_, std::max(duration_upper_, problem_.settleUpper()));
-  ShiftSolution staged = solveEndingAtSync(1.0, &sync, options_.ipopt.max_iterations);
+  ShiftSolution staged = solveEndingAtSync(1.0, &sync, options_.ipopt.max_iterations, SyncSolve::Result);
   staged.in_two_stages = true;
   if (usable(staged)) {
     const std::string why = staged.message;
@@ -556,7 +559,7 @@ void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts
     // Feasible here: min T from it.
     ++attempts;
     ShiftSolution again = solve(ShiftObjective::MinTime, 0.0, relaxed.solver.primal, nullptr, options_.ipopt.max_iterations);
-    if (again.converged() || again.solver.status == ocp::SolveStatus::AtArtificialBound) {
+    if (usable(again)) {
       failed = std::move(again);
     } else {
       failed.message += std::string(failed.message.empty() ? "" : "; ") +
@@ -929,16 +932,15 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcript
     const int n_off = static_cast<int>(problem_.shift().off_going.size());
     auto store_settle = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
       target.calc(gear, x, u, TableBounds::Extend);
-      for (int l = 0; l < target.outputs().L; ++l)
-        solution.settle_peak_reaction[l] = std::max(solution.settle_peak_reaction[l],
-                                                    std::abs(gear.values[target.nx() + target.outputs().reactionTorque(l)]));
-      const Eigen::VectorXd xs = problem_.shiftState(x);
       Eigen::VectorXd us = Eigen::VectorXd::Zero(m.nu());
       us[0] = u[0];
-      for (int k = n_off; k < s; ++k)
-        for (int l = 0; l < target.outputs().L; ++l)
-          if (target.locked()[l] == m.slipping()[k]) us[1 + k] = gear.values[target.nx() + target.outputs().reactionTorque(l)];
-      store(t, xs, us);
+      for (int l = 0; l < target.outputs().L; ++l) {
+        const double reaction = gear.values[target.nx() + target.outputs().reactionTorque(l)];
+        solution.settle_peak_reaction[l] = std::max(solution.settle_peak_reaction[l], std::abs(reaction));
+        for (int k = n_off; k < s; ++k)
+          if (target.locked()[l] == m.slipping()[k]) us[1 + k] = reaction;
+      }
+      store(t, problem_.shiftState(x), us);
     };
     ocp::MultiPhaseShooting& multi = *transcription.multi;
     integrate(multi.phase(1), w.segment(multi.stateIndex(1, 0), multi.phase(1).numVariables()), target,
@@ -1039,4 +1041,3 @@ double ShiftOptimizer::synchronisationTime(const SampledTrajectory& tr, const Po
 }
 
 }  // namespace atshift
-

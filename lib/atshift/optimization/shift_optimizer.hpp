@@ -317,21 +317,22 @@ class ShiftOptimizer {
   /// affordable.
   std::optional<ShiftSolution> fromSyncEnded(int& attempts);
   /// minTimeInTwoStages without the checks of its start and the result's totals (min T's rung,
-  /// fromSyncEnded); throws std::invalid_argument when freeEngineAtTheEnd().
+  /// fromSyncEnded); throws std::invalid_argument when the end leaves the engine free
+  /// (ShiftProblem::engineEnd(), a power-off pedal shift: no steady point to reach).
   ShiftSolution solveInTwoStages(const ShiftSolution& sync);
   /// While set, transcribe() builds the problem with free slip directions (the diagnosis only).
   bool free_slip_directions_ = false;
   /// The settle duration's weight in min T with ShiftEnd::Sync (ShiftProblem::syncEnded): the
   /// tie-break, or 1 while solveInTwoStages solves.
   double settle_time_weight_ = ShiftProblem::kSettleTieBreak;
+  /// What a sync-ended solve is for: only a start (it leaves the end-fuel branch as it found it),
+  /// or the result (a usable one keeps the branch its end holds).
+  enum class SyncSolve { Start, Result };
   /// min T with ShiftEnd::Sync and this settle weight, from the primal point of `from` (a
   /// solution in the sync end's layout) or, without one, from the sync end's linear guess;
-  /// leaves the optimizer as it was (the end-fuel branch kept only with a usable two-stage
-  /// solution); an UnsafeStepError (a given --substeps too few for the settle phase) is an
-  /// InvalidProblem status.
-  ShiftSolution solveEndingAtSync(double settle_time_weight, const ShiftSolution* from, int max_iterations);
-  /// A power-off pedal shift: its end leaves the engine free (no steady point, no two stages).
-  bool freeEngineAtTheEnd() const { return problem_.pedal() && problem_.engineEnd() == EngineEnd::Free; }
+  /// leaves the optimizer as it was but for the end-fuel branch of a usable Result; an
+  /// UnsafeStepError (a given --substeps too few for the settle phase) is an InvalidProblem status.
+  ShiftSolution solveEndingAtSync(double settle_time_weight, const ShiftSolution* from, int max_iterations, SyncSolve kind);
   /// While set, MUMPS factors without numerical pivoting (IpoptOptions::mumps_pivot_tolerance 0):
   /// min T's second attempt and the restarts of its ladder (see there).
   bool without_pivoting_ = false;
