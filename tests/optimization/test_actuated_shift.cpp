@@ -21,6 +21,7 @@
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/ocp/ipopt_solver.hpp"
 #include "atshift/ocp/multi_phase_shooting.hpp"
+#include "atshift/optimization/actuated_shift_optimizer.hpp"
 #include "atshift/optimization/actuated_shift_problem.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "support/test_paths.hpp"
@@ -60,33 +61,22 @@ ShiftProblem shiftOf(const Powertrain& pt, const std::string& from, const std::s
 
 struct ActuatedSolve {
   std::unique_ptr<ActuatedShiftProblem> problem;
-  std::unique_ptr<ocp::MultiPhaseShooting> nlp;
-  ocp::SolverResult result;
-  double torque_controlled = 0.0;  ///< the torque-controlled min T it started from [s] (0: started elsewhere)
-  double duration() const { return nlp->phaseStartTime(result.primal, nlp->phaseCount()); }
+  std::unique_ptr<ActuatedShiftOptimizer> optimizer;
+  ActuatedShiftSolution solution;
+  const ocp::SolverResult& result() const { return solution.solver; }
+  double duration() const { return solution.duration; }
 };
 
-/// Min T of the actuated problem, started from `start` or else from the torque-controlled min T
-/// of the same shift (with a torque phase of 50 ms in the guess).
+/// Min T of the actuated problem (ActuatedShiftOptimizer), started from `start` or else from the
+/// torque-controlled min T of the same shift.
 ActuatedSolve solveMinTime(const ShiftProblem& shift, int substeps, double width_fraction = ClutchActuatorModel::kDefaultWidthFraction,
                            const Eigen::VectorXd* start = nullptr) {
   ActuatedSolve s;
   s.problem = std::make_unique<ActuatedShiftProblem>(shift, width_fraction);
-  ActuatedShiftProblem::Grid grid;
-  grid.substeps = substeps;
-  s.nlp = std::make_unique<ocp::MultiPhaseShooting>(s.problem->minTime(grid));
-  Eigen::VectorXd w0;
-  if (start) {
-    w0 = *start;
-  } else {
-    const ShiftSolution reference = ShiftOptimizer(shift, ShiftSolveOptions{}).minTime();
-    EXPECT_TRUE(ocp::converged(reference.solver.status));
-    s.torque_controlled = reference.duration;
-    w0 = s.nlp->pack(s.problem->guessFrom(reference.grid, 0.05, grid));
-  }
-  ocp::IpoptOptions options;
-  options.max_iterations = 1000;
-  s.result = ocp::solveWithIpopt(*s.nlp, w0, options);
+  ActuatedShiftSolveOptions options;
+  options.grid.substeps = substeps;
+  s.optimizer = std::make_unique<ActuatedShiftOptimizer>(*s.problem, options);
+  s.solution = s.optimizer->minTime(start);
   return s;
 }
 
@@ -99,10 +89,10 @@ TEST(ActuatedShift, TheLimitOfAFastLagNoFillAndConstantFrictionIsTheTorqueContro
     ASSERT_TRUE(ocp::converged(torque_controlled.solver.status));
     // 8 RK4 steps per interval: 1 ms lags over the inertia phase's 50 intervals.
     const ActuatedSolve actuated = solveMinTime(shift, 8);
-    ASSERT_TRUE(ocp::converged(actuated.result.status)) << ocp::toString(actuated.result.status);
+    ASSERT_TRUE(ocp::converged(actuated.result().status)) << ocp::toString(actuated.result().status);
     EXPECT_FALSE(actuated.problem->hasFill());
     std::printf("%s-%s: actuated limit %.5f s (%d iterations), torque-controlled %.5f s\n", from, to, actuated.duration(),
-                actuated.result.iterations, torque_controlled.duration);
+                actuated.result().iterations, torque_controlled.duration);
     EXPECT_NEAR(actuated.duration() / torque_controlled.duration, 1.0, 0.01)
         << actuated.duration() << " s against " << torque_controlled.duration << " s";
   }
@@ -113,10 +103,9 @@ TEST(ActuatedShift, TheLimitOfAFastLagNoFillAndConstantFrictionIsTheTorqueContro
 TEST(ActuatedShift, TheOneTwoWithTheFilesActuators) {
   const ActuatedSolve solved = solveMinTime(shiftOf(actuatedHauler(), "1", "2", 6.0), 4);
   const ActuatedSolve* solve = &solved;
-  ASSERT_TRUE(ocp::converged(solve->result.status)) << ocp::toString(solve->result.status);
+  ASSERT_TRUE(ocp::converged(solve->result().status)) << ocp::toString(solve->result().status);
   const ActuatedShiftProblem& p = *solve->problem;
-  const ocp::MultiPhaseShooting& nlp = *solve->nlp;
-  const std::vector<ocp::GridTrajectory> phases = nlp.unpack(solve->result.primal);
+  const std::vector<ocp::GridTrajectory>& phases = solve->solution.phases;
   ASSERT_TRUE(p.hasFill());
   EXPECT_DOUBLE_EQ(phases[p.fillPhase()].t_final, p.fillTime());
   EXPECT_GT(phases[p.torquePhase()].t_final, 0.0);
@@ -167,17 +156,96 @@ TEST(ActuatedShift, TheOneTwoWithTheFilesActuators) {
   // The fill is dead time for the driveline (the engine at the driver's demand, the on-coming
   // element carrying nothing); the lag can only slow the torques down. With the fuel free during
   // the fill the optimiser used it to slow the engine, and the fill cost 114 ms of its 150.
-  std::printf("1-2: %.5f s against %.5f s torque-controlled + %.3f s fill\n", solve->duration(), solve->torque_controlled,
+  std::printf("1-2: %.5f s against %.5f s torque-controlled + %.3f s fill\n", solve->duration(), solve->solution.torque_controlled_duration,
               solve->problem->fillTime());
-  EXPECT_GE(solve->duration(), solve->torque_controlled + solve->problem->fillTime());
+  EXPECT_GE(solve->duration(), solve->solution.torque_controlled_duration + solve->problem->fillTime());
+
+  // The replay: the optimal commands, held over each interval, through the simulator's own
+  // pressure lags and stick-slip law (ActuatedShiftOptimizer::replaySimulation), nothing of the
+  // phases imposed. B5 breaks away, and K3 locks, where the friction law finds it: at the
+  // solution's switch times; the states at every node are the solution's.
+  const SimulationResult replay = solve->optimizer->replaySimulation(solve->solution);
+  const double breakaway = p.fillTime() + phases[p.torquePhase()].t_final;
+  double replay_breakaway = -1.0, replay_lock = -1.0;
+  for (const FrictionEvent& event : replay.events) {
+    std::printf("replay event: %s %s at %.6f s (hold %.1f N·m, capacity %.1f N·m)\n",
+                box.elements[event.element].name.c_str(), toString(event.kind), event.t, event.holding_torque, event.capacity);
+    if (event.element == p.elements()[off] && event.kind == FrictionEventKind::Breakaway && replay_breakaway < 0.0)
+      replay_breakaway = event.t;
+    if (event.element == p.elements()[on] && event.kind == FrictionEventKind::Stick) replay_lock = event.t;
+  }
+  // B5 breaks away first, and K3 locks at the end. Between them the optimum keeps K3 at a slip of
+  // a few mrad/s with its friction torque at what would hold it (the remaining 0.1 s settle the
+  // converter to the steady point): where the replay's slip touches zero there, K3 sticks and
+  // breaks away again at once, its holding torque at its capacity to 1e-3.
+  ASSERT_GE(replay.events.size(), 2u);
+  EXPECT_EQ(replay.events.front().element, p.elements()[off]);
+  EXPECT_EQ(replay.events.front().kind, FrictionEventKind::Breakaway);
+  EXPECT_EQ(replay.events.back().element, p.elements()[on]);
+  EXPECT_EQ(replay.events.back().kind, FrictionEventKind::Stick);
+  for (std::size_t i = 1; i + 1 < replay.events.size(); ++i) {
+    const FrictionEvent& event = replay.events[i];
+    EXPECT_EQ(event.element, p.elements()[on]);
+    EXPECT_NEAR(std::abs(event.holding_torque), event.capacity, 1e-3 * event.capacity) << "event " << i;
+  }
+  ASSERT_TRUE(replay.synchronised);
+  std::printf("replay: breakaway %.6f s (solution %.6f s), lock %.6f s (solution %.6f s)\n", replay_breakaway, breakaway,
+              replay_lock, solve->duration());
+  EXPECT_NEAR(replay_breakaway, breakaway, 1e-4 * solve->duration());
+  EXPECT_NEAR(replay_lock, solve->duration(), 1e-4 * solve->duration());
+  // The node states: each phase's model state and pressures from the replay's sample at the node,
+  // against the solution's, relative to each entry's largest magnitude over the phase.
+  double worst = 0.0;
+  std::string worst_at;
+  for (int phase = 0; phase < 3; ++phase) {
+    const ActuatedPowertrainDynamics& m = *models[static_cast<std::size_t>(phase)];
+    const ocp::GridTrajectory& g = phases[static_cast<std::size_t>(phase)];
+    const Eigen::VectorXd scale = g.X.cwiseAbs().rowwise().maxCoeff().cwiseMax(1e-6);
+    const int N = static_cast<int>(g.U.cols());
+    int found = 0;
+    for (int k = 0; k <= N; ++k) {
+      const double t = solve->solution.phase_start[static_cast<std::size_t>(phase)] + g.t_final * k / N;
+      for (const SimulationSample& sample : replay.samples) {
+        if (std::abs(sample.t - t) > 1e-9 * solve->duration()) continue;
+        Eigen::VectorXd x(m.nx());
+        x.head(m.base().nx()) =
+            m.base().stateFromBodySpeeds(sample.engine_speed, sample.body_speeds, sample.torsion, sample.wheel_speed);
+        for (int c = 0; c < m.layout().m; ++c) x[m.layout().pressure(c)] = sample.pressures[p.elements()[c]];
+        const double error = (x - g.X.col(k)).cwiseQuotient(scale).cwiseAbs().maxCoeff();
+        if (error > worst) {
+          worst = error;
+          worst_at = "phase " + std::to_string(phase) + " node " + std::to_string(k);
+        }
+        ++found;
+        break;
+      }
+    }
+    EXPECT_EQ(found, N + 1) << "phase " << phase << ": the replay has a sample at every node";
+  }
+  std::printf("replay: largest node-state error %.2e of its scale (%s)\n", worst, worst_at.c_str());
+  EXPECT_LT(worst, 1e-4) << worst_at;
+  // K3 carries nothing while it fills, and at every sample each element's torque is within its
+  // capacity and opposes its slip: friction never motors, and the energy account closes.
+  for (const SimulationSample& sample : replay.samples) {
+    if (sample.t < p.fillTime()) {
+      EXPECT_EQ(sample.element_torques[p.elements()[on]], 0.0) << sample.t;
+    }
+    for (int e : p.elements()) {
+      EXPECT_LE(std::abs(sample.element_torques[e]), sample.element_capacities[e] * (1 + 1e-8) + 1e-8 * box.elements[e].capacity)
+          << box.elements[e].name << " at " << sample.t;
+      EXPECT_GE(sample.element_power[e], -1e-9 * box.elements[e].capacity) << box.elements[e].name << " at " << sample.t;
+    }
+  }
+  EXPECT_LT(replay.energyResidualRelative(), 1e-6);
+  for (int e : p.elements()) EXPECT_GE(replay.element_negative_dissipation[e], -1e-9 * replay.element_dissipation.cwiseAbs().maxCoeff());
 
   // Halving the smooth positive part's width moves the min T by less than 0.5 %. From the
   // default width's optimum: the same grid, a nearby problem.
   const ActuatedSolve half = solveMinTime(shiftOf(actuatedHauler(), "1", "2", 6.0), 4,
-                                          0.5 * ClutchActuatorModel::kDefaultWidthFraction, &solve->result.primal);
-  ASSERT_TRUE(ocp::converged(half.result.status)) << ocp::toString(half.result.status);
+                                          0.5 * ClutchActuatorModel::kDefaultWidthFraction, &solve->result().primal);
+  ASSERT_TRUE(ocp::converged(half.result().status)) << ocp::toString(half.result().status);
   std::printf("1-2 min T %.5f s (%d iterations), half width %.5f s (%d iterations from it)\n", solve->duration(),
-              solve->result.iterations, half.duration(), half.result.iterations);
+              solve->result().iterations, half.duration(), half.result().iterations);
   EXPECT_NEAR(half.duration() / solve->duration(), 1.0, 0.005) << half.duration() << " s against " << solve->duration() << " s";
 }
 

@@ -31,7 +31,8 @@ Eigen::MatrixXd blockDiagonal(const Eigen::MatrixXd& a, int identity) {
 }
 }  // namespace
 
-ActuatedShiftProblem::ActuatedShiftProblem(ShiftProblem shift, double width_fraction) : shift_(std::move(shift)) {
+ActuatedShiftProblem::ActuatedShiftProblem(ShiftProblem shift, double width_fraction)
+    : shift_(std::move(shift)), width_fraction_(width_fraction) {
   const Powertrain& pt = shift_.powertrain();
   const Gearbox& box = pt.gearbox();
   const Shift& sh = shift_.shift();

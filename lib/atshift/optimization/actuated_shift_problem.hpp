@@ -71,6 +71,7 @@ class ActuatedShiftProblem {
   explicit ActuatedShiftProblem(ShiftProblem shift, double width_fraction = ClutchActuatorModel::kDefaultWidthFraction);
 
   const ShiftProblem& shiftProblem() const { return shift_; }
+  double widthFraction() const { return width_fraction_; }  ///< of the actuators' smooth positive part
   bool hasFill() const { return fill_time_ > 0.0; }
   double fillTime() const { return fill_time_; }
   /// Phase indices in the MultiPhaseProblem (fillPhase() is −1 without a fill).
@@ -108,6 +109,7 @@ class ActuatedShiftProblem {
   ocp::OcpProblem phaseProblem(const std::shared_ptr<const ActuatedPowertrainDynamics>& model, bool filling) const;
 
   ShiftProblem shift_;
+  double width_fraction_ = ClutchActuatorModel::kDefaultWidthFraction;
   double fill_time_ = 0.0;
   std::vector<int> elements_;
   int n_off_ = 0;

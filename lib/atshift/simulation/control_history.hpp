@@ -3,8 +3,9 @@
 // (linear between samples, constant before the first and after the last).
 //
 // Columns: u_f [mg], then the torque [N·m] of each element in `elements` (shift-element
-// indices). Read from a CSV file by formats/control_history_csv.hpp, made by the built-in
-// profile (shift_profile.hpp) or from an optimiser's solution.
+// indices), or with `pressure_commands` its actuator's pressure command [bar]. Read from a
+// CSV file by formats/control_history_csv.hpp, made by the built-in profile (shift_profile.hpp)
+// or from an optimiser's solution.
 
 #include <Eigen/Core>
 #include <limits>
@@ -21,6 +22,10 @@ struct ControlHistory {
   /// Piecewise constant instead of linear: row i holds on [times[i], times[i+1]) (the
   /// controls of a multiple-shooting solution).
   bool zero_order_hold = false;
+  /// The element columns are pressure commands [bar] of the elements' actuators
+  /// (gearbox/element_actuator.hpp), not torques: the simulator then integrates each element's
+  /// pressure through its lag and takes its capacity from it (simulator.hpp, "Pressure control").
+  bool pressure_commands = false;
 
   int columns() const { return 1 + static_cast<int>(elements.size()); }
   /// Column of element e, or -1 when the history does not give it (its torque is then 0).

@@ -11,6 +11,7 @@
 
 #include "atshift/core/interrupt.hpp"
 #include "atshift/numerics/runge_kutta.hpp"
+#include "atshift/numerics/units.hpp"
 
 namespace atshift {
 namespace {
@@ -26,24 +27,46 @@ std::string timeText(double t) {
   return text;
 }
 
+/// Pressure control's data (simulator.hpp, "Pressure control"), per element of the gearbox: the
+/// actuator of each element with a history column (null for the others) and its fill's end [s].
+struct PressureControl {
+  std::vector<std::unique_ptr<ClutchActuatorModel>> actuators;
+  std::vector<double> fill_until;
+};
+
 /// The integrator of the phases with one locked set: its dynamics (PowertrainDynamics), their
 /// evaluation buffers and the RK4 and Dormand–Prince steps. The augmented state is
-/// X = [x; the six energies; per element ∫−tau·slip; per element ∫min(0, −tau·slip)].
+/// X = [x; under pressure control every element's pressure [bar]; the six energies; per element
+/// ∫−tau·slip; per element ∫min(0, −tau·slip)].
 class PhaseIntegrator {
  public:
   PhaseIntegrator(const Powertrain& powertrain, std::vector<int> locked, std::vector<int> slipping,
                   const ControlHistory& controls, const SimulationOptions& options, const std::vector<double>& direction,
-                  const std::vector<std::pair<int, double>>& engaged)
+                  const std::vector<std::pair<int, double>>& engaged, const PressureControl* pressure)
       : model(powertrain, std::move(locked), std::move(slipping), options.grade_percent),
         data(model.createData()),
         controls_(controls),
         law_(options.friction),
         direction_(direction),
         engaged_(engaged),
+        pressure_(pressure),
         elements_(powertrain.gearbox().numElements()),
         history_values_(controls.columns()),
-        u_(model.nu()) {
+        u_(model.nu()),
+        capacity_(Eigen::VectorXd::Zero(elements_)),
+        filling_(static_cast<std::size_t>(elements_), 0) {
     for (int e : model.slipping()) columns_.push_back(controls.columnOf(e));
+    for (int e = 0; e < elements_; ++e) element_columns_.push_back(controls.columnOf(e));
+    // A slipping element's slip s = w_first − w_second with w = G·q, q = x[1 .. d]: linear in x,
+    // known before the model is evaluated (its friction torque depends on it).
+    const Gearbox& box = powertrain.gearbox();
+    const int d = model.state().d;
+    slip_rows_ = Eigen::MatrixXd::Zero(static_cast<int>(columns_.size()), model.nx());
+    for (int k = 0; k < slip_rows_.rows(); ++k) {
+      const ShiftElement& element = box.elements[model.slipping()[k]];
+      slip_rows_.row(k).segment(1, d) = model.speedMap().row(element.first);
+      if (element.second != kHousing) slip_rows_.row(k).segment(1, d) -= model.speedMap().row(element.second);
+    }
     const int n = size();
     rk4_.resize(n);
     stage_.resize(n);
@@ -51,22 +74,53 @@ class PhaseIntegrator {
   }
 
   int nx() const { return model.nx(); }
-  int size() const { return model.nx() + kEnergies + 2 * elements_; }
-  int energyOffset() const { return model.nx(); }
-  int dissipationOffset() const { return model.nx() + kEnergies; }
-  int negativeOffset() const { return model.nx() + kEnergies + elements_; }
+  int pressures() const { return pressure_ != nullptr ? elements_ : 0; }
+  int size() const { return model.nx() + pressures() + kEnergies + 2 * elements_; }
+  int pressureOffset() const { return model.nx(); }
+  int energyOffset() const { return model.nx() + pressures(); }
+  int dissipationOffset() const { return energyOffset() + kEnergies; }
+  int negativeOffset() const { return dissipationOffset() + elements_; }
 
-  /// Evaluates the model at (t, x) into data (values), and u.
-  void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  /// Evaluates the model at (t, X) into data (values), u and the capacities; X is the augmented
+  /// state (its head x, and its pressures under pressure control).
+  void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& X) {
     // Within a step of a piecewise-constant history every stage takes the step's own piece,
     // also the last stage, which lands exactly on the next jump (steps never straddle one).
     controls_.evaluate(std::isnan(control_time_) ? t : control_time_, history_values_);
     for (const auto& [column, torque] : engaged_) history_values_[column] = torque;  // engaged at their sync
     u_[0] = history_values_[0];
+    const auto x = X.head(model.nx());
+    // C(t) of every element with a column: the history's magnitude, or under pressure control the
+    // static capacity C(p, 0) at its pressure (0 while it fills: a step never straddles a fill's
+    // end, and its stages all take the step's side of it).
+    const double fill_clock = std::isnan(step_middle_) ? t : step_middle_;
+    for (int e = 0; e < elements_; ++e) {
+      const int column = element_columns_[static_cast<std::size_t>(e)];
+      if (column < 0) continue;
+      if (pressure_ == nullptr) {
+        capacity_[e] = std::abs(history_values_[column]);
+        continue;
+      }
+      filling_[static_cast<std::size_t>(e)] = fill_clock < pressure_->fill_until[static_cast<std::size_t>(e)];
+      capacity_[e] = filling_[static_cast<std::size_t>(e)]
+                         ? 0.0
+                         : actuator(e).staticCapacity(kPascalPerBar * X[pressureOffset() + e]).value;
+    }
     for (std::size_t k = 0; k < columns_.size(); ++k) {
-      const double given = columns_[k] >= 0 ? history_values_[columns_[k]] : 0.0;
-      // Coulomb: the history is the capacity; the torque opposes the slip direction.
-      u_[1 + k] = law_ == FrictionLaw::Prescribed ? given : -direction_[model.slipping()[k]] * std::abs(given);
+      const int e = model.slipping()[k];
+      if (columns_[k] < 0) {
+        u_[1 + k] = 0.0;  // open: no torque
+      } else if (law_ == FrictionLaw::Prescribed) {
+        u_[1 + k] = history_values_[columns_[k]];
+      } else {
+        // Coulomb: the torque opposes the slip direction, at C(t); under pressure control the
+        // friction coefficient is the one at the slip speed.
+        if (pressure_ != nullptr && !filling_[static_cast<std::size_t>(e)]) {
+          const double v = std::abs(slip_rows_.row(static_cast<int>(k)).dot(x));
+          capacity_[e] = actuator(e).capacity(kPascalPerBar * X[pressureOffset() + e], v, TableBounds::Check).value;
+        }
+        u_[1 + k] = -direction_[e] * capacity_[e];
+      }
     }
     model.calc(data, x, u_, TableBounds::Check);
   }
@@ -74,7 +128,7 @@ class PhaseIntegrator {
   /// dX/dt of the augmented state.
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& X, Eigen::Ref<Eigen::VectorXd> dX) {
     const int nx = model.nx();
-    evaluate(t, X.head(nx));
+    evaluate(t, X);
     dX.head(nx) = data.values.head(nx);
     const OutputLayout& y = model.outputs();
     const Eigen::VectorXd& v = data.values;
@@ -84,6 +138,9 @@ class PhaseIntegrator {
     const double T_fr = T_i - v[nx + y.engineNetTorque()];
     const double rel = v[model.state().torsion()];  // w_out/gamma − w_w
     dX.tail(size() - nx).setZero();
+    for (int e = 0; e < pressures(); ++e)  // the pressure lags, dp/dt = (c − p)/tau_p [bar/s]
+      if (pressure_->actuators[static_cast<std::size_t>(e)])
+        dX[pressureOffset() + e] = (given(e) - X[pressureOffset() + e]) / actuator(e).timeConstant();
     double element_power = 0.0;
     for (int k = 0; k < y.s; ++k) {
       const double p = v[nx + y.dissipatedPower(k)];
@@ -93,17 +150,17 @@ class PhaseIntegrator {
       dX[negativeOffset() + e] = std::min(0.0, p);
     }
     const double road = v[nx + y.wheelTorque()] - pt.vehicle.effectiveInertia() * v[nx + y.acceleration()];
-    dX[nx + 0] = T_i * w_e;
-    dX[nx + 1] = T_fr * w_e;
-    dX[nx + 2] = v[nx + y.pumpTorque()] * w_e - v[nx + y.turbineTorque()] * w_t;
-    dX[nx + 3] = element_power;
-    dX[nx + 4] = pt.driveline.damping() * rel * rel;
-    dX[nx + 5] = road * w_w;
+    dX[energyOffset() + 0] = T_i * w_e;
+    dX[energyOffset() + 1] = T_fr * w_e;
+    dX[energyOffset() + 2] = v[nx + y.pumpTorque()] * w_e - v[nx + y.turbineTorque()] * w_t;
+    dX[energyOffset() + 3] = element_power;
+    dX[energyOffset() + 4] = pt.driveline.damping() * rel * rel;
+    dX[energyOffset() + 5] = road * w_w;
   }
 
   /// Classical RK4 step of size h (numerics/runge_kutta.hpp); allocates nothing (out has the phase's size).
   void rk4(double t, const Eigen::VectorXd& X, double h, Eigen::VectorXd& out) {
-    const HoldControls hold(*this, t, h);
+    const StepScope scope(*this, t, h);
     rk4::step([this](double ts, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) { rhs(ts, xs, dx); }, t, X, h, rk4_, out);
   }
 
@@ -119,7 +176,7 @@ class PhaseIntegrator {
                                    {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
     static const double b[7] = {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84, 0};
     static const double bs[7] = {5179.0 / 57600, 0, 7571.0 / 16695, 393.0 / 640, -92097.0 / 339200, 187.0 / 2100, 1.0 / 40};
-    const HoldControls hold(*this, t, h);
+    const StepScope scope(*this, t, h);
     for (int i = 0; i < 7; ++i) {
       stage_ = X;
       for (int j = 0; j < i; ++j) stage_ += h * a[i][j] * stages_.col(j);
@@ -138,9 +195,13 @@ class PhaseIntegrator {
   double reaction(int slot) const { return data.values[model.nx() + model.outputs().reactionTorque(slot)]; }
   /// The history's value for element e at the last evaluate() (0 without a column).
   double given(int e) const {
-    const int column = controls_.columnOf(e);
+    const int column = element_columns_[static_cast<std::size_t>(e)];
     return column >= 0 ? history_values_[column] : 0.0;
   }
+  /// C(t) of element e at the last evaluate(): with a history column, the capacity it has (its
+  /// torque's magnitude if slipping under Coulomb, what it can hold if locked); 0 without one.
+  double capacity(int e) const { return capacity_[e]; }
+  const Eigen::VectorXd& capacities() const { return capacity_; }
   int lockedSlot(int e) const { return slotOf(model.locked(), e); }
   int slippingSlot(int e) const { return slotOf(model.slipping(), e); }
 
@@ -156,24 +217,37 @@ class PhaseIntegrator {
     return where == list.end() ? -1 : static_cast<int>(where - list.begin());
   }
 
-  /// For a zero-order-hold history, the time at which a step's stages read it (its midpoint).
-  struct HoldControls {
-    HoldControls(PhaseIntegrator& p, double t, double h) : p_(p) {
+  const ClutchActuatorModel& actuator(int e) const { return *pressure_->actuators[static_cast<std::size_t>(e)]; }
+
+  /// Within a step, the time at which its stages read a zero-order-hold history and test the
+  /// fills: the step's midpoint, so that they all take the step's own side of a jump.
+  struct StepScope {
+    StepScope(PhaseIntegrator& p, double t, double h) : p_(p) {
       if (p_.controls_.zero_order_hold) p_.control_time_ = t + 0.5 * h;
+      p_.step_middle_ = t + 0.5 * h;
     }
-    ~HoldControls() { p_.control_time_ = std::numeric_limits<double>::quiet_NaN(); }
+    ~StepScope() {
+      p_.control_time_ = std::numeric_limits<double>::quiet_NaN();
+      p_.step_middle_ = std::numeric_limits<double>::quiet_NaN();
+    }
     PhaseIntegrator& p_;
   };
 
   const ControlHistory& controls_;
   double control_time_ = std::numeric_limits<double>::quiet_NaN();
+  double step_middle_ = std::numeric_limits<double>::quiet_NaN();
   FrictionLaw law_;
   const std::vector<double>& direction_;
   const std::vector<std::pair<int, double>>& engaged_;  ///< (column, torque) of the engagements made
+  const PressureControl* pressure_;  ///< null under torque control
   int elements_;
-  std::vector<int> columns_;
+  std::vector<int> columns_;          ///< per slipping slot: its history column, or -1
+  std::vector<int> element_columns_;  ///< per element: its history column, or -1
+  Eigen::MatrixXd slip_rows_;         ///< per slipping slot: d slip/dx
   Eigen::VectorXd history_values_;
   Eigen::VectorXd u_;
+  Eigen::VectorXd capacity_;          ///< per element: C(t) at the last evaluate()
+  std::vector<char> filling_;         ///< per element: filling at the last evaluate()
   rk4::Workspace rk4_;
   Eigen::VectorXd stage_;  // Dormand–Prince's stage point
   Eigen::MatrixXd stages_;
@@ -204,6 +278,17 @@ class Simulator {
     for (int e : setup.locked) locked_[e] = 1;
     for (int e : setup.slipping) controlled_[e] = controls.columnOf(e) >= 0;
     for (int e : setup.lock_on_sync) pending_[e] = 1;
+    if (controls.pressure_commands) {
+      pressure_control_.actuators.resize(static_cast<std::size_t>(E_));
+      pressure_control_.fill_until.assign(static_cast<std::size_t>(E_), 0.0);
+      for (int e = 0; e < E_; ++e) {
+        const ShiftElement& element = gearbox_.elements[e];
+        if (controls.columnOf(e) >= 0)
+          pressure_control_.actuators[static_cast<std::size_t>(e)] = std::make_unique<ClutchActuatorModel>(
+              *element.actuator, "shift_elements." + element.name + ".actuator", options.actuator_width_fraction);
+        if (!setup.fill_until.empty()) pressure_control_.fill_until[static_cast<std::size_t>(e)] = setup.fill_until[e];
+      }
+    }
     recent_events_.reserve(static_cast<std::size_t>(options.max_events_per_step) + 1);
     result_.friction = options.friction;
     result_.sync_times.assign(setup.lock_on_sync.size(), std::numeric_limits<double>::quiet_NaN());
@@ -232,23 +317,23 @@ class Simulator {
         // The last step takes what remains when that is a step to round-off: summed steps
         // fall a few ulps short of t_end, which would leave a sliver step and sample.
         // A step also ends at the next jump of a piecewise-constant history.
-        const double stop = std::min(t_end, controls_.nextJump(t_));
+        const double stop = std::min({t_end, controls_.nextJump(t_), nextFillEnd()});
         h = stop - t_ <= options_.step * (1.0 + 1e-6) ? stop - t_ : options_.step;
         p.rk4(t_, X_, h, next_);
         ++result_.steps;
       } else {
         for (;;) {
-          h = std::min({h_adaptive, options_.max_step, t_end - t_, controls_.nextJump(t_) - t_});
+          h = std::min({h_adaptive, options_.max_step, t_end - t_, controls_.nextJump(t_) - t_, nextFillEnd() - t_});
           p.dopri(t_, X_, h, next_, error);
           double norm = 0.0;
-          for (int i = 0; i < p.nx(); ++i) {
+          for (int i = 0; i < p.energyOffset(); ++i) {  // the state and the pressures
             const double scale = options_.absolute_tolerance +
                                  options_.relative_tolerance * std::max(std::abs(X_[i]), std::abs(next_[i]));
             norm = std::max(norm, std::abs(error[i]) / scale);
           }
           // The energy quadratures too: the element dissipations and their negative parts are
           // what a replay is asked for, and min(0, p) has a kink where a slip crosses zero.
-          for (int i = p.nx(); i < p.size(); ++i) {
+          for (int i = p.energyOffset(); i < p.size(); ++i) {
             const double scale = options_.quadrature_absolute_tolerance +
                                  options_.quadrature_relative_tolerance * std::max(std::abs(X_[i]), std::abs(next_[i]));
             norm = std::max(norm, std::abs(error[i]) / scale);
@@ -266,7 +351,7 @@ class Simulator {
       }
       if (!(t_ + h > t_))  // a step below the resolution of t would never reach t_end
         throw std::runtime_error("simulate: step " + timeText(h) + " s does not advance t = " + timeText(t_) + " s");
-      p.evaluate(t_ + h, next_.head(p.nx()));
+      p.evaluate(t_ + h, next_);
       watchValues(p, end_values_);
       // The earliest event within the step.
       int event = -1;
@@ -318,7 +403,7 @@ class Simulator {
   /// |hold| for a breakaway.
   double watchValue(const PhaseIntegrator& p, const Watch& w) const {
     return w.type == Watch::Crossing ? p.slip(w.slot)
-                                     : threshold(w.element, std::abs(p.given(w.element))) - std::abs(p.reaction(w.slot));
+                                     : threshold(w.element, p.capacity(w.element)) - std::abs(p.reaction(w.slot));
   }
   void watchValues(const PhaseIntegrator& p, std::vector<double>& out) const {
     for (std::size_t i = 0; i < watches_.size(); ++i) out[i] = watchValue(p, watches_[i]);
@@ -347,7 +432,7 @@ class Simulator {
     for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
       const double mid = 0.5 * (lo + hi);
       stepTo(p, mid, probe_, error);
-      p.evaluate(t_ + mid, probe_.head(p.nx()));
+      p.evaluate(t_ + mid, probe_);
       (triggered(w, g0, watchValue(p, w)) ? hi : lo) = mid;
     }
     return {lo, hi};
@@ -371,7 +456,8 @@ class Simulator {
     for (auto& [key, integrator] : cache_)
       if (key == mask) return *integrator;
     auto integrator = std::make_unique<PhaseIntegrator>(powertrain_, lockedList(mask), slippingList(mask), controls_,
-                                                        options_, direction_, engaged_);
+                                                        options_, direction_, engaged_,
+                                                        controls_.pressure_commands ? &pressure_control_ : nullptr);
     cache_.emplace_back(mask, std::move(integrator));
     ++result_.dynamics_built;
     return *cache_.back().second;
@@ -421,7 +507,7 @@ class Simulator {
 
   void refreshStartValues() {
     PhaseIntegrator& p = *phase_;
-    p.evaluate(t_, X_.head(p.nx()));
+    p.evaluate(t_, X_);
     watchValues(p, start_values_);
   }
 
@@ -446,11 +532,11 @@ class Simulator {
 
   void breakAway(int e) {
     PhaseIntegrator& p = *phase_;
-    p.evaluate(t_, X_.head(p.nx()));
+    p.evaluate(t_, X_);
     const double hold = p.reaction(p.lockedSlot(e));
     // The slip runs where the unbalanced torque drives it: opposite to the holding torque.
     direction_[e] = hold > 0.0 ? -1.0 : 1.0;
-    addEvent(e, FrictionEventKind::Breakaway, hold, std::abs(p.given(e)));
+    addEvent(e, FrictionEventKind::Breakaway, hold, p.capacity(e));
     locked_[e] = 0;
     enterPhase();
   }
@@ -469,7 +555,7 @@ class Simulator {
                                " reaches zero in the phase '" + result_.phases.back().label +
                                "', which has one degree of freedom left: locking it would lock the gearbox");
     engageAtSync(e);
-    p.evaluate(t_, X_.head(p.nx()));
+    p.evaluate(t_, X_);
     const double given = p.given(e);
     // The holding torque in the dynamics with the element locked, at the same body speeds.
     locked_[e] = 1;
@@ -481,22 +567,25 @@ class Simulator {
                                " reaches zero but the phase with it locked is not valid: " + error.what());
     }
     const Eigen::VectorXd speeds = p.model.speedMap() * X_.segment(1, p.model.state().d);
-    const Eigen::VectorXd x = with->model.stateFromBodySpeeds(X_[0], speeds, X_[p.model.state().torsion()],
-                                                             X_[p.model.state().wheelSpeed()]);
-    with->evaluate(t_, x);
+    Eigen::VectorXd X(with->size());
+    X.head(with->nx()) = with->model.stateFromBodySpeeds(X_[0], speeds, X_[p.model.state().torsion()],
+                                                        X_[p.model.state().wheelSpeed()]);
+    X.tail(with->size() - with->nx()) = X_.tail(p.size() - p.nx());  // pressures and quadratures
+    with->evaluate(t_, X);
     const double hold = with->reaction(with->lockedSlot(e));
     if (options_.friction == FrictionLaw::Prescribed) {
       lockAtSync(e, hold, given);
       return;
     }
-    if (std::abs(hold) <= threshold(e, std::abs(given))) {
-      lockAtSync(e, hold, std::abs(given));
+    const double capacity = with->capacity(e);  // what it can hold: |history|, or C(p, 0)
+    if (std::abs(hold) <= threshold(e, capacity)) {
+      lockAtSync(e, hold, capacity);
       return;
     }
     // It slips on through zero: the torque reverses with the slip.
     locked_[e] = 0;
     direction_[e] = -direction_[e];
-    addEvent(e, FrictionEventKind::Reversal, hold, std::abs(given));
+    addEvent(e, FrictionEventKind::Reversal, hold, capacity);
     refreshStartValues();
   }
 
@@ -545,6 +634,8 @@ class Simulator {
     X_ = Eigen::VectorXd::Zero(first.size());
     X_.head(first.nx()) =
         first.model.stateFromBodySpeeds(setup_.engine_speed, setup_.body_speeds, setup_.torsion, setup_.wheel_speed);
+    for (int e = 0; e < first.pressures(); ++e)
+      if (pressure_control_.actuators[static_cast<std::size_t>(e)]) X_[first.pressureOffset() + e] = setup_.pressures[e];
     enterPhase();
     resolveImmediateBreakaways();
     record(t_, X_);
@@ -553,7 +644,7 @@ class Simulator {
   void record(double t, const Eigen::VectorXd& X) {
     PhaseIntegrator& p = *phase_;
     const int nx = p.nx();
-    p.evaluate(t, X.head(nx));
+    p.evaluate(t, X);
     const OutputLayout& y = p.model.outputs();
     const Eigen::VectorXd& v = p.data.values;
     SimulationSample s;
@@ -567,6 +658,13 @@ class Simulator {
     s.element_torques = Eigen::VectorXd::Zero(E_);
     s.element_slips = Eigen::VectorXd::Zero(E_);
     s.element_power = Eigen::VectorXd::Zero(E_);
+    s.element_capacities = p.capacities();
+    for (int e : setup_.locked) s.element_capacities[e] = gearbox_.elements[e].capacity;
+    if (p.pressures() > 0) {
+      s.pressures = Eigen::VectorXd::Constant(E_, std::numeric_limits<double>::quiet_NaN());
+      for (int e = 0; e < E_; ++e)
+        if (pressure_control_.actuators[static_cast<std::size_t>(e)]) s.pressures[e] = X[p.pressureOffset() + e];
+    }
     for (int l = 0; l < y.L; ++l) {
       const int e = p.model.locked()[l];
       s.element_torques[e] = v[nx + y.reactionTorque(l)];
@@ -604,6 +702,14 @@ class Simulator {
       if (result_.peak_locked_torque[e] > gearbox_.elements[e].capacity) result_.capacity_exceeded.push_back(e);
   }
 
+  /// The earliest end of a fill after t_, or +infinity: a step must not straddle one.
+  double nextFillEnd() const {
+    double next = std::numeric_limits<double>::infinity();
+    for (double end : pressure_control_.fill_until)
+      if (end > t_ * (1.0 + 1e-14) + 1e-300 && end < next) next = end;
+    return next;
+  }
+
   const Powertrain& powertrain_;
   const Gearbox& gearbox_;
   const SimulationSetup& setup_;
@@ -614,6 +720,7 @@ class Simulator {
   std::vector<double> direction_;  ///< per element: sigma, the slip direction (Coulomb)
   std::vector<double> stuck_since_;
   std::vector<std::pair<int, double>> engaged_;  ///< the engagements made: (history column, torque)
+  PressureControl pressure_control_;  ///< pressure control only (its vectors are empty otherwise)
   std::vector<std::pair<std::vector<char>, std::unique_ptr<PhaseIntegrator>>> cache_;
   PhaseIntegrator* phase_ = nullptr;
   std::vector<Watch> watches_;
@@ -624,7 +731,8 @@ class Simulator {
   SimulationResult result_;
 };
 
-void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, const ControlHistory& controls) {
+void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, const ControlHistory& controls,
+                const SimulationOptions& options) {
   const int E = powertrain.gearbox().numElements();
   std::vector<int> role(E, 0);  // 1 locked, 2 slipping
   auto fail = [](const std::string& what) { throw std::invalid_argument("simulate: " + what); };
@@ -653,6 +761,24 @@ void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, cons
   if (controls.times.empty() || controls.values.rows() != static_cast<int>(controls.times.size()) ||
       controls.values.cols() != controls.columns())
     fail("the control history's values must have one row per time and one column per control");
+  if (!controls.pressure_commands) return;
+  const Gearbox& box = powertrain.gearbox();
+  if (options.friction != FrictionLaw::Coulomb)
+    fail("pressure commands need the Coulomb friction law (a friction torque is the actuator's capacity)");
+  if (setup.pressures.size() != E) fail("pressure control: pressures must hold every element");
+  if (!setup.fill_until.empty() && static_cast<int>(setup.fill_until.size()) != E)
+    fail("pressure control: fill_until must be empty or hold every element");
+  for (int e = 0; e < E; ++e) {
+    const ShiftElement& element = box.elements[e];
+    if (!setup.fill_until.empty() && !(setup.fill_until[e] >= 0.0 && std::isfinite(setup.fill_until[e])))
+      fail("pressure control: the fill of " + element.name + " must end at a finite time >= 0");
+    if (controls.columnOf(e) < 0) continue;
+    if (!element.actuator) fail("pressure control: shift element " + element.name + " has a command but no actuator");
+    const double p_max = element.actuator->max_pressure / kPascalPerBar;
+    if (!(setup.pressures[e] >= 0.0 && setup.pressures[e] <= p_max * (1.0 + 1e-9)))
+      fail("pressure control: the initial pressure of " + element.name + " must be within [0, " + timeText(p_max) +
+           "] bar");
+  }
 }
 
 }  // namespace
@@ -692,7 +818,9 @@ SimulationResult simulate(const Powertrain& powertrain, const SimulationSetup& s
   if (!(options.stick_tolerance >= 0.0 && options.stick_tolerance < 1.0))
     throw std::invalid_argument("simulate: stick_tolerance must be in [0, 1)");
   if (options.max_events_per_step < 1) throw std::invalid_argument("simulate: max_events_per_step must be at least 1");
-  checkSetup(powertrain, setup, controls);
+  if (!(options.actuator_width_fraction > 0.0 && options.actuator_width_fraction <= 1.0))
+    throw std::invalid_argument("simulate: actuator_width_fraction must be in (0, 1]");
+  checkSetup(powertrain, setup, controls, options);
   Simulator simulator(powertrain, setup, controls, options);
   return simulator.run();
 }

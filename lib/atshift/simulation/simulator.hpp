@@ -80,6 +80,22 @@
 // reduced and factorised once and cached in the GearboxModel (gearbox_model.hpp), shared by
 // every run; within a run the simulator keeps one PowertrainDynamics per locked set it enters.
 //
+// Pressure control (ControlHistory::pressure_commands, docs/model.md §22)
+// ------------------------------------------------------------------------
+// The history's element columns are pressure commands c(t) [bar] to the elements' actuators
+// (ClutchActuatorModel, powertrain/components/clutch_actuator.hpp), under the Coulomb law only.
+// Each controlled element's pressure p is a state, integrated with the rest,
+//     dp/dt = (c − p) / tau_p,          p(0) = SimulationSetup::pressures[e],
+// and C(t) above is no longer the column but the actuator's capacity at that pressure: a
+// slipping element transmits tau = −sigma·C(p, |slip|) (mu at its slip speed), a stuck one holds
+// while |hold| <= C(p, 0) (the static coefficient), with the same stick, breakaway and reversal
+// events. Before SimulationSetup::fill_until[e] the element fills: its piston strokes, its plates
+// do not touch and C = 0 whatever its pressure (the optimiser's fill phase; a step never
+// straddles the end of a fill). The positive part's width is SimulationOptions::
+// actuator_width_fraction, the optimiser's default unless it is changed to replay a solve at
+// another width. The element's slip speed must stay within its friction table (a
+// std::domain_error otherwise, like any table).
+//
 // FrictionLaw::Prescribed keeps the torques of the history as given, sign included, for
 // every slipping element; only the `lock_on_sync` elements lock, when their slip changes
 // sign, and never unlock. This replays an optimiser's controls as they are: its negative
@@ -117,6 +133,7 @@
 #include <vector>
 
 #include "atshift/simulation/control_history.hpp"
+#include "atshift/powertrain/components/clutch_actuator.hpp"
 #include "atshift/powertrain/powertrain.hpp"
 #include "atshift/powertrain/powertrain_dynamics.hpp"
 
@@ -145,6 +162,8 @@ struct SimulationOptions {
   double stick_tolerance = 1e-9;
   /// Coulomb: more events than this within one `step` is an error (std::runtime_error).
   int max_events_per_step = 8;
+  /// Pressure control: the width of the actuators' smooth positive part (clutch_actuator.hpp).
+  double actuator_width_fraction = ClutchActuatorModel::kDefaultWidthFraction;
 };
 
 struct EnergyAccount {
@@ -162,6 +181,10 @@ struct SimulationSample {
   Eigen::VectorXd element_torques;  ///< every element: reaction if locked, applied torque if slipping, else 0
   Eigen::VectorXd element_slips;    ///< every element: w_first − w_second (w_body for a brake)
   Eigen::VectorXd element_power;    ///< every element: dissipated power −tau·slip
+  /// Every element: the capacity C(t) a controlled element has at t (under pressure control its
+  /// C(p, |slip|) slipping, C(p, 0) stuck, 0 while it fills), a locked one its file capacity, 0 else.
+  Eigen::VectorXd element_capacities;
+  Eigen::VectorXd pressures;        ///< pressure control: every element's pressure [bar] (NaN untracked); else empty
   double turbine_torque = 0.0, pump_torque = 0.0, phi = 0.0, wheel_torque = 0.0;
   double acceleration = 0.0, jerk = 0.0;  ///< a = dw_w/dt and da/dt
   double stored_energy = 0.0;
@@ -228,6 +251,11 @@ struct SimulationSetup {
   double engine_speed = 0.0;
   Eigen::VectorXd body_speeds;    ///< consistent with `locked`
   double torsion = 0.0, wheel_speed = 0.0;
+  /// Pressure control only (ControlHistory::pressure_commands): per element, its pressure at
+  /// t = 0 [bar] (read for the elements with a history column, each within [0, p_max]) ...
+  Eigen::VectorXd pressures;
+  /// ... and the time until which it fills [s] (empty: none fills).
+  std::vector<double> fill_until;
 };
 
 /// Throws std::invalid_argument for bad options or an inconsistent setup, std::domain_error
