@@ -1,6 +1,8 @@
 // atshift optimize POWERTRAIN [--shift 1-2 --speed-kmh 6] --objective min-time|min-jerk|zero-jerk
-//                  [--duration S] [--intervals N] [--substeps M] --out DIR
+//                  [--duration S] [--intervals N] [--substeps M] [--actuators pressure|ideal] --out DIR
 // Without --shift, the scenarios of the powertrain file are run, each in DIR/<shift>-<speed>kmh/.
+// A shift whose elements have actuators runs under pressure control (min-time), unless
+// --actuators ideal asks for torque control.
 // Exit status 3 when any solve did not converge (its status is in summary.json).
 #include <cstdio>
 #include <memory>
@@ -18,6 +20,39 @@
 namespace atshift::cli {
 namespace {
 
+/// One case under pressure control (docs/model.md §22): min T over the fill, torque and inertia
+/// phases, written to its directory. Returns 0, or the exit status when Ctrl-C stopped it
+/// (nothing written).
+int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const ShiftCommandOptions& o, std::size_t cases,
+                             std::size_t done, bool* converged) {
+  if (o.objective != "min-time")
+    throw InputError("command line", 0, "--objective",
+                     "under pressure control only min-time is available so far; run " + o.objective +
+                         " with --actuators ideal");
+  const ActuatedShiftSolveOptions options = actuatedSolveOptions(o);
+  const ActuatedShiftProblem problem = aboutPowertrainFile(pt, [&] { return ActuatedShiftProblem(shiftProblem(pt, c, o)); });
+  const ActuatedShiftOptimizer optimizer(problem, options);
+  const ActuatedShiftSolution solution = optimizer.minTime();
+  const ShiftProblem& shift = problem.shiftProblem();
+  if (interruptRequested()) {
+    return reportInterrupted("during " + shift.label() + "; " + std::to_string(done) + " of " + std::to_string(cases) +
+                             " shifts written under " + o.out + ", this one not");
+  }
+  writeActuatedSolution(caseDirectory(o, c, cases), problem, solution, options, !o.no_plots);
+  const ActuatedReplayCheck& r = solution.replay;
+  std::printf("%s %s (%s) at %g km/h%s%s under pressure control: min-time %s, duration %.5f s (fill %.3f s, breakaway "
+              "%.5f s, sync %.5f s; torque-controlled %.5f s), %d iterations, %.3f s; replay: lock at %.5f s, node error "
+              "%.1e%s%s\n",
+              pt.name.c_str(), shift.label().c_str(), typeText(shift).c_str(), c.speed_kmh, gradeText(c.grade_percent).c_str(),
+              pedalText(c.pedal).c_str(), solution.converged() ? "optimal" : "NOT converged", solution.duration,
+              problem.fillTime(),
+              solution.phase_start.empty() ? 0.0 : solution.phase_start[static_cast<std::size_t>(problem.inertiaPhase())],
+              r.sync_time, solution.torque_controlled_duration, solution.solver.iterations, solution.solver.wall_time,
+              r.lock_time, r.node_state_error, solution.message.empty() ? "" : "; ", solution.message.c_str());
+  *converged = solution.converged();
+  return 0;
+}
+
 int runOptimize(const ShiftCommandOptions& o) {
   const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
   const Powertrain pt = loadPowertrain(o.powertrain);
@@ -31,6 +66,13 @@ int runOptimize(const ShiftCommandOptions& o) {
   bool all_converged = true;
   std::size_t done = 0;
   for (const ShiftCase& c : cases) {
+    if (underPressureControl(pt, *c.shift, o.actuators)) {
+      bool converged = false;
+      if (const int stopped = runUnderPressureControl(pt, c, o, cases.size(), done, &converged)) return stopped;
+      all_converged = all_converged && converged;
+      ++done;
+      continue;
+    }
     ShiftProblem problem = shiftProblem(pt, c, o);
     ShiftOptimizer optimizer(problem, options);
     std::string definition;

@@ -94,7 +94,19 @@ int run(const Options& options) {
   const ControlHistory history = built_in ? built.history
                                           : readControlHistoryCsv(options.controls, powertrain.gearbox(),
                                                                   powertrain.engine.fuelMax());
-  const SimulationSetup setup = built_in ? built.setup : shiftSetup(shift, start);
+  // A history of pressure commands (<element>_pressure columns) runs under pressure control from
+  // the actuated start: the off-going elements at p_max, the on-coming ones vented and filling.
+  if (history.pressure_commands && options.friction != "coulomb")
+    throw InputError(options.controls, 0, "--friction",
+                     "pressure commands need the Coulomb law: an element's torque is its actuator's capacity");
+  SimulationSetup setup;
+  try {
+    setup = built_in                   ? built.setup
+            : history.pressure_commands ? pressureControlSetup(powertrain.gearbox(), shift, start)
+                                        : shiftSetup(shift, start);
+  } catch (const std::invalid_argument& e) {  // a slipping element of the shift without an actuator
+    throw InputError(options.controls, 0, "header", std::string("pressure commands for shift ") + options.shift + ": " + e.what());
+  }
   SimulationOptions sim;
   sim.integrator = options.integrator == "rk4" ? Integrator::RK4 : Integrator::Adaptive;
   sim.step = options.step;
@@ -133,7 +145,7 @@ int run(const Options& options) {
   // From here the run completes: the summary is small and marks the trajectory just written.
   writeSimulationSummary(summary_path,
                          {options.shift, options.speed_kmh, options.grade, options.integrator, options.step, options.duration,
-                          built_in ? toString(built.kind) : "", pedal, options.pedal},
+                          built_in ? toString(built.kind) : "", pedal, options.pedal, history.pressure_commands},
                          powertrain, shift, result);
   std::printf("%s %s at %g km/h: %s", powertrain.name.c_str(), options.shift.c_str(), options.speed_kmh,
               result.synchronised ? "synchronised" : "did NOT synchronise");
@@ -171,7 +183,9 @@ void registerSimulate(CLI::App& app, Action& action) {
                       "full load) and hold that fuel (default: the steady point at road load)");
   command->add_option("--grade", options->grade, "road grade [%] (default 0)");
   command->add_option("--out", options->out, "output directory")->required();
-  command->add_option("--controls", options->controls, "control history CSV: t,u_f,<element>,... (instead of the profile)");
+  command->add_option("--controls", options->controls,
+                      "control history CSV: t,u_f,<element>,... (torques) or t,u_f,<element>_pressure,... (pressure "
+                      "commands [bar], e.g. optimize's commands.csv), instead of the profile");
   command->add_option("--release-at", options->profile.release_at, "profile: time the off-going elements start to release [s]");
   command->add_option("--release-time", options->profile.release_time, "profile: off-going ramp to zero [s] (default 0.01)");
   command->add_option("--oncoming-torque", options->profile.oncoming_torque,

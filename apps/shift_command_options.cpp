@@ -8,6 +8,7 @@
 #include "atshift/core/interrupt.hpp"
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/io/json_writer.hpp"
+#include "atshift/reporting/actuated_shift_report.hpp"
 #include "atshift/reporting/shift_report.hpp"
 #include "domain_errors.hpp"
 
@@ -63,6 +64,50 @@ ShiftSolveOptions solveOptions(const ShiftCommandOptions& o) {
   return s;
 }
 
+bool underPressureControl(const Powertrain& powertrain, const Shift& shift, const std::string& actuators) {
+  if (!actuators.empty() && actuators != "pressure" && actuators != "ideal")
+    throw InputError("command line", 0, "--actuators", "expected pressure or ideal, got '" + actuators + "'");
+  if (actuators == "ideal") return false;
+  const Gearbox& box = powertrain.gearbox();
+  bool any = false;
+  for (const ShiftElement& e : box.elements) any = any || e.actuator.has_value();
+  if (actuators.empty() && !any) return false;
+  std::vector<int> acting = shift.off_going;
+  acting.insert(acting.end(), shift.on_coming.begin(), shift.on_coming.end());
+  for (int e : acting)
+    if (!box.elements[e].actuator)
+      throw InputError("command line", 0, "--actuators",
+                       "shift " + box.gears[shift.from].name + "-" + box.gears[shift.to].name + ": shift element " +
+                           box.elements[e].name + " has no actuator in gearbox '" + box.name +
+                           "', so the shift cannot run under pressure control; give it one or use --actuators ideal");
+  return true;
+}
+
+ActuatedShiftSolveOptions actuatedSolveOptions(const ShiftCommandOptions& o) {
+  solveOptions(o);  // the shared options checked
+  if (o.end != "steady") throw InputError("command line", 0, "--end", "under pressure control a shift ends at its steady point");
+  ActuatedShiftSolveOptions a;
+  a.grid.inertia_intervals = o.intervals;
+  if (o.substeps_option->count() > 0) a.grid.substeps = o.substeps;
+  a.print_level = o.ipopt_print;
+  a.max_iterations = o.max_iterations;
+  a.stop_requested = [] { return interruptRequested(); };
+  return a;
+}
+
+void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
+                           const ActuatedShiftSolveOptions& options, bool plots) {
+  const std::string trajectory = s.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv";
+  const bool have_iterate = !s.phases.empty();
+  if (have_iterate) writeActuatedTrajectoryCsv(dir + "/" + trajectory, problem, s);
+  if (s.converged()) writeActuatedCommandsCsv(dir + "/commands.csv", problem, s);
+  writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    writeActuatedSummary(json, problem, s, options);
+  });
+  if (s.converged() && plots) plotActuatedShift(dir + "/", problem, dir + "/" + trajectory, s);
+}
+
 std::string caseDirectory(const ShiftCommandOptions& o, const ShiftCase& c, std::size_t cases) {
   makeDirectory(o.out);
   if (cases == 1) return o.out;
@@ -115,6 +160,9 @@ void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o) {
   o.settle_option = command->add_option("--settle", o.settle,
                                         "with --end sync: the settle horizon after synchronisation [s] (default: the shift's time scale)");
   command->add_option("--out", o.out, "output directory")->required();
+  command->add_option("--actuators", o.actuators,
+                      "pressure: the shift elements' hydraulic actuators, with fill, torque and inertia phases (the "
+                      "default where the gearbox has actuators); ideal: element torques as controls (the paper's)");
   command->add_flag("--no-plots", o.no_plots, "write CSV and JSON only (no gnuplot PNGs)");
 }
 

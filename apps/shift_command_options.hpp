@@ -6,6 +6,7 @@
 #include <string>
 
 #include "atshift/core/input_error.hpp"
+#include "atshift/optimization/actuated_shift_optimizer.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "shift_arguments.hpp"
 
@@ -13,6 +14,7 @@ namespace atshift::cli {
 
 struct ShiftCommandOptions {
   std::string powertrain, shift, out, objective = "min-time", ipopt_options, end = "steady";
+  std::string actuators;  ///< "pressure", "ideal", or empty: pressure where the gearbox has actuators
   double settle = 0.0;
   CLI::Option* settle_option = nullptr;
   double speed_kmh = 0.0, grade = 0.0, duration = 0.0, pedal = 0.0;
@@ -40,6 +42,21 @@ std::string typeText(const ShiftProblem& problem);
 
 /// The solver options, each option checked (InputError naming it).
 ShiftSolveOptions solveOptions(const ShiftCommandOptions& o);
+
+/// Whether a shift runs under pressure control (docs/model.md §22): --actuators pressure, the
+/// default where the gearbox has actuators, or ideal (torque control, the paper's). InputError
+/// naming --actuators for another value, or for pressure control of a shift one of whose
+/// off-going or on-coming elements has no actuator.
+bool underPressureControl(const Powertrain& powertrain, const Shift& shift, const std::string& actuators);
+
+/// The solver options of a shift under pressure control (the grid's inertia phase on
+/// --intervals, --substeps or 4), each option checked.
+ActuatedShiftSolveOptions actuatedSolveOptions(const ShiftCommandOptions& o);
+
+/// trajectory.csv (last-iterate-trajectory.csv when it did not converge), commands.csv (when it
+/// converged), summary.json and the plots of a shift under pressure control.
+void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
+                           const ActuatedShiftSolveOptions& options, bool plots);
 
 // A fixed duration that the --substeps given cannot resolve is the user's request to change.
 template <class Solve>

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "atshift/core/input_error.hpp"
+#include "atshift/numerics/units.hpp"
 
 namespace atshift {
 
@@ -33,11 +34,30 @@ ControlHistory readControlHistoryCsv(const std::string& path, const Gearbox& gea
     const std::vector<std::string> cells = split(line);
     if (!have_header) {
       if (cells.size() < 2 || cells[0] != "t" || cells[1] != "u_f")
-        throw InputError(path, line_number, "header", "expected the header 't,u_f,<element>,...'");
+        throw InputError(path, line_number, "header",
+                         "expected the header 't,u_f,<element>,...' (torques) or 't,u_f,<element>_pressure,...' "
+                         "(pressure commands)");
+      static const std::string kPressureSuffix = "_pressure";
       for (std::size_t c = 2; c < cells.size(); ++c) {
-        const int e = gearbox.findElement(cells[c]);
+        // An element's own name is a torque column; its name and "_pressure" a pressure command.
+        int e = gearbox.findElement(cells[c]);
+        bool pressure = false;
+        if (e < 0 && cells[c].size() > kPressureSuffix.size() &&
+            cells[c].compare(cells[c].size() - kPressureSuffix.size(), kPressureSuffix.size(), kPressureSuffix) == 0) {
+          e = gearbox.findElement(cells[c].substr(0, cells[c].size() - kPressureSuffix.size()));
+          pressure = e >= 0;
+        }
         if (e < 0) throw InputError(path, line_number, "header", "unknown shift element '" + cells[c] + "'");
         if (history.columnOf(e) >= 0) throw InputError(path, line_number, "header", "element '" + cells[c] + "' given twice");
+        if (c > 2 && pressure != history.pressure_commands)
+          throw InputError(path, line_number, "header",
+                           "column '" + cells[c] + "': expected every element column to be a torque (<element>) or "
+                           "every one a pressure command (<element>_pressure), not both");
+        if (pressure && !gearbox.elements[e].actuator)
+          throw InputError(path, line_number, "header",
+                           "column '" + cells[c] + "': shift element " + gearbox.elements[e].name +
+                               " has no actuator in its gearbox file, so it takes a torque, not a pressure command");
+        history.pressure_commands = pressure;
         history.elements.push_back(e);
       }
       have_header = true;
@@ -68,6 +88,14 @@ ControlHistory readControlHistoryCsv(const std::string& path, const Gearbox& gea
                        "expected a fuel mass in [0, " + text(fuel_max) + "] mg (the engine's fuel_max), got " + text(row[1]));
     for (std::size_t k = 0; k < history.elements.size(); ++k) {
       const ShiftElement& element = gearbox.elements[static_cast<std::size_t>(history.elements[k])];
+      if (history.pressure_commands) {
+        const double p_max = element.actuator->max_pressure / kPascalPerBar;
+        if (row[2 + k] < 0.0 || row[2 + k] > p_max)
+          throw InputError(path, line_number, element.name + "_pressure",
+                           "expected a pressure command in [0, " + text(p_max) + "] bar (the actuator's max_pressure), got " +
+                               text(row[2 + k]));
+        continue;
+      }
       if (std::abs(row[2 + k]) > element.capacity)
         throw InputError(path, line_number, element.name,
                          "torque " + text(row[2 + k]) + " N·m exceeds the capacity of " + element.name + " (" +

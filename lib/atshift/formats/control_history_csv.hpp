@@ -2,7 +2,10 @@
 // The control-history CSV file (docs/formats.md §4): a header "t,u_f,<element name>,..." and
 // one row per sample, times strictly increasing from t >= 0; every value finite, the fuel in
 // [0, fuel_max] and each element torque within that element's capacity (the limits the
-// built-in profile obeys too). Read into a ControlHistory (simulation/control_history.hpp).
+// built-in profile obeys too). Or, for elements with actuators, "t,u_f,<element>_pressure,...":
+// pressure commands in bar, each within [0, p_max] (ControlHistory::pressure_commands); one file
+// holds torques or pressure commands, not both. Read into a ControlHistory
+// (simulation/control_history.hpp).
 
 #include <limits>
 #include <string>

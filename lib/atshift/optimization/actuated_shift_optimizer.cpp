@@ -1,5 +1,7 @@
 #include "atshift/optimization/actuated_shift_optimizer.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "atshift/numerics/units.hpp"
@@ -21,6 +23,7 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
   } else {
     ShiftSolveOptions torque_options;
     if (options_.max_cpu_time < 1e6) torque_options.time_budget = options_.max_cpu_time;
+    torque_options.ipopt.stop_requested = options_.stop_requested;
     const ShiftSolution reference = ShiftOptimizer(problem_.shiftProblem(), torque_options).minTime();
     if (!reference.converged()) {
       solution.solver.status = reference.solver.status;
@@ -35,11 +38,13 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
   ipopt.max_iterations = options_.max_iterations;
   ipopt.print_level = options_.print_level;
   ipopt.max_cpu_time = options_.max_cpu_time;
+  ipopt.stop_requested = options_.stop_requested;
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt);
   solution.phases = nlp.unpack(solution.solver.primal);
   for (int p = 0; p <= nlp.phaseCount(); ++p) solution.phase_start.push_back(nlp.phaseStartTime(solution.solver.primal, p));
   solution.duration = solution.phase_start.back();
   if (!solution.converged()) solution.message = "Ipopt: " + std::string(ocp::toString(solution.solver.status));
+  else solution.replay = checkReplay(solution);
   return solution;
 }
 
@@ -68,18 +73,7 @@ ControlHistory ActuatedShiftOptimizer::commandHistory(const ActuatedShiftSolutio
 
 SimulationSetup ActuatedShiftOptimizer::simulationSetup() const {
   const ShiftProblem& shift = problem_.shiftProblem();
-  SimulationSetup setup = shiftSetup(shift.shift(), shift.start());
-  const Gearbox& box = shift.powertrain().gearbox();
-  const int E = box.numElements();
-  setup.pressures = Eigen::VectorXd::Zero(E);
-  setup.fill_until.assign(static_cast<std::size_t>(E), 0.0);
-  // The first phase's initial pressures, in the channels' order (ActuatedShiftProblem::initialState).
-  const Eigen::VectorXd x0 = problem_.initialState();
-  const ActuatedPowertrainDynamics& first = problem_.hasFill() ? problem_.fillModel() : problem_.torqueModel();
-  for (std::size_t k = 0; k < problem_.elements().size(); ++k)
-    setup.pressures[problem_.elements()[k]] = x0[first.layout().pressure(static_cast<int>(k))];
-  for (int e : shift.shift().on_coming) setup.fill_until[static_cast<std::size_t>(e)] = problem_.fillTime();
-  return setup;
+  return pressureControlSetup(shift.powertrain().gearbox(), shift.shift(), shift.start());
 }
 
 SimulationResult ActuatedShiftOptimizer::replaySimulation(const ActuatedShiftSolution& solution, double extra) const {
@@ -97,6 +91,85 @@ SimulationResult ActuatedShiftOptimizer::replaySimulation(const ActuatedShiftSol
   options.stop_on_interrupt = false;
   options.actuator_width_fraction = problem_.widthFraction();
   return simulate(problem_.shiftProblem().powertrain(), simulationSetup(), history, options);
+}
+
+ActuatedReplayCheck ActuatedShiftOptimizer::checkReplay(const ActuatedShiftSolution& solution) const {
+  ActuatedReplayCheck check;
+  SimulationResult replay;
+  try {
+    replay = replaySimulation(solution);
+  } catch (const std::exception& e) {
+    check.message = e.what();
+    return check;
+  }
+  const Shift& shift = problem_.shiftProblem().shift();
+  const auto among = [](const std::vector<int>& list, int e) { return std::find(list.begin(), list.end(), e) != list.end(); };
+  check.events = static_cast<int>(replay.events.size());
+  for (const FrictionEvent& event : replay.events) {
+    if (std::isnan(check.breakaway_time) && event.kind == FrictionEventKind::Breakaway && among(shift.off_going, event.element))
+      check.breakaway_time = event.t;
+    if (event.kind == FrictionEventKind::Stick && among(shift.on_coming, event.element)) check.lock_time = event.t;
+  }
+  check.energy_residual = replay.energyResidualRelative();
+  // The node states: each phase's model state and pressures read off the replay's sample at the
+  // node (every node is a jump of the zero-order hold, so a step ends there).
+  const std::vector<const ActuatedPowertrainDynamics*> models = {
+      problem_.hasFill() ? &problem_.fillModel() : nullptr, &problem_.torqueModel(), &problem_.inertiaModel()};
+  const std::vector<int>& elements = problem_.elements();
+  double worst = 0.0;
+  int matched = 0, nodes = 0;
+  std::size_t next = 0;
+  for (int p = 0; p < problem_.phaseCount(); ++p) {
+    const ActuatedPowertrainDynamics& m = *models[static_cast<std::size_t>(p + (problem_.hasFill() ? 0 : 1))];
+    const ocp::GridTrajectory& g = solution.phases[static_cast<std::size_t>(p)];
+    const Eigen::VectorXd scale = g.X.cwiseAbs().rowwise().maxCoeff().cwiseMax(1e-6);
+    const int N = static_cast<int>(g.U.cols());
+    Eigen::VectorXd x(m.nx());
+    for (int k = 0; k <= N; ++k, ++nodes) {
+      const double t = solution.phase_start[static_cast<std::size_t>(p)] + g.t_final * k / N;
+      while (next < replay.samples.size() && replay.samples[next].t < t - 1e-9 * solution.duration) ++next;
+      // The last sample at the node's time: after an event there, the state it leaves in.
+      std::size_t at = next;
+      while (at + 1 < replay.samples.size() && replay.samples[at + 1].t <= t + 1e-9 * solution.duration) ++at;
+      if (at >= replay.samples.size() || std::abs(replay.samples[at].t - t) > 1e-9 * solution.duration) continue;
+      const SimulationSample& sample = replay.samples[at];
+      x.head(m.base().nx()) = m.base().stateFromBodySpeeds(sample.engine_speed, sample.body_speeds, sample.torsion, sample.wheel_speed);
+      for (int c = 0; c < m.layout().m; ++c) x[m.layout().pressure(c)] = sample.pressures[elements[static_cast<std::size_t>(c)]];
+      worst = std::max(worst, (x - g.X.col(k)).cwiseQuotient(scale).cwiseAbs().maxCoeff());
+      ++matched;
+    }
+  }
+  check.node_state_error = worst;
+  if (matched != nodes) check.message = "the replay met " + std::to_string(matched) + " of the " + std::to_string(nodes) + " nodes";
+  // Over [0, duration]: the dissipations, the jerk integral and the synchronisation.
+  check.dissipated_energy.assign(elements.size(), 0.0);
+  check.negative_dissipation.assign(elements.size(), 0.0);
+  check.jerk_integral = 0.0;
+  const std::vector<SimulationSample>& samples = replay.samples;
+  for (std::size_t i = 1; i < samples.size() && samples[i].t <= solution.duration * (1.0 + 1e-12); ++i) {
+    const double dt = samples[i].t - samples[i - 1].t;
+    for (std::size_t c = 0; c < elements.size(); ++c) {
+      const double p0 = samples[i - 1].element_power[elements[c]], p1 = samples[i].element_power[elements[c]];
+      check.dissipated_energy[c] += 0.5 * dt * (p0 + p1);
+      check.negative_dissipation[c] += 0.5 * dt * (std::min(0.0, p0) + std::min(0.0, p1));
+    }
+    check.jerk_integral += 0.5 * dt * (samples[i - 1].jerk * samples[i - 1].jerk + samples[i].jerk * samples[i].jerk);
+  }
+  check.sync_time = 0.0;
+  for (int e : shift.on_coming) {
+    const double band = ShiftSolution::kSyncSlipFraction * std::abs(samples.front().element_slips[e]);
+    for (std::size_t i = samples.size(); i-- > 0;) {
+      if (std::abs(samples[i].element_slips[e]) <= band) continue;
+      double t = samples[i].t;  // the last sample outside the band; it enters between it and the next
+      if (i + 1 < samples.size()) {
+        const double s0 = std::abs(samples[i].element_slips[e]), s1 = std::abs(samples[i + 1].element_slips[e]);
+        t += (samples[i + 1].t - samples[i].t) * (s0 - band) / (s0 - s1);
+      }
+      check.sync_time = std::max(check.sync_time, t);
+      break;
+    }
+  }
+  return check;
 }
 
 }  // namespace atshift

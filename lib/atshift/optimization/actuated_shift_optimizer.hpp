@@ -17,6 +17,8 @@
 // nodes against the solution's, check the solution (tests/optimization/test_actuated_shift.cpp).
 
 #include <Eigen/Core>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,24 @@ struct ActuatedShiftSolveOptions {
   int max_iterations = 1000;
   int print_level = 0;         ///< Ipopt's log level
   double max_cpu_time = 1e6;   ///< per Ipopt solve, the solving thread's CPU seconds
+  std::function<bool()> stop_requested;  ///< polled by the solves (Ctrl-C); empty: never
+};
+
+/// What the replay of a solution's commands found (ActuatedShiftOptimizer::checkReplay).
+struct ActuatedReplayCheck {
+  std::string message;              ///< why there is no replay (it left a table, say), or empty
+  double breakaway_time = kNaN;     ///< the first breakaway of an off-going element [s]
+  double lock_time = kNaN;          ///< the last stick of an on-coming element [s]
+  int events = 0;                   ///< stick-slip events over the replay
+  double node_state_error = kNaN;   ///< largest |replay − solution| at the nodes, per entry relative to its phase's largest |value|
+  double energy_residual = kNaN;    ///< the replay's energy balance, relative to its largest flow
+  /// Per channel element (ActuatedShiftProblem::elements()) over [0, duration]:
+  std::vector<double> dissipated_energy;     ///< ∫ −tau·slip dt [J]
+  std::vector<double> negative_dissipation;  ///< ∫ min(0, −tau·slip) dt [J], <= 0
+  double jerk_integral = kNaN;      ///< ∫ (da/dt)² dt over [0, duration], trapezoidal on the replay's samples
+  /// When the on-coming slips enter their band (kSyncSlipFraction of their start) for good [s].
+  double sync_time = kNaN;
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ActuatedShiftSolution {
@@ -44,6 +64,7 @@ struct ActuatedShiftSolution {
   std::vector<double> phase_start;
   double duration = 0.0;                    ///< the whole shift, fill included [s]
   double torque_controlled_duration = 0.0;  ///< the torque-controlled min T it started from [s]
+  ActuatedReplayCheck replay;               ///< of a converged solution (minTime fills it)
   bool converged() const { return ocp::converged(solver.status); }
 };
 
@@ -72,6 +93,8 @@ class ActuatedShiftOptimizer {
   /// The adaptive replay of commandHistory (tolerances 1e-10) over the shift and `extra` of its
   /// duration after it, under the Coulomb law with the problem's actuator width.
   SimulationResult replaySimulation(const ActuatedShiftSolution& solution, double extra = 0.05) const;
+  /// The replay's figures against the solution (ActuatedReplayCheck).
+  ActuatedReplayCheck checkReplay(const ActuatedShiftSolution& solution) const;
 
  private:
   const ActuatedShiftProblem& problem_;

@@ -11,6 +11,7 @@
 #include "atshift/ocp/state_only_rows.hpp"
 #include "atshift/optimization/actuated_stage_function.hpp"
 #include "atshift/optimization/powertrain_limits.hpp"
+#include "atshift/simulation/shift_profile.hpp"
 
 namespace atshift {
 namespace {
@@ -43,7 +44,10 @@ ActuatedShiftProblem::ActuatedShiftProblem(ShiftProblem shift, double width_frac
     if (!box.elements[e].actuator)
       throw std::invalid_argument("shift " + shift_.label() + ": shift element " + box.elements[e].name +
                                   " has no actuator, so the shift cannot be made under pressure control");
-  for (int e : sh.on_coming) fill_time_ = std::max(fill_time_, box.elements[e].actuator->fill_time);
+  // The start under pressure control: one source with the simulator's replays.
+  const SimulationSetup setup = pressureControlSetup(box, sh, shift_.start());
+  for (int e : sh.on_coming) fill_time_ = std::max(fill_time_, setup.fill_until[static_cast<std::size_t>(e)]);
+  for (int e : elements_) start_pressures_.push_back(setup.pressures[e]);
 
   const auto channels = [&](ActuatedRole off_role, ActuatedRole on_role) {
     std::vector<ActuatedChannel> c;
@@ -146,7 +150,7 @@ Eigen::VectorXd ActuatedShiftProblem::initialState() const {
   Eigen::VectorXd start(torque_->nx());
   start.head(torque_->layout().nx) = shift_.start().state;
   for (int k = 0; k < static_cast<int>(elements_.size()); ++k)
-    start[torque_->layout().pressure(k)] = k < n_off_ ? torque_->actuator(k).maxPressure() / kPascalPerBar : 0.0;
+    start[torque_->layout().pressure(k)] = start_pressures_[static_cast<std::size_t>(k)];
   return start;
 }
 

@@ -112,6 +112,7 @@ class ActuatedShiftProblem {
   double width_fraction_ = ClutchActuatorModel::kDefaultWidthFraction;
   double fill_time_ = 0.0;
   std::vector<int> elements_;
+  std::vector<double> start_pressures_;  // per channel, at t = 0 [bar] (pressureControlSetup)
   int n_off_ = 0;
   std::shared_ptr<const ActuatedPowertrainDynamics> fill_, torque_, inertia_, target_;
   Eigen::MatrixXd gear_to_shift_;  // x_shift = P·x_gear(from) at the torque phase's end

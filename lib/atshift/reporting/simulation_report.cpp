@@ -18,7 +18,12 @@ void writeTrajectory(std::ostream& out, const Powertrain& pt, const ControlHisto
   out << "t,phase,w_e";
   for (const Body& b : box.bodies) out << ",w_" << b.name;
   out << ",x_flex,w_w,u_f";
-  for (int e : history.elements) out << ",u_" << box.elements[e].name;
+  // Torque control: each column u_<element>; pressure control: its command p_cmd_<element> [bar],
+  // then its pressure p_<element> [bar] and capacity C_<element> [N·m].
+  const bool pressures = history.pressure_commands;
+  for (int e : history.elements) out << (pressures ? ",p_cmd_" : ",u_") << box.elements[e].name;
+  if (pressures)
+    for (int e : history.elements) out << ",p_" << box.elements[e].name << ",C_" << box.elements[e].name;
   for (const ShiftElement& e : box.elements) out << ",T_" << e.name;
   for (const ShiftElement& e : box.elements) out << ",slip_" << e.name;
   for (const ShiftElement& e : box.elements) out << ",P_" << e.name;
@@ -38,6 +43,11 @@ void writeTrajectory(std::ostream& out, const Powertrain& pt, const ControlHisto
     put(s.torsion);
     put(s.wheel_speed);
     for (int c = 0; c < s.controls.size(); ++c) put(s.controls[c]);
+    if (pressures)
+      for (int e : history.elements) {
+        put(s.pressures[e]);
+        put(s.element_capacities[e]);
+      }
     for (int e = 0; e < s.element_torques.size(); ++e) put(s.element_torques[e]);
     for (int e = 0; e < s.element_slips.size(); ++e) put(s.element_slips[e]);
     for (int e = 0; e < s.element_power.size(); ++e) put(s.element_power[e]);
@@ -73,6 +83,7 @@ void writeSummary(std::ostream& out, const SimulationRunDescription& run, const 
   json.key("pedal");
   if (run.pedal_given) json.value(run.pedal); else json.null();
   json.key("friction").value(toString(result.friction));
+  json.key("controls").value(run.pressure_commands ? "pressure" : "torque");
   json.key("steps").value(result.steps).key("rejected_steps").value(result.rejected_steps);
   json.key("synchronised").value(result.synchronised).key("sync_time").beginObject();
   for (std::size_t k = 0; k < shift.on_coming.size(); ++k) {

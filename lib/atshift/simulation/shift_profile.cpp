@@ -1,8 +1,11 @@
 #include "atshift/simulation/shift_profile.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "atshift/core/domain_error.hpp"
+#include "atshift/numerics/units.hpp"
 
 namespace atshift {
 namespace {
@@ -58,6 +61,24 @@ SimulationSetup shiftSetup(const Shift& shift, const OperatingPoint& start) {
   setup.body_speeds = start.body_speeds;
   setup.torsion = start.torsion;
   setup.wheel_speed = start.wheel_speed;
+  return setup;
+}
+
+SimulationSetup pressureControlSetup(const Gearbox& gearbox, const Shift& shift, const OperatingPoint& start) {
+  SimulationSetup setup = shiftSetup(shift, start);
+  const int E = gearbox.numElements();
+  setup.pressures = Eigen::VectorXd::Zero(E);
+  setup.fill_until.assign(static_cast<std::size_t>(E), 0.0);
+  double fill = 0.0;
+  for (int e : setup.slipping) {
+    const ShiftElement& element = gearbox.elements[e];
+    if (!element.actuator)
+      throw std::invalid_argument("shift element " + element.name + " has no actuator, so it takes no pressure command");
+    const bool on_coming = std::find(shift.on_coming.begin(), shift.on_coming.end(), e) != shift.on_coming.end();
+    if (on_coming) fill = std::max(fill, element.actuator->fill_time);
+    else setup.pressures[e] = element.actuator->max_pressure / kPascalPerBar;
+  }
+  for (int e : shift.on_coming) setup.fill_until[static_cast<std::size_t>(e)] = fill;
   return setup;
 }
 

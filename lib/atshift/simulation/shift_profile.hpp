@@ -78,6 +78,12 @@ ControlHistory shiftProfile(const Powertrain& powertrain, const Shift& shift, co
 /// upshift and power-off profiles, and for a history of one's own).
 SimulationSetup shiftSetup(const Shift& shift, const OperatingPoint& start);
 
+/// shiftSetup under pressure control (simulator.hpp, "Pressure control"; the actuated shift
+/// problem's start, docs/model.md §22): the off-going elements at p_max (line pressure, stuck in
+/// gear `from`), the on-coming ones vented and filling for the longest of their fill times.
+/// Throws std::invalid_argument naming an off-going or on-coming element without an actuator.
+SimulationSetup pressureControlSetup(const Gearbox& gearbox, const Shift& shift, const OperatingPoint& start);
+
 /// A built-in profile with everything it needs: its kind, its history, and its setup (with the
 /// on-coming engagements at sync for downshift-flare).
 struct BuiltInShift {

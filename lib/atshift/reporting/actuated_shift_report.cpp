@@ -1,0 +1,251 @@
+#include "atshift/reporting/actuated_shift_report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "atshift/io/atomic_file.hpp"
+#include "atshift/numerics/units.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/reporting/gnuplot_plot.hpp"
+
+namespace atshift {
+namespace {
+
+const ActuatedPowertrainDynamics& phaseModel(const ActuatedShiftProblem& problem, int p) {
+  if (p == problem.fillPhase()) return problem.fillModel();
+  return p == problem.torquePhase() ? problem.torqueModel() : problem.inertiaModel();
+}
+
+/// One node of the solution in the quantities of trajectory.csv.
+struct NodeValues {
+  double u_f = 0.0, w_e = 0.0, w_t = 0.0, w_w = 0.0, T_t = 0.0, a = 0.0, jerk = 0.0;
+  std::vector<double> command, pressure, capacity, torque, slip;  // per channel
+};
+
+NodeValues nodeValues(const ActuatedShiftProblem& problem, int p, const ocp::GridTrajectory& g, int k,
+                      ActuatedPowertrainDynamicsData& data) {
+  const ActuatedPowertrainDynamics& m = phaseModel(problem, p);
+  const ActuatedLayout& L = m.layout();
+  const OutputLayout& y = m.base().outputs();
+  const int N = static_cast<int>(g.U.cols());
+  const auto u = g.U.col(std::min(k, N - 1));  // the last node takes the last interval's controls
+  m.calc(data, g.X.col(k), u, TableBounds::Extend);
+  const Eigen::VectorXd& v = data.values;
+  NodeValues n;
+  n.u_f = u[ActuatedLayout::fuel()];
+  n.w_e = g.X(StateLayout::engineSpeed(), k);
+  n.w_t = g.X(m.base().state().turbineSpeed(), k);
+  n.w_w = g.X(m.base().state().wheelSpeed(), k);
+  n.T_t = v[L.baseOutput(y.turbineTorque())];
+  n.a = v[L.baseOutput(y.acceleration())];
+  n.jerk = v[L.baseOutput(y.jerk())];
+  const Gearbox& box = problem.shiftProblem().powertrain().gearbox();
+  const Eigen::VectorXd speeds = v.segment(L.baseOutput(y.bodySpeed(0)), y.n);
+  for (int c = 0; c < L.m; ++c) {
+    const ActuatedChannel& channel = m.channels()[static_cast<std::size_t>(c)];
+    n.command.push_back(u[L.command(c)]);
+    n.pressure.push_back(g.X(L.pressure(c), k));
+    n.slip.push_back(box.elements[channel.element].slip(speeds));
+    switch (channel.role) {
+      case ActuatedRole::Slipping:
+        n.torque.push_back(v[L.channelOutput(c, 0)]);
+        n.capacity.push_back(v[L.channelOutput(c, 1)]);
+        break;
+      case ActuatedRole::Holding: {  // margins C − rho and C + rho
+        const double below = v[L.channelOutput(c, 0)], above = v[L.channelOutput(c, 1)];
+        n.torque.push_back(0.5 * (above - below));
+        n.capacity.push_back(0.5 * (above + below));
+        break;
+      }
+      case ActuatedRole::Open:  // filling: the plates do not touch
+        n.torque.push_back(0.0);
+        n.capacity.push_back(0.0);
+        break;
+    }
+  }
+  return n;
+}
+
+std::vector<std::string> elementNames(const ActuatedShiftProblem& problem) {
+  const Gearbox& box = problem.shiftProblem().powertrain().gearbox();
+  std::vector<std::string> names;
+  for (int e : problem.elements()) names.push_back(box.elements[e].name);
+  return names;
+}
+
+std::vector<std::string> trajectoryHeader(const ActuatedShiftProblem& problem) {
+  std::vector<std::string> h{"t", "phase", "u_f", "w_e", "w_t", "w_w", "T_t", "a", "da_dt"};
+  for (const std::string& e : elementNames(problem))
+    for (const char* q : {"p_cmd_", "p_", "C_", "tau_", "slip_"}) h.push_back(q + e);
+  return h;
+}
+
+int columnOf(const std::vector<std::string>& header, const std::string& name) {
+  return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin()) + 1;  // 1-based
+}
+
+}  // namespace
+
+std::string actuatedPhaseName(const ActuatedShiftProblem& problem, int p) {
+  return p == problem.fillPhase() ? "fill" : p == problem.torquePhase() ? "torque" : "inertia";
+}
+
+void writeActuatedTrajectoryCsv(const std::string& path, const ActuatedShiftProblem& problem,
+                                const ActuatedShiftSolution& solution) {
+  const std::vector<std::string> header = trajectoryHeader(problem);
+  writeFileAtomically(path, [&](std::ostream& out) {
+    for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
+    out << '\n';
+    char cell[32];
+    const auto put = [&](double value) {
+      std::snprintf(cell, sizeof cell, ",%.10g", value);
+      out << cell;
+    };
+    for (int p = 0; p < static_cast<int>(solution.phases.size()); ++p) {
+      const ocp::GridTrajectory& g = solution.phases[static_cast<std::size_t>(p)];
+      ActuatedPowertrainDynamicsData data = phaseModel(problem, p).createData();
+      const int N = static_cast<int>(g.U.cols());
+      for (int k = 0; k <= N; ++k) {
+        const NodeValues n = nodeValues(problem, p, g, k, data);
+        std::snprintf(cell, sizeof cell, "%.10g", solution.phase_start[static_cast<std::size_t>(p)] + g.t_final * k / N);
+        out << cell << ',' << p;
+        for (double value : {n.u_f, n.w_e, n.w_t, n.w_w, n.T_t, n.a, n.jerk}) put(value);
+        for (std::size_t c = 0; c < n.command.size(); ++c)
+          for (double value : {n.command[c], n.pressure[c], n.capacity[c], n.torque[c], n.slip[c]}) put(value);
+        out << '\n';
+      }
+    }
+  });
+}
+
+void writeActuatedCommandsCsv(const std::string& path, const ActuatedShiftProblem& problem,
+                              const ActuatedShiftSolution& solution) {
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << "# the optimal fuel [mg] and pressure commands [bar] of " << problem.shiftProblem().label()
+        << ", held over each interval (each jump " << kJumpTime << " s long)\nt,u_f";
+    for (const std::string& e : elementNames(problem)) out << ',' << e << "_pressure";
+    out << '\n';
+    char cell[32];
+    const auto row = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& u) {
+      std::snprintf(cell, sizeof cell, "%.12g", t);
+      out << cell;
+      for (int i = 0; i < u.size(); ++i) {
+        std::snprintf(cell, sizeof cell, ",%.12g", u[i]);
+        out << cell;
+      }
+      out << '\n';
+    };
+    for (std::size_t p = 0; p < solution.phases.size(); ++p) {
+      const ocp::GridTrajectory& g = solution.phases[p];
+      const int N = static_cast<int>(g.U.cols());
+      for (int k = 0; k < N; ++k) {
+        const double start = solution.phase_start[p] + g.t_final * k / N, end = solution.phase_start[p] + g.t_final * (k + 1) / N;
+        // The commands within [0, p_max]: the solver's bounds hold them to its tolerance only.
+        Eigen::VectorXd u = g.U.col(k);
+        const ActuatedPowertrainDynamics& m = phaseModel(problem, static_cast<int>(p));
+        u[0] = std::max(0.0, u[0]);
+        for (int c = 0; c < m.layout().m; ++c)
+          u[m.layout().command(c)] = std::clamp(u[m.layout().command(c)], 0.0, m.actuator(c).maxPressure() / kPascalPerBar);
+        row(start, u);
+        row(end - kJumpTime, u);
+        if (p + 1 == solution.phases.size() && k + 1 == N) row(end, u);
+      }
+    }
+  });
+}
+
+void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
+                          const ActuatedShiftSolveOptions& options) {
+  const ShiftProblem& shift = problem.shiftProblem();
+  const std::vector<std::string> names = elementNames(problem);
+  json.beginObject();
+  json.key("shift").value(shift.label()).key("speed_kmh").value(shift.speedKmh()).key("grade_percent").value(shift.gradePercent());
+  json.key("type").value(shift.typeName()).key("skip").value(shift.shift().skip);
+  json.key("pedal");
+  if (shift.pedal()) json.value(*shift.pedal());
+  else json.null();
+  json.key("actuators").value("pressure").key("objective").value("min-time");
+  json.key("status").value(s.converged() ? "optimal" : "not converged").key("solver_status").value(ocp::toString(s.solver.status));
+  json.key("converged").value(s.converged());
+  json.key("shift_duration_s").value(s.duration);
+  json.key("torque_controlled_min_time_s").value(s.torque_controlled_duration);
+  json.key("phases").beginArray();
+  for (int p = 0; p < static_cast<int>(s.phases.size()); ++p)
+    json.beginObject()
+        .key("name").value(actuatedPhaseName(problem, p))
+        .key("start_s").value(s.phase_start[static_cast<std::size_t>(p)])
+        .key("duration_s").value(s.phases[static_cast<std::size_t>(p)].t_final)
+        .key("intervals").value(static_cast<int>(s.phases[static_cast<std::size_t>(p)].U.cols()))
+        .endObject();
+  json.endArray();
+  json.key("fill_time_s").value(problem.fillTime());
+  json.key("breakaway_time_s").value(s.phase_start.empty() ? 0.0 : s.phase_start[static_cast<std::size_t>(problem.inertiaPhase())]);
+  const ActuatedReplayCheck& r = s.replay;
+  json.key("sync_time_s").value(r.sync_time).key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
+  json.key("jerk_integral").value(r.jerk_integral);
+  json.key("energy_dissipated_J").beginObject();
+  for (std::size_t c = 0; c < r.dissipated_energy.size(); ++c) json.key(names[c]).value(r.dissipated_energy[c]);
+  json.endObject();
+  json.key("replay").beginObject();
+  json.key("breakaway_time_s").value(r.breakaway_time).key("lock_time_s").value(r.lock_time);
+  json.key("stick_slip_events").value(r.events).key("node_state_error").value(r.node_state_error);
+  json.key("energy_residual").value(r.energy_residual);
+  json.key("negative_dissipation_J").beginObject();
+  for (std::size_t c = 0; c < r.negative_dissipation.size(); ++c) json.key(names[c]).value(r.negative_dissipation[c]);
+  json.endObject();
+  if (!r.message.empty()) json.key("message").value(r.message);
+  json.endObject();
+  json.key("actuator_width_fraction").value(problem.widthFraction());
+  json.key("grid").beginObject()
+      .key("fill_intervals").value(options.grid.fill_intervals)
+      .key("torque_intervals").value(options.grid.torque_intervals)
+      .key("inertia_intervals").value(options.grid.inertia_intervals)
+      .key("substeps").value(options.grid.substeps)
+      .endObject();
+  json.key("ipopt_iterations").value(s.solver.iterations).key("solve_wall_time_s").value(s.solver.wall_time);
+  json.key("solve_cpu_time_s").value(s.solver.cpu_time).key("callback_time_s").value(s.solver.callback_time);
+  json.key("constraint_violation").value(s.solver.constraint_violation);
+  if (!s.message.empty()) json.key("message").value(s.message);
+  json.endObject();
+}
+
+std::vector<std::string> plotActuatedShift(const std::string& prefix, const ActuatedShiftProblem& problem,
+                                           const std::string& csv, const ActuatedShiftSolution& solution) {
+  const std::vector<std::string> header = trajectoryHeader(problem);
+  const std::vector<std::string> names = elementNames(problem);
+  auto series = [&](const std::string& column, const std::string& title, const std::string& style) {
+    return PlotSeries{csv, 1, columnOf(header, column), title, style, ""};
+  };
+  PlotPanel pressures{"pressure [bar]", {}, false}, torques{"torque, capacity [N m]", {}, false};
+  for (const std::string& e : names) {
+    pressures.series.push_back(series("p_" + e, "p " + e, "lines"));
+    pressures.series.push_back(series("p_cmd_" + e, "command " + e, "steps"));
+    torques.series.push_back(series("tau_" + e, "|tau| " + e, "lines"));
+    torques.series.back().y_expression = "(abs($" + std::to_string(columnOf(header, "tau_" + e)) + "))";
+    torques.series.push_back(series("C_" + e, "capacity " + e, "lines"));
+  }
+  std::vector<PlotMarker> markers;
+  if (problem.hasFill()) markers.push_back({problem.fillTime(), "fill ends"});
+  if (!solution.phase_start.empty())
+    markers.push_back({solution.phase_start[static_cast<std::size_t>(problem.inertiaPhase())], "breakaway"});
+  if (solution.replay.sync_time > 0.0) markers.push_back({solution.replay.sync_time, "sync"});
+  const ShiftProblem& shift = problem.shiftProblem();
+  const std::string title = shift.powertrain().name + ", " + shift.label() + " under pressure control at " +
+                            JsonWriter::number(shift.speedKmh()) + " km/h";
+  PlotPanel slips{"slip [rad/s]", {}, false};
+  for (const std::string& e : names) slips.series.push_back(series("slip_" + e, "slip " + e, "lines"));
+  const std::vector<std::pair<std::string, std::vector<PlotPanel>>> plots{
+      {"pressures.png", {pressures, torques}},
+      {"controls.png", {{"fuel u_f [mg]", {series("u_f", "u_f", "steps")}, false}, slips}},
+      {"states.png",
+       {{"speed [rad/s]", {series("w_e", "w_e", "lines"), series("w_t", "w_t", "lines")}, false},
+        {"vehicle a = dw_w/dt [rad/s^2]", {series("a", "a", "lines")}, false}}}};
+  std::vector<std::string> written;
+  for (const auto& [name, panels] : plots) {
+    PlotSpec spec{prefix + name, title, "time [s]", panels, markers};
+    if (renderPlot(spec)) written.push_back(spec.png);
+  }
+  return written;
+}
+
+}  // namespace atshift

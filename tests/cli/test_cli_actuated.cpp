@@ -1,0 +1,118 @@
+// `atshift optimize` and `atshift simulate` on a powertrain whose gearbox has actuators
+// (docs/model.md §22): the shift runs under pressure control, its commands come out as a
+// control history that `simulate --controls` replays to the same breakaway and lock, and
+// `--actuators ideal` keeps torque control.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "support/cli_runner.hpp"
+#include "support/test_paths.hpp"
+
+namespace atshift {
+namespace {
+
+using namespace atshift::testing;
+
+std::string actuatedHauler() { return gearboxPath("a40g-hauler-actuated.yaml"); }
+
+bool hasColumn(const std::string& header, const std::string& name) {
+  return ("," + header + ",").find("," + name + ",") != std::string::npos;
+}
+
+TEST(CliActuated, OptimizeWritesThePressuresAndSimulateReplaysItsCommandsToTheSameBreakawayAndLock) {
+  const std::string dir = tempPath("act45"), sim = tempPath("act45sim");
+  const CliRun run = runCli({"optimize", actuatedHauler(), "--shift", "4-5", "--speed-kmh", "15", "--out", dir});
+  ASSERT_EQ(run.status, 0) << run.err << run.out;
+  EXPECT_NE(run.out.find("under pressure control"), std::string::npos) << run.out;
+  const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["actuators"].as<std::string>(), "pressure");
+  EXPECT_TRUE(summary["converged"].as<bool>());
+  const double T = summary["shift_duration_s"].as<double>();
+  const double breakaway = summary["breakaway_time_s"].as<double>();
+  ASSERT_EQ(summary["phases"].size(), 3u);
+  EXPECT_EQ(summary["phases"][0]["name"].as<std::string>(), "fill");
+  EXPECT_EQ(summary["phases"][2]["name"].as<std::string>(), "inertia");
+  EXPECT_DOUBLE_EQ(summary["phases"][2]["start_s"].as<double>(), breakaway);
+  EXPECT_GT(T, summary["torque_controlled_min_time_s"].as<double>() + summary["fill_time_s"].as<double>());
+  // The optimizer's own replay.
+  EXPECT_NEAR(summary["replay"]["breakaway_time_s"].as<double>(), breakaway, 1e-4 * T);
+  EXPECT_NEAR(summary["replay"]["lock_time_s"].as<double>(), T, 1e-4 * T);
+  EXPECT_LT(summary["replay"]["node_state_error"].as<double>(), 1e-4);
+  const std::vector<std::string> lines = splitLines(readText(dir + "/trajectory.csv"));
+  ASSERT_GT(lines.size(), 50u);
+  for (const char* column : {"phase", "u_f", "p_cmd_B3", "p_B3", "C_B3", "tau_B3", "slip_B1", "p_B1", "a", "da_dt"})
+    EXPECT_TRUE(hasColumn(lines[0], column)) << column << " in " << lines[0];
+  if (std::filesystem::exists(dir + "/controls.png")) {  // gnuplot is there
+    EXPECT_TRUE(std::filesystem::exists(dir + "/pressures.png"));
+  }
+
+  // commands.csv through `simulate`: the simulator's own lags and stick-slip law, nothing imposed.
+  const std::vector<std::string> commands = splitLines(readText(dir + "/commands.csv"));
+  ASSERT_GT(commands.size(), 2u);
+  EXPECT_EQ(commands[1], "t,u_f,B3_pressure,B1_pressure");
+  const CliRun replay = runCli({"simulate", actuatedHauler(), "--shift", "4-5", "--speed-kmh", "15", "--controls",
+                                dir + "/commands.csv", "--integrator", "adaptive", "--duration", std::to_string(1.1 * T),
+                                "--out", sim});
+  ASSERT_EQ(replay.status, 0) << replay.err;
+  const YAML::Node simulated = YAML::LoadFile(sim + "/summary.json");
+  EXPECT_EQ(simulated["controls"].as<std::string>(), "pressure");
+  EXPECT_TRUE(simulated["synchronised"].as<bool>());
+  EXPECT_NEAR(simulated["sync_time"]["B1"].as<double>(), T, 1e-4 * T);
+  const YAML::Node events = simulated["events"];
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events[0]["element"].as<std::string>(), "B3");
+  EXPECT_EQ(events[0]["kind"].as<std::string>(), "breakaway");
+  EXPECT_NEAR(events[0]["t"].as<double>(), breakaway, 1e-4 * T);
+  EXPECT_LT(simulated["energy_J"]["balance_residual_relative"].as<double>(), 1e-6);
+  const std::string header = splitLines(readText(sim + "/trajectory.csv"))[0];
+  for (const char* column : {"p_cmd_B3", "p_B3", "C_B3", "p_cmd_B1", "p_B1", "C_B1"})
+    EXPECT_TRUE(hasColumn(header, column)) << column << " in " << header;
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(sim);
+}
+
+TEST(CliActuated, IdealKeepsTorqueControlAndWhatPressureControlCannotDoExitsTwo) {
+  const std::string dir = tempPath("act12ideal");
+  const CliRun ideal = runCli({"optimize", actuatedHauler(), "--shift", "1-2", "--speed-kmh", "6", "--actuators", "ideal",
+                               "--no-plots", "--out", dir});
+  ASSERT_EQ(ideal.status, 0) << ideal.err;
+  const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_FALSE(summary["actuators"].IsDefined());
+  EXPECT_TRUE(hasColumn(splitLines(readText(dir + "/trajectory.csv"))[0], "tau_K3"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/commands.csv"));
+  std::filesystem::remove_all(dir);
+
+  const std::vector<std::string> shift{"--shift", "1-2", "--speed-kmh", "6", "--out", tempPath("act_bad")};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), shift.begin(), shift.end());
+    return args;
+  };
+  expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--actuators", "hydraulic"})));
+  expectInvalidInput(runCli(with({"optimize", referencePowertrain(), "--actuators", "pressure"})));
+  expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--objective", "min-jerk", "--duration", "0.5"})));
+  expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--end", "sync"})));
+  // Pressure commands: the Coulomb law only, elements with actuators only, within [0, p_max].
+  const std::string csv = tempPath("pressures") + ".csv";
+  const auto write = [&](const std::string& text) { std::ofstream(csv) << text; };
+  write("t,u_f,B5_pressure,K3_pressure\n0,39.58,18,0\n0.2,39.58,0,5\n");
+  expectInvalidInput(runCli(with({"simulate", actuatedHauler(), "--controls", csv, "--friction", "prescribed"})));
+  const CliRun plain = runCli(with({"simulate", referencePowertrain(), "--controls", csv}));
+  expectInvalidInput(plain);
+  EXPECT_NE(plain.err.find("no actuator"), std::string::npos) << plain.err;
+  write("t,u_f,B5_pressure,K3_pressure\n0,39.58,18,0\n0.2,39.58,0,18.5\n");
+  const CliRun high = runCli(with({"simulate", actuatedHauler(), "--controls", csv}));
+  expectInvalidInput(high);
+  EXPECT_NE(high.err.find(":3: K3_pressure"), std::string::npos) << high.err;
+  write("t,u_f,B5_pressure,K3\n0,39.58,18,0\n");
+  const CliRun mixed = runCli(with({"simulate", actuatedHauler(), "--controls", csv}));
+  expectInvalidInput(mixed);
+  EXPECT_NE(mixed.err.find("not both"), std::string::npos) << mixed.err;
+  std::filesystem::remove(csv);
+}
+
+}  // namespace
+}  // namespace atshift
