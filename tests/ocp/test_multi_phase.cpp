@@ -615,6 +615,92 @@ TEST(MultiPhaseClosedForm, FixedDurationMinimumEnergySplitInTwoMatchesOnePhase) 
   EXPECT_NEAR(t[0].X(1, Nh), 1.5 * discrete, 1e-7);
 }
 
+TEST(MultiPhaseTotalDuration, FixesTheWholeHorizonWhileTheSwitchMovesToItsClosedFormTime) {
+  // A double integrator from rest accelerates (|u| <= 1) in a first phase whose duration is the
+  // cost, then coasts (u = 0) in a second, and must be at x = 1 when the whole horizon, fixed at
+  // 2, ends. The shortest first phase accelerates at u = 1 throughout: x(2) = t1²/2 + t1·(2 − t1)
+  // = 1 gives t1 = 2 − sqrt(2). RK4 is exact for this piecewise-constant control.
+  OcpProblem accelerate = phaseProblem(doubleIntegrator(), 1.0);
+  accelerate.time_weight = 1.0;
+  accelerate.x_initial = Eigen::Vector2d(0.0, 0.0);
+  accelerate.t_final_lower = 0.05;
+  accelerate.t_final_upper = 1.95;
+  OcpProblem coast = phaseProblem(doubleIntegrator(), 0.0);
+  coast.x_final = Eigen::Vector2d(1.0, kNaN);
+  coast.t_final_lower = 0.05;
+  coast.t_final_upper = 1.95;
+  const int N = 10;
+  MultiPhaseProblem mp;
+  mp.phases = {{accelerate, {N, 4}}, {coast, {N, 4}}};
+  mp.junctions = {continuity(2)};
+  mp.total_duration_lower = mp.total_duration_upper = 2.0;
+  MultiPhaseShooting nlp(mp);
+  ASSERT_EQ(nlp.totalDurationRow(), nlp.numConstraints() - 1);
+  const Eigen::VectorXd w0 =
+      nlp.pack({constantGuess(Eigen::Vector2d(0.2, 0.5), 1, N, 1.0), constantGuess(Eigen::Vector2d(0.7, 0.5), 1, N, 1.0)});
+  const SolverResult r = solveWithIpopt(nlp, w0, IpoptOptions{});
+  ASSERT_EQ(r.status, SolveStatus::Optimal) << r.solver_message;
+  const double t1 = 2.0 - std::sqrt(2.0);
+  EXPECT_NEAR(nlp.phaseStartTime(r.primal, 2), 2.0, 1e-9);
+  EXPECT_NEAR(nlp.switchTimes(r.primal)[0], t1, 1e-7);
+  const std::vector<GridTrajectory> t = nlp.unpack(r.primal);
+  for (int k = 0; k < N; ++k) EXPECT_NEAR(t[0].U(0, k), 1.0, 1e-6) << "interval " << k;
+  EXPECT_NEAR(t[0].X(1, N), t1, 1e-7);  // v(t1) = t1
+  // Without the row the horizon is free: the coast runs to its upper bound 1.95 and the first
+  // phase is shorter, t1²/2 + 1.95·t1 = 1.
+  mp.total_duration_lower = -kInfinity;
+  mp.total_duration_upper = kInfinity;
+  MultiPhaseShooting free_total(mp);
+  EXPECT_EQ(free_total.totalDurationRow(), -1);
+  EXPECT_EQ(free_total.numConstraints(), nlp.numConstraints() - 1);
+  const SolverResult shorter = solveWithIpopt(free_total, w0, IpoptOptions{});
+  ASSERT_EQ(shorter.status, SolveStatus::Optimal) << shorter.solver_message;
+  EXPECT_NEAR(free_total.switchTimes(shorter.primal)[0], -1.95 + std::sqrt(1.95 * 1.95 + 2.0), 1e-7);
+}
+
+TEST(MultiPhaseTotalDuration, ItsRowIsTheSumOfTheDurationsWithExactDerivativesAndItsBoundsAreChecked) {
+  MultiPhaseProblem mp = threePhaseProblem();
+  mp.total_duration_lower = 1.5;
+  mp.total_duration_upper = 4.0;
+  MultiPhaseShooting nlp(mp);
+  std::mt19937 generator(11);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  Eigen::VectorXd w(nlp.numVariables());
+  for (int i = 0; i < w.size(); ++i) w[i] = uniform(generator);
+  nlp.setDuration(w, 0, 1.3);
+  nlp.setDuration(w, 1, 0.8);
+  nlp.setDuration(w, 2, 0.9);
+  Eigen::VectorXd g(nlp.numConstraints()), wl(nlp.numVariables()), wu(nlp.numVariables()), gl(nlp.numConstraints()),
+      gu(nlp.numConstraints());
+  nlp.constraints(w, g);
+  nlp.bounds(wl, wu, gl, gu);
+  const int row = nlp.totalDurationRow();
+  ASSERT_GE(row, 0);
+  EXPECT_NEAR(g[row], 1.3 + 0.8 + 0.9, 1e-14);
+  EXPECT_EQ(gl[row], 1.5);
+  EXPECT_EQ(gu[row], 4.0);
+  testing::DifferenceChecker jacobian("gradient and Jacobian with the total-duration row");
+  testing::checkGradientAndJacobian(jacobian, nlp, w, testing::gridScales(nlp, nlp.unpack(w)));
+  EXPECT_TRUE(jacobian.notVacuous());
+  Eigen::VectorXd lambda(nlp.numConstraints());
+  for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
+  testing::DifferenceChecker hessian("Hessian with the total-duration row");
+  testing::checkHessian(hessian, nlp, w, 0.8, lambda, testing::gridScales(nlp, nlp.unpack(w)));
+  EXPECT_TRUE(hessian.notVacuous());
+  // Its entries: one per phase, on each duration's copy 0.
+  int entries = 0;
+  for (std::size_t k = 0; k < nlp.jacobianRows().size(); ++k)
+    if (nlp.jacobianRows()[k] == row) {
+      ++entries;
+      bool a_duration = false;
+      for (int p = 0; p < 3; ++p) a_duration = a_duration || nlp.jacobianCols()[k] == nlp.timeIndex(p);
+      EXPECT_TRUE(a_duration) << nlp.jacobianCols()[k];
+    }
+  EXPECT_EQ(entries, 3);
+  mp.total_duration_lower = 5.0;  // above the upper bound
+  EXPECT_THROW(MultiPhaseShooting{mp}, std::invalid_argument);
+}
+
 TEST(LinearJunction, HelpersBuildTheDocumentedRows) {
   Eigen::MatrixXd P(1, 2);
   P << 0.5, 0.5;

@@ -574,9 +574,10 @@ TEST_F(SimulationFriction, ALockedElementAboveItsFileCapacityIsFlagged) {
 
 TEST_F(SimulationFriction, TheStepAllocatesNothingButTheSamples) {
   // Gear 1 with B5 stuck under a constant capacity above its hold: every step evaluates the
-  // breakaway watch. Twice the steps may only add the second half's samples: five vectors
-  // each, what PowertrainDynamics::storedEnergy allocates (counted here), and the sample
-  // vector's growth.
+  // breakaway watch. Twice the steps may only add the second half's samples: six vectors
+  // each (body speeds, controls, element torques, slips, powers and capacities; a run under
+  // torque control has no pressures), what PowertrainDynamics::storedEnergy allocates (counted
+  // here), and the sample vector's growth.
   const GearOneWithB5 g = gearOneWithB5(*powertrain);
   const ControlHistory history = b5History(*powertrain, g.op.fuel, {0.0}, {2.0 * std::abs(g.hold)});
   auto allocations = [&](double duration) {
@@ -594,7 +595,7 @@ TEST_F(SimulationFriction, TheStepAllocatesNothingButTheSamples) {
   const Eigen::VectorXd x = model.stateFromBodySpeeds(g.op.engine_speed, g.op.body_speeds, g.op.torsion, g.op.wheel_speed);
   const long before_energy = testing::heapAllocations();
   const double energy = model.storedEnergy(x);
-  const long per_sample = 5 + (testing::heapAllocations() - before_energy);
+  const long per_sample = 6 + (testing::heapAllocations() - before_energy);
   EXPECT_GT(energy, 0.0);
   const long short_run = allocations(0.1), long_run = allocations(0.2);
   std::printf("allocations: %ld for 1000 steps, %ld for 2000 steps; %ld per recorded sample\n", short_run, long_run,

@@ -26,10 +26,12 @@
 // fixed entry there and a junction row that also fixes it make the constraint Jacobian rank
 // deficient (Ipopt copes, at the price of regularisation). Nothing here checks for that.
 //
-// The duration bounds are per phase; there is no bound on the total duration Σ T_p (not
-// implemented: it would be one linear row coupling every phase's duration, a dense row that
-// breaks the band of the KKT matrix). A free phase with t_final_lower = 0 may collapse to zero
-// length; give free phases a positive lower bound.
+// The duration bounds are per phase, and optionally on the whole horizon:
+//               total_lower ≤ Σ_p T_p ≤ total_upper      (one linear row, when either is finite)
+// which fixes a multi-phase problem's total duration while its switch times stay free (min A of
+// a shift whose phases end at events). That row couples every phase's duration, P entries, one
+// per phase: it leaves the KKT matrix banded but for those P columns. A free phase with
+// t_final_lower = 0 may collapse to zero length; give free phases a positive lower bound.
 
 #include <Eigen/Core>
 #include <stdexcept>
@@ -100,6 +102,9 @@ struct MultiPhaseProblem {
   std::vector<Phase> phases;               ///< P >= 1
   std::vector<LinearJunction> junctions;   ///< P − 1: junctions[p] joins phase p to phase p+1
   double objective_scale = 1.0;            ///< the solver minimises objective_scale × Σ_p objective_p
+  /// Bounds on Σ_p T_p; both infinite (the default): no such row.
+  double total_duration_lower = -kInfinity, total_duration_upper = kInfinity;
+  bool hasTotalDuration() const { return total_duration_lower > -kInfinity || total_duration_upper < kInfinity; }
 };
 
 }  // namespace atshift::ocp

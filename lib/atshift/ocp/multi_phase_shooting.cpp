@@ -12,7 +12,10 @@ std::string junctionName(std::size_t p) {
 }  // namespace
 
 MultiPhaseShooting::MultiPhaseShooting(MultiPhaseProblem problem)
-    : junctions_(std::move(problem.junctions)), objective_scale_(problem.objective_scale) {
+    : junctions_(std::move(problem.junctions)),
+      objective_scale_(problem.objective_scale),
+      total_lower_(problem.total_duration_lower),
+      total_upper_(problem.total_duration_upper) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("MultiPhaseShooting: " + what); };
   const std::size_t P = problem.phases.size();
   if (P == 0) fail("the problem has no phases");
@@ -45,6 +48,8 @@ MultiPhaseShooting::MultiPhaseShooting(MultiPhaseProblem problem)
            " has nx = " + std::to_string(nx_next));
     if (!j.A.allFinite() || !j.B.allFinite() || !j.c.allFinite()) fail(name + ": A, B and c must be finite");
   }
+  if (std::isnan(total_lower_) || std::isnan(total_upper_) || total_lower_ > total_upper_ || total_upper_ <= 0.0)
+    fail("the total duration's bounds must be ordered, with a positive upper bound");
 
   // Offsets: variables phase by phase; rows phase p, then junction p.
   var_offset_.assign(P + 1, 0);
@@ -60,6 +65,7 @@ MultiPhaseShooting::MultiPhaseShooting(MultiPhaseProblem problem)
       row += junctions_[p].rows();
     }
   }
+  if (problem.hasTotalDuration()) total_row_ = row++;
   m_ = row;
 
   // Jacobian: phase p's triplets shifted, then junction p's nonzeros (row by row: A, then B).
@@ -90,6 +96,14 @@ MultiPhaseShooting::MultiPhaseShooting(MultiPhaseProblem problem)
       for (Eigen::Index c = 0; c < j.B.cols(); ++c) add(start_state + static_cast<int>(c), j.B(r, c));
     }
   }
+
+  // The total duration's row: each phase's duration copy 0, after every other triplet.
+  total_jac_offset_ = static_cast<int>(jac_rows_.size());
+  if (total_row_ >= 0)
+    for (std::size_t p = 0; p < P; ++p) {
+      jac_rows_.push_back(total_row_);
+      jac_cols_.push_back(timeIndex(static_cast<int>(p)));
+    }
 
   // Hessian: the phases' lower triangles, shifted (a shift keeps row >= col).
   hess_offset_.assign(P + 1, 0);
@@ -152,6 +166,10 @@ void MultiPhaseShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen
       gu.segment(junction_row_[p], junctions_[p].rows()) = junctions_[p].c;
     }
   }
+  if (total_row_ >= 0) {
+    gl[total_row_] = total_lower_;
+    gu[total_row_] = total_upper_;
+  }
 }
 
 void MultiPhaseShooting::variableScale(Eigen::Ref<Eigen::VectorXd> scale) const {
@@ -181,6 +199,10 @@ void MultiPhaseShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w,
   // Junction rows A·x^p_N + B·x^{p+1}_0, from their nonzero entries.
   for (std::size_t e = 0; e < junction_entry_value_.size(); ++e)
     g[junction_entry_row_[e]] += junction_entry_value_[e] * w[junction_entry_col_[e]];
+  if (total_row_ >= 0) {
+    g[total_row_] = 0.0;
+    for (int p = 0; p < phaseCount(); ++p) g[total_row_] += w[timeIndex(p)];
+  }
 }
 
 void MultiPhaseShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> values) {
@@ -195,6 +217,7 @@ void MultiPhaseShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>&
     const int end = jac_offset_[p + 1];
     for (int k = junction_jac_offset_[p]; k < end; ++k) values[k] = junction_entry_value_[e++];
   }
+  for (int k = total_jac_offset_; k < static_cast<int>(jac_rows_.size()); ++k) values[k] = 1.0;
 }
 
 void MultiPhaseShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w, double sigma,

@@ -28,6 +28,9 @@
 //                  phases' own Hessians with σ and their segments of λ; the junctions are linear
 //                  and contribute nothing. Triplet order: phase 0, phase 1, ...
 // Bounds and variable scales are the phases' own; the junction rows are equalities at c_p.
+// With a bound on the total duration (MultiPhaseProblem::hasTotalDuration) one more row comes
+// last, totalDurationRow(): Σ_p t^p_0 (each phase's duration copy 0), Jacobian entries 1 after
+// every other triplet, linear (no Hessian term).
 // objectiveScale() is the MultiPhaseProblem's (the phases' own objective_scale is unused).
 //
 // A single phase with no junction is its MultipleShooting: the same layout, the same triplets
@@ -80,6 +83,8 @@ class MultiPhaseShooting : public Nlp {
   int constraintOffset(int p) const { return row_offset_[p]; }
   /// First row of junction p (phase p → p+1), p = 0..P-2; it has junction(p).rows() rows.
   int junctionRow(int p) const { return junction_row_[p]; }
+  /// The row of Σ_p T_p, or −1 without a bound on the total duration.
+  int totalDurationRow() const { return total_row_; }
 
   // Phase p's MultipleShooting indices, shifted to w.
   int stateIndex(int p, int node) const { return var_offset_[p] + phases_[p].stateIndex(node); }
@@ -127,6 +132,9 @@ class MultiPhaseShooting : public Nlp {
   std::vector<LinearJunction> junctions_;
   double objective_scale_;
   int m_ = 0;
+  int total_row_ = -1;
+  double total_lower_ = -kInfinity, total_upper_ = kInfinity;
+  int total_jac_offset_ = 0;        // first Jacobian value of the total-duration row
   std::vector<int> var_offset_;     // P + 1
   std::vector<int> row_offset_;     // P
   std::vector<int> junction_row_;   // P − 1
