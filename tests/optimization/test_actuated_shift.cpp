@@ -24,6 +24,7 @@
 #include "atshift/optimization/actuated_shift_optimizer.hpp"
 #include "atshift/optimization/actuated_shift_problem.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "support/nlp_finite_difference.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -247,6 +248,85 @@ TEST(ActuatedShift, TheOneTwoWithTheFilesActuators) {
   std::printf("1-2 min T %.5f s (%d iterations), half width %.5f s (%d iterations from it)\n", solve->duration(),
               solve->result().iterations, half.duration(), half.result().iterations);
   EXPECT_NEAR(half.duration() / solve->duration(), 1.0, 0.005) << half.duration() << " s against " << solve->duration() << " s";
+}
+
+TEST(ActuatedShift, MinJerksNlpHasExactDerivativesAcrossItsPhasesAndTheTotalDurationRow) {
+  // Min A's NLP on a coarse grid (2 + 3 + 10 intervals) at min T's start for the 4→5: the jerk
+  // integrand of every phase, the junctions and the total duration, by central differences.
+  const ShiftProblem shift = shiftOf(actuatedHauler(), "4", "5", 15.0);
+  const ShiftSolution reference = ShiftOptimizer(shift, ShiftSolveOptions{}).minTime();
+  ASSERT_TRUE(reference.converged());
+  const ActuatedShiftProblem problem(shift);
+  ActuatedShiftProblem::Grid grid;
+  grid.fill_intervals = 2;
+  grid.torque_intervals = 3;
+  grid.inertia_intervals = 10;  // (with 5 the guess's RK4 steps leave the converter's range)
+  std::vector<ocp::GridTrajectory> guess = problem.guessFrom(reference.grid, 0.05, grid);
+  // Away from zero fuel, where the engine's fuel map has its kink (min T cuts the fuel to 0).
+  for (ocp::GridTrajectory& g : guess) g.U.row(ActuatedLayout::fuel()) = g.U.row(ActuatedLayout::fuel()).cwiseMax(10.0);
+  double total = 0.0;
+  for (const ocp::GridTrajectory& g : guess) total += g.t_final;
+  ocp::MultiPhaseShooting nlp(problem.minJerk(total, grid));
+  const Eigen::VectorXd w = nlp.pack(guess);
+  const Eigen::VectorXd scales = testing::gridScales(nlp, guess);
+  testing::DifferenceChecker jacobian("actuated min A: gradient and Jacobian");
+  testing::checkGradientAndJacobian(jacobian, nlp, w, scales);
+  EXPECT_TRUE(jacobian.notVacuous());
+  Eigen::VectorXd lambda(nlp.numConstraints());
+  for (int i = 0; i < lambda.size(); ++i) lambda[i] = std::sin(1.7 * i + 0.3);
+  testing::DifferenceChecker hessian("actuated min A: Hessian of the Lagrangian");
+  testing::checkHessian(hessian, nlp, w, 0.7, lambda, scales);
+  EXPECT_TRUE(hessian.notVacuous());
+  EXPECT_GT(nlp.objective(w), 0.0);
+  EXPECT_THROW(problem.minJerk(problem.fillTime(), grid), std::invalid_argument);
+}
+
+TEST(ActuatedShift, TheFrontOfTheFourFiveTradesDurationForJerkAndEachPointReplays) {
+  // Min T, then min A at two longer durations, each from the one before: the jerk integral falls
+  // as the shift lengthens, every point lasts what it was asked to, and each one's commands
+  // replay to its own breakaway, lock and node states, friction never motoring. (At 0.39 s the
+  // min A is already a zero-jerk shift, A = 3e-7: the engine and the two elements hold the
+  // output torque at road load through the whole shift.)
+  const ShiftProblem shift = shiftOf(actuatedHauler(), "4", "5", 15.0);
+  const ActuatedShiftProblem problem(shift);
+  const ActuatedShiftOptimizer optimizer(problem, ActuatedShiftSolveOptions{});
+  const ActuatedTradeOffFront front = optimizer.tradeOff(3, 0.36, [](const std::string& line) { std::printf("  %s\n", line.c_str()); });
+  ASSERT_EQ(front.points.size(), 3u);
+  ASSERT_TRUE(front.complete);
+  const double T0 = front.points[0].duration;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const ActuatedShiftSolution& s = front.points[i];
+    SCOPED_TRACE("point " + std::to_string(i));
+    if (i > 0) {
+      EXPECT_EQ(s.objective, ShiftObjective::MinJerk);
+      EXPECT_NEAR(s.duration, T0 + (0.36 - T0) * static_cast<double>(i) / 2.0, 1e-8);
+      EXPECT_LT(s.jerk_integral, front.points[i - 1].jerk_integral);
+      EXPECT_NEAR(s.solver.objective, s.jerk_integral, 1e-9 * s.jerk_integral);  // min A's objective is its jerk integral
+    }
+    EXPECT_TRUE(s.replay.message.empty()) << s.replay.message;
+    // The off-going B3 holds until the torque phase ends. Min A may keep it at its capacity for
+    // a while before (its margin is imposed at the nodes): the replay then lets it go a little
+    // earlier, but its slip stays below 1e-3 of its largest until the solution's breakaway.
+    const double breakaway = s.phase_start[static_cast<std::size_t>(problem.inertiaPhase())];
+    EXPECT_LE(s.replay.breakaway_time, breakaway + 1e-4 * s.duration);
+    const SimulationResult replay = optimizer.replaySimulation(s);
+    const int off = problem.elements().front();
+    double before = 0.0, largest = 0.0;
+    for (const SimulationSample& sample : replay.samples) {
+      largest = std::max(largest, std::abs(sample.element_slips[off]));
+      if (sample.t <= breakaway) before = std::max(before, std::abs(sample.element_slips[off]));
+    }
+    EXPECT_LT(before, 1e-3 * largest) << "B3 slips " << before << " rad/s before the solution's breakaway";
+    EXPECT_NEAR(s.replay.lock_time, s.duration, 1e-3 * s.duration);
+    EXPECT_LT(s.replay.node_state_error, 1e-4);
+    EXPECT_LT(s.replay.energy_residual, 1e-6);
+    for (double negative : s.replay.negative_dissipation) EXPECT_GE(negative, -1e-6);
+    // The NLP's jerk integral on its RK4 steps against the replay's trapezoid on its own samples
+    // (to 1e-4 of min T's where a point's own is nearly zero).
+    EXPECT_NEAR(s.replay.jerk_integral, s.jerk_integral, 0.02 * s.jerk_integral + 1e-4 * front.points[0].jerk_integral);
+  }
+  EXPECT_GE(front.compromise, 0);
+  EXPECT_LT(front.compromise, 3);
 }
 
 }  // namespace

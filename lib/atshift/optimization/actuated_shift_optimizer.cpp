@@ -2,17 +2,50 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 #include "atshift/numerics/units.hpp"
 #include "atshift/ocp/multi_phase_shooting.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/optimization/trade_off_knee.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 
 namespace atshift {
 
 ActuatedShiftOptimizer::ActuatedShiftOptimizer(const ActuatedShiftProblem& problem, ActuatedShiftSolveOptions options)
     : problem_(problem), options_(std::move(options)) {}
+
+namespace {
+
+/// The jerk integral of w, a point of an NLP on `grid` (min T's and min A's share their layout):
+/// min A's integral objective at w's own duration.
+double jerkIntegral(const ActuatedShiftProblem& problem, const ActuatedShiftProblem::Grid& grid, const Eigen::VectorXd& w,
+                    double duration) {
+  ocp::MultiPhaseShooting nlp(problem.minJerk(duration, grid));
+  return nlp.integralObjective(w);
+}
+
+}  // namespace
+
+ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0,
+                                                    ActuatedShiftSolution solution) const {
+  ocp::IpoptOptions ipopt;
+  ipopt.max_iterations = options_.max_iterations;
+  ipopt.print_level = options_.print_level;
+  ipopt.max_cpu_time = options_.max_cpu_time;
+  ipopt.stop_requested = options_.stop_requested;
+  solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt);
+  solution.phases = nlp.unpack(solution.solver.primal);
+  solution.phase_start.clear();
+  for (int p = 0; p <= nlp.phaseCount(); ++p) solution.phase_start.push_back(nlp.phaseStartTime(solution.solver.primal, p));
+  solution.duration = solution.phase_start.back();
+  if (solution.duration > problem_.fillTime())
+    solution.jerk_integral = jerkIntegral(problem_, options_.grid, solution.solver.primal, solution.duration);
+  if (!solution.converged()) solution.message = "Ipopt: " + std::string(ocp::toString(solution.solver.status));
+  else solution.replay = checkReplay(solution);
+  return solution;
+}
 
 ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* start) const {
   ActuatedShiftSolution solution;
@@ -34,18 +67,56 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
     solution.torque_controlled_duration = reference.duration;
     w0 = nlp.pack(problem_.guessFrom(reference.grid, kGuessTorqueDuration, options_.grid));
   }
-  ocp::IpoptOptions ipopt;
-  ipopt.max_iterations = options_.max_iterations;
-  ipopt.print_level = options_.print_level;
-  ipopt.max_cpu_time = options_.max_cpu_time;
-  ipopt.stop_requested = options_.stop_requested;
-  solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt);
-  solution.phases = nlp.unpack(solution.solver.primal);
-  for (int p = 0; p <= nlp.phaseCount(); ++p) solution.phase_start.push_back(nlp.phaseStartTime(solution.solver.primal, p));
-  solution.duration = solution.phase_start.back();
-  if (!solution.converged()) solution.message = "Ipopt: " + std::string(ocp::toString(solution.solver.status));
-  else solution.replay = checkReplay(solution);
-  return solution;
+  return solve(nlp, w0, std::move(solution));
+}
+
+ActuatedShiftSolution ActuatedShiftOptimizer::minJerk(double duration, const ActuatedShiftSolution& warm) const {
+  ActuatedShiftSolution solution;
+  solution.objective = ShiftObjective::MinJerk;
+  solution.torque_controlled_duration = warm.torque_controlled_duration;
+  ocp::MultiPhaseShooting nlp(problem_.minJerk(duration, options_.grid));
+  std::vector<ocp::GridTrajectory> start = warm.phases;
+  ocp::GridTrajectory& inertia = start[static_cast<std::size_t>(problem_.inertiaPhase())];
+  inertia.t_final = std::max(inertia.t_final + duration - warm.duration, 0.1 * inertia.t_final);
+  const double rest = duration - inertia.t_final - problem_.fillTime();  // the torque phase's share when the inertia phase cannot give it
+  if (rest > 0.0) start[static_cast<std::size_t>(problem_.torquePhase())].t_final = rest;
+  return solve(nlp, nlp.pack(start), std::move(solution));
+}
+
+ActuatedTradeOffFront ActuatedShiftOptimizer::tradeOff(int points, double longest,
+                                                        const std::function<void(const std::string&)>& progress) const {
+  ActuatedTradeOffFront front;
+  const auto tell = [&](const std::string& what, const ActuatedShiftSolution& s) {
+    if (!progress) return;
+    char line[200];
+    std::snprintf(line, sizeof line, "%-8s T = %.5f s  breakaway %.5f s  sync %.5f s  A = %-10.4g %s, %d iterations, %.2f s",
+                  what.c_str(), s.duration, s.phase_start.empty() ? 0.0 : s.phase_start[static_cast<std::size_t>(problem_.inertiaPhase())],
+                  s.replay.sync_time, s.jerk_integral, ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
+    progress(line);
+  };
+  front.points.push_back(minTime());
+  tell("min T", front.points.back());
+  if (!front.points.back().converged() || points < 2) return front;
+  const double T0 = front.points.front().duration;
+  for (int i = 1; i < points; ++i) {
+    if (options_.stop_requested && options_.stop_requested()) break;
+    const double T = T0 + (longest - T0) * i / (points - 1);
+    // From the last converged point: a failed one is no start for the next.
+    const ActuatedShiftSolution* previous = &front.points.front();
+    for (const ActuatedShiftSolution& p : front.points)
+      if (p.converged()) previous = &p;
+    front.points.push_back(minJerk(T, *previous));
+    tell("point " + std::to_string(i), front.points.back());
+  }
+  front.complete = static_cast<int>(front.points.size()) == points &&
+                   std::all_of(front.points.begin(), front.points.end(), [](const ActuatedShiftSolution& s) { return s.converged(); });
+  std::vector<double> durations, jerks;
+  for (const ActuatedShiftSolution& p : front.points) {
+    durations.push_back(p.duration);
+    jerks.push_back(p.jerk_integral);
+  }
+  front.compromise = frontKnee(durations, jerks);
+  return front;
 }
 
 ControlHistory ActuatedShiftOptimizer::commandHistory(const ActuatedShiftSolution& solution) const {

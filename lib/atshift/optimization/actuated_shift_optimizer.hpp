@@ -8,6 +8,10 @@
 // (ActuatedShiftProblem::guessFrom). Without that start the 1→2 did not converge in 1000
 // iterations; from it, 272.
 //
+// Min A (minJerk) fixes the whole shift's duration and leaves the switch times free; each starts
+// from a shorter solution stretched (min T, or the front's previous point), and the front
+// (tradeOff) runs from min T to a given longest duration, its compromise the knee.
+//
 // The replay (replaySimulation): the optimum's fuel and pressure commands, held over each
 // interval, drive the simulator under pressure control (simulator.hpp, "Pressure control") with
 // its Coulomb stick-slip law, from the shift's start: the off-going elements stuck at p_max, the
@@ -23,9 +27,11 @@
 #include <vector>
 
 #include "atshift/ocp/ipopt_solver.hpp"
+#include "atshift/ocp/multi_phase_shooting.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
 #include "atshift/ocp/solver_result.hpp"
 #include "atshift/optimization/actuated_shift_problem.hpp"
+#include "atshift/optimization/shift_problem.hpp"
 #include "atshift/simulation/control_history.hpp"
 #include "atshift/simulation/simulator.hpp"
 
@@ -57,15 +63,24 @@ struct ActuatedReplayCheck {
 };
 
 struct ActuatedShiftSolution {
+  ShiftObjective objective = ShiftObjective::MinTime;  ///< MinTime or MinJerk
   ocp::SolverResult solver;
   std::string message;                      ///< why it did not converge, or empty
   std::vector<ocp::GridTrajectory> phases;  ///< per phase of the problem, each on its own clock [0, T_p]
   /// Per phase, its start on the shift's clock, then the shift's end: phaseCount() + 1 entries [s].
   std::vector<double> phase_start;
   double duration = 0.0;                    ///< the whole shift, fill included [s]
+  double jerk_integral = 0.0;               ///< ∫ (da/dt)² dt over every phase, on the NLP's own RK4 steps (min A's objective)
   double torque_controlled_duration = 0.0;  ///< the torque-controlled min T it started from [s]
   ActuatedReplayCheck replay;               ///< of a converged solution (minTime fills it)
   bool converged() const { return ocp::converged(solver.status); }
+};
+
+/// The trade-off front under pressure control: points of increasing duration, min T first.
+struct ActuatedTradeOffFront {
+  std::vector<ActuatedShiftSolution> points;
+  int compromise = 0;     ///< the knee (trade_off_knee.hpp), an index into points
+  bool complete = false;  ///< every point converged
 };
 
 class ActuatedShiftOptimizer {
@@ -81,6 +96,15 @@ class ActuatedShiftOptimizer {
   /// Min T: the whole shift, fill, torque and inertia phase. `start` (a w of minTime's NLP on
   /// options().grid) replaces the start from the torque-controlled min T.
   ActuatedShiftSolution minTime(const Eigen::VectorXd* start = nullptr) const;
+  /// Min A with the whole shift lasting `duration` (ActuatedShiftProblem::minJerk), started from
+  /// `warm` (a solution on the same grid: min T or a shorter point of the front) stretched to it:
+  /// its fill and torque phases as they are, its inertia phase lengthened (or shortened) by the
+  /// difference, each node's state and control kept.
+  ActuatedShiftSolution minJerk(double duration, const ActuatedShiftSolution& warm) const;
+  /// Min T, then min A at `points − 1` durations evenly spaced up to `longest` (> min T), each
+  /// started from the one before; `progress` gets a line per point.
+  ActuatedTradeOffFront tradeOff(int points, double longest,
+                                 const std::function<void(const std::string&)>& progress = {}) const;
 
   /// The solution's fuel and pressure commands [bar] as a zero-order-hold history: one row per
   /// interval of every phase, on the shift's clock, and one at the shift's end that holds the last
@@ -97,6 +121,10 @@ class ActuatedShiftOptimizer {
   ActuatedReplayCheck checkReplay(const ActuatedShiftSolution& solution) const;
 
  private:
+  /// Solves `nlp` from w0 into `solution` (its objective and reference set), then evaluates it
+  /// and, when it converged, checks its replay.
+  ActuatedShiftSolution solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0, ActuatedShiftSolution solution) const;
+
   const ActuatedShiftProblem& problem_;
   ActuatedShiftSolveOptions options_;
 };

@@ -154,7 +154,30 @@ Eigen::VectorXd ActuatedShiftProblem::initialState() const {
   return start;
 }
 
-ocp::MultiPhaseProblem ActuatedShiftProblem::minTime(const Grid& grid) const {
+ocp::MultiPhaseProblem ActuatedShiftProblem::minTime(const Grid& grid) const { return shiftPhases(grid); }
+
+ocp::MultiPhaseProblem ActuatedShiftProblem::minJerk(double duration, const Grid& grid) const {
+  ocp::MultiPhaseProblem problem = shiftPhases(grid);
+  double longest = 0.0;
+  for (const ocp::Phase& phase : problem.phases) longest += phase.problem.t_final_upper;
+  if (!(duration > fill_time_ && duration <= longest))
+    throw std::invalid_argument("shift " + shift_.label() + ": a min-jerk duration must exceed the fill time (" +
+                                std::to_string(fill_time_) + " s) and be at most " + std::to_string(longest) +
+                                " s, the longest that this grid's steps resolve, got " + std::to_string(duration) + " s");
+  // The paper's eq. 24 over the whole shift: every phase's jerk squared, the total duration fixed
+  // and the switch times free (each phase still ends at its event).
+  for (int p = 0; p < phaseCount(); ++p) {
+    ocp::OcpProblem& phase = problem.phases[static_cast<std::size_t>(p)].problem;
+    const ActuatedPowertrainDynamics& m = p == fillPhase() ? *fill_ : p == torquePhase() ? *torque_ : *inertia_;
+    phase.time_weight = 0.0;
+    phase.integrand = {{m.layout().baseOutput(m.base().outputs().jerk()), 1.0}};
+  }
+  problem.total_duration_lower = problem.total_duration_upper = duration;
+  problem.objective_scale = shift_.ocp(ShiftObjective::MinJerk, duration).objective_scale;
+  return problem;
+}
+
+ocp::MultiPhaseProblem ActuatedShiftProblem::shiftPhases(const Grid& grid) const {
   const Gearbox& box = shift_.powertrain().gearbox();
   const int m = static_cast<int>(elements_.size());
   ocp::MultiPhaseProblem problem;

@@ -98,6 +98,10 @@ class ActuatedShiftProblem {
   Eigen::VectorXd initialState() const;
   /// Min T (the whole shift: fill + torque + inertia phase) on `grid`.
   ocp::MultiPhaseProblem minTime(const Grid& grid) const;
+  /// Min A (the paper's eq. 24): ∫ (da/dt)² over every phase, the whole shift lasting `duration`
+  /// (MultiPhaseProblem's total-duration row) and the switch times free. Throws
+  /// std::invalid_argument for a duration not above the fill time or beyond what the grid resolves.
+  ocp::MultiPhaseProblem minJerk(double duration, const Grid& grid) const;
   /// A start for minTime: the torque-controlled min T's inertia phase (`inertia`, on its own
   /// grid) with the pressures that give its torques, after a fill at the start and a torque
   /// phase of `torque_duration` in which the on-coming pressures rise to their values at the
@@ -107,6 +111,8 @@ class ActuatedShiftProblem {
 
  private:
   ocp::OcpProblem phaseProblem(const std::shared_ptr<const ActuatedPowertrainDynamics>& model, bool filling) const;
+  /// The phases, junctions and ends of the shift, each phase weighted by its duration (min T).
+  ocp::MultiPhaseProblem shiftPhases(const Grid& grid) const;
 
   ShiftProblem shift_;
   double width_fraction_ = ClutchActuatorModel::kDefaultWidthFraction;

@@ -8,6 +8,7 @@
 
 #include "atshift/core/format_number.hpp"
 #include "atshift/ocp/multi_phase_shooting.hpp"
+#include "atshift/optimization/trade_off_knee.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
 
@@ -841,20 +842,14 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   }
   front.points.push_back(end);
   front.complete = std::all_of(front.points.begin(), front.points.end(), [](const ShiftSolution& s) { return s.converged(); });
-  // Knee: farthest from the chord between the normalised end points (the paper's reading of
-  // the front). Its top, min T's jerk, is not mesh-converged (README, "Mesh convergence"); the
-  // point it picks did not move between N = 50 and 100 on the reference shifts.
-  const double A0 = front.points.front().jerk_integral, A1 = front.points.back().jerk_integral;
-  double best = -1.0;
-  for (std::size_t i = 0; i < front.points.size(); ++i) {
-    const double x = (front.points[i].shiftDuration() - T0) / std::max(T1 - T0, 1e-12);
-    const double y = (front.points[i].jerk_integral - A1) / std::max(A0 - A1, 1e-12);
-    const double distance = (1.0 - x - y) / std::sqrt(2.0);  // below the chord from (0,1) to (1,0)
-    if (distance > best) {
-      best = distance;
-      front.compromise = static_cast<int>(i);
-    }
+  // The knee (trade_off_knee.hpp). Its top, min T's jerk, is not mesh-converged (README, "Mesh
+  // convergence"); the point it picks did not move between N = 50 and 100 on the reference shifts.
+  std::vector<double> durations, jerks;
+  for (const ShiftSolution& p : front.points) {
+    durations.push_back(p.shiftDuration());
+    jerks.push_back(p.jerk_integral);
   }
+  front.compromise = frontKnee(durations, jerks);
   return front;
 }
 
