@@ -11,6 +11,7 @@
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/io/json_writer.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
@@ -25,14 +26,26 @@ namespace {
 /// (nothing written).
 int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const ShiftCommandOptions& o, std::size_t cases,
                              std::size_t done, bool* converged) {
-  if (o.objective != "min-time")
+  if (o.objective == "zero-jerk")
     throw InputError("command line", 0, "--objective",
-                     "under pressure control only min-time is available so far; run " + o.objective +
-                         " with --actuators ideal");
+                     "zero-jerk (the end of the front) is torque-controlled only: under pressure control use pareto, or "
+                     "--actuators ideal");
   const ActuatedShiftSolveOptions options = actuatedSolveOptions(o);
   const ActuatedShiftProblem problem = aboutPowertrainFile(pt, [&] { return ActuatedShiftProblem(shiftProblem(pt, c, o)); });
+  if (o.objective == "min-jerk" && !(o.duration > problem.fillTime()))
+    throw InputError("command line", 0, "--duration",
+                     "under pressure control a min-jerk shift lasts longer than its fill (" +
+                         JsonWriter::number(problem.fillTime()) + " s), got " + JsonWriter::number(o.duration) + " s");
   const ActuatedShiftOptimizer optimizer(problem, options);
-  const ActuatedShiftSolution solution = optimizer.minTime();
+  ActuatedShiftSolution solution = optimizer.minTime();
+  // Min A starts from min T where that converged (a longer shift is min T stretched).
+  if (o.objective == "min-jerk" && solution.converged()) {
+    try {
+      solution = optimizer.minJerk(o.duration, solution);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("command line", 0, "--duration", e.what());
+    }
+  }
   const ShiftProblem& shift = problem.shiftProblem();
   if (interruptRequested()) {
     return reportInterrupted("during " + shift.label() + "; " + std::to_string(done) + " of " + std::to_string(cases) +
@@ -40,14 +53,16 @@ int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const Shif
   }
   writeActuatedSolution(caseDirectory(o, c, cases), problem, solution, options, !o.no_plots);
   const ActuatedReplayCheck& r = solution.replay;
-  std::printf("%s %s (%s) at %g km/h%s%s under pressure control: min-time %s, duration %.5f s (fill %.3f s, breakaway "
-              "%.5f s, sync %.5f s; torque-controlled %.5f s), %d iterations, %.3f s; replay: lock at %.5f s, node error "
-              "%.1e%s%s\n",
+  std::printf("%s %s (%s) at %g km/h%s%s under pressure control: %s %s, duration %.5f s (fill %.3f s, breakaway "
+              "%.5f s, sync %.5f s; torque-controlled min T %.5f s), jerk integral %.4g, %d iterations, %.3f s; replay: lock "
+              "at %.5f s, node error %.1e%s%s\n",
               pt.name.c_str(), shift.label().c_str(), typeText(shift).c_str(), c.speed_kmh, gradeText(c.grade_percent).c_str(),
-              pedalText(c.pedal).c_str(), solution.converged() ? "optimal" : "NOT converged", solution.duration,
+              pedalText(c.pedal).c_str(), toString(solution.objective), solution.converged() ? "optimal" : "NOT converged",
+              solution.duration,
               problem.fillTime(),
               solution.phase_start.empty() ? 0.0 : solution.phase_start[static_cast<std::size_t>(problem.inertiaPhase())],
-              r.sync_time, solution.torque_controlled_duration, solution.solver.iterations, solution.solver.wall_time,
+              r.sync_time, solution.torque_controlled_duration, solution.jerk_integral, solution.solver.iterations,
+              solution.solver.wall_time,
               r.lock_time, r.node_state_error, solution.message.empty() ? "" : "; ", solution.message.c_str());
   *converged = solution.converged();
   return 0;

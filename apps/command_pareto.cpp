@@ -1,5 +1,7 @@
-// atshift pareto POWERTRAIN [--shift 1-2 --speed-kmh 6] --points K --out DIR
-// The paper's time/jerk trade-off front (its §3): min T, the end of the front, min A between.
+// atshift pareto POWERTRAIN [--shift 1-2 --speed-kmh 6] --points K [--actuators pressure|ideal] --out DIR
+// The paper's time/jerk trade-off front (its §3): min T, the end of the front, min A between;
+// under pressure control (a gearbox with actuators) the same, each point a shift of fill, torque
+// and inertia phases.
 // Without --shift, the scenarios of the powertrain file are run, each in DIR/<shift>-<speed>kmh/.
 // Exit status 3 when any solve did not converge (its status is in summary.json).
 #include <cstdio>
@@ -13,6 +15,7 @@
 #include "atshift/io/json_writer.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/reporting/actuated_shift_report.hpp"
 #include "atshift/reporting/shift_report.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
@@ -54,6 +57,60 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
   }
 }
 
+/// The front of one case under pressure control (docs/model.md §22): min T, the end of the front
+/// (the shortest min A whose jerk integral is below --jerk-tolerance of min T's) and min A between.
+/// Returns 0, or the exit status when Ctrl-C stopped it; *complete says whether every point
+/// converged.
+int runActuatedFront(const Powertrain& pt, const ShiftCase& c, const ShiftCommandOptions& o, std::size_t cases, std::size_t done,
+                     bool* complete) {
+  const ActuatedShiftSolveOptions options = actuatedSolveOptions(o);
+  const ActuatedShiftProblem problem = aboutPowertrainFile(pt, [&] { return ActuatedShiftProblem(shiftProblem(pt, c, o)); });
+  const ShiftProblem& shift = problem.shiftProblem();
+  std::printf("%s %s (%s) at %g km/h%s%s under pressure control: trade-off front of %d points\n", pt.name.c_str(),
+              shift.label().c_str(), typeText(shift).c_str(), c.speed_kmh, gradeText(c.grade_percent).c_str(),
+              pedalText(c.pedal).c_str(), o.points);
+  std::fflush(stdout);
+  const auto progress = [](const std::string& line) {
+    std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  const ActuatedTradeOffFront front =
+      ActuatedShiftOptimizer(problem, options).tradeOff(o.points, solveOptions(o).jerk_tolerance_relative, progress);
+  if (interruptRequested())
+    return reportInterrupted("during the front of " + shift.label() + "; " + std::to_string(done) + " of " +
+                             std::to_string(cases) + " fronts written under " + o.out + ", this one not");
+  const std::string dir = caseDirectory(o, c, cases);
+  std::vector<double> durations, jerks;
+  std::vector<std::string> statuses;
+  for (std::size_t i = 0; i < front.points.size(); ++i) {
+    const ActuatedShiftSolution& s = front.points[i];
+    const std::string stem = dir + "/point-" + std::to_string(i) + "-";
+    writeActuatedTrajectoryCsv(stem + (s.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv"), problem, s);
+    if (s.converged()) writeActuatedCommandsCsv(stem + "commands.csv", problem, s);
+    durations.push_back(s.duration);
+    jerks.push_back(s.jerk_integral);
+    statuses.push_back(ocp::toString(s.solver.status));
+  }
+  const bool whole = !front.points.empty() && front.complete;
+  if (whole) writeFrontCsv(dir + "/front.csv", durations, jerks, statuses, front.compromise);
+  if (whole && !o.no_plots) {
+    plotFront(dir + "/front.png", dir + "/front.csv", pt.name + ", " + shift.label() + " under pressure control: time/jerk trade-off");
+    const std::size_t knee = static_cast<std::size_t>(front.compromise);
+    plotActuatedShift(dir + "/point-" + std::to_string(knee) + "-", problem,
+                      dir + "/point-" + std::to_string(knee) + "-trajectory.csv", front.points[knee]);
+  }
+  writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    json.beginObject().key("shift").value(shift.label()).key("speed_kmh").value(c.speed_kmh).key("actuators").value("pressure");
+    json.key("complete").value(whole).key("end_definition").value(front.end_definition);
+    json.key("compromise").value(front.compromise).key("points").beginArray();
+    for (const ActuatedShiftSolution& s : front.points) writeActuatedSummary(json, problem, s, options);
+    json.endArray().endObject();
+  });
+  *complete = whole;
+  return 0;
+}
+
 int runPareto(const ShiftCommandOptions& o) {
   const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
   const Powertrain pt = loadPowertrain(o.powertrain);
@@ -64,7 +121,16 @@ int runPareto(const ShiftCommandOptions& o) {
   std::vector<FrontRow> rows;
   bool complete = true;
   const InterruptScope interrupts;  // Ctrl-C stops cleanly: finished fronts stay written
+  std::size_t done = 0;
   for (const ShiftCase& c : cases) {
+    if (underPressureControl(pt, *c.shift, o.actuators)) {
+      bool whole = false;
+      if (const int stopped = runActuatedFront(pt, c, o, cases.size(), done, &whole)) return stopped;
+      complete = complete && whole;
+      ++done;
+      continue;
+    }
+    ++done;
     problems.push_back(std::make_unique<ShiftProblem>(shiftProblem(pt, c, o)));
     const ShiftProblem& problem = *problems.back();
     ShiftOptimizer optimizer(problem, options);

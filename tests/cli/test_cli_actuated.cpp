@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -75,6 +76,42 @@ TEST(CliActuated, OptimizeWritesThePressuresAndSimulateReplaysItsCommandsToTheSa
   std::filesystem::remove_all(sim);
 }
 
+TEST(CliActuated, ParetoWritesAFrontOfPressureControlledShiftsAndOptimizeSolvesMinJerkOnIt) {
+  const std::string dir = tempPath("par45"), jerk = tempPath("minjerk45");
+  const CliRun run = runCli({"pareto", actuatedHauler(), "--shift", "4-5", "--speed-kmh", "15", "--points", "3", "--no-plots",
+                             "--out", dir});
+  ASSERT_EQ(run.status, 0) << run.err << run.out;
+  const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["actuators"].as<std::string>(), "pressure");
+  EXPECT_TRUE(summary["complete"].as<bool>());
+  ASSERT_EQ(summary["points"].size(), 3u);
+  EXPECT_EQ(summary["points"][0]["objective"].as<std::string>(), "min-time");
+  EXPECT_EQ(summary["points"][2]["objective"].as<std::string>(), "min-jerk");
+  const double A0 = summary["points"][0]["jerk_integral"].as<double>();
+  EXPECT_LE(summary["points"][2]["jerk_integral"].as<double>(), 1e-4 * A0);  // the end of the front, --jerk-tolerance
+  const std::vector<std::string> front = splitLines(readText(dir + "/front.csv"));
+  ASSERT_EQ(front.size(), 4u);
+  EXPECT_EQ(front[0], "point,duration_s,jerk_integral,status,compromise");
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/point-" + std::to_string(i) + "-trajectory.csv")) << i;
+    EXPECT_TRUE(std::filesystem::exists(dir + "/point-" + std::to_string(i) + "-commands.csv")) << i;
+  }
+  // Min A through optimize, 5 % longer than min T: the jerk below min T's.
+  const double T0 = summary["points"][0]["shift_duration_s"].as<double>();
+  char duration[32];
+  std::snprintf(duration, sizeof duration, "%.17g", 1.05 * T0);
+  const CliRun minjerk = runCli({"optimize", actuatedHauler(), "--shift", "4-5", "--speed-kmh", "15", "--objective", "min-jerk",
+                                 "--duration", duration, "--no-plots", "--out", jerk});
+  ASSERT_EQ(minjerk.status, 0) << minjerk.err << minjerk.out;
+  const YAML::Node solved = YAML::LoadFile(jerk + "/summary.json");
+  EXPECT_EQ(solved["objective"].as<std::string>(), "min-jerk");
+  EXPECT_NEAR(solved["shift_duration_s"].as<double>(), 1.05 * T0, 1e-8);
+  EXPECT_LT(solved["jerk_integral"].as<double>(), 0.01 * A0);
+  EXPECT_LT(solved["replay"]["node_state_error"].as<double>(), 1e-4);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(jerk);
+}
+
 TEST(CliActuated, IdealKeepsTorqueControlAndWhatPressureControlCannotDoExitsTwo) {
   const std::string dir = tempPath("act12ideal");
   const CliRun ideal = runCli({"optimize", actuatedHauler(), "--shift", "1-2", "--speed-kmh", "6", "--actuators", "ideal",
@@ -93,7 +130,8 @@ TEST(CliActuated, IdealKeepsTorqueControlAndWhatPressureControlCannotDoExitsTwo)
   };
   expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--actuators", "hydraulic"})));
   expectInvalidInput(runCli(with({"optimize", referencePowertrain(), "--actuators", "pressure"})));
-  expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--objective", "min-jerk", "--duration", "0.5"})));
+  expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--objective", "zero-jerk"})));
+  expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--objective", "min-jerk", "--duration", "0.1"})));  // within the fill
   expectInvalidInput(runCli(with({"optimize", actuatedHauler(), "--end", "sync"})));
   // Pressure commands: the Coulomb law only, elements with actuators only, within [0, p_max].
   const std::string csv = tempPath("pressures") + ".csv";

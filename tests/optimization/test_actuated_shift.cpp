@@ -282,24 +282,29 @@ TEST(ActuatedShift, MinJerksNlpHasExactDerivativesAcrossItsPhasesAndTheTotalDura
 }
 
 TEST(ActuatedShift, TheFrontOfTheFourFiveTradesDurationForJerkAndEachPointReplays) {
-  // Min T, then min A at two longer durations, each from the one before: the jerk integral falls
-  // as the shift lengthens, every point lasts what it was asked to, and each one's commands
-  // replay to its own breakaway, lock and node states, friction never motoring. (At 0.39 s the
-  // min A is already a zero-jerk shift, A = 3e-7: the engine and the two elements hold the
-  // output torque at road load through the whole shift.)
+  // Min T, the end of the front (the shortest min A found with a jerk integral below 1e-4 of min
+  // T's) and min A halfway: the jerk integral falls as the shift lengthens, every point lasts
+  // what it was asked to, and each one's commands replay to its own breakaway, lock and node
+  // states, friction never motoring. (The end is a zero-jerk shift: the engine and the two
+  // elements hold the output torque at road load through the whole shift.)
   const ShiftProblem shift = shiftOf(actuatedHauler(), "4", "5", 15.0);
   const ActuatedShiftProblem problem(shift);
   const ActuatedShiftOptimizer optimizer(problem, ActuatedShiftSolveOptions{});
-  const ActuatedTradeOffFront front = optimizer.tradeOff(3, 0.36, [](const std::string& line) { std::printf("  %s\n", line.c_str()); });
+  const double tolerance = 1e-4;
+  const ActuatedTradeOffFront front =
+      optimizer.tradeOff(3, tolerance, [](const std::string& line) { std::printf("  %s\n", line.c_str()); });
+  std::printf("end: %s\n", front.end_definition.c_str());
   ASSERT_EQ(front.points.size(), 3u);
   ASSERT_TRUE(front.complete);
-  const double T0 = front.points[0].duration;
+  const double T0 = front.points[0].duration, T1 = front.points[2].duration;
+  EXPECT_LE(front.points[2].jerk_integral, tolerance * front.points[0].jerk_integral);
+  EXPECT_GT(T1, T0);
   for (std::size_t i = 0; i < 3; ++i) {
     const ActuatedShiftSolution& s = front.points[i];
     SCOPED_TRACE("point " + std::to_string(i));
     if (i > 0) {
       EXPECT_EQ(s.objective, ShiftObjective::MinJerk);
-      EXPECT_NEAR(s.duration, T0 + (0.36 - T0) * static_cast<double>(i) / 2.0, 1e-8);
+      EXPECT_NEAR(s.duration, T0 + (T1 - T0) * static_cast<double>(i) / 2.0, 1e-8);
       EXPECT_LT(s.jerk_integral, front.points[i - 1].jerk_integral);
       EXPECT_NEAR(s.solver.objective, s.jerk_integral, 1e-9 * s.jerk_integral);  // min A's objective is its jerk integral
     }

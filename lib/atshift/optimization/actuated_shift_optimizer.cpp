@@ -30,7 +30,9 @@ double jerkIntegral(const ActuatedShiftProblem& problem, const ActuatedShiftProb
 
 ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0,
                                                     ActuatedShiftSolution solution) const {
-  ocp::IpoptOptions ipopt;
+  // The torque-controlled optimizer's settings: diverging attempts abandoned, the Hessian's
+  // regularisation capped (shift_optimizer.hpp on why).
+  ocp::IpoptOptions ipopt = ShiftSolveOptions{}.ipopt;
   ipopt.max_iterations = options_.max_iterations;
   ipopt.print_level = options_.print_level;
   ipopt.max_cpu_time = options_.max_cpu_time;
@@ -83,31 +85,101 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minJerk(double duration, const Act
   return solve(nlp, nlp.pack(start), std::move(solution));
 }
 
-ActuatedTradeOffFront ActuatedShiftOptimizer::tradeOff(int points, double longest,
+namespace {
+
+std::string frontLine(const ActuatedShiftProblem& problem, const std::string& what, const ActuatedShiftSolution& s) {
+  char line[220];
+  std::snprintf(line, sizeof line, "%-8s T = %.5f s  breakaway %.5f s  sync %.5f s  A = %-10.4g %s, %d iterations, %.2f s",
+                what.c_str(), s.duration,
+                s.phase_start.empty() ? 0.0 : s.phase_start[static_cast<std::size_t>(problem.inertiaPhase())],
+                s.replay.sync_time, s.jerk_integral, ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
+  return line;
+}
+
+}  // namespace
+
+ActuatedShiftSolution ActuatedShiftOptimizer::endOfFront(const ActuatedShiftSolution& min_time, double jerk_tolerance,
+                                                         std::string* definition,
+                                                         const std::function<void(const std::string&)>& progress) const {
+  const double target = jerk_tolerance * min_time.jerk_integral;
+  const auto tell = [&](const std::string& what, const ActuatedShiftSolution& s) {
+    if (progress) progress(frontLine(problem_, what, s));
+  };
+  const auto stopped = [&] { return options_.stop_requested && options_.stop_requested(); };
+  const auto attempt = [&](double T, const ActuatedShiftSolution& from, ActuatedShiftSolution* out) {
+    try {
+      *out = minJerk(T, from);
+    } catch (const std::invalid_argument&) {  // beyond what the grid resolves
+      return false;
+    }
+    tell("end?", *out);
+    return true;
+  };
+  ActuatedShiftSolution low = min_time, high, trial;
+  bool bracketed = false;
+  double step = 0.05 * min_time.duration;
+  for (int i = 0; i < 10 && !bracketed && !stopped(); ++i) {
+    if (!attempt(low.duration + step, low, &trial)) break;
+    if (!trial.converged()) {
+      step *= 0.5;  // a failed widening step is halved, not doubled
+      continue;
+    }
+    if (trial.jerk_integral <= target) {
+      high = trial;
+      bracketed = true;
+    } else {
+      low = trial;
+      step *= 2.0;
+    }
+  }
+  if (!bracketed) {
+    high = trial;
+    if (high.converged()) high.solver.status = ocp::SolveStatus::MaximumIterations;
+    high.message = "no min A within the durations tried reached a jerk integral of " + std::to_string(jerk_tolerance) +
+                   " of min T's";
+    if (definition) *definition = high.message;
+    return high;
+  }
+  for (int i = 0; i < 4 && !stopped(); ++i) {
+    if (!attempt(0.5 * (low.duration + high.duration), low, &trial) || !trial.converged()) break;
+    (trial.jerk_integral <= target ? high : low) = trial;
+  }
+  if (definition) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the shortest min A found with a jerk integral at most %g of min T's (%.4g), to within %.2g s",
+                  jerk_tolerance, target, high.duration - low.duration);
+    *definition = text;
+  }
+  return high;
+}
+
+ActuatedTradeOffFront ActuatedShiftOptimizer::tradeOff(int points, double jerk_tolerance,
                                                         const std::function<void(const std::string&)>& progress) const {
   ActuatedTradeOffFront front;
   const auto tell = [&](const std::string& what, const ActuatedShiftSolution& s) {
-    if (!progress) return;
-    char line[200];
-    std::snprintf(line, sizeof line, "%-8s T = %.5f s  breakaway %.5f s  sync %.5f s  A = %-10.4g %s, %d iterations, %.2f s",
-                  what.c_str(), s.duration, s.phase_start.empty() ? 0.0 : s.phase_start[static_cast<std::size_t>(problem_.inertiaPhase())],
-                  s.replay.sync_time, s.jerk_integral, ocp::toString(s.solver.status), s.solver.iterations, s.solver.wall_time);
-    progress(line);
+    if (progress) progress(frontLine(problem_, what, s));
   };
   front.points.push_back(minTime());
   tell("min T", front.points.back());
   if (!front.points.back().converged() || points < 2) return front;
-  const double T0 = front.points.front().duration;
-  for (int i = 1; i < points; ++i) {
+  const ActuatedShiftSolution end = endOfFront(front.points.front(), jerk_tolerance, &front.end_definition, progress);
+  tell("end", end);
+  if (!end.converged()) {
+    front.points.push_back(end);
+    return front;
+  }
+  const double T0 = front.points.front().duration, T1 = end.duration;
+  for (int i = 1; i + 1 < points; ++i) {
     if (options_.stop_requested && options_.stop_requested()) break;
-    const double T = T0 + (longest - T0) * i / (points - 1);
     // From the last converged point: a failed one is no start for the next.
     const ActuatedShiftSolution* previous = &front.points.front();
     for (const ActuatedShiftSolution& p : front.points)
       if (p.converged()) previous = &p;
-    front.points.push_back(minJerk(T, *previous));
+    front.points.push_back(minJerk(T0 + (T1 - T0) * i / (points - 1), *previous));
     tell("point " + std::to_string(i), front.points.back());
   }
+  front.points.push_back(end);
   front.complete = static_cast<int>(front.points.size()) == points &&
                    std::all_of(front.points.begin(), front.points.end(), [](const ActuatedShiftSolution& s) { return s.converged(); });
   std::vector<double> durations, jerks;

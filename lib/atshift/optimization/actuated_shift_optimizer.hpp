@@ -76,9 +76,11 @@ struct ActuatedShiftSolution {
   bool converged() const { return ocp::converged(solver.status); }
 };
 
-/// The trade-off front under pressure control: points of increasing duration, min T first.
+/// The trade-off front under pressure control: points of increasing duration, min T first and the
+/// end of the front last.
 struct ActuatedTradeOffFront {
   std::vector<ActuatedShiftSolution> points;
+  std::string end_definition;  ///< how the end was found (endOfFront)
   int compromise = 0;     ///< the knee (trade_off_knee.hpp), an index into points
   bool complete = false;  ///< every point converged
 };
@@ -101,9 +103,16 @@ class ActuatedShiftOptimizer {
   /// its fill and torque phases as they are, its inertia phase lengthened (or shortened) by the
   /// difference, each node's state and control kept.
   ActuatedShiftSolution minJerk(double duration, const ActuatedShiftSolution& warm) const;
-  /// Min T, then min A at `points − 1` durations evenly spaced up to `longest` (> min T), each
-  /// started from the one before; `progress` gets a line per point.
-  ActuatedTradeOffFront tradeOff(int points, double longest,
+  /// The end of the front: the shortest min A found whose jerk integral is at most
+  /// `jerk_tolerance` of min T's. Longer durations are tried from min T (5 % longer, each step
+  /// twice the last, a failed one halved), then the bracket is bisected four times, every solve
+  /// started from the longest one above the tolerance. Not converged (with the reason in its
+  /// message) when no duration the grid resolves gets below it.
+  ActuatedShiftSolution endOfFront(const ActuatedShiftSolution& min_time, double jerk_tolerance, std::string* definition,
+                                   const std::function<void(const std::string&)>& progress = {}) const;
+  /// Min T, the end of the front (endOfFront), and min A at `points − 2` durations evenly spaced
+  /// between them, each started from the one before; `progress` gets a line per solve.
+  ActuatedTradeOffFront tradeOff(int points, double jerk_tolerance,
                                  const std::function<void(const std::string&)>& progress = {}) const;
 
   /// The solution's fuel and pressure commands [bar] as a zero-order-hold history: one row per

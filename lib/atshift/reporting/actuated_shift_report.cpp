@@ -164,7 +164,7 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
   json.key("pedal");
   if (shift.pedal()) json.value(*shift.pedal());
   else json.null();
-  json.key("actuators").value("pressure").key("objective").value("min-time");
+  json.key("actuators").value("pressure").key("objective").value(toString(s.objective));
   json.key("status").value(s.converged() ? "optimal" : "not converged").key("solver_status").value(ocp::toString(s.solver.status));
   json.key("converged").value(s.converged());
   json.key("shift_duration_s").value(s.duration);
@@ -182,11 +182,11 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
   json.key("breakaway_time_s").value(s.phase_start.empty() ? 0.0 : s.phase_start[static_cast<std::size_t>(problem.inertiaPhase())]);
   const ActuatedReplayCheck& r = s.replay;
   json.key("sync_time_s").value(r.sync_time).key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
-  json.key("jerk_integral").value(r.jerk_integral);
+  json.key("jerk_integral").value(s.jerk_integral).key("objective_value").value(s.solver.objective);
   json.key("energy_dissipated_J").beginObject();
   for (std::size_t c = 0; c < r.dissipated_energy.size(); ++c) json.key(names[c]).value(r.dissipated_energy[c]);
   json.endObject();
-  json.key("replay").beginObject();
+  json.key("replay").beginObject().key("jerk_integral").value(r.jerk_integral);
   json.key("breakaway_time_s").value(r.breakaway_time).key("lock_time_s").value(r.lock_time);
   json.key("stick_slip_events").value(r.events).key("node_state_error").value(r.node_state_error);
   json.key("energy_residual").value(r.energy_residual);

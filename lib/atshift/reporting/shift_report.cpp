@@ -147,16 +147,28 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.endObject();
 }
 
-void writeFrontCsv(const std::string& path, const TradeOffFront& front) {
+void writeFrontCsv(const std::string& path, const std::vector<double>& durations, const std::vector<double>& jerk_integrals,
+                   const std::vector<std::string>& statuses, int compromise) {
   writeFileAtomically(path, [&](std::ostream& out) {
     out << "point,duration_s,jerk_integral,status,compromise\n";
-    for (std::size_t i = 0; i < front.points.size(); ++i) {
+    for (std::size_t i = 0; i < durations.size(); ++i) {
       char line[160];
-      std::snprintf(line, sizeof line, "%zu,%.10g,%.10g,%s,%d\n", i, front.points[i].shiftDuration(), front.points[i].jerk_integral,
-                    ocp::toString(front.points[i].solver.status), static_cast<int>(i) == front.compromise ? 1 : 0);
+      std::snprintf(line, sizeof line, "%zu,%.10g,%.10g,%s,%d\n", i, durations[i], jerk_integrals[i], statuses[i].c_str(),
+                    static_cast<int>(i) == compromise ? 1 : 0);
       out << line;
     }
   });
+}
+
+void writeFrontCsv(const std::string& path, const TradeOffFront& front) {
+  std::vector<double> durations, jerks;
+  std::vector<std::string> statuses;
+  for (const ShiftSolution& p : front.points) {
+    durations.push_back(p.shiftDuration());
+    jerks.push_back(p.jerk_integral);
+    statuses.push_back(ocp::toString(p.solver.status));
+  }
+  writeFrontCsv(path, durations, jerks, statuses, front.compromise);
 }
 
 std::vector<std::string> plotShiftSolutions(const std::string& prefix, const ShiftProblem& problem,

@@ -18,6 +18,9 @@ void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& proble
 void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& solution,
                        const ShiftSolveOptions& options);
 void writeFrontCsv(const std::string& path, const TradeOffFront& front);
+/// front.csv of any front: point, duration_s, jerk_integral, status, compromise (1 at the compromise).
+void writeFrontCsv(const std::string& path, const std::vector<double>& durations, const std::vector<double>& jerk_integrals,
+                   const std::vector<std::string>& statuses, int compromise);
 
 /// Plots of one or several solutions (overlaid, labelled), written as
 /// <prefix>controls.png, <prefix>states.png, <prefix>torque_acceleration.png. `csv` are the
