@@ -1,6 +1,7 @@
 // NLP and whole solves (issue 5, part 3): the time in atshift's callbacks per Ipopt iteration,
 // the 1-2 min-T solve on the reference powertrain for N = 25 … 800 (wall time, iterations,
-// callback share, peak memory), and the 8-point trade-off front.
+// callback share, peak memory), the 8-point trade-off front, and the 1-2 under pressure control
+// (issue 13).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -9,6 +10,7 @@
 
 #include "atshift/core/allocator_policy.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/actuated_shift_optimizer.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 
 namespace atshift {
@@ -90,6 +92,28 @@ void BM_TradeOffFront(benchmark::State& state) {
   state.counters["iterations"] = iterations;
 }
 BENCHMARK(BM_TradeOffFront)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The 1-2 under pressure control (issue 13): min T over fill (10 intervals), torque (20) and inertia
+// (50) phases on the actuated reference powertrain, from the torque-controlled min T (whose
+// solve is counted in the wall time but not in the Ipopt figures, which are the actuated solve's).
+void BM_ActuatedMinTimeSolve(benchmark::State& state) {
+  static const Powertrain actuated = loadPowertrain(std::string(ATSHIFT_GEARBOX_DIR) + "/a40g-hauler-actuated.yaml");
+  const ShiftProblem shift(actuated, *actuated.gearTable().findUpshift(actuated.gearbox(), "1", "2"), 6.0);
+  const ActuatedShiftProblem problem(shift);
+  const ActuatedShiftOptimizer optimizer(problem, ActuatedShiftSolveOptions{});
+  ActuatedShiftSolution solution;
+  for (auto _ : state) solution = optimizer.minTime();
+  if (!solution.converged()) state.SkipWithError("actuated min-T solve did not converge");
+  state.counters["iterations"] = solution.solver.iterations;
+  state.counters["solve_s"] = solution.solver.wall_time;
+  state.counters["callback_s"] = solution.solver.callback_time;
+  state.counters["callback_share"] = solution.solver.callback_time / solution.solver.wall_time;
+  state.counters["callback_ms_per_iteration"] = 1e3 * solution.solver.callback_time / std::max(1, solution.solver.iterations);
+  state.counters["duration_s"] = solution.duration;
+  state.counters["intervals"] = 0.0;
+  for (const ocp::GridTrajectory& phase : solution.phases) state.counters["intervals"] += static_cast<double>(phase.U.cols());
+}
+BENCHMARK(BM_ActuatedMinTimeSolve)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The sweep's hardest min-T cases from nothing (issue 10): converter near stall, where the
 // first attempt fails and the homotopy finds the shift (7-8 at 1.8 and 8.7 km/h), and 6-7 at

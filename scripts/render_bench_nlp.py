@@ -61,6 +61,26 @@ def main():
         if name.startswith("BM_TradeOffFront"):
             L.append(f"- The 8-point trade-off front (min T, end, 6 min-A points): {b['real_time'] / 1e3:.2f} s, "
                      f"{b['iterations']:.0f} Ipopt iterations in all.")
+    actuated = runs.get("BM_ActuatedMinTimeSolve")
+    if actuated and 50 in solve:
+        t = solve[50]
+        a = actuated
+        ratio = a["solve_s"] / t["solve_s"]
+        L += ["", "Under pressure control (issue 13), the 1-2 on `a40g-hauler-actuated.yaml`: min T over the fill, torque "
+              "and inertia phases (10 + 20 + 50 intervals, M = 4), beside the torque-controlled min T at N = 50:", ""]
+        L.append("| problem | intervals | Ipopt iterations | solve [s] | callback share | callbacks per iteration [ms] | "
+                 "Ipopt's own time per iteration [ms] |")
+        L.append("|---|---:|---:|---:|---:|---:|---:|")
+        L.append(f"| torque-controlled | 50 | {t['iterations']:.0f} | {t['solve_s']:.3f} | {100 * t['callback_share']:.0f} % | "
+                 f"{t['callback_ms_per_iteration']:.2f} | {ipoptPerIteration(t):.2f} |")
+        L.append(f"| pressure-controlled | {a['intervals']:.0f} | {a['iterations']:.0f} | {a['solve_s']:.3f} | "
+                 f"{100 * a['callback_share']:.0f} % | {a['callback_ms_per_iteration']:.2f} | {ipoptPerIteration(a):.2f} |")
+        L.append("")
+        L.append(f"- Target: the actuated solve at most 3× the torque-controlled one: {ratio:.1f}×, "
+                 f"{'met' if ratio <= 3 else 'not met'} (iterations {a['iterations'] / t['iterations']:.1f}×, "
+                 f"time per iteration {(a['solve_s'] / a['iterations']) / (t['solve_s'] / t['iterations']):.1f}×). "
+                 f"The wall time of the benchmark, {a['real_time'] / 1e3:.2f} s, includes the torque-controlled min T "
+                 "that starts it.")
     casadi_callback_ms = 1e3 * CASADI_SOLVE_S * CASADI_MODEL_SHARE / CASADI_ITERATIONS
     L += ["", "Targets (CasADi reference: 1.8 s solve, 72 iterations, 80 % in the model):", ""]
     L.append("| target | measured | met |")

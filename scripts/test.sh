@@ -20,6 +20,12 @@ ctest --test-dir "$build" --output-on-failure -j"$jobs"
 echo "   ($((SECONDS - started)) s so far)"
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build with debug checks, and tests"
+# ctest starts the tests it knows to be longest first, from the costs it recorded; a fresh
+# sanitizer build has none, so it takes the Release run's (a solve is about seven times slower
+# under the sanitizers, uniformly enough to keep the order). Without them a four-minute test
+# could start last and run alone.
+mkdir -p "$build_sanitize/Testing/Temporary"
+cp "$build/Testing/Temporary/CTestCostData.txt" "$build_sanitize/Testing/Temporary/CTestCostData.txt" 2>/dev/null || true
 cmake -S . -B "$build_sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATSHIFT_SANITIZE=ON -DATSHIFT_BUILD_BENCHMARKS=OFF \
   -DATSHIFT_DEBUG_CHECKS=ON >/dev/null
 cmake --build "$build_sanitize" -j"$jobs"
