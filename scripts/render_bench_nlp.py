@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Write the NLP and whole-solve section of benchmarks/RESULTS.md: it replaces the section if
-the file has one, else it is appended (after render_bench.py has written the rest).
+the file has one (keeping the sections after it), else it is appended (after render_bench.py
+has written the rest).
 
 Usage: render_bench_nlp.py NLP_JSON PROCESS_SECONDS_FILE OUT_MD
 
@@ -114,10 +115,17 @@ def main():
             text = f.read()
     except FileNotFoundError:
         text = ""
+    # The section replaces its old self; the sections after it (written by hand, such as the
+    # solver settings) stay after it.
     cut = text.find("\n" + SECTION)
-    text = (text if cut < 0 else text[:cut]).rstrip("\n") + "\n"
+    after = ""
+    if cut >= 0:
+        following = text.find("\n## ", cut + 1)
+        after = text[following:].lstrip("\n") if following >= 0 else ""
+        text = text[:cut]
+    text = text.rstrip("\n") + "\n"
     with open(out_path, "w") as f:
-        f.write(text + "\n".join(L) + "\n")
+        f.write(text + "\n".join(L) + "\n" + ("\n" + after if after else ""))
 
 
 if __name__ == "__main__":
