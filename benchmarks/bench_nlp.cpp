@@ -39,6 +39,16 @@ double peakResidentMegabytes() {
   return usage.ru_maxrss / 1024.0;
 }
 
+/// A solve's Ipopt iterations, its wall and callback times, the callbacks' share and their time
+/// per iteration.
+void solverCounters(benchmark::State& state, const ocp::SolverResult& solver) {
+  state.counters["iterations"] = solver.iterations;
+  state.counters["solve_s"] = solver.wall_time;
+  state.counters["callback_s"] = solver.callback_time;
+  state.counters["callback_share"] = solver.callback_time / solver.wall_time;
+  state.counters["callback_ms_per_iteration"] = 1e3 * solver.callback_time / std::max(1, solver.iterations);
+}
+
 // One Ipopt iteration's worth of callbacks at a new point: f, ∇f, g, J, ∇²L.
 void BM_CallbacksPerIteration(benchmark::State& state) {
   const ShiftProblem& problem = reference().one_two;
@@ -70,11 +80,7 @@ void BM_MinTimeSolve(benchmark::State& state) {
   ShiftSolution solution;
   for (auto _ : state) solution = optimizer.minTime();
   if (!solution.converged()) state.SkipWithError("min-T solve did not converge");
-  state.counters["iterations"] = solution.solver.iterations;
-  state.counters["solve_s"] = solution.solver.wall_time;
-  state.counters["callback_s"] = solution.solver.callback_time;
-  state.counters["callback_share"] = solution.solver.callback_time / solution.solver.wall_time;
-  state.counters["callback_ms_per_iteration"] = 1e3 * solution.solver.callback_time / std::max(1, solution.solver.iterations);
+  solverCounters(state, solution.solver);
   state.counters["duration_s"] = solution.duration;
   state.counters["peak_rss_MB"] = peakResidentMegabytes();
 }
@@ -104,11 +110,7 @@ void BM_ActuatedMinTimeSolve(benchmark::State& state) {
   ActuatedShiftSolution solution;
   for (auto _ : state) solution = optimizer.minTime();
   if (!solution.converged()) state.SkipWithError("actuated min-T solve did not converge");
-  state.counters["iterations"] = solution.solver.iterations;
-  state.counters["solve_s"] = solution.solver.wall_time;
-  state.counters["callback_s"] = solution.solver.callback_time;
-  state.counters["callback_share"] = solution.solver.callback_time / solution.solver.wall_time;
-  state.counters["callback_ms_per_iteration"] = 1e3 * solution.solver.callback_time / std::max(1, solution.solver.iterations);
+  solverCounters(state, solution.solver);
   state.counters["duration_s"] = solution.duration;
   state.counters["intervals"] = 0.0;
   for (const ocp::GridTrajectory& phase : solution.phases) state.counters["intervals"] += static_cast<double>(phase.U.cols());

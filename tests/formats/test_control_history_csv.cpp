@@ -70,5 +70,46 @@ TEST_F(ControlHistoryCsv, BadValuesNameTheLineAndColumn) {
   }
 }
 
+TEST_F(ControlHistoryCsv, PressureCommandsAreReadInBarWithinTheirActuatorsRange) {
+  // <element>_pressure columns (docs/formats.md §4), for a gearbox whose elements have actuators:
+  // the history says so, and each command must be within [0, p_max]; a pressure column for an
+  // element without an actuator, or torques and pressures mixed, are errors naming the header.
+  const Gearbox actuated = loadGearbox(testing::gearboxPath("nezhadali2015-9speed-actuated.yaml"));
+  const double p_max = actuated.elements[actuated.findElement("K3")].actuator->max_pressure / 1e5;
+  const ControlHistory h = readControlHistoryCsv(write("t,u_f,B5_pressure,K3_pressure\n0,40,18,0\n0.2,40,0,5.5\n"), actuated, 300.0);
+  EXPECT_TRUE(h.pressure_commands);
+  EXPECT_EQ(h.elements, (std::vector<int>{actuated.findElement("B5"), actuated.findElement("K3")}));
+  EXPECT_DOUBLE_EQ(h.values(1, 2), 5.5);
+  EXPECT_FALSE(readControlHistoryCsv(write("t,u_f,B5,K3\n0,40,0,0\n"), actuated, 300.0).pressure_commands);
+  struct Case {
+    std::string text;
+    int line;
+    const char* item;
+  };
+  const Case cases[] = {
+      {"t,u_f,B5_pressure,K3_pressure\n0,40,18,0\n0.1,40,0," + std::to_string(p_max * 1.001) + "\n", 3, "K3_pressure"},
+      {"t,u_f,B5_pressure,K3_pressure\n0,40,18,0\n0.1,40,-0.1,0\n", 3, "B5_pressure"},
+      {"t,u_f,B5_pressure,K3\n0,40,18,0\n", 1, "header"},
+      {"t,u_f,B5,K3_pressure\n0,40,0,0\n", 1, "header"},
+      {"t,u_f,X9_pressure\n0,40,0\n", 1, "header"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    try {
+      readControlHistoryCsv(write(c.text), actuated, 300.0);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), c.line) << e.what();
+      EXPECT_EQ(e.item(), c.item) << e.what();
+    }
+  }
+  try {  // the plain gearbox: no actuators
+    readControlHistoryCsv(write("t,u_f,K3_pressure\n0,40,0\n"), gearbox, 300.0);
+    ADD_FAILURE() << "a pressure command without an actuator accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no actuator"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace atshift
