@@ -1,8 +1,8 @@
 // atshift optimize POWERTRAIN [--shift 1-2 --speed-kmh 6] --objective min-time|min-jerk|zero-jerk
 //                  [--duration S] [--intervals N] [--substeps M] [--actuators pressure|ideal] --out DIR
 // Without --shift, the scenarios of the powertrain file are run, each in DIR/<shift>-<speed>kmh/.
-// A shift whose elements have actuators runs under pressure control (min-time), unless
-// --actuators ideal asks for torque control.
+// A shift whose elements have actuators runs under pressure control (min-time or min-jerk),
+// unless --actuators ideal asks for torque control.
 // Exit status 3 when any solve did not converge (its status is in summary.json).
 #include <cstdio>
 #include <memory>
@@ -32,18 +32,23 @@ int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const Shif
                      "--actuators ideal");
   const ActuatedShiftSolveOptions options = actuatedSolveOptions(o);
   const ActuatedShiftProblem problem = aboutPowertrainFile(pt, [&] { return ActuatedShiftProblem(shiftProblem(pt, c, o)); });
-  if (o.objective == "min-jerk" && !(o.duration > problem.fillTime()))
-    throw InputError("command line", 0, "--duration",
-                     "under pressure control a min-jerk shift lasts longer than its fill (" +
-                         JsonWriter::number(problem.fillTime()) + " s), got " + JsonWriter::number(o.duration) + " s");
+  // A duration the problem cannot take is the user's to change: checked before any solve.
+  if (o.objective == "min-jerk") {
+    try {
+      problem.minJerk(o.duration, options.grid);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("command line", 0, "--duration", e.what());
+    }
+  }
   const ActuatedShiftOptimizer optimizer(problem, options);
   ActuatedShiftSolution solution = optimizer.minTime();
   // Min A starts from min T where that converged (a longer shift is min T stretched).
-  if (o.objective == "min-jerk" && solution.converged()) {
-    try {
+  if (o.objective == "min-jerk") {
+    if (solution.converged()) {
       solution = optimizer.minJerk(o.duration, solution);
-    } catch (const std::invalid_argument& e) {
-      throw InputError("command line", 0, "--duration", e.what());
+    } else {
+      solution.objective = ShiftObjective::MinJerk;
+      solution.message = "min A's start, min T, did not converge (" + solution.message + ")";
     }
   }
   const ShiftProblem& shift = problem.shiftProblem();

@@ -80,6 +80,13 @@ int runActuatedFront(const Powertrain& pt, const ShiftCase& c, const ShiftComman
     return reportInterrupted("during the front of " + shift.label() + "; " + std::to_string(done) + " of " +
                              std::to_string(cases) + " fronts written under " + o.out + ", this one not");
   const std::string dir = caseDirectory(o, c, cases);
+  // What an earlier front left under these names must not stand beside this one's summary.
+  std::vector<std::string> stale{"summary.json", "front.csv", "front.png"};
+  for (int i = 0; i < 100; ++i)
+    for (const char* name : {"trajectory.csv", "last-iterate-trajectory.csv", "commands.csv", "pressures.png", "controls.png",
+                             "states.png"})
+      stale.push_back("point-" + std::to_string(i) + "-" + name);
+  removeStaleFiles(dir, stale);
   std::vector<double> durations, jerks;
   std::vector<std::string> statuses;
   for (std::size_t i = 0; i < front.points.size(); ++i) {
@@ -145,7 +152,7 @@ int runPareto(const ShiftCommandOptions& o) {
       });
     });
     if (interruptRequested())
-      return reportInterrupted("during the front of " + problem.label() + "; " + std::to_string(rows.size()) + " of " +
+      return reportInterrupted("during the front of " + problem.label() + "; " + std::to_string(done - 1) + " of " +
                                std::to_string(cases.size()) + " fronts written under " + o.out + ", this one not");
     const std::string dir = caseDirectory(o, c, cases.size());
     std::vector<std::string> csv, labels;

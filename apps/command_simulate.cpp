@@ -30,6 +30,7 @@
 #include "commands.hpp"
 #include "domain_errors.hpp"
 #include "shift_arguments.hpp"
+#include "shift_command_options.hpp"
 
 namespace atshift::cli {
 namespace {
@@ -42,7 +43,7 @@ constexpr double kMaxDuration = 600.0;   // s
 constexpr double kMaxSteps = 2e6;       // about 1 GB of samples and 0.8 GB of CSV
 
 struct Options {
-  std::string powertrain, shift, out, controls, integrator = "rk4", friction = "coulomb";
+  std::string powertrain, shift, out, controls, integrator = "rk4", friction = "coulomb", actuators;
   double speed_kmh = 0.0, grade = 0.0, step = 1e-4, duration = 1.0;
   double pedal = 0.0;
   CLI::Option* pedal_option = nullptr;  ///< given: start at the quasi-steady point; not given: the steady point
@@ -90,7 +91,15 @@ int run(const Options& options) {
   ShiftProfileOptions profile = options.profile;
   profile.cut_fuel = options.fuel == "cut";
   const bool built_in = options.controls.empty();
-  const BuiltInShift built = built_in ? builtInShift(powertrain, shift, start, profile) : BuiltInShift{};
+  // The built-in profile in pressure commands where the shift's elements have actuators (unless
+  // --actuators ideal), under the Coulomb law; a history file says by its columns what it holds.
+  const bool pressures = built_in && underPressureControl(powertrain, shift, options.actuators);
+  if (pressures && options.friction != "coulomb")
+    throw InputError("command line", 0, "--friction",
+                     "the built-in profile under pressure control needs the Coulomb law (or --actuators ideal)");
+  const BuiltInShift built = !built_in ? BuiltInShift{}
+                             : pressures ? builtInPressureShift(powertrain, shift, start, profile)
+                                         : builtInShift(powertrain, shift, start, profile);
   const ControlHistory history = built_in ? built.history
                                           : readControlHistoryCsv(options.controls, powertrain.gearbox(),
                                                                   powertrain.engine.fuelMax());
@@ -195,6 +204,9 @@ void registerSimulate(CLI::App& app, Action& action) {
   command->add_option("--fuel", options->fuel,
                       "profile: hold the start's fuel or cut it at release (default hold; a downshift with the fuel cut "
                       "is power-off: the on-coming element pulls the input up)");
+  command->add_option("--actuators", options->actuators,
+                      "the built-in profile: pressure (commands to the shift elements' actuators, the default where the "
+                      "gearbox has them; --release-at then counts from the end of the fill) or ideal (capacities)");
   command->add_option("--integrator", options->integrator, "rk4 (fixed step) or adaptive (Dormand-Prince 5(4))");
   command->add_option("--friction", options->friction,
                       "coulomb (stick-slip; the history gives capacities) or prescribed (torques as given)");

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cmath>
 
 #include "atshift/core/interrupt.hpp"
@@ -92,11 +93,24 @@ ActuatedShiftSolveOptions actuatedSolveOptions(const ShiftCommandOptions& o) {
   a.print_level = o.ipopt_print;
   a.max_iterations = o.max_iterations;
   a.stop_requested = [] { return interruptRequested(); };
+  a.ipopt_options_file = o.ipopt_options;  // checked by solveOptions
   return a;
+}
+
+void removeStaleFiles(const std::string& dir, const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    const std::string path = dir + "/" + name;
+    if (std::remove(path.c_str()) != 0 && errno != ENOENT)
+      throw InputError("command line", 0, "--out", "cannot replace '" + path + "'");
+  }
 }
 
 void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
                            const ActuatedShiftSolveOptions& options, bool plots) {
+  // What an earlier run left must not stand beside this one's summary (a stale commands.csv
+  // would replay another shift): summary.json first, written last.
+  removeStaleFiles(dir, {"summary.json", "trajectory.csv", "last-iterate-trajectory.csv", "commands.csv", "pressures.png",
+                         "controls.png", "states.png"});
   const std::string trajectory = s.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv";
   const bool have_iterate = !s.phases.empty();
   if (have_iterate) writeActuatedTrajectoryCsv(dir + "/" + trajectory, problem, s);
@@ -145,7 +159,9 @@ void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o) {
   o.pedal_option = command->add_option("--pedal", o.pedal,
                                        "pedal position in [0, 1]: quasi-steady ends under pedal x fuel_max, 0 a power-off "
                                        "shift (default: each scenario's pedal, or road load: steady ends)");
-  command->add_option("--intervals", o.intervals, "multiple-shooting intervals N (default 50)");
+  command->add_option("--intervals", o.intervals,
+                      "multiple-shooting intervals N (default 50; under pressure control the inertia phase's, with 10 "
+                      "for the fill and 20 for the torque phase)");
   o.substeps_option = command->add_option(
       "--substeps", o.substeps, "RK4 steps per interval M (default: at least 4, and enough for the fastest mode)");
   command->add_option("--ipopt-print", o.ipopt_print, "Ipopt log level 0..12 (default 0)");

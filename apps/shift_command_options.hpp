@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <vector>
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/optimization/actuated_shift_optimizer.hpp"
@@ -53,8 +54,12 @@ bool underPressureControl(const Powertrain& powertrain, const Shift& shift, cons
 /// --intervals, --substeps or 4), each option checked.
 ActuatedShiftSolveOptions actuatedSolveOptions(const ShiftCommandOptions& o);
 
+/// Removes dir/<name> for each name that exists (InputError naming --out when one cannot be).
+void removeStaleFiles(const std::string& dir, const std::vector<std::string>& names);
+
 /// trajectory.csv (last-iterate-trajectory.csv when it did not converge), commands.csv (when it
-/// converged), summary.json and the plots of a shift under pressure control.
+/// converged), summary.json and the plots of a shift under pressure control, after removing what
+/// an earlier run left under those names.
 void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
                            const ActuatedShiftSolveOptions& options, bool plots);
 

@@ -112,6 +112,36 @@ TEST(CliActuated, ParetoWritesAFrontOfPressureControlledShiftsAndOptimizeSolvesM
   std::filesystem::remove_all(jerk);
 }
 
+TEST(CliActuated, SimulatesTheBuiltInProfileInPressureCommandsAfterTheFill) {
+  // The 1-2 at 6 km/h from the built-in profile: K3 held at its kiss point through its 0.15 s
+  // fill, B5 released from the fill's end: B5 breaks away only after the fill, and K3 locks after.
+  const std::string dir = tempPath("profile12");
+  const CliRun run = runCli({"simulate", actuatedHauler(), "--shift", "1-2", "--speed-kmh", "6", "--duration", "0.6", "--out", dir});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["controls"].as<std::string>(), "pressure");
+  EXPECT_EQ(summary["profile"].as<std::string>(), "upshift");
+  EXPECT_TRUE(summary["synchronised"].as<bool>());
+  const YAML::Node events = summary["events"];
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events[0]["element"].as<std::string>(), "B5");
+  EXPECT_EQ(events[0]["kind"].as<std::string>(), "breakaway");
+  EXPECT_GT(events[0]["t"].as<double>(), 0.15);
+  EXPECT_GT(summary["sync_time"]["K3"].as<double>(), events[0]["t"].as<double>());
+  EXPECT_LT(summary["energy_J"]["balance_residual_relative"].as<double>(), 1e-6);
+  std::filesystem::remove_all(dir);
+  // --actuators ideal: the capacity profile of torque control.
+  const CliRun ideal = runCli({"simulate", actuatedHauler(), "--shift", "1-2", "--speed-kmh", "6", "--duration", "0.3",
+                               "--actuators", "ideal", "--out", dir});
+  ASSERT_EQ(ideal.status, 0) << ideal.err;
+  EXPECT_EQ(YAML::LoadFile(dir + "/summary.json")["controls"].as<std::string>(), "torque");
+  std::filesystem::remove_all(dir);
+  // A power-on downshift's profile engages at sync, which pressure commands cannot say.
+  const CliRun flare = runCli({"simulate", actuatedHauler(), "--shift", "2-1", "--speed-kmh", "6", "--out", dir});
+  expectInvalidInput(flare);
+  EXPECT_NE(flare.err.find("downshift-flare"), std::string::npos) << flare.err;
+}
+
 TEST(CliActuated, IdealKeepsTorqueControlAndWhatPressureControlCannotDoExitsTwo) {
   const std::string dir = tempPath("act12ideal");
   const CliRun ideal = runCli({"optimize", actuatedHauler(), "--shift", "1-2", "--speed-kmh", "6", "--actuators", "ideal",

@@ -330,8 +330,8 @@ TEST(ActuatedShift, TheFrontOfTheFourFiveTradesDurationForJerkAndEachPointReplay
     // (to 1e-4 of min T's where a point's own is nearly zero).
     EXPECT_NEAR(s.replay.jerk_integral, s.jerk_integral, 0.02 * s.jerk_integral + 1e-4 * front.points[0].jerk_integral);
   }
-  EXPECT_GE(front.compromise, 0);
-  EXPECT_LT(front.compromise, 3);
+  // The knee: the middle point, whose jerk is already 1e-3 of min T's for 3 % of its duration more.
+  EXPECT_EQ(front.compromise, 1);
 }
 
 }  // namespace

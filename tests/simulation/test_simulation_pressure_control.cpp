@@ -17,9 +17,11 @@
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/numerics/units.hpp"
+#include "atshift/powertrain/powertrain_dynamics.hpp"
 #include "atshift/powertrain/operating_point.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/test_paths.hpp"
 
 namespace atshift {
@@ -155,6 +157,34 @@ TEST(SimulationPressureControl, AnElementCarriesNothingWhileItFillsAndAStepEndsW
   }
 }
 
+TEST(SimulationPressureControl, TheStepAllocatesNothingButTheSamples) {
+  // Gear 1 held (B5 at p_max), K3 filling throughout: every step integrates both lags and
+  // evaluates both capacities. Twice the steps may only add the second half's samples: seven
+  // vectors each (those of torque control and the pressures), what storedEnergy allocates, and
+  // the sample vector's growth.
+  const OneTwo s;
+  const ControlHistory commands = s.commands(s.pMaxBar(s.off), 0.5);
+  auto allocations = [&](double duration) {
+    SimulationOptions options;
+    options.duration = duration;
+    options.stop_on_interrupt = false;
+    const long before = testing::heapAllocations();
+    const SimulationResult result = simulate(s.pt, s.setup(10.0), commands, options);
+    const long count = testing::heapAllocations() - before;
+    EXPECT_TRUE(result.events.empty());
+    return count;
+  };
+  ASSERT_TRUE(testing::allocationCounterWorks());
+  const PowertrainDynamics model(s.pt, s.pt.gearbox().gears[s.shift.from].engaged, {});
+  const Eigen::VectorXd x = model.stateFromBodySpeeds(s.start.engine_speed, s.start.body_speeds, s.start.torsion, s.start.wheel_speed);
+  const long before_energy = testing::heapAllocations();
+  EXPECT_GT(model.storedEnergy(x), 0.0);
+  const long per_sample = 7 + (testing::heapAllocations() - before_energy);
+  const long short_run = allocations(0.1), long_run = allocations(0.2);
+  EXPECT_GE(long_run - short_run, per_sample * 1000);
+  EXPECT_LE(long_run - short_run, per_sample * 1000 + 2);
+}
+
 TEST(SimulationPressureControl, RejectsWhatPressureControlCannotMean) {
   const OneTwo s;
   const ControlHistory commands = s.commands(s.pMaxBar(s.off), 0.0);
@@ -178,6 +208,9 @@ TEST(SimulationPressureControl, RejectsWhatPressureControlCannotMean) {
   rejects(too_high, adaptive(0.01), "initial pressure of B5");
   SimulationSetup negative_fill = s.setup(-1.0);
   rejects(negative_fill, adaptive(0.01), "fill of K3");
+  SimulationSetup engaged = s.setup(0.0);
+  engaged.engage_at_sync = {{s.on, 1000.0}};
+  rejects(engaged, adaptive(0.01), "sync-triggered engagement");
   SimulationOptions no_width = adaptive(0.01);
   no_width.actuator_width_fraction = 0.0;
   rejects(s.setup(0.0), no_width, "actuator_width_fraction");

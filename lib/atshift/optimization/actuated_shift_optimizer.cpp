@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <utility>
 
 #include "atshift/numerics/units.hpp"
@@ -16,18 +17,6 @@ namespace atshift {
 ActuatedShiftOptimizer::ActuatedShiftOptimizer(const ActuatedShiftProblem& problem, ActuatedShiftSolveOptions options)
     : problem_(problem), options_(std::move(options)) {}
 
-namespace {
-
-/// The jerk integral of w, a point of an NLP on `grid` (min T's and min A's share their layout):
-/// min A's integral objective at w's own duration.
-double jerkIntegral(const ActuatedShiftProblem& problem, const ActuatedShiftProblem::Grid& grid, const Eigen::VectorXd& w,
-                    double duration) {
-  ocp::MultiPhaseShooting nlp(problem.minJerk(duration, grid));
-  return nlp.integralObjective(w);
-}
-
-}  // namespace
-
 ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0,
                                                     ActuatedShiftSolution solution) const {
   // The torque-controlled optimizer's settings: diverging attempts abandoned, the Hessian's
@@ -37,15 +26,35 @@ ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp
   ipopt.print_level = options_.print_level;
   ipopt.max_cpu_time = options_.max_cpu_time;
   ipopt.stop_requested = options_.stop_requested;
+  ipopt.options_file = options_.ipopt_options_file;
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt);
   solution.phases = nlp.unpack(solution.solver.primal);
   solution.phase_start.clear();
   for (int p = 0; p <= nlp.phaseCount(); ++p) solution.phase_start.push_back(nlp.phaseStartTime(solution.solver.primal, p));
   solution.duration = solution.phase_start.back();
-  if (solution.duration > problem_.fillTime())
-    solution.jerk_integral = jerkIntegral(problem_, options_.grid, solution.solver.primal, solution.duration);
-  if (!solution.converged()) solution.message = "Ipopt: " + std::string(ocp::toString(solution.solver.status));
-  else solution.replay = checkReplay(solution);
+  {
+    ocp::MultiPhaseShooting jerk(problem_.jerkPhases(options_.grid));  // the same layout as nlp's
+    solution.jerk_integral = jerk.integralObjective(solution.solver.primal);
+  }
+  // A free phase whose duration ends on its bound is on an artificial limit (a phase ends at its
+  // event, not at a duration): the torque phase's floor, the inertia phase's time-scale floor,
+  // or the longest duration the grid's steps resolve. Reported as such, not as an optimum.
+  if (solution.converged())
+    for (int p = 0; p < nlp.phaseCount(); ++p) {
+      const ocp::OcpProblem& phase = nlp.phase(p).problem();
+      const double T = solution.phases[static_cast<std::size_t>(p)].t_final;
+      if (!phase.freeFinalTime()) continue;
+      const bool low = T <= phase.t_final_lower * (1.0 + 1e-6), high = T >= phase.t_final_upper * (1.0 - 1e-6);
+      if (!low && !high) continue;
+      solution.solver.status = ocp::SolveStatus::AtArtificialBound;
+      solution.message = "the " + std::string(p == problem_.torquePhase() ? "torque" : "inertia") + " phase ends on its " +
+                         (low ? "lower" : "upper") + " duration bound (" + std::to_string(low ? phase.t_final_lower : phase.t_final_upper) +
+                         " s), a limit of the transcription, not of the shift";
+      break;
+    }
+  if (!solution.converged() && solution.message.empty())
+    solution.message = "Ipopt: " + std::string(ocp::toString(solution.solver.status));
+  if (solution.converged()) solution.replay = checkReplay(solution);
   return solution;
 }
 
@@ -133,12 +142,17 @@ ActuatedShiftSolution ActuatedShiftOptimizer::endOfFront(const ActuatedShiftSolu
     }
   }
   if (!bracketed) {
-    high = trial;
-    if (high.converged()) high.solver.status = ocp::SolveStatus::MaximumIterations;
-    high.message = "no min A within the durations tried reached a jerk integral of " + std::to_string(jerk_tolerance) +
-                   " of min T's";
-    if (definition) *definition = high.message;
-    return high;
+    // No end: the longest point above the tolerance stands for it, with its own status, and the
+    // front says it is incomplete.
+    if (definition)
+      *definition = stopped() ? "stopped before the end of the front was found"
+                              : "no min A within the durations tried reached a jerk integral of " +
+                                    std::to_string(jerk_tolerance) + " of min T's; the longest converged is at " +
+                                    std::to_string(low.duration) + " s";
+    ActuatedShiftSolution none = low;
+    none.message = definition ? *definition : "no end of the front";
+    none.end_of_front_found = false;
+    return none;
   }
   for (int i = 0; i < 4 && !stopped(); ++i) {
     if (!attempt(0.5 * (low.duration + high.duration), low, &trial) || !trial.converged()) break;
@@ -164,11 +178,8 @@ ActuatedTradeOffFront ActuatedShiftOptimizer::tradeOff(int points, double jerk_t
   tell("min T", front.points.back());
   if (!front.points.back().converged() || points < 2) return front;
   const ActuatedShiftSolution end = endOfFront(front.points.front(), jerk_tolerance, &front.end_definition, progress);
+  if (!end.end_of_front_found || !end.converged()) return front;  // incomplete: min T alone, end_definition says why
   tell("end", end);
-  if (!end.converged()) {
-    front.points.push_back(end);
-    return front;
-  }
   const double T0 = front.points.front().duration, T1 = end.duration;
   for (int i = 1; i + 1 < points; ++i) {
     if (options_.stop_requested && options_.stop_requested()) break;
@@ -191,27 +202,38 @@ ActuatedTradeOffFront ActuatedShiftOptimizer::tradeOff(int points, double jerk_t
   return front;
 }
 
-ControlHistory ActuatedShiftOptimizer::commandHistory(const ActuatedShiftSolution& solution) const {
+ControlHistory actuatedCommandHistory(const ActuatedShiftProblem& problem, const ActuatedShiftSolution& solution) {
+  if (solution.phases.empty()) throw std::invalid_argument("actuatedCommandHistory: the solution has no phases");
   ControlHistory history;
-  history.elements = problem_.elements();
+  history.elements = problem.elements();
   history.zero_order_hold = true;
   history.pressure_commands = true;
   int rows = 1;  // and the end's
   for (const ocp::GridTrajectory& phase : solution.phases) rows += static_cast<int>(phase.U.cols());
   history.values.resize(rows, history.columns());
+  const double fuel_max = problem.shiftProblem().powertrain().engine.fuelMax();
   int row = 0;
   for (std::size_t p = 0; p < solution.phases.size(); ++p) {
     const ocp::GridTrajectory& phase = solution.phases[p];
+    const ActuatedPowertrainDynamics& m = problem.phaseModel(static_cast<int>(p));
     const int N = static_cast<int>(phase.U.cols());
     for (int k = 0; k < N; ++k, ++row) {
       history.times.push_back(solution.phase_start[p] + phase.t_final * k / N);
-      history.values.row(row) = phase.U.col(k).transpose();  // [u_f; commands in the channels' order]
+      // [u_f; commands in the channels' order], within their ranges: the solver holds its bounds
+      // to its tolerance only, and a control history must be within them (formats.md §4).
+      history.values(row, 0) = std::clamp(phase.U(ActuatedLayout::fuel(), k), 0.0, fuel_max);
+      for (int c = 0; c < m.layout().m; ++c)
+        history.values(row, 1 + c) = std::clamp(phase.U(m.layout().command(c), k), 0.0, m.actuator(c).maxPressure() / kPascalPerBar);
     }
   }
   // At the shift's end the last interval's commands hold on (a replay then has a sample there).
   history.times.push_back(solution.duration);
   history.values.row(row) = history.values.row(row - 1);
   return history;
+}
+
+ControlHistory ActuatedShiftOptimizer::commandHistory(const ActuatedShiftSolution& solution) const {
+  return actuatedCommandHistory(problem_, solution);
 }
 
 SimulationSetup ActuatedShiftOptimizer::simulationSetup() const {
@@ -256,14 +278,12 @@ ActuatedReplayCheck ActuatedShiftOptimizer::checkReplay(const ActuatedShiftSolut
   check.energy_residual = replay.energyResidualRelative();
   // The node states: each phase's model state and pressures read off the replay's sample at the
   // node (every node is a jump of the zero-order hold, so a step ends there).
-  const std::vector<const ActuatedPowertrainDynamics*> models = {
-      problem_.hasFill() ? &problem_.fillModel() : nullptr, &problem_.torqueModel(), &problem_.inertiaModel()};
   const std::vector<int>& elements = problem_.elements();
   double worst = 0.0;
   int matched = 0, nodes = 0;
   std::size_t next = 0;
   for (int p = 0; p < problem_.phaseCount(); ++p) {
-    const ActuatedPowertrainDynamics& m = *models[static_cast<std::size_t>(p + (problem_.hasFill() ? 0 : 1))];
+    const ActuatedPowertrainDynamics& m = problem_.phaseModel(p);
     const ocp::GridTrajectory& g = solution.phases[static_cast<std::size_t>(p)];
     const Eigen::VectorXd scale = g.X.cwiseAbs().rowwise().maxCoeff().cwiseMax(1e-6);
     const int N = static_cast<int>(g.U.cols());

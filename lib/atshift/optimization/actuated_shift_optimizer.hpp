@@ -9,8 +9,10 @@
 // iterations; from it, 272.
 //
 // Min A (minJerk) fixes the whole shift's duration and leaves the switch times free; each starts
-// from a shorter solution stretched (min T, or the front's previous point), and the front
-// (tradeOff) runs from min T to a given longest duration, its compromise the knee.
+// from a shorter solution stretched (min T, or the front's previous point). The front (tradeOff)
+// runs from min T to its end, the shortest min A found whose jerk integral is below a tolerance
+// of min T's (endOfFront), its compromise the knee. A converged solve whose free phase ends on
+// its duration bound is reported as SolveStatus::AtArtificialBound, not as an optimum.
 //
 // The replay (replaySimulation): the optimum's fuel and pressure commands, held over each
 // interval, drive the simulator under pressure control (simulator.hpp, "Pressure control") with
@@ -43,6 +45,7 @@ struct ActuatedShiftSolveOptions {
   int print_level = 0;         ///< Ipopt's log level
   double max_cpu_time = 1e6;   ///< per Ipopt solve, the solving thread's CPU seconds
   std::function<bool()> stop_requested;  ///< polled by the solves (Ctrl-C); empty: never
+  std::string ipopt_options_file;        ///< an Ipopt options file read after atshift's settings (empty: none)
 };
 
 /// What the replay of a solution's commands found (ActuatedShiftOptimizer::checkReplay).
@@ -72,7 +75,10 @@ struct ActuatedShiftSolution {
   double duration = 0.0;                    ///< the whole shift, fill included [s]
   double jerk_integral = 0.0;               ///< ∫ (da/dt)² dt over every phase, on the NLP's own RK4 steps (min A's objective)
   double torque_controlled_duration = 0.0;  ///< the torque-controlled min T it started from [s]
-  ActuatedReplayCheck replay;               ///< of a converged solution (minTime fills it)
+  ActuatedReplayCheck replay;               ///< of a converged solution (every solve fills it)
+  /// endOfFront only: false when no duration tried reached the tolerance (the solution is then the
+  /// longest converged point above it, and the front is incomplete).
+  bool end_of_front_found = true;
   bool converged() const { return ocp::converged(solver.status); }
 };
 
@@ -84,6 +90,12 @@ struct ActuatedTradeOffFront {
   int compromise = 0;     ///< the knee (trade_off_knee.hpp), an index into points
   bool complete = false;  ///< every point converged
 };
+
+/// The solution's fuel and pressure commands [bar] as a zero-order-hold history, each clamped to its
+/// range ([0, fuel_max], [0, p_max]): one row per interval of every phase, on the shift's clock, and
+/// one at the shift's end that holds the last interval's on; its elements are problem.elements().
+/// What the replay drives and what commands.csv holds. Throws std::invalid_argument without phases.
+ControlHistory actuatedCommandHistory(const ActuatedShiftProblem& problem, const ActuatedShiftSolution& solution);
 
 class ActuatedShiftOptimizer {
  public:
@@ -115,9 +127,7 @@ class ActuatedShiftOptimizer {
   ActuatedTradeOffFront tradeOff(int points, double jerk_tolerance,
                                  const std::function<void(const std::string&)>& progress = {}) const;
 
-  /// The solution's fuel and pressure commands [bar] as a zero-order-hold history: one row per
-  /// interval of every phase, on the shift's clock, and one at the shift's end that holds the last
-  /// interval's on; its elements are problem().elements().
+  /// actuatedCommandHistory of this problem.
   ControlHistory commandHistory(const ActuatedShiftSolution& solution) const;
   /// The simulator's setup of the shift under pressure control: the shift's start with its held
   /// elements locked, the off-going elements at p_max (stuck), the on-coming ones vented and

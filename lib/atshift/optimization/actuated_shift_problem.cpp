@@ -156,24 +156,33 @@ Eigen::VectorXd ActuatedShiftProblem::initialState() const {
 
 ocp::MultiPhaseProblem ActuatedShiftProblem::minTime(const Grid& grid) const { return shiftPhases(grid); }
 
-ocp::MultiPhaseProblem ActuatedShiftProblem::minJerk(double duration, const Grid& grid) const {
+ocp::MultiPhaseProblem ActuatedShiftProblem::jerkPhases(const Grid& grid) const {
   ocp::MultiPhaseProblem problem = shiftPhases(grid);
-  double longest = 0.0;
-  for (const ocp::Phase& phase : problem.phases) longest += phase.problem.t_final_upper;
-  if (!(duration > fill_time_ && duration <= longest))
-    throw std::invalid_argument("shift " + shift_.label() + ": a min-jerk duration must exceed the fill time (" +
-                                std::to_string(fill_time_) + " s) and be at most " + std::to_string(longest) +
-                                " s, the longest that this grid's steps resolve, got " + std::to_string(duration) + " s");
-  // The paper's eq. 24 over the whole shift: every phase's jerk squared, the total duration fixed
-  // and the switch times free (each phase still ends at its event).
+  // The paper's eq. 24 over the whole shift: every phase's jerk squared.
   for (int p = 0; p < phaseCount(); ++p) {
     ocp::OcpProblem& phase = problem.phases[static_cast<std::size_t>(p)].problem;
-    const ActuatedPowertrainDynamics& m = p == fillPhase() ? *fill_ : p == torquePhase() ? *torque_ : *inertia_;
+    const ActuatedPowertrainDynamics& m = phaseModel(p);
     phase.time_weight = 0.0;
     phase.integrand = {{m.layout().baseOutput(m.base().outputs().jerk()), 1.0}};
   }
+  problem.objective_scale = 1.0;  // the torque-controlled min A's
+  return problem;
+}
+
+ocp::MultiPhaseProblem ActuatedShiftProblem::minJerk(double duration, const Grid& grid) const {
+  ocp::MultiPhaseProblem problem = jerkPhases(grid);
+  double shortest = 0.0, longest = 0.0;
+  for (const ocp::Phase& phase : problem.phases) {
+    shortest += phase.problem.t_final_lower;
+    longest += phase.problem.t_final_upper;
+  }
+  if (!(duration >= shortest && duration <= longest))
+    throw std::invalid_argument("shift " + shift_.label() + ": a min-jerk duration must be within [" +
+                                std::to_string(shortest) + ", " + std::to_string(longest) +
+                                "] s (the fill, the phases' shortest, and the longest that this grid's steps resolve), got " +
+                                std::to_string(duration) + " s");
+  // The total duration fixed and the switch times free (each phase still ends at its event).
   problem.total_duration_lower = problem.total_duration_upper = duration;
-  problem.objective_scale = shift_.ocp(ShiftObjective::MinJerk, duration).objective_scale;
   return problem;
 }
 

@@ -84,6 +84,10 @@ class ActuatedShiftProblem {
   const ActuatedPowertrainDynamics& torqueModel() const { return *torque_; }
   const ActuatedPowertrainDynamics& inertiaModel() const { return *inertia_; }
   const ActuatedPowertrainDynamics& targetModel() const { return *target_; }
+  /// The model of phase p (fillPhase(), torquePhase() or inertiaPhase()).
+  const ActuatedPowertrainDynamics& phaseModel(int p) const {
+    return p == fillPhase() ? *fill_ : p == torquePhase() ? *torque_ : *inertia_;
+  }
   /// The channels' elements in state order: off-going, then on-coming.
   const std::vector<int>& elements() const { return elements_; }
   /// The fastest mode of the phases' dynamics [1/s]: the torque-controlled problem's, or the
@@ -102,6 +106,9 @@ class ActuatedShiftProblem {
   /// (MultiPhaseProblem's total-duration row) and the switch times free. Throws
   /// std::invalid_argument for a duration not above the fill time or beyond what the grid resolves.
   ocp::MultiPhaseProblem minJerk(double duration, const Grid& grid) const;
+  /// minJerk's phases without the total-duration row and without its checks: what evaluates the
+  /// jerk integral of any point on `grid` (MultiPhaseShooting::integralObjective).
+  ocp::MultiPhaseProblem jerkPhases(const Grid& grid) const;
   /// A start for minTime: the torque-controlled min T's inertia phase (`inertia`, on its own
   /// grid) with the pressures that give its torques, after a fill at the start and a torque
   /// phase of `torque_duration` in which the on-coming pressures rise to their values at the

@@ -4,17 +4,11 @@
 #include <cstdio>
 
 #include "atshift/io/atomic_file.hpp"
-#include "atshift/numerics/units.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "atshift/reporting/gnuplot_plot.hpp"
 
 namespace atshift {
 namespace {
-
-const ActuatedPowertrainDynamics& phaseModel(const ActuatedShiftProblem& problem, int p) {
-  if (p == problem.fillPhase()) return problem.fillModel();
-  return p == problem.torquePhase() ? problem.torqueModel() : problem.inertiaModel();
-}
 
 /// One node of the solution in the quantities of trajectory.csv.
 struct NodeValues {
@@ -24,7 +18,7 @@ struct NodeValues {
 
 NodeValues nodeValues(const ActuatedShiftProblem& problem, int p, const ocp::GridTrajectory& g, int k,
                       ActuatedPowertrainDynamicsData& data) {
-  const ActuatedPowertrainDynamics& m = phaseModel(problem, p);
+  const ActuatedPowertrainDynamics& m = problem.phaseModel(p);
   const ActuatedLayout& L = m.layout();
   const OutputLayout& y = m.base().outputs();
   const int N = static_cast<int>(g.U.cols());
@@ -103,7 +97,7 @@ void writeActuatedTrajectoryCsv(const std::string& path, const ActuatedShiftProb
     };
     for (int p = 0; p < static_cast<int>(solution.phases.size()); ++p) {
       const ocp::GridTrajectory& g = solution.phases[static_cast<std::size_t>(p)];
-      ActuatedPowertrainDynamicsData data = phaseModel(problem, p).createData();
+      ActuatedPowertrainDynamicsData data = problem.phaseModel(p).createData();
       const int N = static_cast<int>(g.U.cols());
       for (int k = 0; k <= N; ++k) {
         const NodeValues n = nodeValues(problem, p, g, k, data);
@@ -120,37 +114,30 @@ void writeActuatedTrajectoryCsv(const std::string& path, const ActuatedShiftProb
 
 void writeActuatedCommandsCsv(const std::string& path, const ActuatedShiftProblem& problem,
                               const ActuatedShiftSolution& solution) {
+  // The replay's own history (clamped to the commands' ranges), each held row written twice: at
+  // its start and kJumpTime before the next, so that the CSV's linear interpolation holds it.
+  const ControlHistory history = actuatedCommandHistory(problem, solution);
   writeFileAtomically(path, [&](std::ostream& out) {
     out << "# the optimal fuel [mg] and pressure commands [bar] of " << problem.shiftProblem().label()
         << ", held over each interval (each jump " << kJumpTime << " s long)\nt,u_f";
     for (const std::string& e : elementNames(problem)) out << ',' << e << "_pressure";
     out << '\n';
     char cell[32];
-    const auto row = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& u) {
+    const auto row = [&](double t, int r) {
       std::snprintf(cell, sizeof cell, "%.12g", t);
       out << cell;
-      for (int i = 0; i < u.size(); ++i) {
-        std::snprintf(cell, sizeof cell, ",%.12g", u[i]);
+      for (int c = 0; c < history.columns(); ++c) {
+        std::snprintf(cell, sizeof cell, ",%.12g", history.values(r, c));
         out << cell;
       }
       out << '\n';
     };
-    for (std::size_t p = 0; p < solution.phases.size(); ++p) {
-      const ocp::GridTrajectory& g = solution.phases[p];
-      const int N = static_cast<int>(g.U.cols());
-      for (int k = 0; k < N; ++k) {
-        const double start = solution.phase_start[p] + g.t_final * k / N, end = solution.phase_start[p] + g.t_final * (k + 1) / N;
-        // The commands within [0, p_max]: the solver's bounds hold them to its tolerance only.
-        Eigen::VectorXd u = g.U.col(k);
-        const ActuatedPowertrainDynamics& m = phaseModel(problem, static_cast<int>(p));
-        u[0] = std::max(0.0, u[0]);
-        for (int c = 0; c < m.layout().m; ++c)
-          u[m.layout().command(c)] = std::clamp(u[m.layout().command(c)], 0.0, m.actuator(c).maxPressure() / kPascalPerBar);
-        row(start, u);
-        row(end - kJumpTime, u);
-        if (p + 1 == solution.phases.size() && k + 1 == N) row(end, u);
-      }
+    const int rows = static_cast<int>(history.times.size());
+    for (int r = 0; r + 1 < rows; ++r) {
+      row(history.times[static_cast<std::size_t>(r)], r);
+      row(history.times[static_cast<std::size_t>(r) + 1] - kJumpTime, r);
     }
+    row(history.times.back(), rows - 1);
   });
 }
 
@@ -183,10 +170,10 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
   const ActuatedReplayCheck& r = s.replay;
   json.key("sync_time_s").value(r.sync_time).key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(s.jerk_integral).key("objective_value").value(s.solver.objective);
+  json.key("replay").beginObject().key("jerk_integral").value(r.jerk_integral);
   json.key("energy_dissipated_J").beginObject();
   for (std::size_t c = 0; c < r.dissipated_energy.size(); ++c) json.key(names[c]).value(r.dissipated_energy[c]);
   json.endObject();
-  json.key("replay").beginObject().key("jerk_integral").value(r.jerk_integral);
   json.key("breakaway_time_s").value(r.breakaway_time).key("lock_time_s").value(r.lock_time);
   json.key("stick_slip_events").value(r.events).key("node_state_error").value(r.node_state_error);
   json.key("energy_residual").value(r.energy_residual);

@@ -6,6 +6,7 @@
 
 #include "atshift/core/domain_error.hpp"
 #include "atshift/numerics/units.hpp"
+#include "atshift/powertrain/components/clutch_actuator.hpp"
 
 namespace atshift {
 namespace {
@@ -135,6 +136,53 @@ BuiltInShift builtInShift(const Powertrain& powertrain, const Shift& shift, cons
   built.setup = shiftSetup(shift, start);
   if (built.kind == ShiftProfileKind::DownshiftFlare)
     for (int e : shift.on_coming) built.setup.engage_at_sync.push_back({e, oncomingTorque(powertrain.gearbox(), e, start, options)});
+  return built;
+}
+
+BuiltInShift builtInPressureShift(const Powertrain& powertrain, const Shift& shift, const OperatingPoint& start,
+                                  const ShiftProfileOptions& options) {
+  BuiltInShift built;
+  built.kind = shiftProfileKind(powertrain, shift, start, options);
+  if (built.kind == ShiftProfileKind::DownshiftFlare)
+    throw DomainError("the built-in downshift-flare profile",
+                      "it engages the on-coming element at synchronisation, which pressure commands cannot express: "
+                      "give a history of pressure commands (--controls), or torque control (--actuators ideal)");
+  // The torque profile's checks of the options, and its fuel column.
+  const ControlHistory torques = shiftProfile(powertrain, shift, start, options);
+  built.setup = pressureControlSetup(powertrain.gearbox(), shift, start);
+  const Gearbox& gearbox = powertrain.gearbox();
+  double fill = 0.0;
+  for (double end : built.setup.fill_until) fill = std::max(fill, end);
+  const double release = fill + options.release_at, released = release + options.release_time,
+               applied = fill + options.ramp_time;
+  ControlHistory& history = built.history;
+  history.elements = torques.elements;
+  history.pressure_commands = true;
+  history.times = {0.0, fill, release, released, applied};
+  std::sort(history.times.begin(), history.times.end());
+  history.times.erase(std::unique(history.times.begin(), history.times.end()), history.times.end());
+  const int rows = static_cast<int>(history.times.size());
+  history.values = Eigen::MatrixXd::Zero(rows, history.columns());
+  const auto ramp = [](double t, double from, double length) { return std::clamp((t - from) / length, 0.0, 1.0); };
+  for (int r = 0; r < rows; ++r) {
+    const double t = history.times[static_cast<std::size_t>(r)];
+    history.values(r, 0) = options.cut_fuel && t >= release ? 0.0 : start.fuel;
+    for (std::size_t k = 0; k < history.elements.size(); ++k) {
+      const int e = history.elements[k];
+      const ClutchActuatorModel actuator(*gearbox.elements[e].actuator, "shift_elements." + gearbox.elements[e].name + ".actuator");
+      const double p_max = actuator.maxPressure() / kPascalPerBar;
+      double command;
+      if (k < shift.off_going.size()) {
+        command = (1.0 - ramp(t, release, options.release_time)) * p_max;
+      } else {
+        const double kiss = actuator.returnSpringPressure() / kPascalPerBar;
+        const double torque = std::abs(oncomingTorque(gearbox, e, start, options));
+        const double target = torque > 0.0 ? std::min(p_max, actuator.pressureForStaticCapacity(torque) / kPascalPerBar) : kiss;
+        command = kiss + ramp(t, fill, options.ramp_time) * (target - kiss);
+      }
+      history.values(r, 1 + static_cast<int>(k)) = command;
+    }
+  }
   return built;
 }
 

@@ -94,4 +94,18 @@ struct BuiltInShift {
 BuiltInShift builtInShift(const Powertrain& powertrain, const Shift& shift, const OperatingPoint& start,
                           const ShiftProfileOptions& options);
 
+/// The upshift and downshift-pull-up profiles under pressure control (simulator.hpp, "Pressure
+/// control"; docs/model.md §18), for a shift whose off-going and on-coming elements have
+/// actuators, from pressureControlSetup's start. With t_f the end of the fill:
+///   on-coming  the command at the kiss point p_ret through the fill, then from t_f a ramp over
+///              `ramp_time` to the pressure whose static capacity is `oncoming_torque` (default
+///              half the element's capacity), at most p_max;
+///   off-going  the command at p_max until t_f + `release_at` (release_at counts from the fill's
+///              end here), then a ramp to zero over `release_time`;
+///   fuel       as in shiftProfile (held, or cut from the release).
+/// The downshift-flare profile engages at synchronisation, which a history of pressure commands
+/// cannot express: DomainError naming it, as for the options' own checks.
+BuiltInShift builtInPressureShift(const Powertrain& powertrain, const Shift& shift, const OperatingPoint& start,
+                                  const ShiftProfileOptions& options);
+
 }  // namespace atshift

@@ -765,6 +765,8 @@ void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, cons
   const Gearbox& box = powertrain.gearbox();
   if (options.friction != FrictionLaw::Coulomb)
     fail("pressure commands need the Coulomb friction law (a friction torque is the actuator's capacity)");
+  if (!setup.engage_at_sync.empty())
+    fail("pressure commands have no sync-triggered engagement (its torque would be read as a pressure)");
   if (setup.pressures.size() != E) fail("pressure control: pressures must hold every element");
   if (!setup.fill_until.empty() && static_cast<int>(setup.fill_until.size()) != E)
     fail("pressure control: fill_until must be empty or hold every element");

@@ -94,7 +94,7 @@
 // straddles the end of a fill). The positive part's width is SimulationOptions::
 // actuator_width_fraction, the optimiser's default unless it is changed to replay a solve at
 // another width. The element's slip speed must stay within its friction table (a
-// std::domain_error otherwise, like any table).
+// std::domain_error otherwise, like any table). There is no engage_at_sync under pressure control.
 //
 // FrictionLaw::Prescribed keeps the torques of the history as given, sign included, for
 // every slipping element; only the `lock_on_sync` elements lock, when their slip changes
