@@ -36,7 +36,10 @@ if(ATSHIFT_DEBUG_CHECKS)
 endif()
 
 if(ATSHIFT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -g1 (after the build type's -g, so it wins): line tables for the sanitizers' stack traces, no
+  # variable information. It compiles a third faster (shift_problem.cpp: 50 s against 74 s), and
+  # the sanitizer build was the longest part of .ci/run.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(ATSHIFT_FUZZ)
