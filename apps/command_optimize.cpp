@@ -59,15 +59,15 @@ int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const Shif
   writeActuatedSolution(caseDirectory(o, c, cases), problem, solution, options, !o.no_plots);
   const ActuatedReplayCheck& r = solution.replay;
   std::printf("%s %s (%s) at %g km/h%s%s under pressure control: %s %s, duration %.5f s (fill %.3f s, breakaway "
-              "%.5f s, sync %.5f s; torque-controlled min T %.5f s), jerk integral %.4g, %d iterations, %.3f s; replay: lock "
+              "%.5f s, sync %.5f s; torque-controlled min T %.5f s), jerk integral %.4g, %d iterations, %.3f s (%d attempt%s); replay: lock "
               "at %.5f s, node error %.1e%s%s\n",
               pt.name.c_str(), shift.label().c_str(), typeText(shift).c_str(), c.speed_kmh, gradeText(c.grade_percent).c_str(),
               pedalText(c.pedal).c_str(), toString(solution.objective), solution.converged() ? "optimal" : "NOT converged",
               solution.duration,
               problem.fillTime(),
               solution.phase_start.empty() ? 0.0 : solution.phase_start[static_cast<std::size_t>(problem.inertiaPhase())],
-              r.sync_time, solution.torque_controlled_duration, solution.jerk_integral, solution.solver.iterations,
-              solution.solver.wall_time,
+              r.sync_time, solution.torque_controlled_duration, solution.jerk_integral, solution.total_iterations,
+              solution.total_solve_time, solution.attempts, solution.attempts == 1 ? "" : "s",
               r.lock_time, r.node_state_error, solution.message.empty() ? "" : "; ", solution.message.c_str());
   *converged = solution.converged();
   return 0;

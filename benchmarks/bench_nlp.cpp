@@ -111,11 +111,40 @@ void BM_ActuatedMinTimeSolve(benchmark::State& state) {
   for (auto _ : state) solution = optimizer.minTime();
   if (!solution.converged()) state.SkipWithError("actuated min-T solve did not converge");
   solverCounters(state, solution.solver);
+  state.counters["attempts"] = solution.attempts;
+  state.counters["total_iterations"] = solution.total_iterations;
+  state.counters["total_solve_s"] = solution.total_solve_time;
   state.counters["duration_s"] = solution.duration;
   state.counters["intervals"] = 0.0;
   for (const ocp::GridTrajectory& phase : solution.phases) state.counters["intervals"] += static_cast<double>(phase.U.cols());
 }
 BENCHMARK(BM_ActuatedMinTimeSolve)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Min T under pressure control over eight shifts of the actuated hauler at road load, up and
+// down (ActuatedShiftOptimizer::minTime's two attempts, docs/model.md §22). Arg: index into the
+// table below.
+void BM_ActuatedMinTimeShifts(benchmark::State& state) {
+  struct Case {
+    const char *from, *to;
+    double speed_kmh;
+  };
+  static const Case cases[] = {{"1", "2", 6.0}, {"2", "3", 8.0},  {"3", "4", 10.0}, {"4", "5", 15.0},
+                               {"5", "6", 20.0}, {"2", "1", 6.0}, {"3", "2", 8.0},  {"6", "5", 15.0}};
+  static const Powertrain actuated = loadPowertrain(std::string(ATSHIFT_GEARBOX_DIR) + "/a40g-hauler-actuated.yaml");
+  const Case& c = cases[state.range(0)];
+  const ShiftProblem shift(actuated, *actuated.gearTable().findShift(actuated.gearbox(), c.from, c.to), c.speed_kmh);
+  const ActuatedShiftProblem problem(shift);
+  ActuatedShiftSolution solution;
+  for (auto _ : state) solution = ActuatedShiftOptimizer(problem, ActuatedShiftSolveOptions{}).minTime();
+  state.SetLabel(std::string(c.from) + "-" + c.to + " at " + std::to_string(c.speed_kmh).substr(0, 4) + " km/h");
+  state.counters["converged"] = solution.converged() ? 1.0 : 0.0;
+  state.counters["attempts"] = solution.attempts;
+  state.counters["total_iterations"] = solution.total_iterations;
+  state.counters["total_solve_s"] = solution.total_solve_time;
+  state.counters["duration_s"] = solution.duration;
+  state.counters["torque_controlled_s"] = solution.torque_controlled_duration;
+}
+BENCHMARK(BM_ActuatedMinTimeShifts)->DenseRange(0, 7)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The sweep's hardest min-T cases from nothing (issue 10): converter near stall, where the
 // first attempt fails and the homotopy finds the shift (7-8 at 1.8 and 8.7 km/h), and 6-7 at

@@ -66,7 +66,7 @@ def main():
     if actuated and 50 in solve:
         t = solve[50]
         a = actuated
-        ratio = a["solve_s"] / t["solve_s"]
+        ratio = a.get("total_solve_s", a["solve_s"]) / t["solve_s"]
         L += ["", "Under pressure control (issue 13), the 1-2 on `a40g-hauler-actuated.yaml`: min T over the fill, torque "
               "and inertia phases (10 + 20 + 50 intervals, M = 4), beside the torque-controlled min T at N = 50:", ""]
         L.append("| problem | intervals | Ipopt iterations | solve [s] | callback share | callbacks per iteration [ms] | "
@@ -79,9 +79,25 @@ def main():
         L.append("")
         L.append(f"- Target: the actuated solve at most 3× the torque-controlled one: {ratio:.1f}×, "
                  f"{'met' if ratio <= 3 else 'not met'} (iterations {a['iterations'] / t['iterations']:.1f}×, "
-                 f"time per iteration {(a['solve_s'] / a['iterations']) / (t['solve_s'] / t['iterations']):.1f}×). "
+                 f"time per iteration {(a['solve_s'] / a['iterations']) / (t['solve_s'] / t['iterations']):.1f}×; "
+                 f"{a.get('attempts', 1):.0f} attempt(s), {a.get('total_iterations', a['iterations']):.0f} iterations in all). "
                  f"The wall time of the benchmark, {a['real_time'] / 1e3:.2f} s, includes the torque-controlled min T "
                  "that starts it.")
+    shifts = [(name, b) for name, b in runs.items() if name.startswith("BM_ActuatedMinTimeShifts/")]
+    if shifts:
+        L += ["", "Min T under pressure control on eight shifts of the actuated hauler at road load "
+              "(ActuatedShiftOptimizer::minTime: the monotone barrier update, then the adaptive one if it fails):", ""]
+        L.append("| shift | converged | attempts | Ipopt iterations (all attempts) | solve [s] | duration [s] | "
+                 "torque-controlled [s] |")
+        L.append("|---|---|---:|---:|---:|---:|---:|")
+        for name, b in sorted(shifts, key=lambda nb: int(nb[0].split("/")[1])):
+            L.append(f"| {b.get('label', name)} | {'yes' if b['converged'] else 'no'} | {b['attempts']:.0f} | "
+                     f"{b['total_iterations']:.0f} | {b['total_solve_s']:.2f} | {b['duration_s']:.5f} | "
+                     f"{b['torque_controlled_s']:.5f} |")
+        solved = sum(1 for _, b in shifts if b["converged"])
+        L.append("")
+        L.append(f"- {solved} of {len(shifts)} converged, {sum(b['total_iterations'] for _, b in shifts):.0f} iterations "
+                 f"and {sum(b['total_solve_s'] for _, b in shifts):.1f} s of solves in all.")
     casadi_callback_ms = 1e3 * CASADI_SOLVE_S * CASADI_MODEL_SHARE / CASADI_ITERATIONS
     L += ["", "Targets (CasADi reference: 1.8 s solve, 72 iterations, 80 % in the model):", ""]
     L.append("| target | measured | met |")

@@ -334,5 +334,41 @@ TEST(ActuatedShift, TheFrontOfTheFourFiveTradesDurationForJerkAndEachPointReplay
   EXPECT_EQ(front.compromise, 1);
 }
 
+TEST(ActuatedShift, MinTimeSolvesADownshiftAndRetriesWithTheAdaptiveBarrierWhenTheMonotoneOneFails) {
+  // Min T's two attempts (ActuatedShiftOptimizer::minTime): the 2→1 at 6 km/h (a power-on
+  // downshift, K3 off-going and B5 on-coming) is solved by the monotone barrier update at once;
+  // from the 3→4 at 10 km/h's start that update ends in a numerical failure and the adaptive one
+  // solves it. Each optimum's commands replay (the simulator's lags and Coulomb law, nothing of the
+  // phases imposed) to its own breakaway, lock and node states, friction never motoring.
+  struct Case {
+    const char *from, *to;
+    double speed_kmh;
+    int attempts;
+  };
+  for (const Case& c : {Case{"2", "1", 6.0, 1}, Case{"3", "4", 10.0, 2}}) {
+    const ShiftProblem shift = shiftOf(actuatedHauler(), c.from, c.to, c.speed_kmh);
+    const ActuatedShiftProblem problem(shift);
+    const ActuatedShiftSolution s = ActuatedShiftOptimizer(problem, ActuatedShiftSolveOptions{}).minTime();
+    const std::string label = shift.label();
+    std::printf("%s: %.5f s, %d attempt(s), %d iterations in all, breakaway %.6f s (replay %.6f s), lock %.6f s, node error %.1e\n",
+                label.c_str(), s.duration, s.attempts, s.total_iterations, s.phase_start[static_cast<std::size_t>(problem.inertiaPhase())],
+                s.replay.breakaway_time, s.replay.lock_time, s.replay.node_state_error);
+    ASSERT_TRUE(s.converged()) << label << ": " << s.message;
+    EXPECT_EQ(s.attempts, c.attempts) << label;
+    if (c.attempts == 1) EXPECT_EQ(s.total_iterations, s.solver.iterations) << label;
+    else EXPECT_GT(s.total_iterations, s.solver.iterations) << label;
+    EXPECT_GE(s.duration, s.torque_controlled_duration + problem.fillTime()) << label;
+    EXPECT_NEAR(s.replay.breakaway_time, s.phase_start[static_cast<std::size_t>(problem.inertiaPhase())], 1e-4 * s.duration) << label;
+    EXPECT_NEAR(s.replay.lock_time, s.duration, 1e-4 * s.duration) << label;
+    EXPECT_LT(s.replay.node_state_error, 1e-4) << label;
+    EXPECT_LT(s.replay.energy_residual, 1e-6) << label;
+    double dissipated = 0.0;
+    for (double e : s.replay.dissipated_energy) dissipated = std::max(dissipated, e);
+    EXPECT_GT(dissipated, 0.0) << label;
+    for (double negative : s.replay.negative_dissipation) EXPECT_GE(negative, -1e-9 * dissipated) << label;
+  }
+}
+
 }  // namespace
 }  // namespace atshift
+

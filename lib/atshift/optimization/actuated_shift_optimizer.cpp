@@ -18,7 +18,7 @@ ActuatedShiftOptimizer::ActuatedShiftOptimizer(const ActuatedShiftProblem& probl
     : problem_(problem), options_(std::move(options)) {}
 
 ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0,
-                                                    ActuatedShiftSolution solution) const {
+                                                    ActuatedShiftSolution solution, const std::string& mu_strategy) const {
   // The torque-controlled optimizer's settings: diverging attempts abandoned, the Hessian's
   // regularisation capped (shift_optimizer.hpp on why).
   ocp::IpoptOptions ipopt = ShiftSolveOptions{}.ipopt;
@@ -27,7 +27,10 @@ ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp
   ipopt.max_cpu_time = options_.max_cpu_time;
   ipopt.stop_requested = options_.stop_requested;
   ipopt.options_file = options_.ipopt_options_file;
+  ipopt.mu_strategy = mu_strategy;
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt);
+  solution.total_iterations += solution.solver.iterations;
+  solution.total_solve_time += solution.solver.wall_time;
   solution.phases = nlp.unpack(solution.solver.primal);
   solution.phase_start.clear();
   for (int p = 0; p <= nlp.phaseCount(); ++p) solution.phase_start.push_back(nlp.phaseStartTime(solution.solver.primal, p));
@@ -78,7 +81,13 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
     solution.torque_controlled_duration = reference.duration;
     w0 = nlp.pack(problem_.guessFrom(reference.grid, kGuessTorqueDuration, options_.grid));
   }
-  return solve(nlp, w0, std::move(solution));
+  ActuatedShiftSolution monotone = solve(nlp, w0, solution, "monotone");
+  const bool stopped = options_.stop_requested && options_.stop_requested();
+  if (monotone.converged() || monotone.solver.status == ocp::SolveStatus::AtArtificialBound || stopped) return monotone;
+  solution.attempts = 2;
+  solution.total_iterations = monotone.total_iterations;
+  solution.total_solve_time = monotone.total_solve_time;
+  return solve(nlp, w0, std::move(solution), "adaptive");
 }
 
 ActuatedShiftSolution ActuatedShiftOptimizer::minJerk(double duration, const ActuatedShiftSolution& warm) const {

@@ -6,7 +6,13 @@
 // inertia phase at the pressures that give its torques, after the fill and a torque phase of
 // kGuessTorqueDuration whose pressures answer constant commands through their lags
 // (ActuatedShiftProblem::guessFrom). Without that start the 1→2 did not converge in 1000
-// iterations; from it, 272.
+// iterations. From it, min T is tried twice: first with Ipopt's monotone barrier update (mu from
+// 0.1, Fiacco–McCormick), then, if that fails, with the adaptive update that the torque-controlled
+// optimizer uses. Over eight shifts of the actuated hauler (docs/model.md §22) the monotone update
+// alone solved seven, among them the 3→2 that the adaptive one fails, in fewer iterations than
+// the adaptive one's seven; the 3→4 that it fails the adaptive one solves. (A start shot forward
+// on the dynamics, with no defects, halved the 1→2's iterations but doubled the 4→5's and lost
+// two downshifts: not kept.)
 //
 // Min A (minJerk) fixes the whole shift's duration and leaves the switch times free; each starts
 // from a shorter solution stretched (min T, or the front's previous point). The front (tradeOff)
@@ -41,9 +47,9 @@ namespace atshift {
 
 struct ActuatedShiftSolveOptions {
   ActuatedShiftProblem::Grid grid;
-  int max_iterations = 1000;
-  int print_level = 0;         ///< Ipopt's log level
-  double max_cpu_time = 1e6;   ///< per Ipopt solve, the solving thread's CPU seconds
+  int max_iterations = 3000;  ///< per Ipopt solve (IpoptOptions' and the CLI's default)
+  int print_level = 0;        ///< Ipopt's log level
+  double max_cpu_time = 1e6;  ///< per Ipopt solve, the solving thread's CPU seconds
   std::function<bool()> stop_requested;  ///< polled by the solves (Ctrl-C); empty: never
   std::string ipopt_options_file;        ///< an Ipopt options file read after atshift's settings (empty: none)
 };
@@ -75,6 +81,11 @@ struct ActuatedShiftSolution {
   double duration = 0.0;                    ///< the whole shift, fill included [s]
   double jerk_integral = 0.0;               ///< ∫ (da/dt)² dt over every phase, on the NLP's own RK4 steps (min A's objective)
   double torque_controlled_duration = 0.0;  ///< the torque-controlled min T it started from [s]
+  int attempts = 1;                         ///< solves tried (min T's ladder: up to two)
+  /// Ipopt's iterations and wall time over every solve this result took (a failed first attempt
+  /// included); solver.iterations and solver.wall_time are the last solve's.
+  int total_iterations = 0;
+  double total_solve_time = 0.0;
   ActuatedReplayCheck replay;               ///< of a converged solution (every solve fills it)
   /// endOfFront only: false when no duration tried reached the tolerance (the solution is then the
   /// longest converged point above it, and the front is incomplete).
@@ -108,7 +119,9 @@ class ActuatedShiftOptimizer {
   const ActuatedShiftSolveOptions& options() const { return options_; }
 
   /// Min T: the whole shift, fill, torque and inertia phase. `start` (a w of minTime's NLP on
-  /// options().grid) replaces the start from the torque-controlled min T.
+  /// options().grid) replaces the start from the torque-controlled min T. Two attempts from the
+  /// same start: Ipopt's monotone barrier update first, then, if it fails, the adaptive one of the
+  /// torque-controlled optimizer (see the header comment).
   ActuatedShiftSolution minTime(const Eigen::VectorXd* start = nullptr) const;
   /// Min A with the whole shift lasting `duration` (ActuatedShiftProblem::minJerk), started from
   /// `warm` (a solution on the same grid: min T or a shorter point of the front) stretched to it:
@@ -142,7 +155,9 @@ class ActuatedShiftOptimizer {
  private:
   /// Solves `nlp` from w0 into `solution` (its objective and reference set), then evaluates it
   /// and, when it converged, checks its replay.
-  ActuatedShiftSolution solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0, ActuatedShiftSolution solution) const;
+  /// `mu_strategy`: Ipopt's barrier update, "adaptive" or "monotone".
+  ActuatedShiftSolution solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0, ActuatedShiftSolution solution,
+                              const std::string& mu_strategy = "adaptive") const;
 
   const ActuatedShiftProblem& problem_;
   ActuatedShiftSolveOptions options_;

@@ -189,8 +189,9 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
       .key("inertia_intervals").value(options.grid.inertia_intervals)
       .key("substeps").value(options.grid.substeps)
       .endObject();
-  json.key("ipopt_iterations").value(s.solver.iterations).key("solve_wall_time_s").value(s.solver.wall_time);
-  json.key("solve_cpu_time_s").value(s.solver.cpu_time).key("callback_time_s").value(s.solver.callback_time);
+  json.key("ipopt_iterations").value(s.solver.iterations).key("attempts").value(s.attempts);
+  json.key("total_ipopt_iterations").value(s.total_iterations).key("total_solve_wall_time_s").value(s.total_solve_time);
+  json.key("solve_wall_time_s").value(s.solver.wall_time).key("solve_cpu_time_s").value(s.solver.cpu_time).key("callback_time_s").value(s.solver.callback_time);
   json.key("constraint_violation").value(s.solver.constraint_violation);
   if (!s.message.empty()) json.key("message").value(s.message);
   json.endObject();
