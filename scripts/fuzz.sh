@@ -8,7 +8,8 @@
 # then add it to tests/data/fuzz_regressions/ (see the README there).
 #
 # Environment: FUZZ_SECONDS (per target, default 60), FUZZ_TARGETS (default all three),
-# FUZZ_BUILD_DIR (default build-fuzz), FUZZ_JOBS (build parallelism, default nproc).
+# FUZZ_BUILD_DIR (default build-fuzz), FUZZ_JOBS (build parallelism, default nproc),
+# FUZZ_PARALLEL (targets run at once, default nproc).
 # The working corpora in build-fuzz/corpus/<target>/ grow from run to run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -51,24 +52,43 @@ seed fuzz_cli tests/fuzz/corpus/cli/* tests/data/fuzz_regressions/cli/*
 
 declare -A dict=([fuzz_gearbox_loader]=gearbox [fuzz_powertrain_loader]=powertrain [fuzz_cli]=cli)
 declare -A max_len=([fuzz_gearbox_loader]=8192 [fuzz_powertrain_loader]=8192 [fuzz_cli]=1024)
+# The targets run side by side, up to FUZZ_PARALLEL at a time (default nproc): each is one
+# process, so on two cores two of them take the time of one.
+fuzz_one() {  # fuzz_one TARGET: runs it and writes its exit status to $build/fuzz-TARGET.status
+  local target=$1 status=0
+  local findings="$build/findings/$target" log="$build/fuzz-$target.log"
+  mkdir -p "$findings"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    "$build/tests/fuzz/$target" -max_total_time="$seconds" -timeout=60 -rss_limit_mb=2048 \
+      -max_len="${max_len[$target]}" -dict="$root/tests/fuzz/${dict[$target]}.dict" -print_final_stats=1 \
+      -artifact_prefix="$findings/" "$build/corpus/$target" >"$log" 2>&1 || status=$?
+  echo "$status" > "$build/fuzz-$target.status"
+}
+parallel=${FUZZ_PARALLEL:-$(nproc)}
+running=0
+for target in $targets; do
+  echo "== $target: ${seconds} s"
+  rm -f "$build/fuzz-$target.status"
+  fuzz_one "$target" &
+  running=$((running + 1))
+  if [ "$running" -ge "$parallel" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait || true
 failed=()
 summary=()
 for target in $targets; do
   findings="$build/findings/$target"
   log="$build/fuzz-$target.log"
-  mkdir -p "$findings"
-  echo "== $target: ${seconds} s"
-  status=0
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$build/tests/fuzz/$target" -max_total_time="$seconds" -timeout=60 -rss_limit_mb=2048 \
-      -max_len="${max_len[$target]}" -dict="$root/tests/fuzz/${dict[$target]}.dict" -print_final_stats=1 \
-      -artifact_prefix="$findings/" "$build/corpus/$target" >"$log" 2>&1 || status=$?
+  status=$(cat "$build/fuzz-$target.status" 2>/dev/null || echo "no status")
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
   corpus_size=$(find "$build/corpus/$target" -type f | wc -l)
   summary+=("$target: ${execs:-?} executions (${speed:-?}/s), ${cov:-cov: ?}, corpus $corpus_size, exit $status")
-  if [ "$status" -ne 0 ]; then
+  if [ "$status" != 0 ]; then
     failed+=("$target")
     echo "!! $target found something (exit $status); the end of $log:"
     tail -40 "$log"

@@ -50,7 +50,7 @@ ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp
       const bool low = T <= phase.t_final_lower * (1.0 + 1e-6), high = T >= phase.t_final_upper * (1.0 - 1e-6);
       if (!low && !high) continue;
       solution.solver.status = ocp::SolveStatus::AtArtificialBound;
-      solution.message = "the " + std::string(p == problem_.torquePhase() ? "torque" : "inertia") + " phase ends on its " +
+      solution.message = "the " + std::string(problem_.phaseName(p)) + " phase ends on its " +
                          (low ? "lower" : "upper") + " duration bound (" + std::to_string(low ? phase.t_final_lower : phase.t_final_upper) +
                          " s), a limit of the transcription, not of the shift";
       break;

@@ -79,6 +79,8 @@ class ActuatedShiftProblem {
   int torquePhase() const { return hasFill() ? 1 : 0; }
   int inertiaPhase() const { return torquePhase() + 1; }
   int phaseCount() const { return inertiaPhase() + 1; }
+  /// The name of phase p: "fill", "torque" or "inertia".
+  const char* phaseName(int p) const { return p == fillPhase() ? "fill" : p == torquePhase() ? "torque" : "inertia"; }
   /// The models of the phases, and of the target gear (the end's holding conditions).
   const ActuatedPowertrainDynamics& fillModel() const { return *fill_; }
   const ActuatedPowertrainDynamics& torqueModel() const { return *torque_; }

@@ -80,10 +80,6 @@ int columnOf(const std::vector<std::string>& header, const std::string& name) {
 
 }  // namespace
 
-std::string actuatedPhaseName(const ActuatedShiftProblem& problem, int p) {
-  return p == problem.fillPhase() ? "fill" : p == problem.torquePhase() ? "torque" : "inertia";
-}
-
 void writeActuatedTrajectoryCsv(const std::string& path, const ActuatedShiftProblem& problem,
                                 const ActuatedShiftSolution& solution) {
   const std::vector<std::string> header = trajectoryHeader(problem);
@@ -159,7 +155,7 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
   json.key("phases").beginArray();
   for (int p = 0; p < static_cast<int>(s.phases.size()); ++p)
     json.beginObject()
-        .key("name").value(actuatedPhaseName(problem, p))
+        .key("name").value(problem.phaseName(p))
         .key("start_s").value(s.phase_start[static_cast<std::size_t>(p)])
         .key("duration_s").value(s.phases[static_cast<std::size_t>(p)].t_final)
         .key("intervals").value(static_cast<int>(s.phases[static_cast<std::size_t>(p)].U.cols()))

@@ -16,9 +16,6 @@
 
 namespace atshift {
 
-/// The name of phase p of the problem: "fill", "torque" or "inertia".
-std::string actuatedPhaseName(const ActuatedShiftProblem& problem, int p);
-
 void writeActuatedTrajectoryCsv(const std::string& path, const ActuatedShiftProblem& problem,
                                 const ActuatedShiftSolution& solution);
 /// Piecewise-constant commands as a piecewise-linear history: each interval's commands at its
