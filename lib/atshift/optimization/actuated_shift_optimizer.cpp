@@ -82,8 +82,14 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
     w0 = nlp.pack(problem_.guessFrom(reference.grid, kGuessTorqueDuration, options_.grid));
   }
   ActuatedShiftSolution monotone = solve(nlp, w0, solution, "monotone");
+  // Another barrier update can mend a failure of the iteration itself, not an exhausted time
+  // budget (max_cpu_time would then be spent twice), a stop, an invalid problem or a solve that
+  // converged (onto an artificial bound, too).
+  const ocp::SolveStatus status = monotone.solver.status;
+  const bool retry = status == ocp::SolveStatus::NumericalFailure || status == ocp::SolveStatus::Infeasible ||
+                     status == ocp::SolveStatus::MaximumIterations;
   const bool stopped = options_.stop_requested && options_.stop_requested();
-  if (monotone.converged() || monotone.solver.status == ocp::SolveStatus::AtArtificialBound || stopped) return monotone;
+  if (!retry || stopped) return monotone;
   solution.attempts = 2;
   solution.total_iterations = monotone.total_iterations;
   solution.total_solve_time = monotone.total_solve_time;

@@ -120,8 +120,9 @@ class ActuatedShiftOptimizer {
 
   /// Min T: the whole shift, fill, torque and inertia phase. `start` (a w of minTime's NLP on
   /// options().grid) replaces the start from the torque-controlled min T. Two attempts from the
-  /// same start: Ipopt's monotone barrier update first, then, if it fails, the adaptive one of the
-  /// torque-controlled optimizer (see the header comment).
+  /// same start: Ipopt's monotone barrier update first, then, if its iteration fails (a numerical
+  /// failure, local infeasibility or the iteration limit; not the time limit, a stop or an
+  /// invalid problem), the adaptive one of the torque-controlled optimizer (see the header comment).
   ActuatedShiftSolution minTime(const Eigen::VectorXd* start = nullptr) const;
   /// Min A with the whole shift lasting `duration` (ActuatedShiftProblem::minJerk), started from
   /// `warm` (a solution on the same grid: min T or a shorter point of the front) stretched to it:
