@@ -47,6 +47,7 @@ int runAtshift(int argc, char** argv) {
   registerOptimize(app, run);
   registerPareto(app, run);
   registerSweep(app, run);
+  registerMap(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

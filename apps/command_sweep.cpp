@@ -26,10 +26,13 @@
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/powertrain/operating_point.hpp"
 #include "atshift/io/json_writer.hpp"
+#include "atshift/maps/reachable_speed_range.hpp"
+#include "atshift/maps/shift_map_grid.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "atshift/powertrain/quasi_steady_point.hpp"
 #include "commands.hpp"
+#include "grid_arguments.hpp"
 #include "shift_arguments.hpp"
 
 namespace atshift::cli {
@@ -41,90 +44,10 @@ struct Options {
   double time_budget = 120.0;
 };
 
-std::vector<std::string> splitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream stream(text);
-  for (std::string item; std::getline(stream, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-/// The vehicle speeds [km/h] at which both gears of the shift have their end points (steady at
-/// road load, quasi-steady under a pedal): scanned in 0.25 km/h steps up to 150 km/h, the longest
-/// run of consecutive speeds that have them (a lone point at a crawl, with the converter near
-/// stall, does not hide the range above it); {lo, hi}, or {0, 0} when there is none.
-std::pair<double, double> reachableRange(const Powertrain& pt, const Shift& shift, const std::optional<double>& pedal) {
-  double lo = 0.0, hi = 0.0, run_lo = 0.0;
-  constexpr double kStep = 0.25;
-  for (int k = 1; k * kStep <= 150.0; ++k) {
-    const double v = k * kStep;
-    bool both = true;
-    try {
-      for (int gear : {shift.from, shift.to}) {
-        if (pedal) quasiSteadyOperatingPoint(pt, gear, v, pedalFuel(pt, *pedal));
-        else steadyOperatingPoint(pt, gear, v);
-      }
-    } catch (const NoSteadyOperatingPoint&) {
-      both = false;
-    }
-    if (!both) {
-      run_lo = 0.0;
-      continue;
-    }
-    if (run_lo == 0.0) run_lo = v;
-    if (lo == 0.0 || v - run_lo > hi - lo) {
-      lo = run_lo;
-      hi = v;
-    }
-  }
-  return {lo, hi};
-}
-
 bool allFinite(const ShiftSolution& s) {
   return std::isfinite(s.duration) && std::isfinite(s.jerk_integral) && s.trajectory.x.allFinite() &&
          s.trajectory.u.allFinite() && s.trajectory.y.allFinite();
 }
-
-/// The shifts of --shifts: up (the adjacent upshifts), down (their reverse where it is a direct
-/// shift), skip (every direct shift that skips a gear), all (every direct shift), or a list.
-std::vector<const Shift*> selectShifts(const Powertrain& pt, const GearTable& table, const std::string& text) {
-  std::vector<const Shift*> shifts;
-  if (text == "up") {
-    for (const Shift& s : table.upshifts) shifts.push_back(&s);
-  } else if (text == "down") {
-    for (const Shift& s : table.upshifts)
-      for (const Shift& t : table.shifts)
-        if (t.from == s.to && t.to == s.from) shifts.push_back(&t);
-  } else if (text == "skip" || text == "all") {
-    for (const Shift& t : table.shifts)
-      if (text == "all" || t.skip) shifts.push_back(&t);
-  } else {
-    for (const std::string& name : splitList(text)) shifts.push_back(&parseShift(pt, table, name));
-  }
-  if (shifts.empty()) throw InputError("command line", 0, "--shifts", "'" + text + "' selects no shift of " + pt.gearbox_file);
-  return shifts;
-}
-
-/// --pedal: "road" (road load, steady ends) or a position in [0, 1], comma separated.
-std::vector<std::optional<double>> parsePedals(const std::string& text) {
-  std::vector<std::optional<double>> pedals;
-  for (const std::string& item : splitList(text)) {
-    if (item == "road") {
-      pedals.push_back(std::nullopt);
-      continue;
-    }
-    char* end = nullptr;
-    const double p = std::strtod(item.c_str(), &end);
-    if (end == item.c_str() || *end != '\0')
-      throw InputError("command line", 0, "--pedal", "expected 'road' or a pedal position in [0, 1], got '" + item + "'");
-    checkOption(p, "--pedal", kPedal);
-    pedals.push_back(p);
-  }
-  if (pedals.empty()) throw InputError("command line", 0, "--pedal", "expected at least one of road, 0..1");
-  return pedals;
-}
-
-std::string demandText(const std::optional<double>& pedal) { return pedal ? JsonWriter::number(*pedal) : "road"; }
 
 struct Row {
   std::string shift, type, demand, objective, status, message;
@@ -166,11 +89,11 @@ int run(const Options& o) {
   for (const Shift* shift : shifts)
     for (const std::optional<double>& pedal : pedals) {
     const std::string label = pt.gearbox().gears[shift->from].name + "-" + pt.gearbox().gears[shift->to].name;
-    const std::string demand = demandText(pedal);
+    const std::string demand = demandLabel(pedal);
     // A run whose problem could not be built (no end point) has no power-on/off type: it is
     // tallied under the direction alone, marked as such.
     const std::string untyped = std::string("no end points: ") + (shift->upshift() ? "upshift" : "downshift");
-    const auto [lo, hi] = reachableRange(pt, *shift, pedal);
+    const auto [lo, hi] = reachableSpeedRange(pt, *shift, pedal, 0.0);
     if (lo == 0.0) {
       rows.push_back({label, untyped, demand, "-", "no_operating_point",
                       "no vehicle speed has end points in both gears"});
@@ -178,10 +101,7 @@ int run(const Options& o) {
       continue;
     }
     // One speed when the range is a single point (not the same problem K times).
-    const int speeds = hi > lo ? o.speeds : 1;
-    for (int i = 0; i < speeds; ++i) {
-      // Spread over the range, a little inside its ends.
-      const double v = speeds == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * (0.05 + 0.9 * i / (speeds - 1));
+    for (const double v : speedsAcross(lo, hi, o.speeds)) {
       for (const std::string& objective : objectives) {
         Row row{label, untyped, demand, objective, "", "", v};
         try {

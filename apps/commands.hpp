@@ -26,6 +26,7 @@ void registerSimulate(CLI::App& app, Action& run);
 void registerOptimize(CLI::App& app, Action& run);
 void registerPareto(CLI::App& app, Action& run);
 void registerSweep(CLI::App& app, Action& run);
+void registerMap(CLI::App& app, Action& run);
 
 constexpr int kExitOk = 0;
 constexpr int kExitInternal = 1;

@@ -15,6 +15,7 @@
 #   formats       -> + io, simulation the gearbox and powertrain files, the control CSV
 #   ocp           -> core, numerics   the optimal-control layer: it knows no gearbox
 #   optimization  -> + ocp            the shift's optimal control problems and their solution
+#   maps          -> + io             shift maps: grids of shifts, their chains and tables
 #   reporting     -> everything       reports and plots (the apps' layer; a separate target)
 # A layer never includes one of its own level or above that is not listed: formats (files)
 # and optimization (solvers) are siblings, so neither can reach the other.
@@ -29,7 +30,8 @@ set(allowed_simulation core numerics gearbox powertrain simulation)
 set(allowed_formats core numerics io gearbox powertrain simulation formats)
 set(allowed_ocp core numerics ocp)
 set(allowed_optimization core numerics gearbox powertrain simulation ocp optimization)
-set(allowed_reporting core numerics io gearbox powertrain simulation formats ocp optimization reporting)
+set(allowed_maps core numerics io gearbox powertrain simulation ocp optimization maps)
+set(allowed_reporting core numerics io gearbox powertrain simulation formats ocp optimization maps reporting)
 
 if(NOT ROOT OR NOT IS_DIRECTORY "${ROOT}")
   message(FATAL_ERROR "CheckLayers: -DROOT=<lib/atshift> expected, got '${ROOT}'")

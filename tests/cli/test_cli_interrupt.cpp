@@ -26,28 +26,6 @@ namespace {
 using namespace atshift::testing;
 using namespace std::chrono_literals;
 
-/// Starts the CLI with stdout and stderr to files; returns its pid.
-pid_t startCli(const std::vector<std::string>& args, const std::string& out_file, const std::string& err_file) {
-  std::vector<std::string> words{ATSHIFT_CLI_PATH};
-  words.insert(words.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int in = ::open("/dev/null", O_RDONLY);
-    const int out = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (in < 0 || out < 0 || err < 0) ::_exit(126);
-    ::dup2(in, 0);
-    ::dup2(out, 1);
-    ::dup2(err, 2);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
 /// True once the process catches `signal` (its SigCgt mask in /proc/<pid>/status), i.e. the
 /// CLI has installed its handler and started the run.
 bool catchesSignal(pid_t pid, int signal) {

@@ -5,7 +5,7 @@
 // exactly one line on stderr; no crash, no hang.
 //
 // Kept fast and side-effect free by rejecting inputs (return -1) that would
-//   * simulate, optimize, pareto or sweep (seconds per run, they write a directory): any argument
+//   * simulate, optimize, pareto, sweep or map (seconds per run, they write a directory): any argument
 //     naming one of them (they also require --out, rejected below);
 //   * reach the ratio fit's solver: `fit` whose --ratios values all pass the command's own
 //     checks (a solve takes up to 20 s under the sanitizers, a thousand times a rejected
@@ -125,7 +125,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // runAtshift will see.
   for (std::string& arg : args) arg = arg.substr(0, arg.find('\0'));
   for (const std::string& arg : args) {
-    if (arg == "simulate" || arg == "optimize" || arg == "pareto" || arg == "sweep" || arg.rfind("--out", 0) == 0 ||
+    if (arg == "simulate" || arg == "optimize" || arg == "pareto" || arg == "sweep" || arg == "map" || arg.rfind("--out", 0) == 0 ||
         arg.find('/') != std::string::npos)
       return -1;
   }

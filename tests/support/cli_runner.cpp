@@ -1,5 +1,6 @@
 #include "support/cli_runner.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -67,6 +68,27 @@ void expectInvalidInput(const CliRun& run) {
   EXPECT_EQ(run.err.back(), '\n');
   EXPECT_GT(run.err.size(), 10u) << "a one-line message that says something";
   EXPECT_EQ(run.out, "") << "nothing may look like a result on stdout";
+}
+
+int startCli(const std::vector<std::string>& args, const std::string& out_file, const std::string& err_file) {
+  std::vector<std::string> words{ATSHIFT_CLI_PATH};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int out = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (in < 0 || out < 0 || err < 0) ::_exit(126);
+    ::dup2(in, 0);
+    ::dup2(out, 1);
+    ::dup2(err, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
 }
 
 }  // namespace atshift::testing

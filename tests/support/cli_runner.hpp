@@ -23,6 +23,10 @@ std::vector<std::string> splitLines(const std::string& text);
 std::vector<std::string> words(const std::string& line);
 /// Runs the CLI with the given words as arguments.
 CliRun runCli(const std::vector<std::string>& args);
+/// Starts the CLI in the background, stdin from /dev/null and stdout and stderr to the files;
+/// returns its pid (for the caller to signal and wait for).
+int startCli(const std::vector<std::string>& args, const std::string& out_file, const std::string& err_file);
+
 /// Exit status 2, exactly one non-empty line on stderr, nothing on stdout.
 void expectInvalidInput(const CliRun& run);
 

@@ -8,7 +8,8 @@ InputError::InputError(std::string file, int line, std::string item, const std::
     : std::runtime_error(format(file, line, item, message)),
       file_(std::move(file)),
       line_(line),
-      item_(std::move(item)) {}
+      item_(std::move(item)),
+      detail_(message) {}
 
 std::string InputError::format(const std::string& file, int line, const std::string& item,
                                const std::string& message) {

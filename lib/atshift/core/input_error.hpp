@@ -20,6 +20,8 @@ class InputError : public std::runtime_error {
   const std::string& file() const { return file_; }
   int line() const { return line_; }
   const std::string& item() const { return item_; }
+  /// What is wrong, without the file, line and item.
+  const std::string& detail() const { return detail_; }
 
  private:
   static std::string format(const std::string& file, int line, const std::string& item,
@@ -27,6 +29,7 @@ class InputError : public std::runtime_error {
   std::string file_;
   int line_;
   std::string item_;
+  std::string detail_;
 };
 
 }  // namespace atshift

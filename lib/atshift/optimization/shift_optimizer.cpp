@@ -323,6 +323,13 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   return asResult([&] { return minTimeFromLadder(warm); });
 }
 
+ShiftSolution ShiftOptimizer::minTimeFrom(const ShiftSolution& start, int max_iterations) {
+  return asResult([&] {
+    return solve(ShiftObjective::MinTime, 0.0, startFrom(&start, 0.0), nullptr,
+                 std::min(max_iterations, options_.ipopt.max_iterations));
+  });
+}
+
 namespace {
 /// Sets a member for a scope, also if the scope throws.
 template <class T>

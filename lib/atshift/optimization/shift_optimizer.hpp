@@ -208,6 +208,12 @@ class ShiftOptimizer {
   /// shift is solved from it; if a slip changes sign, the result is marked not representable,
   /// with the element named.
   ShiftSolution minTime(const ShiftSolution* warm = nullptr);
+  /// min T in one solve of at most `max_iterations` (and the options' limit) from `start`: a
+  /// solution's grids, such as a neighbouring problem's min T moved onto this one's ends
+  /// (continuation_start.hpp), a map's continuation along the speeds. (Ipopt's warm start
+  /// from the neighbour's multipliers as well took 8 % more iterations over the reference
+  /// sweep's upshifts than the primal start alone; docs/model.md §23.)
+  ShiftSolution minTimeFrom(const ShiftSolution& start, int max_iterations);
   /// min T of the steady end in two stages (ShiftSolution::in_two_stages): the sync end's two
   /// phases, the settle phase's duration weighed like the synchronisation time, so that min T
   /// minimises the time to the steady point; one solve from `sync_ended`, a converged min T of

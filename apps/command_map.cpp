@@ -1,0 +1,417 @@
+// atshift map POWERTRAIN [--shifts up|down|skip|all|1-2,4-5] [--speeds K|LIST] [--pedal road,0,0.5]
+//             [--grade LIST] [--objectives min-time,zero-jerk] [--jobs K] [--resume] --out DIR
+// A shift map (issue 14): every shift asked for × driver demand × grade × speed, each cell
+// solved for each objective. The chains (one shift, demand and grade, speeds ascending, each cell
+// warm-started from the one before: lib/atshift/maps/map_chain_solver.hpp) run in K worker
+// processes (core/worker_processes.hpp), handed out as workers become free. Each finished chain
+// is written at once to DIR/chains/chain-<index>.txt; when every chain is done, DIR/map.csv (one
+// row per cell and objective, the map's order), DIR/timings.csv and DIR/summary.json. The table
+// does not depend on K or on who solved which chain. --resume runs only the chains that DIR/chains
+// does not hold yet (the same grid and settings, checked), and gives the same table.
+// Progress (cells done / total, rate, time left) goes to stderr.
+// Exit 0 when the map is complete (whatever the cells' statuses), 3 when an output was not
+// finite, 1 when a worker was lost (its chains are missing; --resume runs them), 128 + signal
+// when interrupted.
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "atshift/core/domain_error.hpp"
+#include "atshift/core/input_error.hpp"
+#include "atshift/core/interrupt.hpp"
+#include "atshift/core/worker_processes.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/io/atomic_file.hpp"
+#include "atshift/io/json_writer.hpp"
+#include "atshift/maps/map_chain_solver.hpp"
+#include "atshift/maps/shift_map_grid.hpp"
+#include "atshift/maps/shift_map_table.hpp"
+#include "commands.hpp"
+#include "grid_arguments.hpp"
+
+namespace atshift::cli {
+namespace {
+
+struct Options {
+  std::string powertrain, shifts = "up", speeds = "5", pedals = "road", grades = "0", objectives = "min-time,zero-jerk";
+  std::string out, end = "steady";
+  int jobs = 0, intervals = 50, max_iterations = 3000;
+  double time_budget = 120.0;
+  bool resume = false, cold = false;
+};
+
+/// 64-bit FNV-1a of a file's bytes ("" when it cannot be read): the fingerprint's record of the
+/// powertrain and gearbox files, so that --resume refuses a map whose inputs have changed.
+std::string fileDigest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::uint64_t h = 1469598103934665603ull;
+  for (char c; in.get(c);) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  char text[20];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string gearboxPath(const Powertrain& pt) {
+  if (!pt.gearbox_file.empty() && pt.gearbox_file[0] == '/') return pt.gearbox_file;
+  const auto slash = pt.source_file.rfind('/');
+  return (slash == std::string::npos ? std::string() : pt.source_file.substr(0, slash + 1)) + pt.gearbox_file;
+}
+
+/// What the table depends on, one item a line: the inputs' digests, the settings and every chain.
+/// --resume compares it, as text, with the one the map started with.
+std::string fingerprint(const Powertrain& pt, const std::vector<MapChain>& chains, const ShiftMapRequest& request,
+                        const Options& o) {
+  std::ostringstream f;
+  f << "atshift-map-grid 1\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(gearboxPath(pt))
+    << "\nintervals " << o.intervals << "\nmax_iterations " << o.max_iterations << "\ntime_budget "
+    << JsonWriter::number(o.time_budget) << "\nend " << o.end << "\ncontinuation " << (o.cold ? "off" : "on")
+    << "\nobjectives";
+  for (MapObjective m : request.objectives) f << ' ' << toString(m);
+  f << '\n';
+  for (const MapChain& c : chains) {
+    f << "chain " << c.index << ' ' << shiftLabel(pt, c.shift) << ' ' << demandLabel(c.pedal) << ' '
+      << JsonWriter::number(c.grade_percent);
+    for (double v : c.speeds) f << ' ' << JsonWriter::number(v);
+    f << '\n';
+  }
+  return f.str();
+}
+
+std::string chainFile(const std::string& dir, int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/chain-%05d.txt", index);
+  return dir + name;
+}
+
+/// Removes what an earlier map left in `out` (its chain records and tables), so that nothing of
+/// it can pass for this run's.
+void removeEarlierResults(const std::string& out, const std::string& chains_dir) {
+  if (DIR* d = ::opendir(chains_dir.c_str())) {
+    while (const dirent* e = ::readdir(d)) {
+      const std::string name = e->d_name;
+      if (name.rfind("chain-", 0) == 0 || name == "grid.txt" || name.find(".partial-") != std::string::npos)
+        std::remove((chains_dir + "/" + name).c_str());
+    }
+    ::closedir(d);
+  }
+  for (const char* name : {"map.csv", "timings.csv", "summary.json"}) std::remove((out + "/" + name).c_str());
+}
+
+int problemsOf(const MapChain& c, std::size_t objectives) {
+  return c.speeds.empty() ? 1 : static_cast<int>(c.speeds.size() * objectives);
+}
+
+/// The progress line on stderr: cells done / total, their rate, the time left at that rate. On a
+/// terminal one line rewritten in place, elsewhere one line per finished chain.
+class Progress {
+ public:
+  Progress(int total, int done) : total_(total), done_(done), resumed_(done), tty_(::isatty(2) != 0) {}
+  void add(int cells) {
+    done_ += cells;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double rate = elapsed > 0.0 ? (done_ - resumed_) / elapsed : 0.0;
+    char line[160];
+    if (rate > 0.0)
+      std::snprintf(line, sizeof line, "map: %d/%d problems, %.2f problems/s, about %.0f s left", done_, total_, rate,
+                    (total_ - done_) / rate);
+    else
+      std::snprintf(line, sizeof line, "map: %d/%d problems", done_, total_);
+    std::fprintf(stderr, tty_ ? "\r%-70s" : "%s\n", line);
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (tty_) std::fprintf(stderr, "\n");
+  }
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  int total_, done_, resumed_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// The p-quantile by the nearest rank.
+double quantile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+/// A column of map.csv rows by header name (no row has a comma before its last column, the
+/// message, which is quoted).
+std::vector<std::string> fields(const std::string& row) {
+  std::vector<std::string> out;
+  std::string item;
+  bool quoted = false;
+  for (char c : row) {
+    if (c == '"') quoted = !quoted;
+    if (c == ',' && !quoted) {
+      out.push_back(item);
+      item.clear();
+    } else {
+      item += c;
+    }
+  }
+  out.push_back(item);
+  return out;
+}
+
+int run(const Options& o) {
+  if (o.jobs < 0 || o.jobs > 1024) throw InputError("command line", 0, "--jobs", "expected 1..1024 workers (0: one per processor)");
+  if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
+  if (o.max_iterations < 1) throw InputError("command line", 0, "--max-iterations", "expected a positive count");
+  if (!(std::isfinite(o.time_budget) && o.time_budget >= 0.0))
+    throw InputError("command line", 0, "--time-budget", "expected seconds >= 0 (0: none)");
+  if (o.end != "steady" && o.end != "sync")
+    throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
+  ShiftMapRequest request;
+  request.objectives.clear();
+  for (const std::string& name : splitList(o.objectives)) {
+    if (name == "min-time") request.objectives.push_back(MapObjective::MinTime);
+    else if (name == "zero-jerk") request.objectives.push_back(MapObjective::ZeroJerk);
+    else throw InputError("command line", 0, "--objectives", "expected min-time and/or zero-jerk, got '" + name + "'");
+  }
+  if (request.objectives.empty()) throw InputError("command line", 0, "--objectives", "expected at least one objective");
+  // --speeds: a whole number alone is a count across each chain's reachable range; anything
+  // else a list of speeds [km/h] ("20.0" is one speed, "20" twenty speeds).
+  const std::vector<std::string> speed_items = splitList(o.speeds);
+  if (speed_items.size() == 1 && speed_items[0].find_first_not_of("0123456789") == std::string::npos) {
+    request.speed_count = std::atoi(speed_items[0].c_str());
+    if (request.speed_count < 1 || request.speed_count > kMaxSpeedsPerChain || speed_items[0].size() > 4)
+      throw InputError("command line", 0, "--speeds",
+                       "expected a count of 1.." + std::to_string(kMaxSpeedsPerChain) + " or speeds in km/h, got '" +
+                           o.speeds + "'");
+  } else {
+    request.speeds = parseNumbers(o.speeds, "--speeds", kVehicleSpeedKmh);
+  }
+  request.pedals = parsePedals(o.pedals, "--pedal");
+  request.grades = parseNumbers(o.grades, "--grade", kGradePercent);
+  const Powertrain pt = loadPowertrain(o.powertrain);
+  const GearTable table = pt.gearTable();
+  for (const Shift* s : selectShifts(pt, table, o.shifts, "--shifts")) request.shifts.push_back(*s);
+  std::vector<MapChain> chains;
+  try {
+    chains = mapChains(pt, request);
+  } catch (const std::invalid_argument& e) {  // "item: what", the CLI's checks above come first
+    const std::string what = e.what();
+    const auto colon = what.find(": ");
+    throw InputError("command line", 0, "--" + what.substr(0, colon), colon == std::string::npos ? what : what.substr(colon + 2));
+  }
+  const std::string grid = fingerprint(pt, chains, request, o);
+
+  if (::mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
+    throw InputError("command line", 0, "--out", "cannot create directory '" + o.out + "'");
+  const std::string chains_dir = o.out + "/chains";
+  if (::mkdir(chains_dir.c_str(), 0755) != 0 && errno != EEXIST)
+    throw InputError("command line", 0, "--out", "cannot create directory '" + chains_dir + "'");
+  std::vector<std::optional<MapChainRecord>> records(chains.size());
+  if (o.resume) {
+    const std::string earlier = readFile(chains_dir + "/grid.txt");
+    if (earlier.empty())
+      throw InputError("command line", 0, "--resume", "'" + o.out + "' holds no map to resume (no chains/grid.txt)");
+    if (earlier != grid)
+      throw InputError("command line", 0, "--resume",
+                       "'" + o.out + "' holds a map of another grid, settings or input files; run without --resume to start it afresh");
+    for (const MapChain& c : chains) {
+      std::optional<MapChainRecord> r = decodeChainRecord(readFile(chainFile(chains_dir, c.index)));
+      if (r && r->chain == c.index && static_cast<int>(r->rows.size()) == problemsOf(c, request.objectives.size()))
+        records[static_cast<std::size_t>(c.index)] = std::move(r);
+    }
+    for (const char* name : {"map.csv", "timings.csv", "summary.json"}) std::remove((o.out + "/" + name).c_str());
+  } else {
+    removeEarlierResults(o.out, chains_dir);
+    writeFileAtomically(chains_dir + "/grid.txt", grid);
+  }
+
+  std::vector<int> todo;
+  int total_problems = 0, done_problems = 0;
+  for (const MapChain& c : chains) {
+    total_problems += problemsOf(c, request.objectives.size());
+    if (records[static_cast<std::size_t>(c.index)]) done_problems += problemsOf(c, request.objectives.size());
+    else todo.push_back(c.index);
+  }
+  const int jobs = std::max(1, std::min(o.jobs > 0 ? o.jobs : availableProcessors(), static_cast<int>(todo.size())));
+  std::fprintf(stderr, "map: %zu chains, %d problems (%d already done), %d worker%s\n", chains.size(), total_problems,
+               done_problems, jobs, jobs == 1 ? "" : "s");
+
+  MapSolveOptions solve;
+  solve.continuation = !o.cold;
+  solve.shift.intervals = o.intervals;
+  solve.shift.ipopt.max_iterations = o.max_iterations;
+  solve.shift.time_budget = o.time_budget;
+  solve.shift.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
+  solve.shift.ipopt.stop_requested = [] { return interruptRequested(); };
+
+  const InterruptScope interrupts;
+  Progress progress(total_problems, done_problems);
+  // A chain's record as a worker returns it: "" when the chain was interrupted (not a result).
+  auto solveChain = [&](int index) -> std::string {
+    const MapChain& chain = chains[static_cast<std::size_t>(index)];
+    MapChainResult result;
+    try {
+      result = solveMapChain(pt, chain, request.objectives, solve);
+    } catch (const DomainError& e) {  // a shift the model cannot make at any speed
+      throw InputError(pt.source_file, 0, e.item(), e.detail());
+    }
+    return result.interrupted ? std::string() : encodeChainRecord(pt, chain, result);
+  };
+  auto record = [&](int index, const std::string& text) {
+    if (text.empty()) return;  // interrupted
+    std::optional<MapChainRecord> r = decodeChainRecord(text);
+    if (!r || r->chain != index) throw std::runtime_error("map: a worker returned a malformed record for chain " + std::to_string(index));
+    writeFileAtomically(chainFile(chains_dir, index), text);
+    progress.add(static_cast<int>(r->rows.size()));
+    records[static_cast<std::size_t>(index)] = std::move(r);
+  };
+  std::vector<LostTask> lost;
+  std::size_t next = 0;
+  if (jobs == 1) {
+    for (; next < todo.size() && !interruptRequested(); ++next) record(todo[next], solveChain(todo[next]));
+  } else {
+    WorkerPoolCallbacks callbacks;
+    callbacks.next = [&] { return next < todo.size() && !interruptRequested() ? todo[next++] : -1; };
+    callbacks.work = solveChain;
+    callbacks.done = record;
+    callbacks.stop_requested = [] { return interruptRequested(); };
+    try {
+      lost = runInWorkerProcesses(jobs, callbacks);
+    } catch (const std::runtime_error& e) {
+      // A worker's InputError comes back as its message: the same one line.
+      progress.finish();
+      std::fprintf(stderr, "atshift: %s\n", e.what());
+      return kExitInvalidInput;
+    }
+  }
+  progress.finish();
+  int finished = 0;
+  for (const auto& r : records) finished += r ? 1 : 0;
+  if (interruptRequested())
+    return reportInterrupted("after " + std::to_string(finished) + " of " + std::to_string(chains.size()) +
+                             " chains, which are in " + chains_dir + "; --resume runs the rest");
+  if (!lost.empty()) {
+    std::fprintf(stderr, "atshift: map: %zu chain%s lost (%s, chain %d); the other %d are in %s, --resume runs the rest\n",
+                 lost.size(), lost.size() == 1 ? "" : "s", lost[0].reason.c_str(), lost[0].task, finished,
+                 chains_dir.c_str());
+    return kExitInternal;
+  }
+
+  // Every chain is done: the tables, from the records in the map's order.
+  const std::string header = mapTableHeader(pt);
+  const std::vector<std::string> columns = fields(header);
+  auto column = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  writeFileAtomically(o.out + "/map.csv", [&](std::ostream& out) {
+    out << header << '\n';
+    for (const auto& r : records)
+      for (const std::string& row : r->rows) out << row << '\n';
+  });
+  writeFileAtomically(o.out + "/timings.csv", [&](std::ostream& out) {
+    out << mapTimingHeader() << '\n';
+    for (const auto& r : records)
+      for (const std::string& row : r->timings) out << row << '\n';
+  });
+  // The summary: statuses, the continuation's iterations (warm against cold min T) and the spread
+  // of min T's iterations over the map.
+  std::map<std::string, int> statuses;
+  std::vector<double> warm, cold, min_time;
+  bool finite = true;
+  double cpu = 0.0;
+  const std::size_t c_status = column("status"), c_objective = column("objective"), c_start = column("start"),
+                    c_iterations = column("iterations"), c_finite = column("finite");
+  for (const auto& r : records) {
+    for (const std::string& row : r->rows) {
+      const std::vector<std::string> f = fields(row);
+      ++statuses[f[c_status]];
+      finite = finite && f[c_finite] == "yes";
+      if (f[c_objective] != "min-time" || f[c_status] != "optimal") continue;
+      const double its = std::atof(f[c_iterations].c_str());
+      min_time.push_back(its);
+      (f[c_start] == "warm" ? warm : cold).push_back(its);
+    }
+    for (const std::string& row : r->timings) cpu += std::atof(fields(row).back().c_str());
+  }
+  writeFileAtomically(o.out + "/summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    json.beginObject().key("powertrain").value(pt.name).key("chains").value(static_cast<int>(chains.size()));
+    json.key("problems").value(total_problems).key("all_outputs_finite").value(finite);
+    json.key("statuses").beginObject();
+    for (const auto& [name, count] : statuses) json.key(name).value(count);
+    json.endObject();
+    json.key("min_time_iterations").beginObject().key("median").value(median(min_time));
+    json.key("p95").value(quantile(min_time, 0.95)).key("warm_median").value(median(warm));
+    json.key("warm_cells").value(static_cast<int>(warm.size())).key("cold_median").value(median(cold));
+    json.key("cold_cells").value(static_cast<int>(cold.size())).endObject();
+    json.key("solver_cpu_time_s").value(cpu).key("this_run").beginObject().key("workers").value(jobs);
+    json.key("chains_solved").value(static_cast<int>(todo.size())).key("wall_time_s").value(progress.elapsed());
+    json.endObject().endObject();
+  });
+  std::printf("map: %zu chains, %d rows in %s/map.csv", chains.size(), total_problems, o.out.c_str());
+  for (const auto& [name, count] : statuses) std::printf(", %s %d", name.c_str(), count);
+  std::printf("\nmin T iterations: median %g, p95 %g; warm-started median %g (%zu cells), cold median %g (%zu cells)\n",
+              median(min_time), quantile(min_time, 0.95), median(warm), warm.size(), median(cold), cold.size());
+  return finite ? kExitOk : kExitNotConverged;
+}
+
+}  // namespace
+
+void registerMap(CLI::App& app, Action& action) {
+  auto o = std::make_shared<Options>();
+  CLI::App* command = app.add_subcommand("map", "Shift map: every shift x demand x grade x speed, in parallel, resumable");
+  command->add_option("POWERTRAIN", o->powertrain, "powertrain file (atshift-powertrain/1)")->required();
+  command->add_option("--shifts", o->shifts,
+                      "up (default: the adjacent upshifts), down (their downshifts), skip, all (every direct shift), "
+                      "or shifts FROM-TO, comma separated");
+  command->add_option("--speeds", o->speeds,
+                      "a count (default 5) of speeds across each chain's reachable range, or speeds in km/h, comma "
+                      "separated (a single speed with a decimal point: 20.0)");
+  command->add_option("--pedal", o->pedals,
+                      "driver demands, comma separated: road (road load, steady ends; the default) and/or pedal "
+                      "positions in [0, 1]");
+  command->add_option("--grade", o->grades, "road grades [%], comma separated, positive uphill (default 0)");
+  command->add_option("--objectives", o->objectives, "min-time and/or zero-jerk (the end of the front), comma separated (default both)");
+  command->add_option("--jobs", o->jobs, "worker processes (default 0: one per processor)");
+  command->add_option("--intervals", o->intervals, "multiple-shooting intervals N (default 50)");
+  command->add_option("--max-iterations", o->max_iterations, "Ipopt iteration limit of each solve (default 3000)");
+  command->add_option("--time-budget", o->time_budget,
+                      "solver CPU seconds per cell and objective, all attempts together (default 120; 0: none)");
+  command->add_option("--end", o->end, "steady (default) or sync: where each shift ends (see optimize --end)");
+  command->add_flag("--resume", o->resume, "run only the chains that --out does not hold yet (same grid and settings)");
+  command->add_flag("--cold", o->cold, "solve every cell from nothing (no continuation along the speeds)");
+  command->add_option("--out", o->out, "output directory")->required();
+  command->callback([o, &action] { action = [o] { return run(*o); }; });
+}
+
+}  // namespace atshift::cli

@@ -1,0 +1,49 @@
+#pragma once
+// Tasks run in forked worker processes, handed out one at a time as workers become free (the
+// costs of a map's chains differ by 10×, so a static split would leave workers idle).
+//
+// Why processes and not threads: Ipopt 3.11.9 with Debian's sequential MUMPS 5.5 is not safe to
+// run in two threads of one process (measured: MUMPS's "MPI_PACK_SIZE should not be called" and
+// "PB allocation in DMUMPS_LOAD_INIT", then an abort in free(), within seconds; docs/model.md
+// §23). Each worker is a fork of the caller, so it has the caller's state (the powertrain
+// loaded, the grid built) without serialising it, and its solver state is its own.
+//
+// Protocol, over two pipes per worker: the parent writes a task index (int32, −1: exit); the
+// worker answers with the index, a kind ('R' result, 'E' an exception's message) and a
+// length-prefixed payload. A worker that dies (a crash, a kill) closes its pipe: its task is
+// reported lost and the others go on.
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace atshift {
+
+struct LostTask {
+  int task = 0;
+  std::string reason;  ///< "worker 1234 killed by signal 9", ...
+};
+
+struct WorkerPoolCallbacks {
+  /// In the parent: the next task to hand out, or −1 when there is none (or the run is stopping).
+  std::function<int()> next;
+  /// In a worker: the task's result. An exception is sent back and rethrown in the parent as
+  /// std::runtime_error with its message, after every worker has stopped.
+  std::function<std::string(int)> work;
+  /// In the parent, in the order tasks finish: a task's result.
+  std::function<void(int, const std::string&)> done;
+  /// In the parent, polled every kPollMilliseconds: when it returns true, the busy workers are
+  /// sent SIGTERM (they stop at their next check of core/interrupt.hpp's flag) and no task is
+  /// handed out any more.
+  std::function<bool()> stop_requested;
+};
+
+/// Runs tasks in `workers` >= 1 forked processes until next() has none and every worker is
+/// done; returns the tasks lost with their workers. SIGPIPE is ignored while it runs.
+std::vector<LostTask> runInWorkerProcesses(int workers, const WorkerPoolCallbacks& callbacks);
+
+inline constexpr int kPollMilliseconds = 200;
+
+/// The processors this process may run on (sched_getaffinity; at least 1).
+int availableProcessors();
+
+}  // namespace atshift

@@ -1,0 +1,78 @@
+#pragma once
+// Solving one chain of a shift map (shift_map_grid.hpp): its cells one after another, from the
+// highest speed down. The first cell's min T is solved from nothing (ShiftOptimizer::minTime's
+// whole ladder); each later cell's starts from the last converged min T of the chain moved onto
+// the cell's ends (continuationStart), one solve of at most warm_max_iterations
+// (ShiftOptimizer::minTimeFrom); where that does not converge, min T is solved again from
+// nothing, the cold retry. The end of the front (MapObjective::ZeroJerk) starts from the same
+// cell's min T. Why downwards: a crawl, with the converter near stall, is a chain's hardest
+// cell; from nothing it takes hundreds of iterations (the hauler's 7-8 at 1.8 km/h 742, its 6-7
+// at 1.6 km/h 388 and only to Ipopt's acceptable level), from its faster neighbour tens (96 and
+// 53, optimal). Nothing else enters a chain's result: it is a function of the chain and the
+// options, whichever process solves it.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "atshift/maps/shift_map_grid.hpp"
+#include "atshift/optimization/shift_optimizer.hpp"
+
+namespace atshift {
+
+struct MapSolveOptions {
+  ShiftSolveOptions shift;
+  /// Warm-start each cell's min T from its neighbour (false: every cell from nothing, the cold
+  /// map that the continuation is measured against).
+  bool continuation = true;
+  /// The warm start's iteration limit: the continuation's solves that converge take tens of
+  /// iterations (at most 96 over the reference sweep's upshifts); one that has not converged by
+  /// then is cheaper solved again from nothing than continued.
+  int warm_max_iterations = 200;
+};
+
+/// How a cell's min T was started.
+enum class MapStart {
+  Cold,          ///< from nothing: the chain's first cell, or continuation off
+  Warm,          ///< from the neighbour, converged
+  ColdAfterWarm, ///< the neighbour's start did not converge; solved again from nothing
+  None,          ///< no solve (no end points, or the row of a chain without speeds)
+};
+const char* toString(MapStart start);
+
+struct MapCellResult {
+  double speed_kmh = 0.0;  ///< NaN for the one row of a chain without speeds
+  std::string objective;   ///< "min-time", "zero-jerk", or "-" for a chain without speeds
+  std::string type;        ///< ShiftProblem::typeName, or "no end points: upshift" ...
+  std::string status;      ///< ShiftSolution::statusName, or "no_operating_point"
+  MapStart start = MapStart::None;
+  std::string message;
+  double duration = 0.0, sync_time = 0.0, jerk_integral = 0.0;
+  double negative_dissipation_fraction = 0.0, replay_node_error = 0.0;
+  /// Per element of the gearbox (its order): the energy dissipated [J] where it slips in the
+  /// shift, the peak |reaction| [N·m] where it is held; NaN otherwise.
+  std::vector<double> energy, peak_reaction;
+  int iterations = 0;  ///< every solve of the result (a failed warm start included)
+  int attempts = 0;
+  bool finite = true;  ///< every output finite (false is a bug)
+  /// The solves' wall and CPU time [s]: what the table leaves out (they depend on the machine
+  /// and its load, not on the chain).
+  double wall_time = 0.0, cpu_time = 0.0;
+};
+
+struct MapChainResult {
+  int chain = 0;
+  std::vector<MapCellResult> cells;  ///< per speed ascending, per objective (the request's order)
+  /// Stopped by SIGINT/SIGTERM (core/interrupt.hpp): not a result, not to be recorded.
+  bool interrupted = false;
+};
+
+/// Called after each cell (all its objectives), with the cells done so far in the chain.
+using MapCellDone = std::function<void(const MapChainResult&)>;
+
+/// Throws DomainError when an element of the shift cannot slip (a shift the model cannot make
+/// at any speed); every other outcome is a status in the rows.
+MapChainResult solveMapChain(const Powertrain& powertrain, const MapChain& chain,
+                             const std::vector<MapObjective>& objectives, const MapSolveOptions& options,
+                             const MapCellDone& cell_done = {});
+
+}  // namespace atshift

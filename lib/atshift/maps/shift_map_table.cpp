@@ -1,0 +1,70 @@
+#include "atshift/maps/shift_map_table.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "atshift/io/json_writer.hpp"
+
+namespace atshift {
+
+std::string mapNumber(double value) { return std::isfinite(value) ? JsonWriter::number(value) : std::string(); }
+
+std::string mapTableHeader(const Powertrain& pt) {
+  std::string h =
+      "shift,type,pedal,grade_percent,speed_kmh,objective,status,start,duration_s,sync_time_s,jerk_integral,iterations,"
+      "attempts,negative_dissipation_fraction,replay_node_error,finite";
+  for (const auto& e : pt.gearbox().elements) h += ",energy_J_" + e.name;
+  for (const auto& e : pt.gearbox().elements) h += ",peak_reaction_Nm_" + e.name;
+  return h + ",message";
+}
+
+std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCellResult& c) {
+  std::ostringstream out;
+  out << shiftLabel(pt, chain.shift) << ',' << c.type << ',' << demandLabel(chain.pedal) << ','
+      << mapNumber(chain.grade_percent) << ',' << mapNumber(c.speed_kmh) << ',' << c.objective << ',' << c.status << ','
+      << toString(c.start) << ',' << mapNumber(c.duration) << ',' << mapNumber(c.sync_time) << ','
+      << mapNumber(c.jerk_integral) << ',' << c.iterations << ',' << c.attempts << ','
+      << mapNumber(c.negative_dissipation_fraction) << ',' << mapNumber(c.replay_node_error) << ','
+      << (c.finite ? "yes" : "no");
+  for (double e : c.energy) out << ',' << mapNumber(e);
+  for (double p : c.peak_reaction) out << ',' << mapNumber(p);
+  out << ',' << JsonWriter::escape(c.message);
+  return out.str();
+}
+
+std::string mapTimingHeader() { return "chain,speed_kmh,objective,wall_time_s,cpu_time_s"; }
+
+std::string mapTimingRow(const MapChain& chain, const MapCellResult& c) {
+  return std::to_string(chain.index) + ',' + mapNumber(c.speed_kmh) + ',' + c.objective + ',' + mapNumber(c.wall_time) +
+         ',' + mapNumber(c.cpu_time);
+}
+
+std::string encodeChainRecord(const Powertrain& pt, const MapChain& chain, const MapChainResult& result) {
+  std::string text = "atshift-map-chain " + std::to_string(chain.index) + ' ' + std::to_string(result.cells.size()) + '\n';
+  for (const MapCellResult& c : result.cells) text += mapTableRow(pt, chain, c) + '\n';
+  for (const MapCellResult& c : result.cells) text += mapTimingRow(chain, c) + '\n';
+  return text;
+}
+
+std::optional<MapChainRecord> decodeChainRecord(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line)) return std::nullopt;
+  MapChainRecord record;
+  long rows = -1;
+  char tag[32] = {0};
+  int consumed = 0;
+  if (std::sscanf(line.c_str(), "%31s %d %ld%n", tag, &record.chain, &rows, &consumed) != 3 ||
+      std::string(tag) != "atshift-map-chain" || consumed != static_cast<int>(line.size()) || rows < 0 ||
+      record.chain < 0)
+    return std::nullopt;
+  for (long i = 0; i < 2 * rows; ++i) {
+    if (!std::getline(in, line) || in.eof()) return std::nullopt;  // every line ends with its newline
+    (i < rows ? record.rows : record.timings).push_back(line);
+  }
+  if (in.peek() != std::char_traits<char>::eof()) return std::nullopt;
+  return record;
+}
+
+}  // namespace atshift

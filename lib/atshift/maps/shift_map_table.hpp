@@ -1,0 +1,47 @@
+#pragma once
+// The shift map's tables and the record of a finished chain.
+//
+// map.csv, one row per cell and objective, in the map's order (shift_map_grid.hpp):
+//   shift,type,pedal,grade_percent,speed_kmh,objective,status,start,duration_s,sync_time_s,
+//   jerk_integral,iterations,attempts,negative_dissipation_fraction,replay_node_error,finite,
+//   energy_J_<element>...,peak_reaction_Nm_<element>...,message
+// with an energy column and a peak-reaction column per element of the gearbox (empty where the
+// element does not slip, or is not held, in that shift) and every number written to 17
+// significant digits, so that two tables are equal as text exactly when their numbers are equal
+// as doubles. The table holds only what follows from the chain: the solve times, which depend
+// on the machine and its load, are in timings.csv (chain,speed_kmh,objective,wall_time_s,
+// cpu_time_s) beside it.
+//
+// A chain record is what a worker returns and what chains/chain-<index>.txt keeps for --resume:
+//   atshift-map-chain <index> <rows>
+//   <rows lines of map.csv>
+//   <rows lines of timings.csv>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "atshift/maps/map_chain_solver.hpp"
+#include "atshift/maps/shift_map_grid.hpp"
+
+namespace atshift {
+
+std::string mapTableHeader(const Powertrain& powertrain);
+std::string mapTableRow(const Powertrain& powertrain, const MapChain& chain, const MapCellResult& cell);
+std::string mapTimingHeader();
+std::string mapTimingRow(const MapChain& chain, const MapCellResult& cell);
+
+struct MapChainRecord {
+  int chain = 0;
+  std::vector<std::string> rows, timings;  ///< lines without their newline
+};
+
+/// The record of a finished (not interrupted) chain.
+std::string encodeChainRecord(const Powertrain& powertrain, const MapChain& chain, const MapChainResult& result);
+/// The record of `text`, or nothing when it is not a whole record (a file cut short is never
+/// one: the row count in its first line must match).
+std::optional<MapChainRecord> decodeChainRecord(const std::string& text);
+
+/// A number as map.csv writes it: %.17g, empty when not finite.
+std::string mapNumber(double value);
+
+}  // namespace atshift

@@ -1,0 +1,164 @@
+// `atshift map`: the table does not depend on the schedule (one worker or two, and a run
+// resumed after an interruption gives the same bytes), --resume runs only what is missing and
+// refuses another grid, and bad grid values are rejected by name.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <thread>
+
+#include "support/cli_runner.hpp"
+#include "support/test_paths.hpp"
+
+namespace atshift {
+namespace {
+
+using namespace atshift::testing;
+using namespace std::chrono_literals;
+
+/// Four chains (1-2 and 4-5, road load and pedal 0.5) of three speeds, min T: twelve problems.
+std::vector<std::string> smallMap(const std::string& out, const std::string& jobs) {
+  return {"map", referencePowertrain(), "--shifts", "1-2,4-5", "--pedal", "road,0.5", "--speeds", "3",
+          "--objectives", "min-time", "--jobs", jobs, "--out", out};
+}
+
+/// The map of smallMap with one worker, computed once for the suite.
+const std::string& serialTable() {
+  static const std::string table = [] {
+    const std::string dir = tempPath("map-serial");
+    const CliRun run = runCli(smallMap(dir, "1"));
+    EXPECT_EQ(run.status, 0) << run.err;
+    std::string text = readText(dir + "/map.csv");
+    std::filesystem::remove_all(dir);
+    return text;
+  }();
+  return table;
+}
+
+TEST(CliMap, TheTableIsTheSameToTheByteForOneWorkerAndForTwo) {
+  const std::string& serial = serialTable();
+  const std::vector<std::string> lines = splitLines(serial);
+  ASSERT_EQ(lines.size(), 13u);  // the header and twelve rows
+  EXPECT_EQ(lines[0].rfind("shift,type,pedal,grade_percent,speed_kmh,objective,status,start,", 0), 0u);
+  int warm = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_NE(lines[i].find(",min-time,optimal,"), std::string::npos) << lines[i];
+    warm += lines[i].find(",optimal,warm,") != std::string::npos;
+  }
+  EXPECT_GE(warm, 6);  // two of each chain's three cells start from a neighbour (or retry cold)
+  const std::string dir = tempPath("map-two");
+  const CliRun run = runCli(smallMap(dir, "2"));
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(readText(dir + "/map.csv"), serial);
+  EXPECT_NE(run.err.find("map: 12/12 problems"), std::string::npos) << run.err;  // the progress line
+  const std::string summary = readText(dir + "/summary.json");
+  EXPECT_NE(summary.find("\"workers\": 2"), std::string::npos) << summary;
+  // Four chains, four records, and the timings beside the table.
+  int records = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/chains"))
+    records += e.path().filename().string().rfind("chain-", 0) == 0;
+  EXPECT_EQ(records, 4);
+  EXPECT_EQ(splitLines(readText(dir + "/timings.csv")).size(), 13u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliMap, ResumeRunsOnlyTheMissingChainsAndGivesTheSameTable) {
+  const std::string dir = tempPath("map-resume");
+  ASSERT_EQ(runCli(smallMap(dir, "2")).status, 0);
+  // As if the run had stopped before chains 1 and 3 were written.
+  std::filesystem::remove(dir + "/chains/chain-00001.txt");
+  std::filesystem::remove(dir + "/chains/chain-00003.txt");
+  std::filesystem::remove(dir + "/map.csv");
+  std::vector<std::string> args = smallMap(dir, "2");
+  args.push_back("--resume");
+  const CliRun run = runCli(args);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("(6 already done)"), std::string::npos) << run.err;
+  EXPECT_NE(readText(dir + "/summary.json").find("\"chains_solved\": 2"), std::string::npos);
+  EXPECT_EQ(readText(dir + "/map.csv"), serialTable());
+  // A resume with nothing missing solves nothing and writes the same table.
+  const CliRun again = runCli(args);
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_NE(readText(dir + "/summary.json").find("\"chains_solved\": 0"), std::string::npos);
+  EXPECT_EQ(readText(dir + "/map.csv"), serialTable());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliMap, AnInterruptedMapLeavesNoTableAndResumesToTheSameOne) {
+  const std::string dir = tempPath("map-interrupt"), out = tempPath("map-out"), err = tempPath("map-err");
+  const int pid = startCli(smallMap(dir, "2"), out, err);
+  // Interrupt once the first chain is on disk (before the last one is).
+  const auto deadline = std::chrono::steady_clock::now() + 600s;
+  while (!std::filesystem::exists(dir + "/chains/chain-00000.txt") && !std::filesystem::exists(dir + "/chains/chain-00001.txt") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  const std::string message = readText(err);
+  if (WEXITSTATUS(status) == 0) {
+    GTEST_SKIP() << "the map finished before the interrupt arrived";
+  }
+  EXPECT_EQ(WEXITSTATUS(status), 130) << message;
+  EXPECT_NE(message.find("--resume runs the rest"), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/map.csv"));
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/chains"))
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
+  std::vector<std::string> args = smallMap(dir, "2");
+  args.push_back("--resume");
+  const CliRun run = runCli(args);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(readText(dir + "/map.csv"), serialTable());
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+}
+
+TEST(CliMap, ResumeRefusesAnotherGridOrADirectoryWithoutAMap) {
+  const std::string dir = tempPath("map-other");
+  std::vector<std::string> args = {"map", referencePowertrain(), "--shifts", "4-5", "--speeds", "12.0",
+                                   "--objectives", "min-time", "--jobs", "1", "--out", dir};
+  ASSERT_EQ(runCli(args).status, 0);
+  std::vector<std::string> other = args;
+  other[5] = "14.0";
+  other.push_back("--resume");
+  CliRun run = runCli(other);
+  expectInvalidInput(run);
+  EXPECT_NE(run.err.find("--resume"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("another grid"), std::string::npos) << run.err;
+  std::filesystem::remove_all(dir);
+  args.push_back("--resume");
+  run = runCli(args);
+  expectInvalidInput(run);
+  EXPECT_NE(run.err.find("no map to resume"), std::string::npos) << run.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliMap, BadGridValuesAreRejectedByName) {
+  const std::string dir = tempPath("map-bad");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--speeds", "0"}, "--speeds"},          {{"--speeds", "10,-5"}, "--speeds"},
+      {{"--speeds", "fast"}, "--speeds"},       {{"--speeds", "10,nan"}, "--speeds"},
+      {{"--pedal", "1.5"}, "--pedal"},          {{"--pedal", "full"}, "--pedal"},
+      {{"--grade", "50"}, "--grade"},           {{"--grade", ""}, "--grade"},
+      {{"--objectives", "min-jerk"}, "--objectives"}, {{"--jobs", "-1"}, "--jobs"},
+      {{"--shifts", "1-12"}, "--shifts"},       {{"--shifts", "2-2"}, "--shifts"},
+      {{"--intervals", "1"}, "--intervals"},    {{"--time-budget", "-1"}, "--time-budget"},
+  };
+  for (const auto& [extra, option] : cases) {
+    std::vector<std::string> args = {"map", referencePowertrain(), "--out", dir};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliRun run = runCli(args);
+    expectInvalidInput(run);
+    EXPECT_NE(run.err.find(option), std::string::npos) << extra[0] << " " << extra[1] << ": " << run.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/map.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace atshift

@@ -1,0 +1,178 @@
+// Shift maps (lib/atshift/maps): the grid's chains and its checks, the continuation's start,
+// a warm-started cell against the same cell solved from nothing, and the chain record that
+// --resume reads back.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "atshift/maps/map_chain_solver.hpp"
+#include "atshift/maps/reachable_speed_range.hpp"
+#include "atshift/maps/shift_map_grid.hpp"
+#include "atshift/maps/shift_map_table.hpp"
+#include "atshift/optimization/continuation_start.hpp"
+#include "support/reference_powertrain.hpp"
+
+namespace atshift {
+namespace {
+
+using testing::ReferencePowertrainTest;
+
+class ShiftMap : public ReferencePowertrainTest {};
+
+TEST_F(ShiftMap, ChainsRunShiftByShiftThenDemandThenGradeWithSpeedsSortedOnce) {
+  ShiftMapRequest r;
+  r.shifts = {shift("1", "2"), shift("4", "5")};
+  r.pedals = {std::nullopt, 0.5};
+  r.grades = {0.0, 2.0};
+  r.speeds = {12.0, 8.0, 12.0, 10.0};
+  const std::vector<MapChain> chains = mapChains(*powertrain, r);
+  ASSERT_EQ(chains.size(), 8u);
+  for (std::size_t i = 0; i < chains.size(); ++i) {
+    EXPECT_EQ(chains[i].index, static_cast<int>(i));
+    EXPECT_EQ(chains[i].speeds, (std::vector<double>{8.0, 10.0, 12.0}));
+  }
+  EXPECT_EQ(shiftLabel(*powertrain, chains[0].shift), "1-2");
+  EXPECT_EQ(shiftLabel(*powertrain, chains[4].shift), "4-5");
+  EXPECT_FALSE(chains[1].pedal);
+  EXPECT_EQ(chains[1].grade_percent, 2.0);
+  EXPECT_EQ(chains[2].pedal, std::optional<double>(0.5));
+  EXPECT_EQ(chains[2].grade_percent, 0.0);
+  EXPECT_EQ(demandLabel(chains[3].pedal), "0.5");
+}
+
+TEST_F(ShiftMap, ACountOfSpeedsSpreadsOverEachChainsReachableRange) {
+  ShiftMapRequest r;
+  r.shifts = {shift("4", "5")};
+  r.grades = {0.0, 8.0};
+  r.speed_count = 4;
+  const std::vector<MapChain> chains = mapChains(*powertrain, r);
+  ASSERT_EQ(chains.size(), 2u);
+  for (const MapChain& c : chains) {
+    const auto [lo, hi] = reachableSpeedRange(*powertrain, c.shift, c.pedal, c.grade_percent);
+    ASSERT_GT(hi, lo);
+    ASSERT_EQ(c.speeds.size(), 4u);
+    EXPECT_NEAR(c.speeds.front(), lo + 0.05 * (hi - lo), 1e-12);
+    EXPECT_NEAR(c.speeds.back(), lo + 0.95 * (hi - lo), 1e-12);
+  }
+  // Uphill the range differs from the level road's: each chain has its own.
+  EXPECT_NE(chains[0].speeds, chains[1].speeds);
+}
+
+TEST_F(ShiftMap, BadGridValuesAreRejectedByName) {
+  const auto rejects = [&](ShiftMapRequest r, const std::string& item) {
+    try {
+      mapChains(*powertrain, r);
+      ADD_FAILURE() << "accepted a bad " << item;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(item + ": ", 0), 0u) << e.what();
+    }
+  };
+  ShiftMapRequest good;
+  good.shifts = {shift("1", "2")};
+  ShiftMapRequest r = good;
+  r.pedals = {1.5};
+  rejects(r, "pedal");
+  r = good;
+  r.grades = {45.0};
+  rejects(r, "grade");
+  r = good;
+  r.speeds = {10.0, -1.0};
+  rejects(r, "speeds");
+  r = good;
+  r.speeds = {std::nan("")};
+  rejects(r, "speeds");
+  r = good;
+  r.speed_count = 0;
+  rejects(r, "speeds");
+  r = good;
+  r.shifts.clear();
+  rejects(r, "shifts");
+  r = good;
+  r.objectives.clear();
+  rejects(r, "objectives");
+}
+
+TEST_F(ShiftMap, TheContinuationStartMeetsTheNewCellsEndsExactly) {
+  const ShiftProblem from(*powertrain, shift("4", "5"), 12.0), to(*powertrain, shift("4", "5"), 10.0);
+  ShiftSolveOptions options;
+  options.intervals = 20;
+  const ShiftSolution solved = ShiftOptimizer(from, options).minTime();
+  ASSERT_TRUE(solved.converged());
+  const ShiftSolution start = continuationStart(from, solved, to);
+  const int N = static_cast<int>(start.grid.U.cols());
+  const Eigen::VectorXd scale = to.stateScale();
+  for (Eigen::Index i = 0; i < scale.size(); ++i) {
+    EXPECT_NEAR(start.grid.X(i, 0), to.initialState()[i], 1e-12 * scale[i]) << "state " << i;
+    EXPECT_NEAR(start.grid.X(i, N), to.finalState()[i], 1e-12 * scale[i]) << "state " << i;
+    // Half way, half of each end's change: the correction is linear in time.
+    const double expected = solved.grid.X(i, N / 2) + 0.5 * (to.initialState()[i] - from.initialState()[i]) +
+                            0.5 * (to.finalState()[i] - from.finalState()[i]);
+    EXPECT_NEAR(start.grid.X(i, N / 2), expected, 1e-12 * scale[i]) << "state " << i;
+  }
+  EXPECT_EQ(start.grid.t_final, solved.grid.t_final);
+  // A solution of another layout is refused.
+  ShiftSolution other = solved;
+  other.grid.X.conservativeResize(other.grid.X.rows() + 1, Eigen::NoChange);
+  EXPECT_THROW(continuationStart(from, other, to), std::invalid_argument);
+}
+
+TEST_F(ShiftMap, AWarmStartedCellsOptimumIsTheColdOnesWithinSolverTolerance) {
+  MapChain chain;
+  chain.shift = shift("4", "5");
+  chain.speeds = {10.0, 12.0};
+  MapSolveOptions warm, cold;
+  cold.continuation = false;
+  const MapChainResult w = solveMapChain(*powertrain, chain, {MapObjective::MinTime}, warm);
+  const MapChainResult c = solveMapChain(*powertrain, chain, {MapObjective::MinTime}, cold);
+  ASSERT_EQ(w.cells.size(), 2u);
+  ASSERT_EQ(c.cells.size(), 2u);
+  // Rows by speed ascending; the chain ran from 12 km/h down, so 10 km/h started from 12's.
+  EXPECT_EQ(w.cells[0].speed_kmh, 10.0);
+  EXPECT_EQ(w.cells[0].start, MapStart::Warm);
+  EXPECT_EQ(w.cells[1].start, MapStart::Cold);
+  EXPECT_EQ(c.cells[0].start, MapStart::Cold);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(w.cells[k].status, "optimal");
+    EXPECT_EQ(c.cells[k].status, "optimal");
+    EXPECT_NEAR(w.cells[k].duration, c.cells[k].duration, 1e-6 * c.cells[k].duration) << k;
+    EXPECT_NEAR(w.cells[k].jerk_integral, c.cells[k].jerk_integral, 1e-3 * c.cells[k].jerk_integral) << k;
+    for (std::size_t e = 0; e < c.cells[k].energy.size(); ++e) {
+      EXPECT_EQ(std::isfinite(w.cells[k].energy[e]), std::isfinite(c.cells[k].energy[e]));
+      if (std::isfinite(c.cells[k].energy[e])) {
+        EXPECT_NEAR(w.cells[k].energy[e], c.cells[k].energy[e], 1e-3 * std::abs(c.cells[k].energy[e]) + 1e-9) << e;
+      }
+    }
+  }
+  // The 12 km/h cell is solved the same way in both: the same numbers, to the bit.
+  EXPECT_EQ(w.cells[1].duration, c.cells[1].duration);
+  // The point of the continuation: the warm cell takes fewer iterations than from nothing.
+  EXPECT_LT(w.cells[0].iterations, c.cells[0].iterations);
+}
+
+TEST_F(ShiftMap, AChainRecordReadsBackAndOneCutShortIsNotARecord) {
+  MapChain chain;
+  chain.index = 7;
+  chain.shift = shift("1", "2");
+  MapChainResult result = solveMapChain(*powertrain, chain, {MapObjective::MinTime}, MapSolveOptions{});  // no speeds
+  ASSERT_EQ(result.cells.size(), 1u);
+  EXPECT_EQ(result.cells[0].status, "no_operating_point");
+  const std::string text = encodeChainRecord(*powertrain, chain, result);
+  const std::optional<MapChainRecord> r = decodeChainRecord(text);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->chain, 7);
+  ASSERT_EQ(r->rows.size(), 1u);
+  EXPECT_EQ(r->rows[0], mapTableRow(*powertrain, chain, result.cells[0]));
+  ASSERT_EQ(r->timings.size(), 1u);
+  EXPECT_FALSE(decodeChainRecord(text.substr(0, text.size() - 1)));  // the last newline missing
+  EXPECT_FALSE(decodeChainRecord(text.substr(0, text.find('\n') + 1)));
+  EXPECT_FALSE(decodeChainRecord(text + "extra\n"));
+  EXPECT_FALSE(decodeChainRecord(""));
+  EXPECT_FALSE(decodeChainRecord("atshift-map-chain 7 -1\n"));
+  // Every column of the header has its field in the row (the message last, quoted).
+  const std::string header = mapTableHeader(*powertrain);
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(r->rows[0].begin(), r->rows[0].end(), ','));
+}
+
+}  // namespace
+}  // namespace atshift
