@@ -19,14 +19,17 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "atshift/core/domain_error.hpp"
 #include "atshift/core/input_error.hpp"
@@ -38,8 +41,10 @@
 #include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/shift_map_grid.hpp"
 #include "atshift/maps/shift_map_table.hpp"
+#include "atshift/reporting/shift_map_plots.hpp"
 #include "commands.hpp"
 #include "grid_arguments.hpp"
+#include "mpi_runtime.hpp"
 
 namespace atshift::cli {
 namespace {
@@ -49,7 +54,7 @@ struct Options {
   std::string out, end = "steady";
   int jobs = 0, intervals = 50, max_iterations = 3000;
   double time_budget = 120.0;
-  bool resume = false, cold = false;
+  bool resume = false, cold = false, no_plots = false;
 };
 
 /// 64-bit FNV-1a of a file's bytes ("" when it cannot be read): the fingerprint's record of the
@@ -119,6 +124,7 @@ void removeEarlierResults(const std::string& out, const std::string& chains_dir)
     ::closedir(d);
   }
   for (const char* name : {"map.csv", "timings.csv", "summary.json"}) std::remove((out + "/" + name).c_str());
+  std::filesystem::remove_all(out + "/plots");
 }
 
 int problemsOf(const MapChain& c, std::size_t objectives) {
@@ -188,6 +194,35 @@ std::vector<std::string> fields(const std::string& row) {
   return out;
 }
 
+// The messages between rank 0 and the others (MPI tags).
+constexpr int kTagReady = 1;   ///< rank r -> 0: free for a chain
+constexpr int kTagTask = 2;    ///< 0 -> r: the chain's index, or -1: nothing more
+constexpr int kTagResult = 3;  ///< r -> 0: "<index>\n<record>" (an empty record: interrupted)
+constexpr int kTagError = 4;   ///< r -> 0: an exception's message; r has stopped
+constexpr int kTagDone = 5;    ///< r -> 0: r has stopped (interrupted)
+
+/// A rank other than 0: asks rank 0 for chains and solves them until told there are no more.
+int serveRank(MpiRuntime& mpi, const std::function<std::string(int)>& solve_chain) {
+  for (;;) {
+    mpi.send(0, kTagReady, "");
+    std::string task;
+    if (!mpi.await(0, kTagTask, task, [] { return interruptRequested(); })) break;
+    const int index = std::atoi(task.c_str());
+    if (index < 0) return kExitOk;
+    std::string record;
+    try {
+      record = solve_chain(index);
+    } catch (const std::exception& e) {
+      mpi.send(0, kTagError, e.what());
+      return kExitInvalidInput;
+    }
+    mpi.send(0, kTagResult, std::to_string(index) + "\n" + record);
+    if (record.empty()) break;  // interrupted
+  }
+  mpi.send(0, kTagDone, "");
+  return kExitInterruptedBase + (interruptSignal() > 0 ? interruptSignal() : SIGINT);
+}
+
 int run(const Options& o) {
   if (o.jobs < 0 || o.jobs > 1024) throw InputError("command line", 0, "--jobs", "expected 1..1024 workers (0: one per processor)");
   if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
@@ -231,16 +266,49 @@ int run(const Options& o) {
   }
   const std::string grid = fingerprint(pt, chains, request, o);
 
+  // Under mpirun or srun every rank gets here with the same chains (the grid is a function of
+  // the command line and the files); rank 0 keeps the books, the others solve what it sends.
+  std::unique_ptr<MpiRuntime> mpi;
+  if (MpiRuntime::launched()) {
+    try {
+      mpi = MpiRuntime::start();
+    } catch (const std::runtime_error& e) {
+      throw InputError("command line", 0, "mpirun", e.what());
+    }
+  }
+  const InterruptScope interrupts;
+  MapSolveOptions solve;
+  solve.continuation = !o.cold;
+  solve.shift.intervals = o.intervals;
+  solve.shift.ipopt.max_iterations = o.max_iterations;
+  solve.shift.time_budget = o.time_budget;
+  solve.shift.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
+  solve.shift.ipopt.stop_requested = [] { return interruptRequested(); };
+
+  // A chain's record as a worker returns it: "" when the chain was interrupted (not a result).
+  auto solveChain = [&](int index) -> std::string {
+    const MapChain& chain = chains[static_cast<std::size_t>(index)];
+    MapChainResult result;
+    try {
+      result = solveMapChain(pt, chain, request.objectives, solve);
+    } catch (const DomainError& e) {  // a shift the model cannot make at any speed
+      throw InputError(pt.source_file, 0, e.item(), e.detail());
+    }
+    return result.interrupted ? std::string() : encodeChainRecord(pt, chain, result);
+  };
+  if (mpi && mpi->rank() > 0) return serveRank(*mpi, solveChain);
+
   if (::mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
     throw InputError("command line", 0, "--out", "cannot create directory '" + o.out + "'");
   const std::string chains_dir = o.out + "/chains";
   if (::mkdir(chains_dir.c_str(), 0755) != 0 && errno != EEXIST)
     throw InputError("command line", 0, "--out", "cannot create directory '" + chains_dir + "'");
   std::vector<std::optional<MapChainRecord>> records(chains.size());
-  if (o.resume) {
-    const std::string earlier = readFile(chains_dir + "/grid.txt");
-    if (earlier.empty())
-      throw InputError("command line", 0, "--resume", "'" + o.out + "' holds no map to resume (no chains/grid.txt)");
+  // --resume where there is no map yet starts one (a batch job's script can always resume).
+  const std::string earlier = o.resume ? readFile(chains_dir + "/grid.txt") : std::string();
+  if (o.resume && earlier.empty())
+    std::fprintf(stderr, "map: nothing to resume in %s: a new map\n", o.out.c_str());
+  if (!earlier.empty()) {
     if (earlier != grid)
       throw InputError("command line", 0, "--resume",
                        "'" + o.out + "' holds a map of another grid, settings or input files; run without --resume to start it afresh");
@@ -262,31 +330,15 @@ int run(const Options& o) {
     if (records[static_cast<std::size_t>(c.index)]) done_problems += problemsOf(c, request.objectives.size());
     else todo.push_back(c.index);
   }
-  const int jobs = std::max(1, std::min(o.jobs > 0 ? o.jobs : availableProcessors(), static_cast<int>(todo.size())));
-  std::fprintf(stderr, "map: %zu chains, %d problems (%d already done), %d worker%s\n", chains.size(), total_problems,
-               done_problems, jobs, jobs == 1 ? "" : "s");
-
-  MapSolveOptions solve;
-  solve.continuation = !o.cold;
-  solve.shift.intervals = o.intervals;
-  solve.shift.ipopt.max_iterations = o.max_iterations;
-  solve.shift.time_budget = o.time_budget;
-  solve.shift.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
-  solve.shift.ipopt.stop_requested = [] { return interruptRequested(); };
-
-  const InterruptScope interrupts;
+  // Under MPI, rank 0 runs --jobs local workers (default 1) beside the other ranks, one each.
+  const int jobs = mpi ? std::max(1, o.jobs)
+                       : std::max(1, std::min(o.jobs > 0 ? o.jobs : availableProcessors(), static_cast<int>(todo.size())));
+  const int solvers = jobs + (mpi ? mpi->size() - 1 : 0);
+  std::fprintf(stderr, "map: %zu chains, %d problems (%d already done), %d worker%s%s\n", chains.size(), total_problems,
+               done_problems, solvers, solvers == 1 ? "" : "s",
+               mpi ? (" (" + std::to_string(mpi->size()) + " MPI ranks)").c_str() : "");
   Progress progress(total_problems, done_problems);
-  // A chain's record as a worker returns it: "" when the chain was interrupted (not a result).
-  auto solveChain = [&](int index) -> std::string {
-    const MapChain& chain = chains[static_cast<std::size_t>(index)];
-    MapChainResult result;
-    try {
-      result = solveMapChain(pt, chain, request.objectives, solve);
-    } catch (const DomainError& e) {  // a shift the model cannot make at any speed
-      throw InputError(pt.source_file, 0, e.item(), e.detail());
-    }
-    return result.interrupted ? std::string() : encodeChainRecord(pt, chain, result);
-  };
+
   auto record = [&](int index, const std::string& text) {
     if (text.empty()) return;  // interrupted
     std::optional<MapChainRecord> r = decodeChainRecord(text);
@@ -296,17 +348,48 @@ int run(const Options& o) {
     records[static_cast<std::size_t>(index)] = std::move(r);
   };
   std::vector<LostTask> lost;
+  std::string remote_error;  // the first error a rank reported
   std::size_t next = 0;
-  if (jobs == 1) {
+  auto nextTask = [&] { return next < todo.size() && !interruptRequested() && remote_error.empty() ? todo[next++] : -1; };
+  // The other ranks, while they may still send: each asks for a chain when it is free.
+  std::vector<bool> active(mpi ? static_cast<std::size_t>(mpi->size()) : 0, true);
+  if (!active.empty()) active[0] = false;
+  auto service = [&] {
+    int from = 0, tag = 0;
+    while (mpi && mpi->poll(from, tag)) {
+      const std::string message = mpi->receive(from, tag);
+      if (tag == kTagReady) {
+        const int task = nextTask();
+        mpi->send(from, kTagTask, std::to_string(task));
+        if (task < 0) active[static_cast<std::size_t>(from)] = false;
+      } else if (tag == kTagResult) {
+        const std::size_t newline = message.find('\n');
+        record(std::atoi(message.substr(0, newline).c_str()), message.substr(newline + 1));
+      } else if (tag == kTagError) {
+        if (remote_error.empty()) remote_error = message;
+        active[static_cast<std::size_t>(from)] = false;
+      } else if (tag == kTagDone) {
+        active[static_cast<std::size_t>(from)] = false;
+      }
+    }
+  };
+  auto anyActive = [&] { return std::find(active.begin(), active.end(), true) != active.end(); };
+  if (jobs == 1 && !mpi) {
     for (; next < todo.size() && !interruptRequested(); ++next) record(todo[next], solveChain(todo[next]));
   } else {
     WorkerPoolCallbacks callbacks;
-    callbacks.next = [&] { return next < todo.size() && !interruptRequested() ? todo[next++] : -1; };
+    callbacks.next = nextTask;
     callbacks.work = solveChain;
     callbacks.done = record;
     callbacks.stop_requested = [] { return interruptRequested(); };
+    callbacks.service = service;
+    if (mpi) callbacks.poll_milliseconds = 2;  // the ranks' messages wait no longer than that
     try {
       lost = runInWorkerProcesses(jobs, callbacks);
+      while (anyActive()) {
+        service();
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
     } catch (const std::runtime_error& e) {
       // A worker's InputError comes back as its message: the same one line.
       progress.finish();
@@ -314,16 +397,22 @@ int run(const Options& o) {
       return kExitInvalidInput;
     }
   }
+  if (!remote_error.empty()) {
+    progress.finish();
+    std::fprintf(stderr, "atshift: %s\n", remote_error.c_str());
+    return kExitInvalidInput;
+  }
   progress.finish();
   int finished = 0;
   for (const auto& r : records) finished += r ? 1 : 0;
   if (interruptRequested())
     return reportInterrupted("after " + std::to_string(finished) + " of " + std::to_string(chains.size()) +
                              " chains, which are in " + chains_dir + "; --resume runs the rest");
-  if (!lost.empty()) {
-    std::fprintf(stderr, "atshift: map: %zu chain%s lost (%s, chain %d); the other %d are in %s, --resume runs the rest\n",
-                 lost.size(), lost.size() == 1 ? "" : "s", lost[0].reason.c_str(), lost[0].task, finished,
-                 chains_dir.c_str());
+  if (!lost.empty() || finished < static_cast<int>(chains.size())) {
+    const std::string why = lost.empty() ? "a rank stopped before it returned it"
+                                         : lost[0].reason + ", chain " + std::to_string(lost[0].task);
+    std::fprintf(stderr, "atshift: map: %zu of %zu chains missing (%s); the other %d are in %s, --resume runs the rest\n",
+                 chains.size() - static_cast<std::size_t>(finished), chains.size(), why.c_str(), finished, chains_dir.c_str());
     return kExitInternal;
   }
 
@@ -378,10 +467,35 @@ int run(const Options& o) {
     json.key("chains_solved").value(static_cast<int>(todo.size())).key("wall_time_s").value(progress.elapsed());
     json.endObject().endObject();
   });
+  // The pictures: per shift, demand and objective, from the same rows.
+  std::size_t pictures = 0;
+  if (!o.no_plots) {
+    std::vector<std::size_t> energy_columns;
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k].rfind("energy_J_", 0) == 0) energy_columns.push_back(k);
+    std::vector<MapPlotCell> cells;
+    for (const auto& r : records)
+      for (const std::string& row : r->rows) {
+        const std::vector<std::string> f = fields(row);
+        MapPlotCell c;
+        c.shift = f[column("shift")];
+        c.demand = f[column("pedal")];
+        c.objective = f[c_objective];
+        c.status = f[c_status];
+        c.grade_percent = std::atof(f[column("grade_percent")].c_str());
+        c.speed_kmh = std::atof(f[column("speed_kmh")].c_str());
+        c.duration = std::atof(f[column("duration_s")].c_str());
+        c.jerk_integral = std::atof(f[column("jerk_integral")].c_str());
+        for (std::size_t k : energy_columns) c.energy += f[k].empty() ? 0.0 : std::atof(f[k].c_str());
+        cells.push_back(c);
+      }
+    pictures = writeShiftMapPlots(cells, o.out).size();
+  }
   std::printf("map: %zu chains, %d rows in %s/map.csv", chains.size(), total_problems, o.out.c_str());
   for (const auto& [name, count] : statuses) std::printf(", %s %d", name.c_str(), count);
   std::printf("\nmin T iterations: median %g, p95 %g; warm-started median %g (%zu cells), cold median %g (%zu cells)\n",
               median(min_time), quantile(min_time, 0.95), median(warm), warm.size(), median(cold), cold.size());
+  if (pictures > 0) std::printf("%zu heat maps: %s/plots/index.html\n", pictures, o.out.c_str());
   return finite ? kExitOk : kExitNotConverged;
 }
 
@@ -408,7 +522,10 @@ void registerMap(CLI::App& app, Action& action) {
   command->add_option("--time-budget", o->time_budget,
                       "solver CPU seconds per cell and objective, all attempts together (default 120; 0: none)");
   command->add_option("--end", o->end, "steady (default) or sync: where each shift ends (see optimize --end)");
-  command->add_flag("--resume", o->resume, "run only the chains that --out does not hold yet (same grid and settings)");
+  command->add_flag("--resume", o->resume,
+                    "run only the chains that --out does not hold yet (same grid, settings and files; a new map "
+                    "where --out holds none)");
+  command->add_flag("--no-plots", o->no_plots, "write the tables only (no heat maps)");
   command->add_flag("--cold", o->cold, "solve every cell from nothing (no continuation along the speeds)");
   command->add_option("--out", o->out, "output directory")->required();
   command->callback([o, &action] { action = [o] { return run(*o); }; });

@@ -5,6 +5,7 @@ packages=(
   build-essential cmake pkg-config g++ clang libclang-rt-14-dev
   libeigen3-dev libsuitesparse-dev coinor-libipopt-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -34,7 +34,7 @@ MUTATIONS = os.path.join(ROOT, "scripts", "mutations.txt")
 COPIED = ["CMakeLists.txt", "cmake", "lib", "apps", "tests", "gearboxes"]
 # Test binaries per layer of lib/atshift/<layer>/, run in this order (fastest first).
 LAYER_TESTS = {
-    "core": ["gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "cli"],
+    "core": ["core", "gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "maps", "cli"],
     "numerics": ["gearbox", "powertrain", "simulation", "formats", "ocp", "optimization"],
     "io": ["formats", "gearbox", "powertrain", "cli"],
     "gearbox": ["gearbox", "powertrain", "simulation", "optimization"],
@@ -42,12 +42,14 @@ LAYER_TESTS = {
     "simulation": ["simulation", "optimization", "cli"],
     "formats": ["formats", "gearbox", "powertrain", "cli"],
     "ocp": ["ocp", "optimization"],
-    "optimization": ["optimization", "cli"],
+    "optimization": ["optimization", "maps", "cli"],
+    "maps": ["maps", "cli"],
     "reporting": ["cli"],
+    "apps": ["cli"],  # apps/: the command line, tested through the built binary
 }
 
 # Every test binary, fastest first (the baseline runs them in this order).
-TEST_ORDER = ["gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "cli"]
+TEST_ORDER = ["core", "gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "maps", "cli"]
 
 
 class Mutation:
@@ -56,6 +58,8 @@ class Mutation:
         self.original, self.replacement, self.line = original, replacement, line
 
     def layer(self):
+        if self.path.startswith("apps/"):
+            return "apps"
         match = re.match(r"lib/atshift/([^/]+)/", self.path)
         return match.group(1) if match else None
 

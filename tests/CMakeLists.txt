@@ -42,6 +42,18 @@ endforeach()
 add_test(NAME LayerCheckRejectsAnUpwardInclude
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data/layer_check/check.sh ${PROJECT_SOURCE_DIR})
 
+# atshift map under mpirun gives the table of one worker (where CMake found Open MPI and mpirun).
+if(ATSHIFT_MPI_LIBRARY AND ATSHIFT_MPIRUN)
+  add_test(NAME MapUnderMpirunGivesTheTableOfOneWorker
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi/check.sh $<TARGET_FILE:atshift_cli> ${ATSHIFT_MPIRUN}
+                   ${ATSHIFT_GEARBOX_DIR}/a40g-hauler.yaml)
+  set_tests_properties(MapUnderMpirunGivesTheTableOfOneWorker PROPERTIES TIMEOUT 900)
+  if(ATSHIFT_SANITIZE)
+    # Open MPI's own allocations live to the end of the process: not this code's leaks.
+    set_tests_properties(MapUnderMpirunGivesTheTableOfOneWorker PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+endif()
+
 # The library installs and works through find_package(atshift) (not in sanitizer builds: the
 # consumer would link an instrumented library without the sanitizer runtime).
 if(NOT ATSHIFT_SANITIZE)

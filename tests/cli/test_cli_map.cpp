@@ -62,6 +62,11 @@ TEST(CliMap, TheTableIsTheSameToTheByteForOneWorkerAndForTwo) {
     records += e.path().filename().string().rfind("chain-", 0) == 0;
   EXPECT_EQ(records, 4);
   EXPECT_EQ(splitLines(readText(dir + "/timings.csv")).size(), 13u);
+  // One grade, two demands: a speed x pedal heat map per shift, and the index of them.
+  const std::string index = readText(dir + "/plots/index.html");
+  EXPECT_NE(index.find("<img src=\"1-2-min-time.png\""), std::string::npos) << index;
+  EXPECT_NE(index.find("<img src=\"4-5-min-time.png\""), std::string::npos) << index;
+  EXPECT_GT(std::filesystem::file_size(dir + "/plots/1-2-min-time.png"), 1000u);
   std::filesystem::remove_all(dir);
 }
 
@@ -118,23 +123,26 @@ TEST(CliMap, AnInterruptedMapLeavesNoTableAndResumesToTheSameOne) {
   std::filesystem::remove(err);
 }
 
-TEST(CliMap, ResumeRefusesAnotherGridOrADirectoryWithoutAMap) {
+TEST(CliMap, ResumeRefusesAnotherGridAndStartsAMapWhereThereIsNone) {
   const std::string dir = tempPath("map-other");
   std::vector<std::string> args = {"map", referencePowertrain(), "--shifts", "4-5", "--speeds", "12.0",
-                                   "--objectives", "min-time", "--jobs", "1", "--out", dir};
-  ASSERT_EQ(runCli(args).status, 0);
+                                   "--objectives", "min-time", "--jobs", "1", "--resume", "--out", dir};
+  CliRun run = runCli(args);  // nothing to resume: a new map
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("nothing to resume"), std::string::npos) << run.err;
+  EXPECT_EQ(splitLines(readText(dir + "/map.csv")).size(), 2u);
   std::vector<std::string> other = args;
   other[5] = "14.0";
-  other.push_back("--resume");
-  CliRun run = runCli(other);
+  run = runCli(other);
   expectInvalidInput(run);
   EXPECT_NE(run.err.find("--resume"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("another grid"), std::string::npos) << run.err;
-  std::filesystem::remove_all(dir);
-  args.push_back("--resume");
-  run = runCli(args);
+  // Nor does a changed setting pass.
+  other = args;
+  other.insert(other.end() - 2, {"--intervals", "40"});
+  run = runCli(other);
   expectInvalidInput(run);
-  EXPECT_NE(run.err.find("no map to resume"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("another grid, settings"), std::string::npos) << run.err;
   std::filesystem::remove_all(dir);
 }
 

@@ -172,7 +172,8 @@ std::vector<LostTask> runInWorkerProcesses(int count, const WorkerPoolCallbacks&
         polled.push_back(&w);
       }
     if (fds.empty()) break;
-    const int ready = ::poll(fds.data(), fds.size(), kPollMilliseconds);
+    const int ready = ::poll(fds.data(), fds.size(), cb.poll_milliseconds);
+    if (cb.service) cb.service();
     if (!stopping && cb.stop_requested && cb.stop_requested()) {
       stopping = true;
       for (Worker& w : workers)

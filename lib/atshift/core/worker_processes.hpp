@@ -23,6 +23,8 @@ struct LostTask {
   std::string reason;  ///< "worker 1234 killed by signal 9", ...
 };
 
+inline constexpr int kPollMilliseconds = 200;
+
 struct WorkerPoolCallbacks {
   /// In the parent: the next task to hand out, or −1 when there is none (or the run is stopping).
   std::function<int()> next;
@@ -31,17 +33,19 @@ struct WorkerPoolCallbacks {
   std::function<std::string(int)> work;
   /// In the parent, in the order tasks finish: a task's result.
   std::function<void(int, const std::string&)> done;
-  /// In the parent, polled every kPollMilliseconds: when it returns true, the busy workers are
+  /// In the parent, polled every poll_milliseconds: when it returns true, the busy workers are
   /// sent SIGTERM (they stop at their next check of core/interrupt.hpp's flag) and no task is
   /// handed out any more.
   std::function<bool()> stop_requested;
+  /// In the parent, after every wait for the workers (at most poll_milliseconds): other work
+  /// of the parent's (the MPI ranks' messages, for `map` under mpirun).
+  std::function<void()> service;
+  int poll_milliseconds = kPollMilliseconds;
 };
 
 /// Runs tasks in `workers` >= 1 forked processes until next() has none and every worker is
 /// done; returns the tasks lost with their workers. SIGPIPE is ignored while it runs.
 std::vector<LostTask> runInWorkerProcesses(int workers, const WorkerPoolCallbacks& callbacks);
-
-inline constexpr int kPollMilliseconds = 200;
 
 /// The processors this process may run on (sched_getaffinity; at least 1).
 int availableProcessors();

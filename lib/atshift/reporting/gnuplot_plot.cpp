@@ -44,13 +44,18 @@ bool renderPlot(const PlotSpec& spec) {
       }
       gp << "set ylabel " << quoted(panel.y_label) << "\n";
       gp << (panel.log_y ? "set logscale y\n" : "unset logscale y\n");
+      gp << (panel.log_z ? "set logscale cb\n" : "unset logscale cb\n");
+      gp << "set cblabel " << quoted(panel.z_label) << "\n" << panel.setup << (panel.setup.empty() ? "" : "\n");
       gp << "set xlabel " << quoted(p + 1 == spec.panels.size() ? spec.x_label : "") << "\n";
       gp << "plot ";
       for (std::size_t s = 0; s < panel.series.size(); ++s) {
         const PlotSeries& series = panel.series[s];
         const std::string y = series.y_expression.empty() ? std::to_string(series.y_column) : "(" + series.y_expression + ")";
-        gp << (s ? ", " : "") << quoted(series.csv) << " every ::1 using " << series.x_column << ":" << y
-           << " with " << series.style << " lw 2 title " << quoted(series.title);
+        gp << (s ? ", " : "") << quoted(series.csv) << " every ::1 using " << series.x_column << ":" << y;
+        if (series.z_column > 0)
+          gp << ":" << series.z_column << " with " << series.style << " lc palette title " << quoted(series.title);
+        else
+          gp << " with " << series.style << " lw 2 title " << quoted(series.title);
       }
       gp << "\n";
     }

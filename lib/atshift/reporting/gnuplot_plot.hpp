@@ -15,12 +15,19 @@ struct PlotSeries {
   std::string title;
   std::string style = "lines";  ///< gnuplot style: lines, linespoints, points, steps
   std::string y_expression;     ///< instead of y_column: a gnuplot expression such as ($5==1?$3:1/0)
+  /// > 0: a heat map's points, x:y coloured by this column on the panel's palette (the style is
+  /// then the point's, such as "points pt 5 ps 3").
+  int z_column = 0;
 };
 
 struct PlotPanel {
   std::string y_label;
   std::vector<PlotSeries> series;
   bool log_y = false;
+  std::string z_label{};  ///< the colour bar's label, for panels with heat-map series
+  bool log_z = false;
+  /// Extra gnuplot commands for this panel (set before its plot command), such as y tics.
+  std::string setup{};
 };
 
 /// A vertical line across every panel at x (an event such as a synchronisation), labelled in

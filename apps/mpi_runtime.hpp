@@ -1,0 +1,48 @@
+#pragma once
+// Open MPI for `atshift map` on a cluster (docs/model.md §23), loaded at run time.
+//
+// Why not linked: Debian's sequential MUMPS (libdmumps_seq, libmumps_common_seq), which Ipopt
+// loads, exports its own stub MPI_Init, MPI_Comm_rank, MPI_Finalize and MPI_Wtime. Linked beside
+// Open MPI's libmpi, a program's MPI_Init bound to the stub and its MPI_Comm_size to Open MPI,
+// which aborted ("called before MPI_INIT"). dlopen(RTLD_LOCAL) keeps libmpi's symbols out of the
+// global scope: MUMPS keeps its stubs, and this runtime calls Open MPI through the pointers it
+// looked up. The handles of MPI_COMM_WORLD and MPI_CHAR are Open MPI's predefined objects
+// (ompi_mpi_comm_world, ompi_mpi_char), also looked up: this is Open MPI's ABI, not another MPI's.
+//
+// Built where CMake finds MPI (ATSHIFT_HAVE_MPI, with the library's path); otherwise start()
+// says that this atshift was built without it.
+#include <memory>
+#include <string>
+
+namespace atshift::cli {
+
+class MpiRuntime {
+ public:
+  /// True when this process is one of several ranks of an MPI launch: mpirun (OMPI_COMM_WORLD_SIZE
+  /// > 1), or srun in a Slurm allocation (PMIX_RANK or PMI_RANK set, with SLURM_NTASKS > 1).
+  static bool launched();
+  /// MPI_Init; throws std::runtime_error (the reason in one line) when MPI cannot be started.
+  static std::unique_ptr<MpiRuntime> start();
+  ~MpiRuntime();  ///< MPI_Finalize
+  MpiRuntime(const MpiRuntime&) = delete;
+  MpiRuntime& operator=(const MpiRuntime&) = delete;
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  void send(int to, int tag, const std::string& message);
+  /// A message waiting for this rank (any source, any tag), without blocking: its source and tag.
+  bool poll(int& from, int& tag);
+  /// The message `poll` announced (or the next one from `from` with `tag`; blocks).
+  std::string receive(int from, int tag);
+  /// Waits for a message from `from` with `tag`, sleeping between polls (Open MPI's blocking
+  /// receive spins on a core that a solver could use); gives up when `stop` returns true.
+  bool await(int from, int tag, std::string& message, bool (*stop)());
+
+ private:
+  MpiRuntime() = default;
+  struct Api;
+  std::unique_ptr<Api> api_;
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace atshift::cli

@@ -1,0 +1,22 @@
+#pragma once
+// Pictures of a shift map (issue 14): heat maps of the duration, the jerk integral and the energy
+// dissipated, over speed × grade per shift, demand and objective where the map has several
+// grades, otherwise over speed × pedal per shift and objective (road load drawn below pedal 0),
+// with the cells that did not solve marked ×; and an index page of them (plots/index.html).
+#include <string>
+#include <vector>
+
+namespace atshift {
+
+struct MapPlotCell {
+  std::string shift, demand, objective, status;  ///< demand: "road" or the pedal position
+  double grade_percent = 0.0, speed_kmh = 0.0;
+  double duration = 0.0, jerk_integral = 0.0, energy = 0.0;  ///< energy: over every slipping element [J]
+  bool solved() const { return status == "optimal" || status == "acceptable"; }
+};
+
+/// Writes DIR/plots/<name>.png per picture and DIR/plots/index.html; returns the PNGs' names
+/// (relative to DIR/plots), empty when gnuplot is missing or nothing could be drawn.
+std::vector<std::string> writeShiftMapPlots(const std::vector<MapPlotCell>& cells, const std::string& dir);
+
+}  // namespace atshift
