@@ -505,15 +505,11 @@ void registerMap(CLI::App& app, Action& action) {
   auto o = std::make_shared<Options>();
   CLI::App* command = app.add_subcommand("map", "Shift map: every shift x demand x grade x speed, in parallel, resumable");
   command->add_option("POWERTRAIN", o->powertrain, "powertrain file (atshift-powertrain/1)")->required();
-  command->add_option("--shifts", o->shifts,
-                      "up (default: the adjacent upshifts), down (their downshifts), skip, all (every direct shift), "
-                      "or shifts FROM-TO, comma separated");
+  command->add_option("--shifts", o->shifts, kShiftsHelp);
   command->add_option("--speeds", o->speeds,
                       "a count (default 5) of speeds across each chain's reachable range, or speeds in km/h, comma "
                       "separated (a single speed with a decimal point: 20.0)");
-  command->add_option("--pedal", o->pedals,
-                      "driver demands, comma separated: road (road load, steady ends; the default) and/or pedal "
-                      "positions in [0, 1]");
+  command->add_option("--pedal", o->pedals, kPedalHelp);
   command->add_option("--grade", o->grades, "road grades [%], comma separated, positive uphill (default 0)");
   command->add_option("--objectives", o->objectives, "min-time and/or zero-jerk (the end of the front), comma separated (default both)");
   command->add_option("--jobs", o->jobs, "worker processes (default 0: one per processor)");

@@ -220,12 +220,8 @@ void registerSweep(CLI::App& app, Action& action) {
   auto o = std::make_shared<Options>();
   CLI::App* command = app.add_subcommand("sweep", "Robustness sweep: every shift asked for at several speeds and demands, min-time and zero-jerk");
   command->add_option("POWERTRAIN", o->powertrain, "powertrain file (atshift-powertrain/1)")->required();
-  command->add_option("--shifts", o->shifts,
-                      "up (default: the adjacent upshifts), down (their downshifts), skip, all (every direct shift), "
-                      "or shifts FROM-TO, comma separated");
-  command->add_option("--pedal", o->pedals,
-                      "driver demands, comma separated: road (road load, steady ends; the default) and/or pedal "
-                      "positions in [0, 1] (quasi-steady ends)");
+  command->add_option("--shifts", o->shifts, kShiftsHelp);
+  command->add_option("--pedal", o->pedals, kPedalHelp);
   command->add_option("--speeds", o->speeds, "vehicle speeds per shift across its reachable range (default 5)");
   command->add_option("--objectives", o->objectives, "min-time and/or zero-jerk, comma separated (default both)");
   command->add_option("--intervals", o->intervals, "multiple-shooting intervals N (default 50)");

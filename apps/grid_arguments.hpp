@@ -11,6 +11,14 @@
 
 namespace atshift::cli {
 
+/// The help texts of the options shared by sweep and map.
+inline constexpr const char* kShiftsHelp =
+    "up (default: the adjacent upshifts), down (their downshifts), skip, all (every direct shift), or shifts FROM-TO, "
+    "comma separated";
+inline constexpr const char* kPedalHelp =
+    "driver demands, comma separated: road (road load, steady ends; the default) and/or pedal positions in [0, 1] "
+    "(quasi-steady ends)";
+
 /// Comma-separated items, empty ones dropped.
 std::vector<std::string> splitList(const std::string& text);
 
