@@ -1,8 +1,9 @@
 // atshift map POWERTRAIN [--shifts up|down|skip|all|1-2,4-5] [--speeds K|LIST] [--pedal road,0,0.5]
 //             [--grade LIST] [--objectives min-time,zero-jerk] [--jobs K] [--resume] --out DIR
 // A shift map (issue 14): every shift asked for × driver demand × grade × speed, each cell
-// solved for each objective. The chains (one shift, demand and grade, speeds ascending, each cell
-// warm-started from the one before: lib/atshift/maps/map_chain_solver.hpp) run in K worker
+// solved for each objective. The chains (one shift, demand and grade over the speeds, solved from
+// the highest speed down, each cell warm-started from its faster neighbour:
+// lib/atshift/maps/map_chain_solver.hpp) run in K worker
 // processes (core/worker_processes.hpp), handed out as workers become free. Each finished chain
 // is written at once to DIR/chains/chain-<index>.txt; when every chain is done, DIR/map.csv (one
 // row per cell and objective, the map's order), DIR/timings.csv and DIR/summary.json. The table
@@ -13,6 +14,8 @@
 // finite, 1 when a worker was lost (its chains are missing; --resume runs them), 128 + signal
 // when interrupted.
 #include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,6 +44,7 @@
 #include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/shift_map_grid.hpp"
 #include "atshift/maps/shift_map_table.hpp"
+#include "atshift/powertrain/operating_point.hpp"
 #include "atshift/reporting/shift_map_plots.hpp"
 #include "commands.hpp"
 #include "grid_arguments.hpp"
@@ -57,11 +61,11 @@ struct Options {
   bool resume = false, cold = false, no_plots = false;
 };
 
-/// 64-bit FNV-1a of a file's bytes ("" when it cannot be read): the fingerprint's record of the
-/// powertrain and gearbox files, so that --resume refuses a map whose inputs have changed.
+/// 64-bit FNV-1a of a file's bytes: the fingerprint's record of the powertrain and gearbox
+/// files, so that --resume refuses a map whose inputs have changed.
 std::string fileDigest(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
+  if (!in) throw InputError(path, 0, "", "cannot read the file for the map's fingerprint");
   std::uint64_t h = 1469598103934665603ull;
   for (char c; in.get(c);) {
     h ^= static_cast<unsigned char>(c);
@@ -80,18 +84,12 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
-std::string gearboxPath(const Powertrain& pt) {
-  if (!pt.gearbox_file.empty() && pt.gearbox_file[0] == '/') return pt.gearbox_file;
-  const auto slash = pt.source_file.rfind('/');
-  return (slash == std::string::npos ? std::string() : pt.source_file.substr(0, slash + 1)) + pt.gearbox_file;
-}
-
 /// What the table depends on, one item a line: the inputs' digests, the settings and every chain.
 /// --resume compares it, as text, with the one the map started with.
 std::string fingerprint(const Powertrain& pt, const std::vector<MapChain>& chains, const ShiftMapRequest& request,
                         const Options& o) {
   std::ostringstream f;
-  f << "atshift-map-grid 1\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(gearboxPath(pt))
+  f << "atshift-map-grid 1\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(pt.gearbox_file)
     << "\nintervals " << o.intervals << "\nmax_iterations " << o.max_iterations << "\ntime_budget "
     << JsonWriter::number(o.time_budget) << "\nend " << o.end << "\ncontinuation " << (o.cold ? "off" : "on")
     << "\nobjectives";
@@ -202,9 +200,9 @@ constexpr int kTagError = 4;   ///< r -> 0: an exception's message; r has stoppe
 constexpr int kTagDone = 5;    ///< r -> 0: r has stopped (interrupted)
 
 /// A rank other than 0: asks rank 0 for chains and solves them until told there are no more.
-int serveRank(MpiRuntime& mpi, const std::function<std::string(int)>& solve_chain) {
+int serveRank(MpiRuntime& mpi, const std::function<std::string(int)>& solve_chain, const std::string& grid_digest) {
   for (;;) {
-    mpi.send(0, kTagReady, "");
+    mpi.send(0, kTagReady, grid_digest);
     std::string task;
     if (!mpi.await(0, kTagTask, task, [] { return interruptRequested(); })) break;
     const int index = std::atoi(task.c_str());
@@ -223,8 +221,24 @@ int serveRank(MpiRuntime& mpi, const std::function<std::string(int)>& solve_chai
   return kExitInterruptedBase + (interruptSignal() > 0 ? interruptSignal() : SIGINT);
 }
 
+int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain>& chains,
+              const ShiftMapRequest& request, const std::string& grid,
+              const std::function<std::string(int)>& solveChain, MpiRuntime* mpi);
+
+/// The digest a rank sends with every request for a chain: ranks that built different grids (a
+/// node that sees other files) must not mix their chains.
+std::string fileDigestOf(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  return std::to_string(h);
+}
+
 int run(const Options& o) {
-  if (o.jobs < 0 || o.jobs > 1024) throw InputError("command line", 0, "--jobs", "expected 1..1024 workers (0: one per processor)");
+  // Two pipes a worker: 256 stay well inside the usual limit of 1024 open files.
+  if (o.jobs < 0 || o.jobs > 256) throw InputError("command line", 0, "--jobs", "expected 1..256 workers (0: one per processor)");
   if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
   if (o.max_iterations < 1) throw InputError("command line", 0, "--max-iterations", "expected a positive count");
   if (!(std::isfinite(o.time_budget) && o.time_budget >= 0.0))
@@ -265,16 +279,31 @@ int run(const Options& o) {
     throw InputError("command line", 0, "--" + what.substr(0, colon), colon == std::string::npos ? what : what.substr(colon + 2));
   }
   const std::string grid = fingerprint(pt, chains, request, o);
+  // A shift the model cannot make at any speed (an element of it that cannot slip) is bad input
+  // found now, not when its chain comes up hours later: one problem per shift is posed here.
+  for (const MapChain& c : chains) {
+    if (c.speeds.empty()) continue;
+    try {
+      ShiftProblem(pt, c.shift, c.speeds.back(), c.grade_percent, c.pedal);
+    } catch (const NoSteadyOperatingPoint&) {
+      // a cell without end points: a status in its row
+    } catch (const DomainError& e) {
+      throw InputError(pt.source_file, 0, e.item(), e.detail());
+    }
+  }
 
   // Under mpirun or srun every rank gets here with the same chains (the grid is a function of
   // the command line and the files); rank 0 keeps the books, the others solve what it sends.
   std::unique_ptr<MpiRuntime> mpi;
+  if (const std::string unjoined = MpiRuntime::unjoinedTasks(); !unjoined.empty())
+    throw InputError("command line", 0, "srun", unjoined);
   if (MpiRuntime::launched()) {
     try {
       mpi = MpiRuntime::start();
     } catch (const std::runtime_error& e) {
       throw InputError("command line", 0, "mpirun", e.what());
     }
+    if (mpi->size() < 2) throw InputError("command line", 0, "mpirun", "launched as several tasks, but MPI sees one rank");
   }
   const InterruptScope interrupts;
   MapSolveOptions solve;
@@ -296,19 +325,43 @@ int run(const Options& o) {
     }
     return result.interrupted ? std::string() : encodeChainRecord(pt, chain, result);
   };
-  if (mpi && mpi->rank() > 0) return serveRank(*mpi, solveChain);
+  if (mpi && mpi->rank() > 0) return serveRank(*mpi, solveChain, fileDigestOf(grid));
+  if (!mpi) return keepBooks(o, pt, chains, request, grid, solveChain, nullptr);
+  // Rank 0: whatever stops it early (bad input, a full disk) must not leave the other ranks
+  // waiting for chains, and MPI_Finalize would wait for them: it says why and ends the job.
+  try {
+    return keepBooks(o, pt, chains, request, grid, solveChain, mpi.get());
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    mpi->abort(kExitInvalidInput);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "atshift: internal error: %s\n", e.what());
+    mpi->abort(kExitInternal);
+  }
+}
 
+/// Rank 0, or the only process: the output directory, the records, the workers, the tables.
+int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain>& chains,
+              const ShiftMapRequest& request, const std::string& grid,
+              const std::function<std::string(int)>& solveChain, MpiRuntime* mpi) {
   if (::mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
     throw InputError("command line", 0, "--out", "cannot create directory '" + o.out + "'");
   const std::string chains_dir = o.out + "/chains";
   if (::mkdir(chains_dir.c_str(), 0755) != 0 && errno != EEXIST)
     throw InputError("command line", 0, "--out", "cannot create directory '" + chains_dir + "'");
+  // One map at a time in a directory (two runs, or the tasks of a launch that MPI did not join).
+  // The descriptor stays open, and the lock held, to the end of the process.
+  const int lock = ::open((chains_dir + "/.lock").c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (lock < 0 || ::flock(lock, LOCK_EX | LOCK_NB) != 0)
+    throw InputError("command line", 0, "--out", "another map is writing to '" + o.out + "' (chains/.lock is held)");
   std::vector<std::optional<MapChainRecord>> records(chains.size());
-  // --resume where there is no map yet starts one (a batch job's script can always resume).
-  const std::string earlier = o.resume ? readFile(chains_dir + "/grid.txt") : std::string();
-  if (o.resume && earlier.empty())
-    std::fprintf(stderr, "map: nothing to resume in %s: a new map\n", o.out.c_str());
-  if (!earlier.empty()) {
+  // A directory is a map's when it has chains/grid.txt: only then is anything in it removed or
+  // resumed (a --out that names some other directory loses nothing but the files written here).
+  const std::string grid_path = chains_dir + "/grid.txt";
+  const bool has_grid = std::filesystem::exists(grid_path);
+  const std::string earlier = has_grid ? readFile(grid_path) : std::string();
+  if (has_grid && earlier.empty()) throw InputError(grid_path, 0, "", "cannot read the map's grid (or it is empty)");
+  if (o.resume && has_grid) {
     if (earlier != grid)
       throw InputError("command line", 0, "--resume",
                        "'" + o.out + "' holds a map of another grid, settings or input files; run without --resume to start it afresh");
@@ -318,9 +371,18 @@ int run(const Options& o) {
         records[static_cast<std::size_t>(c.index)] = std::move(r);
     }
     for (const char* name : {"map.csv", "timings.csv", "summary.json"}) std::remove((o.out + "/" + name).c_str());
+    std::filesystem::remove_all(o.out + "/plots");
   } else {
-    removeEarlierResults(o.out, chains_dir);
-    writeFileAtomically(chains_dir + "/grid.txt", grid);
+    if (o.resume) {
+      // --resume where there is no map yet starts one (a batch job's script can always resume),
+      // unless chain records without their grid say that something is wrong.
+      for (const auto& e : std::filesystem::directory_iterator(chains_dir))
+        if (e.path().filename().string().rfind("chain-", 0) == 0)
+          throw InputError("command line", 0, "--resume", "'" + chains_dir + "' holds chain records but no grid.txt");
+      std::fprintf(stderr, "map: nothing to resume in %s: a new map\n", o.out.c_str());
+    }
+    if (has_grid) removeEarlierResults(o.out, chains_dir);
+    writeFileAtomically(grid_path, grid);
   }
 
   std::vector<int> todo;
@@ -340,9 +402,11 @@ int run(const Options& o) {
   Progress progress(total_problems, done_problems);
 
   auto record = [&](int index, const std::string& text) {
-    if (text.empty()) return;  // interrupted
+    if (text.empty()) return;  // interrupted: not a result (missing at the end unless the map stops)
     std::optional<MapChainRecord> r = decodeChainRecord(text);
-    if (!r || r->chain != index) throw std::runtime_error("map: a worker returned a malformed record for chain " + std::to_string(index));
+    if (!r || r->chain != index ||
+        static_cast<int>(r->rows.size()) != problemsOf(chains[static_cast<std::size_t>(index)], request.objectives.size()))
+      throw std::runtime_error("map: a worker returned a malformed record for chain " + std::to_string(index));
     writeFileAtomically(chainFile(chains_dir, index), text);
     progress.add(static_cast<int>(r->rows.size()));
     records[static_cast<std::size_t>(index)] = std::move(r);
@@ -359,6 +423,9 @@ int run(const Options& o) {
     while (mpi && mpi->poll(from, tag)) {
       const std::string message = mpi->receive(from, tag);
       if (tag == kTagReady) {
+        if (message != fileDigestOf(grid) && remote_error.empty())
+          remote_error = "map: rank " + std::to_string(from) +
+                         " built another grid than rank 0's (other files on its node, or another command line)";
         const int task = nextTask();
         mpi->send(from, kTagTask, std::to_string(task));
         if (task < 0) active[static_cast<std::size_t>(from)] = false;
@@ -379,7 +446,16 @@ int run(const Options& o) {
   } else {
     WorkerPoolCallbacks callbacks;
     callbacks.next = nextTask;
-    callbacks.work = solveChain;
+    // A worker that was interrupted on its own (a signal to its pid) ends after saying so: its
+    // chain is then lost, reported, and not handed to it again.
+    callbacks.work = [&](int index) {
+      std::string r = solveChain(index);
+      if (r.empty()) {
+        std::fflush(nullptr);
+        ::_exit(kExitInterruptedBase + (interruptSignal() > 0 ? interruptSignal() : SIGTERM));
+      }
+      return r;
+    };
     callbacks.done = record;
     callbacks.stop_requested = [] { return interruptRequested(); };
     callbacks.service = service;
@@ -390,16 +466,20 @@ int run(const Options& o) {
         service();
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
-    } catch (const std::runtime_error& e) {
-      // A worker's InputError comes back as its message: the same one line.
+    } catch (const WorkerError& e) {
+      // A worker's exception comes back as its message: the line the command would print itself.
       progress.finish();
-      std::fprintf(stderr, "atshift: %s\n", e.what());
-      return kExitInvalidInput;
+      if (e.input_error) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return kExitInvalidInput;
+      }
+      std::fprintf(stderr, "atshift: internal error: %s\n", e.what());
+      return kExitInternal;
     }
   }
   if (!remote_error.empty()) {
     progress.finish();
-    std::fprintf(stderr, "atshift: %s\n", remote_error.c_str());
+    std::fprintf(stderr, "%s\n", remote_error.c_str());
     return kExitInvalidInput;
   }
   progress.finish();
@@ -463,7 +543,8 @@ int run(const Options& o) {
     json.key("p95").value(quantile(min_time, 0.95)).key("warm_median").value(median(warm));
     json.key("warm_cells").value(static_cast<int>(warm.size())).key("cold_median").value(median(cold));
     json.key("cold_cells").value(static_cast<int>(cold.size())).endObject();
-    json.key("solver_cpu_time_s").value(cpu).key("this_run").beginObject().key("workers").value(jobs);
+    json.key("solver_cpu_time_s").value(cpu).key("this_run").beginObject().key("workers").value(solvers);
+    if (mpi) json.key("mpi_ranks").value(mpi->size());
     json.key("chains_solved").value(static_cast<int>(todo.size())).key("wall_time_s").value(progress.elapsed());
     json.endObject().endObject();
   });

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -21,7 +22,14 @@ bool MpiRuntime::launched() {
     return v ? std::atoi(v) : 0;
   };
   if (number("OMPI_COMM_WORLD_SIZE") > 1) return true;
-  return (std::getenv("PMIX_RANK") || std::getenv("PMI_RANK")) && number("SLURM_NTASKS") > 1;
+  return (std::getenv("PMIX_RANK") || std::getenv("PMI_RANK")) && (number("SLURM_NTASKS") > 1 || number("PMI_SIZE") > 1);
+}
+
+std::string MpiRuntime::unjoinedTasks() {
+  const char* tasks = std::getenv("SLURM_NTASKS");
+  if (launched() || !std::getenv("SLURM_PROCID") || !tasks || std::atoi(tasks) <= 1) return "";
+  return std::string(tasks) + " Slurm tasks, but not launched through MPI: each would run the whole map; use "
+         "srun --mpi=pmix (or mpirun) so that they share it, or one task";
 }
 
 #ifdef ATSHIFT_HAVE_MPI
@@ -37,6 +45,7 @@ struct MpiRuntime::Api {
   decltype(&MPI_Iprobe) iprobe = nullptr;
   decltype(&MPI_Probe) probe = nullptr;
   decltype(&MPI_Get_count) get_count = nullptr;
+  decltype(&MPI_Abort) abort = nullptr;
   MPI_Comm world = nullptr;
   MPI_Datatype character = nullptr;
 };
@@ -64,6 +73,7 @@ std::unique_ptr<MpiRuntime> MpiRuntime::start() {
   lookUp(a.library, "MPI_Iprobe", a.iprobe);
   lookUp(a.library, "MPI_Probe", a.probe);
   lookUp(a.library, "MPI_Get_count", a.get_count);
+  lookUp(a.library, "MPI_Abort", a.abort);
   lookUp(a.library, "ompi_mpi_comm_world", a.world);
   lookUp(a.library, "ompi_mpi_char", a.character);
   if (a.init(nullptr, nullptr) != MPI_SUCCESS) throw std::runtime_error("MPI: MPI_Init failed");
@@ -102,6 +112,12 @@ std::string MpiRuntime::receive(int from, int tag) {
   return message;
 }
 
+void MpiRuntime::abort(int code) {
+  std::fflush(nullptr);
+  api_->abort(api_->world, code);
+  std::_Exit(code);  // MPI_Abort does not return; if it did, nothing of this rank goes on
+}
+
 bool MpiRuntime::await(int from, int tag, std::string& message, bool (*stop)()) {
   for (;;) {
     int flag = 0;
@@ -130,6 +146,7 @@ void MpiRuntime::send(int, int, const std::string&) {}
 bool MpiRuntime::poll(int&, int&) { return false; }
 std::string MpiRuntime::receive(int, int) { return {}; }
 bool MpiRuntime::await(int, int, std::string&, bool (*)()) { return false; }
+void MpiRuntime::abort(int code) { std::_Exit(code); }
 
 #endif
 

@@ -21,6 +21,9 @@ class MpiRuntime {
   /// True when this process is one of several ranks of an MPI launch: mpirun (OMPI_COMM_WORLD_SIZE
   /// > 1), or srun in a Slurm allocation (PMIX_RANK or PMI_RANK set, with SLURM_NTASKS > 1).
   static bool launched();
+  /// Why this process is one of several tasks that MPI does not join (srun without a PMI
+  /// plugin: each would run the whole map into the same directory), or "".
+  static std::string unjoinedTasks();
   /// MPI_Init; throws std::runtime_error (the reason in one line) when MPI cannot be started.
   static std::unique_ptr<MpiRuntime> start();
   ~MpiRuntime();  ///< MPI_Finalize
@@ -37,6 +40,8 @@ class MpiRuntime {
   /// Waits for a message from `from` with `tag`, sleeping between polls (Open MPI's blocking
   /// receive spins on a core that a solver could use); gives up when `stop` returns true.
   bool await(int from, int tag, std::string& message, bool (*stop)());
+  /// MPI_Abort: ends every rank of the job with `code` (mpirun's exit status).
+  [[noreturn]] void abort(int code);
 
  private:
   MpiRuntime() = default;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "support/cli_runner.hpp"
@@ -144,6 +145,31 @@ TEST(CliMap, ResumeRefusesAnotherGridAndStartsAMapWhereThereIsNone) {
   expectInvalidInput(run);
   EXPECT_NE(run.err.find("another grid, settings"), std::string::npos) << run.err;
   std::filesystem::remove_all(dir);
+}
+
+TEST(CliMap, ResumeRefusesAMapWhoseGearboxFileChanged) {
+  // The powertrain named by a relative path, its gearbox relative to it: the case where a
+  // fingerprint that resolved the gearbox twice would read nothing and see no change.
+  namespace fs = std::filesystem;
+  const fs::path copies = tempPath("map-files");
+  fs::create_directories(copies);
+  fs::copy_file(referencePowertrain(), copies / "a40g-hauler.yaml");
+  fs::copy_file(referenceGearbox(), copies / "nezhadali2015-9speed.yaml");
+  const std::string powertrain = fs::relative(copies / "a40g-hauler.yaml", fs::current_path()).string();
+  const std::string dir = tempPath("map-edited");
+  std::vector<std::string> args = {"map", powertrain, "--shifts", "4-5", "--speeds", "12.0", "--objectives", "min-time",
+                                   "--jobs", "1", "--out", dir};
+  ASSERT_EQ(runCli(args).status, 0);
+  {
+    std::ofstream gearbox(copies / "nezhadali2015-9speed.yaml", std::ios::app);
+    gearbox << "# edited after the map started\n";
+  }
+  args.push_back("--resume");
+  const CliRun run = runCli(args);
+  expectInvalidInput(run);
+  EXPECT_NE(run.err.find("another grid, settings or input files"), std::string::npos) << run.err;
+  fs::remove_all(dir);
+  fs::remove_all(copies);
 }
 
 TEST(CliMap, BadGridValuesAreRejectedByName) {

@@ -1,6 +1,9 @@
 #include "atshift/core/worker_processes.hpp"
 
+#include "atshift/core/input_error.hpp"
+
 #include <poll.h>
+#include <sys/prctl.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/types.h>
@@ -57,6 +60,9 @@ struct Header {
     std::string payload;
     try {
       payload = work(task);
+    } catch (const InputError& e) {
+      kind = 'I';
+      payload = e.what();
     } catch (const std::exception& e) {
       kind = 'E';
       payload = e.what();
@@ -115,6 +121,23 @@ std::vector<LostTask> runInWorkerProcesses(int count, const WorkerPoolCallbacks&
   const IgnoreSigpipe ignore_sigpipe;
   std::fflush(nullptr);  // nothing buffered is written twice, by the parent and by a worker
   std::vector<Worker> workers(static_cast<std::size_t>(count));
+  // No worker outlives this function, however it ends: the normal end has reaped them all, an
+  // exception (pipe, fork, a callback's) leaves some to stop here.
+  struct Reaper {
+    std::vector<Worker>& workers;
+    ~Reaper() {
+      for (Worker& w : workers) {
+        if (w.pid <= 0 || !w.alive) continue;
+        ::kill(w.pid, SIGTERM);
+        if (w.task_fd >= 0) ::close(w.task_fd);
+        if (w.result_fd >= 0) ::close(w.result_fd);
+        int status = 0;
+        while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
+        }
+      }
+    }
+  } reaper{workers};
+  const pid_t parent = ::getpid();
   for (Worker& w : workers) {
     int to_worker[2], from_worker[2];
     if (::pipe(to_worker) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
@@ -122,6 +145,9 @@ std::vector<LostTask> runInWorkerProcesses(int count, const WorkerPoolCallbacks&
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
     if (pid == 0) {
+      // Ended with the parent, whatever kills it (the check covers a parent gone before prctl).
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) ::_exit(1);
       ::close(to_worker[1]);
       ::close(from_worker[0]);
       // The pipes of the workers forked before this one are the parent's, not this worker's.
@@ -140,6 +166,7 @@ std::vector<LostTask> runInWorkerProcesses(int count, const WorkerPoolCallbacks&
   }
   std::vector<LostTask> lost;
   std::string error;  // the first exception a worker reported
+  bool error_is_input = false;
   bool stopping = false;
   auto retire = [](Worker& w) {
     const std::int32_t quit = -1;
@@ -202,15 +229,21 @@ std::vector<LostTask> runInWorkerProcesses(int count, const WorkerPoolCallbacks&
       }
       const int task = w.task;
       w.task = -1;
-      if (header.kind == 'E') {
-        if (error.empty()) error = payload;
+      if (header.kind == 'E' || header.kind == 'I') {
+        if (error.empty()) {
+          error = payload;
+          error_is_input = header.kind == 'I';
+          // Nothing more will be handed out: the busy workers need not finish their tasks.
+          for (Worker& other : workers)
+            if (other.alive && other.task >= 0 && &other != &w) ::kill(other.pid, SIGTERM);
+        }
       } else {
         cb.done(task, payload);
       }
       handOut(w);
     }
   }
-  if (!error.empty()) throw std::runtime_error(error);
+  if (!error.empty()) throw WorkerError(error, error_is_input);
   return lost;
 }
 

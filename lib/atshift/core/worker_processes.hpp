@@ -13,10 +13,18 @@
 // length-prefixed payload. A worker that dies (a crash, a kill) closes its pipe: its task is
 // reported lost and the others go on.
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace atshift {
+
+/// A worker's exception, rethrown in the parent: its message, and whether it was an InputError
+/// (bad input, exit 2 for the CLI) or anything else (an internal error).
+struct WorkerError : std::runtime_error {
+  WorkerError(const std::string& message, bool input) : std::runtime_error(message), input_error(input) {}
+  bool input_error;
+};
 
 struct LostTask {
   int task = 0;
@@ -28,8 +36,9 @@ inline constexpr int kPollMilliseconds = 200;
 struct WorkerPoolCallbacks {
   /// In the parent: the next task to hand out, or −1 when there is none (or the run is stopping).
   std::function<int()> next;
-  /// In a worker: the task's result. An exception is sent back and rethrown in the parent as
-  /// std::runtime_error with its message, after every worker has stopped.
+  /// In a worker: the task's result. An exception is sent back and rethrown in the parent as a
+  /// WorkerError with its message, once every worker has stopped (the busy ones are sent
+  /// SIGTERM when it arrives, and no task is handed out any more).
   std::function<std::string(int)> work;
   /// In the parent, in the order tasks finish: a task's result.
   std::function<void(int, const std::string&)> done;
@@ -44,7 +53,9 @@ struct WorkerPoolCallbacks {
 };
 
 /// Runs tasks in `workers` >= 1 forked processes until next() has none and every worker is
-/// done; returns the tasks lost with their workers. SIGPIPE is ignored while it runs.
+/// done; returns the tasks lost with their workers. SIGPIPE is ignored while it runs. Whatever
+/// ends it (an exception in a callback included), no worker outlives it: they are sent SIGTERM
+/// and reaped, and each also gets SIGTERM if the parent dies (PR_SET_PDEATHSIG).
 std::vector<LostTask> runInWorkerProcesses(int workers, const WorkerPoolCallbacks& callbacks);
 
 /// The processors this process may run on (sched_getaffinity; at least 1).

@@ -137,13 +137,22 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
         result.cells.push_back(cellOf(*problem, min_time, objective, start, ""));
         continue;
       }
+      if (!min_time.converged()) {
+        // No end of the front without min T: the row says why, and counts no solve of its own
+        // (min T's row has them).
+        MapCellResult r = cellOf(*problem, min_time, objective, MapStart::None, "no min T to start the front from");
+        r.iterations = r.attempts = 0;
+        r.wall_time = r.cpu_time = 0.0;
+        result.cells.push_back(r);
+        continue;
+      }
       std::string definition;
-      const ShiftSolution end = min_time.converged() ? optimizer.endOfFront(min_time, &definition) : min_time;
+      const ShiftSolution end = optimizer.endOfFront(min_time, &definition);
       if (end.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
         result.interrupted = true;
         return result;
       }
-      result.cells.push_back(cellOf(*problem, end, objective, min_time.converged() ? MapStart::None : start, definition));
+      result.cells.push_back(cellOf(*problem, end, objective, MapStart::None, definition));
     }
     if (min_time.converged()) {
       previous_problem = problem;

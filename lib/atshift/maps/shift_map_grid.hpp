@@ -1,8 +1,8 @@
 #pragma once
 // A shift map's grid (issue 14): every shift asked for × driver demand (road load or a pedal
 // position) × road grade × vehicle speed, each cell solved for the objectives asked for. The
-// unit of work is a chain: the cells of one shift, demand and grade, speeds ascending, solved in
-// order, each warm-started from the one before it (map_chain_solver.hpp). A chain's result
+// unit of work is a chain: the cells of one shift, demand and grade over the speeds, solved from
+// the highest speed down, each warm-started from its faster neighbour (map_chain_solver.hpp). A chain's result
 // depends on nothing but the chain, so the map is the same whoever solves which chain.
 //
 // The chains are ordered shift by shift (in the order asked for), then demand, then grade; the

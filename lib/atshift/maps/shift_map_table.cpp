@@ -10,18 +10,28 @@ namespace atshift {
 
 std::string mapNumber(double value) { return std::isfinite(value) ? JsonWriter::number(value) : std::string(); }
 
+std::string csvText(const std::string& text) {
+  std::string one_line = text;
+  for (char& c : one_line)
+    if (c == '\n' || c == '\r') c = ' ';
+  if (one_line.find_first_of(",\"") == std::string::npos) return one_line;
+  std::string quoted = "\"";
+  for (char c : one_line) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + '"';
+}
+
 std::string mapTableHeader(const Powertrain& pt) {
   std::string h =
       "shift,type,pedal,grade_percent,speed_kmh,objective,status,start,duration_s,sync_time_s,jerk_integral,iterations,"
       "attempts,negative_dissipation_fraction,replay_node_error,finite";
-  for (const auto& e : pt.gearbox().elements) h += ",energy_J_" + e.name;
-  for (const auto& e : pt.gearbox().elements) h += ",peak_reaction_Nm_" + e.name;
+  for (const auto& e : pt.gearbox().elements) h += "," + csvText("energy_J_" + e.name);
+  for (const auto& e : pt.gearbox().elements) h += "," + csvText("peak_reaction_Nm_" + e.name);
   return h + ",message";
 }
 
 std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCellResult& c) {
   std::ostringstream out;
-  out << shiftLabel(pt, chain.shift) << ',' << c.type << ',' << demandLabel(chain.pedal) << ','
+  out << csvText(shiftLabel(pt, chain.shift)) << ',' << csvText(c.type) << ',' << demandLabel(chain.pedal) << ','
       << mapNumber(chain.grade_percent) << ',' << mapNumber(c.speed_kmh) << ',' << c.objective << ',' << c.status << ','
       << toString(c.start) << ',' << mapNumber(c.duration) << ',' << mapNumber(c.sync_time) << ','
       << mapNumber(c.jerk_integral) << ',' << c.iterations << ',' << c.attempts << ','
@@ -29,7 +39,7 @@ std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCe
       << (c.finite ? "yes" : "no");
   for (double e : c.energy) out << ',' << mapNumber(e);
   for (double p : c.peak_reaction) out << ',' << mapNumber(p);
-  out << ',' << JsonWriter::escape(c.message);
+  out << ',' << csvText(c.message);
   return out.str();
 }
 

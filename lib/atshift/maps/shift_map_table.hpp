@@ -6,7 +6,8 @@
 //   jerk_integral,iterations,attempts,negative_dissipation_fraction,replay_node_error,finite,
 //   energy_J_<element>...,peak_reaction_Nm_<element>...,message
 // with an energy column and a peak-reaction column per element of the gearbox (empty where the
-// element does not slip, or is not held, in that shift) and every number written to 17
+// element does not slip, or is not held, in that shift), text quoted as RFC 4180 has it where it
+// needs to be (csvText), and every number written to 17
 // significant digits, so that two tables are equal as text exactly when their numbers are equal
 // as doubles. The table holds only what follows from the chain: the solve times, which depend
 // on the machine and its load, are in timings.csv (chain,speed_kmh,objective,wall_time_s,
@@ -43,5 +44,8 @@ std::optional<MapChainRecord> decodeChainRecord(const std::string& text);
 
 /// A number as map.csv writes it: %.17g, empty when not finite.
 std::string mapNumber(double value);
+/// A text field as map.csv writes it (RFC 4180): on one line (newlines become spaces), and in
+/// double quotes, its quotes doubled, when it holds a comma or a quote.
+std::string csvText(const std::string& text);
 
 }  // namespace atshift

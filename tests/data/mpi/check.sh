@@ -22,4 +22,13 @@ rm "$dir/mpi/chains/chain-00000.txt" "$dir/mpi/chains/chain-00002.txt" "$dir/mpi
   echo "mpirun -np 2 --resume failed:"; cat "$dir/resume.err"; exit 1; }
 grep -q "(6 already done)" "$dir/resume.err" || { echo "resume did not find 6 problems done:"; cat "$dir/resume.err"; exit 1; }
 cmp "$dir/serial/map.csv" "$dir/mpi/map.csv" || { echo "map.csv differs after the resume under mpirun -np 2"; exit 1; }
-echo "mpirun -np 3 and a resume with -np 2: the table of one worker"
+# Rank 0 refusing its input after MPI has started (--resume on another grid) ends the whole job
+# with exit 2 and the reason, at once: the other ranks are not left waiting for chains.
+set +e
+timeout 120 "$mpirun" --oversubscribe -np 2 "$atshift" map "$powertrain" --shifts 1-2,4-5 --pedal road,0.5 --speeds 4 \
+  --objectives min-time --resume --out "$dir/mpi" > /dev/null 2> "$dir/refused.err"
+status=$?
+set -e
+[ "$status" -eq 2 ] || { echo "a refused resume under mpirun exited $status (124: it hung), expected 2:"; cat "$dir/refused.err"; exit 1; }
+grep -q "another grid" "$dir/refused.err" || { echo "the reason is missing:"; cat "$dir/refused.err"; exit 1; }
+echo "mpirun -np 3 and a resume with -np 2: the table of one worker; a refused resume ends the job with exit 2"
