@@ -148,6 +148,21 @@ TEST(WorkerProcesses, AWorkersExceptionIsRethrownInTheParentWithItsMessage) {
   }
 }
 
+TEST(WorkerProcesses, AfterAWorkersExceptionTheBusyOnesAreStoppedNotWaitedFor) {
+  int next = 0;
+  WorkerPoolCallbacks cb;
+  cb.next = [&] { return next < 2 ? next++ : -1; };
+  cb.work = [](int task) -> std::string {
+    if (task == 1) ::sleep(30);  // far longer than the test waits
+    ::usleep(100000);
+    throw std::runtime_error("task " + std::to_string(task) + " failed");
+  };
+  cb.done = [](int, const std::string&) {};
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THROW(runInWorkerProcesses(2, cb), WorkerError);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+}
+
 TEST(WorkerProcesses, AWorkerThatDiesLosesOnlyItsTaskAndTheOthersGoOn) {
   int next = 0;
   std::set<int> done;
