@@ -29,6 +29,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -61,19 +62,17 @@ struct Options {
   bool resume = false, cold = false, no_plots = false;
 };
 
-/// 64-bit FNV-1a of a file's bytes: the fingerprint's record of the powertrain and gearbox
-/// files, so that --resume refuses a map whose inputs have changed.
-std::string fileDigest(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot read the file for the map's fingerprint");
+/// 64-bit FNV-1a of `text`, in hexadecimal: the fingerprint's record of the input files, and the
+/// digest of the grid that the ranks compare.
+std::string digestOf(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
-  for (char c; in.get(c);) {
+  for (char c : text) {
     h ^= static_cast<unsigned char>(c);
     h *= 1099511628211ull;
   }
-  char text[20];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  return text;
+  char hex[20];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 std::string readFile(const std::string& path) {
@@ -82,6 +81,12 @@ std::string readFile(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// digestOf a file's bytes, so that --resume refuses a map whose inputs have changed.
+std::string fileDigest(const std::string& path) {
+  if (!std::ifstream(path, std::ios::binary)) throw InputError(path, 0, "", "cannot read the file for the map's fingerprint");
+  return digestOf(readFile(path));
 }
 
 /// What the table depends on, one item a line: the inputs' digests, the settings and every chain.
@@ -225,17 +230,6 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
               const ShiftMapRequest& request, const std::string& grid,
               const std::function<std::string(int)>& solveChain, MpiRuntime* mpi);
 
-/// The digest a rank sends with every request for a chain: ranks that built different grids (a
-/// node that sees other files) must not mix their chains.
-std::string fileDigestOf(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
-  }
-  return std::to_string(h);
-}
-
 int run(const Options& o) {
   // Two pipes a worker: 256 stay well inside the usual limit of 1024 open files.
   if (o.jobs < 0 || o.jobs > 256) throw InputError("command line", 0, "--jobs", "expected 1..256 workers (0: one per processor)");
@@ -281,12 +275,14 @@ int run(const Options& o) {
   const std::string grid = fingerprint(pt, chains, request, o);
   // A shift the model cannot make at any speed (an element of it that cannot slip) is bad input
   // found now, not when its chain comes up hours later: one problem per shift is posed here.
+  std::set<std::pair<int, int>> posed;  // (from, to) of the shifts posed once
   for (const MapChain& c : chains) {
-    if (c.speeds.empty()) continue;
+    if (c.speeds.empty() || posed.count({c.shift.from, c.shift.to})) continue;
     try {
       ShiftProblem(pt, c.shift, c.speeds.back(), c.grade_percent, c.pedal);
+      posed.insert({c.shift.from, c.shift.to});
     } catch (const NoSteadyOperatingPoint&) {
-      // a cell without end points: a status in its row
+      // a cell without end points (a status in its row): the shift is posed at another chain's
     } catch (const DomainError& e) {
       throw InputError(pt.source_file, 0, e.item(), e.detail());
     }
@@ -325,7 +321,7 @@ int run(const Options& o) {
     }
     return result.interrupted ? std::string() : encodeChainRecord(pt, chain, result);
   };
-  if (mpi && mpi->rank() > 0) return serveRank(*mpi, solveChain, fileDigestOf(grid));
+  if (mpi && mpi->rank() > 0) return serveRank(*mpi, solveChain, digestOf(grid));
   if (!mpi) return keepBooks(o, pt, chains, request, grid, solveChain, nullptr);
   // Rank 0: whatever stops it early (bad input, a full disk) must not leave the other ranks
   // waiting for chains, and MPI_Finalize would wait for them: it says why and ends the job.
@@ -417,13 +413,14 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
   auto nextTask = [&] { return next < todo.size() && !interruptRequested() && remote_error.empty() ? todo[next++] : -1; };
   // The other ranks, while they may still send: each asks for a chain when it is free.
   std::vector<bool> active(mpi ? static_cast<std::size_t>(mpi->size()) : 0, true);
+  const std::string grid_digest = digestOf(grid);  // what every rank's request must carry
   if (!active.empty()) active[0] = false;
   auto service = [&] {
     int from = 0, tag = 0;
     while (mpi && mpi->poll(from, tag)) {
       const std::string message = mpi->receive(from, tag);
       if (tag == kTagReady) {
-        if (message != fileDigestOf(grid) && remote_error.empty())
+        if (message != grid_digest && remote_error.empty())
           remote_error = "map: rank " + std::to_string(from) +
                          " built another grid than rank 0's (other files on its node, or another command line)";
         const int task = nextTask();

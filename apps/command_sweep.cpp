@@ -44,11 +44,6 @@ struct Options {
   double time_budget = 120.0;
 };
 
-bool allFinite(const ShiftSolution& s) {
-  return std::isfinite(s.duration) && std::isfinite(s.jerk_integral) && s.trajectory.x.allFinite() &&
-         s.trajectory.u.allFinite() && s.trajectory.y.allFinite();
-}
-
 struct Row {
   std::string shift, type, demand, objective, status, message;
   double speed = 0.0, duration = NAN, jerk = NAN, sync = NAN;
@@ -126,7 +121,7 @@ int run(const Options& o) {
           row.negative_fraction = s.worstNegativeDissipationFraction();
           row.replay_error = s.replay_state_error;
           if (!s.replay_message.empty()) row.message += (row.message.empty() ? "" : "; ") + ("replay: " + s.replay_message);
-          row.finite = s.solver.status == ocp::SolveStatus::Interrupted || allFinite(s);
+          row.finite = s.outputsFinite();
         } catch (const NoSteadyOperatingPoint& e) {
           row.status = "no_operating_point";
           row.message = e.what();

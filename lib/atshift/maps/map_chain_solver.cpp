@@ -26,11 +26,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-bool allFinite(const ShiftSolution& s) {
-  return std::isfinite(s.duration) && std::isfinite(s.jerk_integral) && s.trajectory.x.allFinite() &&
-         s.trajectory.u.allFinite() && s.trajectory.y.allFinite();
-}
-
 MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObjective objective, MapStart start,
                      const std::string& definition) {
   MapCellResult r;
@@ -59,7 +54,7 @@ MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObj
     r.peak_reaction[m.locked()[l]] = s.peak_reaction[l];
   r.iterations = s.total_iterations;
   r.attempts = s.attempts;
-  r.finite = s.solver.status == ocp::SolveStatus::Interrupted || allFinite(s);
+  r.finite = s.outputsFinite();
   r.wall_time = s.total_solve_time;
   r.cpu_time = s.total_cpu_time;
   return r;

@@ -953,6 +953,12 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcript
   replay(solution);
 }
 
+bool ShiftSolution::outputsFinite() const {
+  return solver.status == ocp::SolveStatus::Interrupted ||
+         (std::isfinite(duration) && std::isfinite(jerk_integral) && trajectory.x.allFinite() &&
+          trajectory.u.allFinite() && trajectory.y.allFinite());
+}
+
 double ShiftSolution::worstNegativeDissipationFraction() const {
   double worst = 0.0;
   for (std::size_t k = 0; k < replay_negative_dissipation.size() && k < dissipated_energy.size(); ++k)

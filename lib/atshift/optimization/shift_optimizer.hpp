@@ -140,6 +140,9 @@ struct ShiftSolution {
   std::string replay_message;  ///< why there is no replay (it left a table), or empty
   /// max over elements of −replay_negative_dissipation / dissipated_energy.
   double worstNegativeDissipationFraction() const;
+  /// The duration, the jerk integral and every sample of the trajectory are finite (not finite
+  /// is a bug, which sweeps and maps report); an interrupted solve has no outputs to judge.
+  bool outputsFinite() const;
   std::vector<double> peak_reaction;      ///< per locked element of the inertia phase (the held ones) [N·m]
   /// Per locked element of the target gear in the settle phase (ShiftProblem::targetModel()'s
   /// locked() order, the on-coming ones included) [N·m]; empty without a settle phase.
