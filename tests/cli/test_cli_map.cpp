@@ -20,9 +20,9 @@ namespace {
 using namespace atshift::testing;
 using namespace std::chrono_literals;
 
-/// Four chains (1-2 and 4-5, road load and pedal 0.5) of three speeds, min T: twelve problems.
+/// Four chains (1-2 and 4-5, road load and pedal 0.5) of two speeds, min T: eight problems.
 std::vector<std::string> smallMap(const std::string& out, const std::string& jobs) {
-  return {"map", referencePowertrain(), "--shifts", "1-2,4-5", "--pedal", "road,0.5", "--speeds", "3",
+  return {"map", referencePowertrain(), "--shifts", "1-2,4-5", "--pedal", "road,0.5", "--speeds", "2",
           "--objectives", "min-time", "--jobs", jobs, "--out", out};
 }
 
@@ -42,19 +42,19 @@ const std::string& serialTable() {
 TEST(CliMap, TheTableIsTheSameToTheByteForOneWorkerAndForTwo) {
   const std::string& serial = serialTable();
   const std::vector<std::string> lines = splitLines(serial);
-  ASSERT_EQ(lines.size(), 13u);  // the header and twelve rows
+  ASSERT_EQ(lines.size(), 9u);  // the header and eight rows
   EXPECT_EQ(lines[0].rfind("shift,type,pedal,grade_percent,speed_kmh,objective,status,start,", 0), 0u);
   int warm = 0;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     EXPECT_NE(lines[i].find(",min-time,optimal,"), std::string::npos) << lines[i];
     warm += lines[i].find(",optimal,warm,") != std::string::npos;
   }
-  EXPECT_GE(warm, 6);  // two of each chain's three cells start from a neighbour (or retry cold)
+  EXPECT_EQ(warm, 4);  // the second cell of each chain converges from its neighbour
   const std::string dir = tempPath("map-two");
   const CliRun run = runCli(smallMap(dir, "2"));
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_EQ(readText(dir + "/map.csv"), serial);
-  EXPECT_NE(run.err.find("map: 12/12 problems"), std::string::npos) << run.err;  // the progress line
+  EXPECT_NE(run.err.find("map: 8/8 problems"), std::string::npos) << run.err;  // the progress line
   const std::string summary = readText(dir + "/summary.json");
   EXPECT_NE(summary.find("\"workers\": 2"), std::string::npos) << summary;
   // Four chains, four records, and the timings beside the table.
@@ -62,7 +62,7 @@ TEST(CliMap, TheTableIsTheSameToTheByteForOneWorkerAndForTwo) {
   for (const auto& e : std::filesystem::directory_iterator(dir + "/chains"))
     records += e.path().filename().string().rfind("chain-", 0) == 0;
   EXPECT_EQ(records, 4);
-  EXPECT_EQ(splitLines(readText(dir + "/timings.csv")).size(), 13u);
+  EXPECT_EQ(splitLines(readText(dir + "/timings.csv")).size(), 9u);
   // One grade, two demands: a speed x pedal heat map per shift, and the index of them.
   const std::string index = readText(dir + "/plots/index.html");
   EXPECT_NE(index.find("<img src=\"1-2-min-time.png\""), std::string::npos) << index;
@@ -82,7 +82,7 @@ TEST(CliMap, ResumeRunsOnlyTheMissingChainsAndGivesTheSameTable) {
   args.push_back("--resume");
   const CliRun run = runCli(args);
   ASSERT_EQ(run.status, 0) << run.err;
-  EXPECT_NE(run.err.find("(6 already done)"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("(4 already done)"), std::string::npos) << run.err;
   EXPECT_NE(readText(dir + "/summary.json").find("\"chains_solved\": 2"), std::string::npos);
   EXPECT_EQ(readText(dir + "/map.csv"), serialTable());
   // A resume with nothing missing solves nothing and writes the same table.

@@ -357,10 +357,14 @@ TEST(ShiftFormulation, TheRk4StepResolvesTheFastestMode) {
   EXPECT_NEAR(chosen.jerk_integral, fine.jerk_integral, 0.05 * fine.jerk_integral);
   // With M = 4 the steps of a 0.23 s shift are too long: the duration is capped where they
   // stop resolving the mode, and the solve says so rather than return an optimum.
+  // Every attempt of min T's ladder fails against the cap, each to its iteration limit: 150
+  // iterations give the same result and message as Ipopt's 3000 (35 s of the test's 36 s).
   options.substeps = 4;
+  options.ipopt.max_iterations = 150;
   const ShiftSolution capped = ShiftOptimizer(problem, options).minTime();
   EXPECT_FALSE(capped.converged());
-  EXPECT_FALSE(capped.message.empty());
+  EXPECT_NE(capped.message.find("the duration was capped at"), std::string::npos) << capped.message;
+  EXPECT_NE(capped.message.find("more substeps may make the shift feasible"), std::string::npos) << capped.message;
   // A fixed duration whose step the given M cannot resolve is rejected, naming the safe step.
   try {
     ShiftOptimizer(problem, options).minJerk(0.25);

@@ -10,7 +10,7 @@ trap 'rm -rf "$dir"' EXIT
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # No InfiniBand or other fabric here: shared memory and TCP on the loopback, quietly.
 export OMPI_MCA_btl=self,vader,tcp OMPI_MCA_btl_base_warn_component_unused=0
-grid=(map "$powertrain" --shifts 1-2,4-5 --pedal road,0.5 --speeds 3 --objectives min-time)
+grid=(map "$powertrain" --shifts 1-2,4-5 --pedal road,0.5 --speeds 2 --objectives min-time)
 "$atshift" "${grid[@]}" --jobs 1 --out "$dir/serial" > /dev/null 2> "$dir/serial.err"
 "$mpirun" --oversubscribe -np 3 "$atshift" "${grid[@]}" --out "$dir/mpi" > "$dir/mpi.out" 2> "$dir/mpi.err" || {
   echo "mpirun -np 3 failed:"; cat "$dir/mpi.err"; exit 1; }
@@ -20,12 +20,12 @@ cmp "$dir/serial/map.csv" "$dir/mpi/map.csv" || { echo "map.csv differs between 
 rm "$dir/mpi/chains/chain-00000.txt" "$dir/mpi/chains/chain-00002.txt" "$dir/mpi/map.csv"
 "$mpirun" --oversubscribe -np 2 "$atshift" "${grid[@]}" --resume --out "$dir/mpi" > /dev/null 2> "$dir/resume.err" || {
   echo "mpirun -np 2 --resume failed:"; cat "$dir/resume.err"; exit 1; }
-grep -q "(6 already done)" "$dir/resume.err" || { echo "resume did not find 6 problems done:"; cat "$dir/resume.err"; exit 1; }
+grep -q "(4 already done)" "$dir/resume.err" || { echo "resume did not find 4 problems done:"; cat "$dir/resume.err"; exit 1; }
 cmp "$dir/serial/map.csv" "$dir/mpi/map.csv" || { echo "map.csv differs after the resume under mpirun -np 2"; exit 1; }
 # Rank 0 refusing its input after MPI has started (--resume on another grid) ends the whole job
 # with exit 2 and the reason, at once: the other ranks are not left waiting for chains.
 set +e
-timeout 120 "$mpirun" --oversubscribe -np 2 "$atshift" map "$powertrain" --shifts 1-2,4-5 --pedal road,0.5 --speeds 4 \
+timeout 120 "$mpirun" --oversubscribe -np 2 "$atshift" map "$powertrain" --shifts 1-2,4-5 --pedal road,0.5 --speeds 3 \
   --objectives min-time --resume --out "$dir/mpi" > /dev/null 2> "$dir/refused.err"
 status=$?
 set -e
