@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "atshift/ocp/ipopt_solver.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
@@ -234,12 +235,45 @@ TEST(MultipleShootingOcp, MinimumTimeToAFinalConditionMatchesClosedForm) {
   EXPECT_NEAR(t.X(1, N), std::sqrt(2.0 / 3.0), 1e-6);
 }
 
-class NlpDerivatives : public ::testing::TestWithParam<int> {
+TEST(MultipleShootingOcp, MinimumTimeWithItsEnergyBoundedMatchesClosedForm) {
+  // The ε-constraint form: min t_f from (0, 0) to (1, 0) with ∫u² <= E. At a fixed T the least
+  // energy is 12/(T³(1 − 1/N²)) (FixedTimeMinimumEnergyMatchesClosedForm, scaled in time), so
+  // the bound is active at T = (12/(E(1 − 1/N²)))^(1/3); with E = 1.5, T = 2 on the continuum.
+  OcpProblem p = doubleIntegratorProblem(0.0, 1.0, 100.0);
+  p.integrand = {{2, 1.0}};
+  p.integral_upper = 1.5;
+  p.time_weight = 1.0;
+  p.t_final_lower = 0.1;
+  p.t_final_upper = 10.0;
+  const int N = 40;
+  MultipleShooting nlp(p, {N, 3});
+  ASSERT_EQ(nlp.integralRow(), nlp.numConstraints() - 1);
+  const SolverResult r = solveWithIpopt(nlp, nlp.pack(straightGuess(N, 1.0, 4.0)), IpoptOptions{});
+  ASSERT_EQ(r.status, SolveStatus::Optimal);
+  const double T = std::cbrt(12.0 / (1.5 * (1.0 - 1.0 / (N * N))));
+  EXPECT_NEAR(r.objective, T, 1e-7);  // t_f alone: the integral is no longer in the objective
+  EXPECT_NEAR(nlp.integralObjective(r.primal), 1.5, 1.5e-7);
+  EXPECT_GT(r.constraint_multipliers[nlp.integralRow()], 0.0);  // the bound is what stops the shortening
+  const GridTrajectory t = nlp.unpack(r.primal);
+  for (int k = 0; k < N; ++k)
+    EXPECT_NEAR(t.U(0, k), (6.0 / (T * T) - 12.0 * (k + 0.5) / N / (T * T)) / (1.0 - 1.0 / (N * N)), 1e-6) << k;
+  // A bound without an integrand, or not positive, is refused.
+  OcpProblem bad = p;
+  bad.integral_upper = 0.0;
+  EXPECT_THROW(MultipleShooting(bad, {N, 3}), std::invalid_argument);
+  bad = p;
+  bad.integrand.clear();
+  EXPECT_THROW(MultipleShooting(bad, {N, 3}), std::invalid_argument);
+}
+
+/// Substeps, and whether the integral is bounded instead of in the objective.
+class NlpDerivatives : public ::testing::TestWithParam<std::tuple<int, bool>> {
  protected:
   void SetUp() override {
     OcpProblem p = doubleIntegratorProblem(0.3, 1.0, 3.0);
     p.time_weight = 0.7;
     p.integrand = {{2, 0.5}, {3, 0.2}};
+    if (std::get<1>(GetParam())) p.integral_upper = 0.37;
     p.path_constraints = {{3, -5.0, 5.0}, {0, -4.0, 4.0, true}};  // the second once per node
     p.interior_node_constraints = {{1, -10.0, 10.0}};
     p.t_final_lower = 0.5;
@@ -247,7 +281,7 @@ class NlpDerivatives : public ::testing::TestWithParam<int> {
     p.final_conditions = std::make_shared<EndConditions>();
     p.final_lower = Eigen::Vector2d(0.5, -1.0);
     p.final_upper = Eigen::Vector2d(0.5, 1.0);
-    nlp = std::make_unique<MultipleShooting>(p, MultipleShootingOptions{6, GetParam()});
+    nlp = std::make_unique<MultipleShooting>(p, MultipleShootingOptions{6, std::get<0>(GetParam())});
     std::mt19937 generator(3);
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
     w = Eigen::VectorXd(nlp->numVariables());
@@ -273,8 +307,9 @@ TEST_P(NlpDerivatives, HessianOfLagrangianMatchesDifferencesOfItsGradient) {
 }
 
 // M = 3: the state-only rows at every stage point; M = 9: at every second one (pointStride()),
-// where an inner point's adjoint seed lands on a stage between steps and on a step point.
-INSTANTIATE_TEST_SUITE_P(Substeps, NlpDerivatives, ::testing::Values(3, 9));
+// where an inner point's adjoint seed lands on a stage between steps and on a step point. Each
+// with the integral in the objective and bounded (its row's Jacobian and Hessian).
+INSTANTIATE_TEST_SUITE_P(Substeps, NlpDerivatives, ::testing::Combine(::testing::Values(3, 9), ::testing::Bool()));
 
 }  // namespace
 }  // namespace atshift::ocp

@@ -223,8 +223,21 @@ TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtThe
   const ShiftSolution end = optimizer.endOfFront(t, &definition);
   ASSERT_EQ(end.solver.status, ocp::SolveStatus::Optimal) << definition;
   EXPECT_NE(definition.find("within tolerance of its floor"), std::string::npos) << definition;
+  EXPECT_NE(definition.find("the floor in one min-jerk solve with the duration free"), std::string::npos) << definition;
   const double tolerance = ShiftSolveOptions{}.jerk_tolerance_relative * t.jerk_integral;
   EXPECT_GT(end.jerk_integral, 3.0 * tolerance);
+  // The floor, min A with the duration free, is a minimum of min A over the duration: at fixed
+  // durations 10 % either side of it min A is higher. The end lies the tolerance above it.
+  const ShiftSolution floor = optimizer.jerkFloor(t, 8.0 * t.duration, 300);
+  ASSERT_EQ(floor.solver.status, ocp::SolveStatus::Optimal) << floor.message;
+  EXPECT_EQ(floor.objective, ShiftObjective::JerkFloor);
+  EXPECT_NEAR(end.jerk_integral, floor.jerk_integral + tolerance, 1e-3 * tolerance);
+  EXPECT_LT(end.duration, floor.duration);
+  for (double factor : {0.9, 1.1}) {
+    const ShiftSolution beside = optimizer.minJerk(factor * floor.duration, &floor);
+    ASSERT_TRUE(beside.converged()) << factor;
+    EXPECT_GT(beside.jerk_integral, floor.jerk_integral) << factor;
+  }
   // The floor is no matter of duration: four times longer, on a grid of the same step (longer
   // intervals would stretch the start), min A keeps most of the jerk. (The floor's value falls
   // with N, about 20 % from N = 20 to 200, at order one; the end's duration much less.)
@@ -252,6 +265,43 @@ TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtThe
   EXPECT_GT(start, 0.7 * end.jerk_integral);
 }
 
+TEST(ShiftFormulation, TheFrontsEndInOneSolveIsTheShortestShiftTheBisectionBrackets) {
+  // The end of the front as one jerk-bounded min T (the ε-constraint form) against the
+  // bisection over min-jerk solves that it replaces, and against min A itself on either side.
+  const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.85);
+  ShiftOptimizer optimizer(problem, withIntervals(20));
+  const ShiftSolution t = optimizer.minTime();
+  ASSERT_TRUE(t.converged()) << t.message;
+  const double tolerance = ShiftSolveOptions{}.jerk_tolerance_relative * t.shiftJerkIntegral();
+  std::string definition;
+  const ShiftSolution end = optimizer.endOfFront(t, &definition);
+  ASSERT_EQ(end.solver.status, ocp::SolveStatus::Optimal) << definition;
+  EXPECT_EQ(end.objective, ShiftObjective::JerkBoundedMinTime);
+  EXPECT_NE(definition.find("in one jerk-bounded min T"), std::string::npos) << definition;
+  // The bound is active (without it the optimum is min T): the jerk is the tolerance.
+  EXPECT_NEAR(end.shiftJerkIntegral(), tolerance, 1e-4 * tolerance);
+  EXPECT_GT(end.duration, 1.005 * t.duration);
+  // The bisection finds the same duration to within its bracket (5 % of min T / 2^8), from above.
+  ShiftSolveOptions search_options = withIntervals(20);
+  search_options.jerk_bounded_end = false;
+  ShiftOptimizer searcher(problem, search_options);
+  std::string searched;
+  const ShiftSolution found = searcher.endOfFront(t, &searched);
+  ASSERT_TRUE(found.converged()) << searched;
+  EXPECT_NE(searched.find("min-jerk below tolerance"), std::string::npos) << searched;
+  EXPECT_LE(end.duration, found.duration * (1.0 + 1e-6));
+  EXPECT_GE(end.duration, found.duration - 0.05 * t.duration / 256.0 * 1.01);
+  // Min A at fixed durations on either side of it: longer, the jerk is below the tolerance;
+  // shorter, above it.
+  const ShiftSolution longer = optimizer.minJerk(1.003 * end.duration, &end);
+  const ShiftSolution shorter = optimizer.minJerk(0.997 * end.duration, &end);
+  ASSERT_TRUE(longer.converged() && shorter.converged());
+  EXPECT_LT(longer.shiftJerkIntegral(), tolerance);
+  EXPECT_GT(shorter.shiftJerkIntegral(), tolerance);
+  // One solve where the search took many.
+  EXPECT_LT(2 * end.total_iterations, found.total_iterations);
+}
+
 TEST(ShiftFormulation, AFailedWideningStepOfTheEndSearchIsHalvedNotDoubled) {
   // The end search widens the duration by doubling its excess over min T. A step whose solve
   // fails is too long a continuation step: the next one is shorter, from the longest converged
@@ -262,6 +312,7 @@ TEST(ShiftFormulation, AFailedWideningStepOfTheEndSearchIsHalvedNotDoubled) {
   ASSERT_TRUE(t.converged());
   ShiftSolveOptions options = withIntervals(20);
   options.ipopt.max_iterations = 12;
+  options.jerk_bounded_end = false;  // the search itself
   ShiftOptimizer optimizer(problem, options);
   std::vector<std::pair<double, bool>> trials;  // duration, converged
   std::string definition;
@@ -570,16 +621,16 @@ TEST(ShiftEndingAtSync, TheFrontEndsWhereTheShiftUpToSynchronisationIsJerkFree) 
   std::string definition;
   const ShiftSolution end = optimizer.endOfFront(t, &definition);
   ASSERT_TRUE(end.converged()) << definition;
-  EXPECT_NE(definition.find("below tolerance"), std::string::npos) << definition;
+  EXPECT_NE(definition.find("up to synchronisation at most the tolerance"), std::string::npos) << definition;
   const double tolerance = ShiftSolveOptions{}.jerk_tolerance_relative * t.shiftJerkIntegral();
-  EXPECT_LE(end.shiftJerkIntegral(), tolerance);
+  EXPECT_LE(end.shiftJerkIntegral(), tolerance * (1.0 + 1e-4));
   EXPECT_GT(end.duration, 10.0 * t.duration);
   // At the end the settle phase's own jerk is still above the tolerance: a criterion on the
   // total would have ended the front later. And the end is the shortest such shift: 10 %
   // shorter, the jerk up to synchronisation is above the tolerance.
   EXPECT_GT(end.jerk_integral, tolerance);
   const ShiftSolution shorter = optimizer.minJerk(0.9 * end.duration, &end);
-  ASSERT_TRUE(shorter.converged());
+  ASSERT_TRUE(shorter.converged()) << shorter.statusName() << " " << shorter.message;
   EXPECT_GT(shorter.shiftJerkIntegral(), tolerance);
 }
 

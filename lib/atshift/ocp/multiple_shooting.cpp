@@ -32,6 +32,8 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   for (const auto* list : {&problem_.path_constraints, &problem_.interior_node_constraints})
     for (const OutputBound& b : *list) require(b.index >= 0 && b.index < nh_, "constraint index outside h");
   for (const SquaredOutput& s : problem_.integrand) require(s.index >= 0 && s.index < nh_, "integrand index outside h");
+  require(!problem_.integralConstrained() || (problem_.integral_upper > 0.0 && !problem_.integrand.empty()),
+          "a bounded integral needs an integrand and a positive bound");
   if (problem_.x_scale.size() == 0) problem_.x_scale = Eigen::VectorXd::Ones(nx_);
   if (problem_.u_scale.size() == 0) problem_.u_scale = Eigen::VectorXd::Ones(nu_);
 
@@ -58,7 +60,7 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
             "final_lower/final_upper must have one entry per final condition");
     final_data_ = e.createData();
   }
-  m_ = row + nf_;
+  m_ = row + nf_ + (problem_.integralConstrained() ? 1 : 0);
   n_ = N_ * nz_ + nx_;
 
   stage_data_ = problem_.stage->createData();
@@ -132,6 +134,8 @@ void MultipleShooting::buildPatterns() {
     dense(stageRow(k), innerPoints() * nc_, stateIndex(k), nz_);  // state-only constraints at the inner RK4 stage points
   }
   dense(final_row_, nf_, stateIndex(N_), nx_);  // the final conditions e(x_N)
+  if (problem_.integralConstrained())
+    for (int k = 0; k < N_; ++k) dense(integralRow(), 1, stateIndex(k), nz_);  // Σ_k q_k(z_k) / Q_max
 
   // Hessian: lower triangle of the union of the interval blocks {x_k, u_k, t_k} and the end
   // node blocks {x_{k+1}, u_k}; each block gets a local → global position table.
@@ -245,6 +249,10 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
     gl.segment(final_row_, nf_) = problem_.final_lower;
     gu.segment(final_row_, nf_) = problem_.final_upper;
   }
+  if (problem_.integralConstrained()) {
+    gl[integralRow()] = -kInfinity;
+    gu[integralRow()] = 1.0;
+  }
 }
 
 void MultipleShooting::variableScale(Eigen::Ref<Eigen::VectorXd> scale) const {
@@ -331,14 +339,14 @@ double MultipleShooting::integralObjective(const Eigen::Ref<const Eigen::VectorX
 
 double MultipleShooting::objective(const Eigen::Ref<const Eigen::VectorXd>& w) {
   sweep(w);
-  return problem_.time_weight * w[timeIndex(0)] + q_.sum();
+  return problem_.time_weight * w[timeIndex(0)] + (problem_.integralConstrained() ? 0.0 : q_.sum());
 }
 
 void MultipleShooting::objectiveGradient(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> g) {
   ATSHIFT_DEBUG_CHECK(g.size() == numVariables(), "gradient: one entry per NLP variable");
   sweep(w);
   g.setZero();
-  for (int k = 0; k < N_; ++k) {
+  for (int k = 0; k < N_ && !problem_.integralConstrained(); ++k) {
     const auto S = SF_.middleCols(static_cast<Eigen::Index>(k) * nz_, nz_);
     g.segment(stateIndex(k), nz_) += S.row(nx_).transpose();
   }
@@ -369,6 +377,7 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
     problem_.final_conditions->calc(*final_data_, w.segment(stateIndex(N_), nx_), no_control_);
     g.segment(final_row_, nf_) = final_data_->values;
   }
+  if (problem_.integralConstrained()) g[integralRow()] = q_.sum() / problem_.integral_upper;
 }
 
 void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> v) {
@@ -405,6 +414,10 @@ void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w
     for (int r = 0; r < nf_; ++r)
       for (int c = 0; c < nx_; ++c) v[p++] = final_data_->jacobian(r, c);
   }
+  if (problem_.integralConstrained())
+    for (int k = 0; k < N_; ++k)
+      for (int c = 0; c < nz_; ++c) v[p++] = SF_(nx_, static_cast<Eigen::Index>(k) * nz_ + c) / problem_.integral_upper;
+  ATSHIFT_DEBUG_CHECK(p == v.size(), "Jacobian: every pattern entry written");
 }
 
 void MultipleShooting::nodeHessian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -494,6 +507,10 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
   sweep(w);
   v.setZero();
   const int ne = nx_ + nu_;
+  // The adjoint seed of the quadrature state q: the objective's factor, or the bounded row's
+  // multiplier over its normalisation.
+  const double quadrature_weight =
+      problem_.integralConstrained() ? lambda[integralRow()] / problem_.integral_upper : sigma;
   for (int k = 0; k < N_; ++k) {
     const int row = interval_row_[k];
     // Start node (x_k, u_k): path constraints, interior constraints, initial stationarity; their
@@ -505,7 +522,7 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
       for (int j = 0; j < ni_; ++j)
         start_weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
     stage_weights_ = lambda.segment(stageRow(k), innerPoints() * nc_);
-    intervalHessian(k, w, lambda.segment(row, nx_), sigma, H_local_);
+    intervalHessian(k, w, lambda.segment(row, nx_), quadrature_weight, H_local_);
     const std::vector<int>& index = interval_hessian_index_[k];
     for (int i = 0; i < nz_; ++i)
       for (int j = 0; j <= i; ++j) v[index[i * nz_ + j]] += 0.5 * (H_local_(i, j) + H_local_(j, i));

@@ -38,8 +38,11 @@
 //         stiff mode for the integration; and the rows of one interval all depend on the same
 //         z_k, so MUMPS amalgamates them into one dense front of their number (docs/model.md
 //         §16 has a long shift's cost either way).
-// and after the intervals, the final conditions e(x_N) of the problem (if any).
-// Objective: c_T·t_0 + Σ_k q_k(end).
+// and after the intervals, the final conditions e(x_N) of the problem (if any), and where the
+// integral is bounded (OcpProblem::integral_upper) one row Σ_k q_k(end) / Q_max <= 1, dense in
+// every interval's z_k (its Jacobian is the objective's integral gradient, its Hessian the
+// integral's with the row's multiplier / Q_max as the quadrature state's adjoint seed).
+// Objective: c_T·t_0 + Σ_k q_k(end), or c_T·t_0 alone where the integral is bounded.
 //
 // The ends are what the problem fixes in x_initial and x_final; nothing is imposed on the
 // first and last interval's controls. (Stationarity rows f(x_0, u_0) = 0, f(x_N, u_{N-1}) = 0
@@ -99,6 +102,8 @@ class MultipleShooting : public Nlp {
   int continuityRow(int interval) const { return interval_row_[interval]; }
   /// First row of the final conditions e(x_N) (OcpProblem::final_conditions), after every interval's rows.
   int finalConditionRow() const { return final_row_; }
+  /// The row of the bounded integral (OcpProblem::integral_upper), the last one; -1 without.
+  int integralRow() const { return problem_.integralConstrained() ? final_row_ + nf_ : -1; }
 
   Eigen::VectorXd pack(const GridTrajectory& trajectory) const;
   GridTrajectory unpack(const Eigen::Ref<const Eigen::VectorXd>& w) const;
@@ -121,7 +126,7 @@ class MultipleShooting : public Nlp {
   void hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w, double sigma,
                      const Eigen::Ref<const Eigen::VectorXd>& lambda, Eigen::Ref<Eigen::VectorXd> values) override;
 
-  /// The integral term Σ_k q_k at w (without c_T·t_f).
+  /// The integral Σ_k q_k at w (without c_T·t_f), in the objective or bounded.
   double integralObjective(const Eigen::Ref<const Eigen::VectorXd>& w);
 
   /// One RK4 step of the forward sweep at w, as the transcription took it: its start time

@@ -2,6 +2,7 @@
 // OcpProblem: a continuous-time optimal-control problem on [0, t_f],
 //
 //   minimise    c_T·t_f + ∫_0^t_f Σ_k c_k·h_k(x, u)² dt
+//   or          c_T·t_f subject to ∫_0^t_f Σ_k c_k·h_k(x, u)² dt <= Q_max   (integral_upper finite)
 //   subject to  dx/dt = f(x, u)                         (the first nx entries of h)
 //               x_lo ≤ x(t) ≤ x_hi,  u_lo ≤ u(t) ≤ u_hi  (per node / per interval once transcribed)
 //               g_lo ≤ h_j(x, u) ≤ g_hi                 path constraints on entries of h
@@ -66,6 +67,14 @@ struct OcpProblem {
 
   double time_weight = 0.0;              ///< c_T
   std::vector<SquaredOutput> integrand;  ///< Σ c_k h_k²
+  /// Q_max. Infinite (the default): the integral of the integrand is the objective's second term.
+  /// Finite (> 0): it leaves the objective and is bounded instead, the ε-constraint form of a
+  /// trade-off (min t_f with the integral at most Q_max: the shortest shift whose jerk integral
+  /// is below a level, in one solve rather than a bisection over fixed durations). The
+  /// transcription imposes it normalised, ∫…/Q_max <= 1, so that its violation is relative to
+  /// the bound.
+  double integral_upper = kInfinity;
+  bool integralConstrained() const { return integral_upper < kInfinity; }
   double t_final_lower = 0.0, t_final_upper = kInfinity;
 
   /// Typical magnitudes for scaling (nx, nu); ones when empty.

@@ -76,7 +76,7 @@ ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objectiv
   if (options_.end == ShiftEnd::Steady) {
     t.single = std::make_unique<ocp::MultipleShooting>(
         free_slip_directions_ ? problem_.ocpWithFreeSlipDirections(objective, duration, longest)
-                              : problem_.ocp(objective, duration, longest),
+                              : problem_.ocp(objective, duration, longest, jerk_bound_),
         inertia);
   } else {
     const int N1 = options_.settle_intervals;
@@ -88,7 +88,8 @@ ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objectiv
                        : std::max(ShiftSolveOptions::kMinimumSubsteps,
                                   static_cast<int>(std::ceil(3.0 * settle / (N1 * problem_.largestSafeStep(3.0 * settle)))));
     ocp::MultiPhaseProblem p =
-        problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_, settle_time_weight_);
+        problem_.syncEnded(objective, duration, longest, inertia, {N1, M1}, settle_for_min_jerk_, settle_time_weight_,
+                           jerk_bound_);
     ocp::OcpProblem& second = p.phases[1].problem;
     if (second.freeFinalTime()) second.t_final_upper = std::min(second.t_final_upper, problem_.longestResolvedDuration(N1 * M1));
     const double safe = problem_.largestSafeStep(second.t_final_upper);
@@ -621,6 +622,32 @@ ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm
   });
 }
 
+ShiftSolution ShiftOptimizer::jerkBoundedMinTimeFrom(double jerk_bound, const ShiftSolution& start, int max_iterations) {
+  if (!(jerk_bound > 0.0 && std::isfinite(jerk_bound)))
+    throw std::invalid_argument("jerkBoundedMinTimeFrom: the jerk bound must be positive and finite");
+  const Scoped<double> bound(jerk_bound_, jerk_bound);
+  // With the sync end, the min-A solves after it (a front's points) settle over the settle
+  // duration of the min T it starts from, as after minJerk from that min T.
+  if (!problem_.settleHorizonGiven() && options_.end == ShiftEnd::Sync && start.objective == ShiftObjective::MinTime &&
+      start.settle_grid.U.cols() > 0)
+    settle_for_min_jerk_ = start.settle_grid.t_final;
+  return asResult([&] {
+    return solve(ShiftObjective::JerkBoundedMinTime, 0.0, startFrom(&start, 0.0), nullptr,
+                 std::min(max_iterations, options_.ipopt.max_iterations));
+  });
+}
+
+ShiftSolution ShiftOptimizer::jerkFloor(const ShiftSolution& shortest, double longest, int max_iterations) {
+  const double T0 = shortest.duration;
+  if (!(T0 > 0.0 && longest > T0))
+    throw std::invalid_argument("jerkFloor: the longest duration must exceed the shortest's");
+  const Scoped<double> upper(duration_upper_, longest);
+  return asResult([&] {
+    return solve(ShiftObjective::JerkFloor, T0, startFrom(&shortest, std::min(2.0 * T0, longest)), nullptr,
+                 std::min(max_iterations, options_.ipopt.max_iterations));
+  });
+}
+
 ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
   return asResult([&] {
     return solve(ShiftObjective::ZeroJerk, 0.0, startFrom(warm, 0.0), nullptr, options_.zero_jerk_max_iterations,
@@ -647,6 +674,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   };
   auto smooth = [&](const ShiftSolution& s) { return jerk(s) <= tolerance; };
   auto smoother = [&](const ShiftSolution& a, const ShiftSolution& b) { return jerk(a) < jerk(b); };
+  const char* whose = options_.end == ShiftEnd::Sync ? " up to synchronisation" : "";
   // Every converged min-A solve, by duration: the starts of later solves (the nearest one) and
   // the brackets of the floor and of the end. The bracket's and the bisection's solves are
   // warm-started and need tens of iterations; one that needs more than kFirstAttemptIterations
@@ -688,6 +716,75 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
                                       : problem_.longestResolvedDuration(options_.intervals * kAffordableSubsteps);
   const double longest = (1.0 - 1e-9) * std::min(std::max(duration_upper_, ShiftProblem::kDurationRange * T0),
                                                  affordable_limit);
+  // 0. The end in one solve: min T with the jerk bounded by the tolerance (the ε-constraint
+  // form, jerkBoundedMinTimeFrom), from min T. Where it converges it is the shortest shift with
+  // the jerk at most the tolerance, to the solver's tolerance rather than to a bracket's width;
+  // over the reference upshifts it took 16-115 iterations where the search below took 65-718
+  // (docs/model.md §15). Where a jerk floor lies above the tolerance (step 2 below) the bounded
+  // problem is infeasible: then min A with the duration free finds the floor in one solve, and
+  // min T bounded at the floor plus the tolerance is the end. The search remains for where
+  // these do not converge.
+  if (options_.jerk_bounded_end && !options_.zero_jerk_end) {
+    // The free durations reach as far as the search's (an end with a floor lies up to 8 min T
+    // out, beyond min T's own upper bound).
+    const Scoped<double> reach(duration_upper_, std::max(duration_upper_, longest));
+    auto tell = [&](const char* what, const ShiftSolution& s, bool kept) {
+      if (!progress) return;
+      char line[240];
+      std::snprintf(line, sizeof line, "end: %s T = %.6g s  A = %-10.4g  %s, %d iterations, %.2f s%s", what,
+                    s.shiftDuration(), s.shiftJerkIntegral(), s.statusName().c_str(), s.total_iterations,
+                    s.total_solve_time, kept ? "" : "; the search follows");
+      progress(line);
+    };
+    auto within = [](const ShiftSolution& s, double level) {
+      return s.converged() && s.shiftJerkIntegral() <= level * (1.0 + kBoundedEndSlack);
+    };
+    ShiftSolution bounded = jerkBoundedMinTimeFrom(tolerance, min_time, kBoundedEndIterations);
+    if (bounded.solver.status == ocp::SolveStatus::Interrupted) return bounded;
+    if (within(bounded, tolerance)) {
+      tell("jerk-bounded min T", bounded, true);
+      char text[300];
+      std::snprintf(text, sizeof text,
+                    "the shortest shift with its jerk%s at most the tolerance (%.3g, %.0e of the min-T jerk), in one "
+                    "jerk-bounded min T",
+                    whose, tolerance, options_.jerk_tolerance_relative);
+      *definition = text;
+      return bounded;
+    }
+    tell("jerk-bounded min T", bounded, false);
+    const ShiftSolution floor = jerkFloor(min_time, longest, kBoundedEndIterations);
+    if (floor.solver.status == ocp::SolveStatus::Interrupted) return floor;
+    // A floor inside the durations: at the upper bound (to within the barrier's distance from
+    // it, up to 4e-6 measured) min A is still falling there; at min T it rises from the start.
+    const bool inside = floor.converged() && floor.shiftDuration() < longest * (1.0 - kFloorInside) &&
+                        floor.shiftDuration() > T0 * (1.0 + kFloorInside);
+    if (inside) {
+      const double level = floor.shiftJerkIntegral() + tolerance;
+      ShiftSolution end = jerkBoundedMinTimeFrom(level, floor, kBoundedEndIterations);
+      if (end.solver.status == ocp::SolveStatus::Interrupted) return end;
+      const char* from = "jerk-bounded min T at the floor, from the floor";
+      if (!within(end, level)) {
+        tell(from, end, false);
+        end = jerkBoundedMinTimeFrom(level, min_time, kBoundedEndIterations);
+        if (end.solver.status == ocp::SolveStatus::Interrupted) return end;
+        from = "jerk-bounded min T at the floor, from min T";
+      }
+      if (within(end, level)) {
+        tell(from, end, true);
+        char text[400];
+        std::snprintf(text, sizeof text,
+                      "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value over the "
+                      "duration, at %.4g s: more time gains less than the tolerance %.3g, %.0e of the min-T jerk; the "
+                      "floor in one min-jerk solve with the duration free, the end in one jerk-bounded min T)",
+                      whose, floor.shiftJerkIntegral(), floor.shiftDuration(), tolerance, options_.jerk_tolerance_relative);
+        *definition = text;
+        return end;
+      }
+      tell(from, end, false);
+    } else {
+      tell("min-jerk with the duration free", floor, false);
+    }
+  }
   double hi = std::min(T0 * 1.05, longest);
   ShiftSolution upper;
   if (hi > T0 && affordable(hi)) upper = solveAt(hi);
@@ -797,7 +894,6 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   char text[400];
   const char* zero_word = try_zero ? ocp::toString(zero.solver.status)
                          : options_.end == ShiftEnd::Sync ? "not tried with the sync end" : "not tried";
-  const char* whose = options_.end == ShiftEnd::Sync ? " up to synchronisation" : "";
   if (found && has_floor) {
     std::snprintf(text, sizeof text,
                   "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value found, at %.4g s: more "

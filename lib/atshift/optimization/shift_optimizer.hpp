@@ -5,7 +5,9 @@
 //   minTime()      min t_f
 //   minJerk(T)     min ∫(da/dt)² dt at t_f = T
 //   endOfFront()   the shortest shift without jerk: the shortest duration whose min-jerk value
-//                  is below a tolerance, by bisection over warm-started min-jerk solves; where
+//                  is below a tolerance, first in one solve (min T with the jerk integral bounded
+//                  by the tolerance, the ε-constraint form), and where that does not converge by
+//                  bisection over warm-started min-jerk solves; where
 //                  min A levels off above the tolerance (a jerk floor, docs/model.md §15), the
 //                  shortest within the tolerance of that floor; or, with
 //                  ShiftSolveOptions::zero_jerk_end, first the paper's min t_f with a = 0 at the
@@ -82,6 +84,10 @@ struct ShiftSolveOptions {
   /// limit cannot interrupt one), it hit its limit on both reference shifts, and a = 0 at the
   /// nodes does not make the jerk between them zero.
   bool zero_jerk_end = false;
+  /// The front's end first in one solve, min T with the jerk bounded by the tolerance
+  /// (jerkBoundedMinTimeFrom), the bisection only where it does not converge. Off: the
+  /// bisection alone (what the one solve is tested against).
+  bool jerk_bounded_end = true;
   /// Solver CPU seconds for one result, all its attempts together (min T's ladder, the homotopy,
   /// the diagnosis); 0: no budget. Counted on the solving thread's clock (threadCpuSeconds), so
   /// that neither waiting for the processor nor the other threads of a parallel sweep (issue
@@ -227,6 +233,21 @@ class ShiftOptimizer {
   ShiftSolution minTimeInTwoStages(const ShiftSolution& sync_ended);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm = nullptr);
   ShiftSolution zeroJerk(const ShiftSolution* warm = nullptr);
+  /// The shortest shift whose jerk integral (the shift's own, shiftJerkIntegral) is at most
+  /// `jerk_bound` (> 0), in one solve: min T with the integral bounded
+  /// (ShiftObjective::JerkBoundedMinTime), from `start` (for instance a neighbouring problem's
+  /// end of the front moved onto this one's ends, continuation_start.hpp), at most
+  /// `max_iterations`. Where the bound is active this is the duration endOfFront's bisection
+  /// brackets between min-jerk solves (min A falls with the duration), found to the solver's
+  /// tolerance instead of to the bracket's width; a map's end of the front along its speeds.
+  ShiftSolution jerkBoundedMinTimeFrom(double jerk_bound, const ShiftSolution& start, int max_iterations);
+  /// The jerk floor: min ∫(da/dt)² dt with the duration free from `shortest`'s duration (a min T)
+  /// to `longest` (ShiftObjective::JerkFloor), in one solve of at most `max_iterations`, from
+  /// `shortest` stretched to twice its duration (or `longest`). A solution on either bound is
+  /// reported as at an artificial bound: min A still falling at `longest`, or rising from the
+  /// start. Where no duration brings the jerk below the tolerance, endOfFront's end lies within
+  /// the tolerance of this value (docs/model.md §15).
+  ShiftSolution jerkFloor(const ShiftSolution& shortest, double longest, int max_iterations);
   /// The end of the front and how it was defined; `progress` is told each min-jerk solve of the search.
   ShiftSolution endOfFront(const ShiftSolution& min_time, std::string* definition,
                            const std::function<void(const std::string&)>& progress = {});
@@ -288,6 +309,13 @@ class ShiftOptimizer {
   /// kHomotopyReach × durationUpper().
   static constexpr double kHomotopyGrowth = 3.0, kHomotopyReach = 3.0;
   static constexpr int kFirstAttemptIterations = 400;
+  /// endOfFront's jerk-bounded min T: at most this many iterations (the reference upshifts took
+  /// 16-96), and its jerk may exceed the bound by this fraction (the row is normalised by the
+  /// bound, so Ipopt's absolute constraint tolerance is a relative one here).
+  static constexpr int kBoundedEndIterations = 300;
+  static constexpr double kBoundedEndSlack = 1e-4;
+  /// A jerk floor this close (relative) to either end of the durations is on that end, not inside.
+  static constexpr double kFloorInside = 1e-3;
   /// A slip against its direction by more than this fraction of its largest size (at least
   /// 1 rad/s) is a sign change, not round-off (diagnoseSlipDirections).
   static constexpr double kSlipSignTolerance = 1e-6;
@@ -352,6 +380,8 @@ class ShiftOptimizer {
   /// (the front compares shifts over one horizon, the one the fastest shift needs), or over
   /// ShiftProblem::settleHorizon() when it starts from nothing.
   double settle_for_min_jerk_ = 0.0;
+  /// A_max of ShiftObjective::JerkBoundedMinTime while jerkBoundedMinTimeFrom solves.
+  double jerk_bound_ = ocp::kInfinity;
   double duration_upper_;  ///< a free duration's upper bound: the problem's, or a feasible shift's
 };
 

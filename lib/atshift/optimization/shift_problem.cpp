@@ -22,6 +22,8 @@ const char* toString(ShiftObjective objective) {
     case ShiftObjective::MinTime: return "min-time";
     case ShiftObjective::MinJerk: return "min-jerk";
     case ShiftObjective::ZeroJerk: return "zero-jerk";
+    case ShiftObjective::JerkBoundedMinTime: return "jerk-bounded-min-time";
+    case ShiftObjective::JerkFloor: return "jerk-floor";
   }
   return "unknown";
 }
@@ -262,7 +264,9 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   } else {
     // min T minimises the synchronisation time; the settle phase takes what it needs, and a
     // tie-break makes that as short as it can be without trading sync time for it. (Weight 1:
-    // the whole time to the steady point, the steady end reached in two stages.)
+    // the whole time to the steady point, the steady end reached in two stages.) The same for
+    // the jerk-bounded min T, whose bound is on the inertia phase's jerk alone. (Over min A's
+    // fixed horizon instead, the reference 1-2's failed numerically where the free one converges.)
     p.time_weight = settle_time_weight;
     p.t_final_lower = durationLower();
     p.t_final_upper = settleUpper();
@@ -286,9 +290,9 @@ ocp::LinearJunction ShiftProblem::synchronisation() const {
 ocp::MultiPhaseProblem ShiftProblem::syncEnded(ShiftObjective objective, double duration, double longest,
                                                const ocp::MultipleShootingOptions& inertia,
                                                const ocp::MultipleShootingOptions& settle_options, double settle,
-                                               double settle_time_weight) const {
+                                               double settle_time_weight, double jerk_bound) const {
   ocp::MultiPhaseProblem problem;
-  ocp::OcpProblem first = ocp(objective, duration, longest);
+  ocp::OcpProblem first = ocp(objective, duration, longest, jerk_bound);
   first.x_final.setConstant(std::numeric_limits<double>::quiet_NaN());
   if (first.freeFinalTime()) {
     // Synchronisation alone can be much faster than the whole shift (the turbine is light and
@@ -352,7 +356,7 @@ std::string ShiftProblem::label() const {
   return box.gears[shift_.from].name + "-" + box.gears[shift_.to].name;
 }
 
-ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, double longest) const {
+ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, double longest, double jerk_bound) const {
   const PowertrainDynamics& m = *model_;
   const Powertrain& pt = model_->powertrain();
   const Gearbox& box = pt.gearbox();
@@ -398,6 +402,22 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
       p.t_final_lower = durationLower();
       p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
       p.interior_node_constraints = {{n + y.acceleration(), 0.0, 0.0}};
+      break;
+    case ShiftObjective::JerkBoundedMinTime:
+      if (!(jerk_bound > 0.0 && std::isfinite(jerk_bound)))
+        throw std::invalid_argument("ShiftProblem::ocp: the jerk-bounded min T needs a positive, finite jerk bound");
+      // min T's duration, scaled alike; the jerk integral min A minimises, bounded.
+      p.time_weight = 1.0;
+      p.t_final_lower = durationLower();
+      p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
+      p.objective_scale = 10.0;
+      p.integrand = {{n + y.jerk(), 1.0}};
+      p.integral_upper = jerk_bound;
+      break;
+    case ShiftObjective::JerkFloor:
+      p.integrand = {{n + y.jerk(), 1.0}};
+      p.t_final_lower = std::max(duration, durationLower());
+      p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
       break;
   }
   // Typical magnitudes: the states' sizes at the two ends, a quarter of each torque capacity.

@@ -47,7 +47,11 @@
 //           (theta = 1 at a stiff shaft's 107 radians over 1-2) lost half the amplitude and 12 %
 //           of the jerk against twice the steps.
 //   objectives  min-time: t_f; min-jerk: ∫(da/dt)² dt at a fixed t_f; zero-jerk: t_f with a = 0
-//           at the interior nodes (the shortest shift without jerk).
+//           at the interior nodes (the shortest shift without jerk); jerk-bounded min-time: t_f
+//           with ∫(da/dt)² dt <= A_max (the ε-constraint form of the paper's trade-off, §3:
+//           with A_max the front's jerk tolerance, the end of the front in one solve); jerk floor:
+//           ∫(da/dt)² dt with t_f free in [duration, longest] (the lowest min-jerk value over the
+//           duration, where no duration brings the jerk below the tolerance, docs/model.md §15).
 
 #include <Eigen/Core>
 #include <memory>
@@ -66,7 +70,7 @@
 
 namespace atshift {
 
-enum class ShiftObjective { MinTime, MinJerk, ZeroJerk };
+enum class ShiftObjective { MinTime, MinJerk, ZeroJerk, JerkBoundedMinTime, JerkFloor };
 const char* toString(ShiftObjective objective);
 
 class ShiftProblem {
@@ -158,10 +162,13 @@ class ShiftProblem {
   /// `settle_time_weight` is the settle duration's weight in min T: kSettleTieBreak for the sync
   /// end (min T minimises the synchronisation time), 1 for the steady end reached in two stages
   /// (min T minimises the time to the steady point, T_0 + T_1; docs/model.md §16).
+  /// JerkBoundedMinTime bounds the inertia phase's jerk (the shift's, up to synchronisation)
+  /// by `jerk_bound`; its settle phase is min T's.
   ocp::MultiPhaseProblem syncEnded(ShiftObjective objective, double duration, double longest,
                                    const ocp::MultipleShootingOptions& inertia,
                                    const ocp::MultipleShootingOptions& settle_options, double settle = 0.0,
-                                   double settle_time_weight = kSettleTieBreak) const;
+                                   double settle_time_weight = kSettleTieBreak,
+                                   double jerk_bound = ocp::kInfinity) const;
   /// The target gear locked, its reactions within capacity, fuel the control, ending at its
   /// steady point; MinJerk counts its jerk over a fixed `settle` (0: settleHorizon()); min T
   /// weighs its duration by `settle_time_weight` (syncEnded).
@@ -202,8 +209,11 @@ class ShiftProblem {
   /// The OCP for an objective; `duration` fixes t_f for MinJerk (ignored otherwise);
   /// `longest` is a free duration's upper bound where the caller knows better than
   /// durationUpper(): a step limit of the integrator below it, or the duration of a shift
-  /// already found feasible above it (ShiftOptimizer::minTime's homotopy).
-  ocp::OcpProblem ocp(ShiftObjective objective, double duration = 0.0, double longest = ocp::kInfinity) const;
+  /// already found feasible above it (ShiftOptimizer::minTime's homotopy). `jerk_bound` is
+  /// JerkBoundedMinTime's A_max (> 0; ignored otherwise). JerkFloor's duration is free from
+  /// `duration` to `longest`.
+  ocp::OcpProblem ocp(ShiftObjective objective, double duration = 0.0, double longest = ocp::kInfinity,
+                      double jerk_bound = ocp::kInfinity) const;
   /// The same with the slip directions free: each slipping element's torque within ±capacity,
   /// its slip of either sign, and friction kept as tau·slip <= 0 (its dissipated power >= 0, a
   /// path constraint at both ends of every interval). Not a shift this form can return (a slip
