@@ -49,18 +49,13 @@
 #include "atshift/reporting/shift_map_plots.hpp"
 #include "commands.hpp"
 #include "grid_arguments.hpp"
+#include "map_command.hpp"
 #include "mpi_runtime.hpp"
 
 namespace atshift::cli {
 namespace {
 
-struct Options {
-  std::string powertrain, shifts = "up", speeds = "5", pedals = "road", grades = "0", objectives = "min-time,zero-jerk";
-  std::string out, end = "steady";
-  int jobs = 0, intervals = 50, max_iterations = 3000;
-  double time_budget = 120.0;
-  bool resume = false, cold = false, no_plots = false;
-};
+using Options = MapCommandOptions;
 
 /// 64-bit FNV-1a of `text`, in hexadecimal: the fingerprint's record of the input files, and the
 /// digest of the grid that the ranks compare.
@@ -94,7 +89,7 @@ std::string fileDigest(const std::string& path) {
 std::string fingerprint(const Powertrain& pt, const std::vector<MapChain>& chains, const ShiftMapRequest& request,
                         const Options& o) {
   std::ostringstream f;
-  f << "atshift-map-grid 1\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(pt.gearbox_file)
+  f << "atshift-map-grid 2\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(pt.gearbox_file)
     << "\nintervals " << o.intervals << "\nmax_iterations " << o.max_iterations << "\ntime_budget "
     << JsonWriter::number(o.time_budget) << "\nend " << o.end << "\ncontinuation " << (o.cold ? "off" : "on")
     << "\nobjectives";
@@ -230,7 +225,9 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
               const ShiftMapRequest& request, const std::string& grid,
               const std::function<std::string(int)>& solveChain, MpiRuntime* mpi);
 
-int run(const Options& o) {
+}  // namespace
+
+int runMap(const Options& o) {
   // Two pipes a worker: 256 stay well inside the usual limit of 1024 open files.
   if (o.jobs < 0 || o.jobs > 256) throw InputError("command line", 0, "--jobs", "expected 1..256 workers (0: one per processor)");
   if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
@@ -335,6 +332,45 @@ int run(const Options& o) {
     mpi->abort(kExitInternal);
   }
 }
+
+namespace {
+
+/// The solved / not representable / infeasible / failed counts of a group of rows.
+struct StatusTally {
+  int solved = 0, not_representable = 0, infeasible = 0, failed = 0;
+  void count(const std::string& status) {
+    if (status == "optimal" || status == "acceptable") ++solved;
+    else if (status == "not_representable") ++not_representable;
+    else if (status == "infeasible" || status == "no_operating_point") ++infeasible;
+    else ++failed;
+  }
+};
+
+/// Tallies by a key, in the order the keys first appear.
+struct Tallies {
+  std::vector<std::string> order;
+  std::map<std::string, StatusTally> by_key;
+  void count(const std::string& key, const std::string& status) {
+    if (!by_key.count(key)) order.push_back(key);
+    by_key[key].count(status);
+  }
+  void write(JsonWriter& json, const char* key_name) const {
+    json.beginArray();
+    for (const std::string& k : order) {
+      const StatusTally& t = by_key.at(k);
+      json.beginObject().key(key_name).value(k).key("solved").value(t.solved).key("not_representable")
+          .value(t.not_representable).key("infeasible").value(t.infeasible).key("failed").value(t.failed).endObject();
+    }
+    json.endArray();
+  }
+  void print(const char* what) const {
+    std::printf("\n| %s | solved | not representable | infeasible | failed |\n|---|---:|---:|---:|---:|\n", what);
+    for (const std::string& k : order) {
+      const StatusTally& t = by_key.at(k);
+      std::printf("| %s | %d | %d | %d | %d |\n", k.c_str(), t.solved, t.not_representable, t.infeasible, t.failed);
+    }
+  }
+};
 
 /// Rank 0, or the only process: the output directory, the records, the workers, the tables.
 int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain>& chains,
@@ -512,15 +548,24 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
   // The summary: statuses, the continuation's iterations (warm against cold min T) and the spread
   // of min T's iterations over the map.
   std::map<std::string, int> statuses;
+  // Per shift (and demand and grade where they vary) and per shift type: the robustness
+  // sweep's table (README "Robustness").
+  Tallies by_shift, by_type;
   std::vector<double> warm, cold, min_time;
   bool finite = true;
   double cpu = 0.0;
   const std::size_t c_status = column("status"), c_objective = column("objective"), c_start = column("start"),
-                    c_iterations = column("iterations"), c_finite = column("finite");
+                    c_iterations = column("iterations"), c_finite = column("finite"), c_shift = column("shift"),
+                    c_type = column("type"), c_pedal = column("pedal"), c_grade = column("grade_percent");
   for (const auto& r : records) {
     for (const std::string& row : r->rows) {
       const std::vector<std::string> f = fields(row);
       ++statuses[f[c_status]];
+      const double grade = std::atof(f[c_grade].c_str());
+      by_shift.count(f[c_shift] + (f[c_pedal] == "road" ? "" : " pedal " + f[c_pedal]) +
+                         (grade == 0.0 ? "" : " grade " + f[c_grade] + " %"),
+                     f[c_status]);
+      by_type.count(f[c_type], f[c_status]);
       finite = finite && f[c_finite] == "yes";
       if (f[c_objective] != "min-time" || f[c_status] != "optimal") continue;
       const double its = std::atof(f[c_iterations].c_str());
@@ -536,6 +581,10 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
     json.key("statuses").beginObject();
     for (const auto& [name, count] : statuses) json.key(name).value(count);
     json.endObject();
+    json.key("shifts");
+    by_shift.write(json, "shift");
+    json.key("types");
+    by_type.write(json, "type");
     json.key("min_time_iterations").beginObject().key("median").value(median(min_time));
     json.key("p95").value(quantile(min_time, 0.95)).key("warm_median").value(median(warm));
     json.key("warm_cells").value(static_cast<int>(warm.size())).key("cold_median").value(median(cold));
@@ -571,9 +620,13 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
   }
   std::printf("map: %zu chains, %d rows in %s/map.csv", chains.size(), total_problems, o.out.c_str());
   for (const auto& [name, count] : statuses) std::printf(", %s %d", name.c_str(), count);
-  std::printf("\nmin T iterations: median %g, p95 %g; warm-started median %g (%zu cells), cold median %g (%zu cells)\n",
-              median(min_time), quantile(min_time, 0.95), median(warm), warm.size(), median(cold), cold.size());
-  if (pictures > 0) std::printf("%zu heat maps: %s/plots/index.html\n", pictures, o.out.c_str());
+  std::printf("\nmin T iterations: median %g, p95 %g", median(min_time), quantile(min_time, 0.95));
+  if (warm.empty()) std::printf(", every cell from nothing\n");
+  else std::printf("; warm-started median %g (%zu cells), cold median %g (%zu cells)\n", median(warm), warm.size(),
+                   median(cold), cold.size());
+  by_shift.print("shift");
+  by_type.print("type");
+  if (pictures > 0) std::printf("\n%zu heat maps: %s/plots/index.html\n", pictures, o.out.c_str());
   return finite ? kExitOk : kExitNotConverged;
 }
 
@@ -602,7 +655,7 @@ void registerMap(CLI::App& app, Action& action) {
   command->add_flag("--no-plots", o->no_plots, "write the tables only (no heat maps)");
   command->add_flag("--cold", o->cold, "solve every cell from nothing (no continuation along the speeds)");
   command->add_option("--out", o->out, "output directory")->required();
-  command->callback([o, &action] { action = [o] { return run(*o); }; });
+  command->callback([o, &action] { action = [o] { return runMap(*o); }; });
 }
 
 }  // namespace atshift::cli

@@ -66,6 +66,16 @@ def main():
     cold_its = min_time_iterations(cold["rows"])
     all_dense = min_time_iterations(dense["rows"])
     ref_its = min_time_iterations(ref[1]["rows"])
+    # Solver CPU by objective and by chain, from the one-worker run's timings.csv (rows in map.csv's order).
+    by_objective, by_chain = {}, {}
+    with open(os.path.join(tmp, "ref-1/timings.csv")) as f:
+        f.readline()
+        for line, row in zip(f, ref[1]["rows"]):
+            cpu = float(line.rstrip("\n").split(",")[4])
+            by_objective[row["objective"]] = by_objective.get(row["objective"], 0.0) + cpu
+            by_chain[row["shift"]] = by_chain.get(row["shift"], 0.0) + cpu
+    total_cpu = sum(by_chain.values())
+    longest_chain = max(by_chain, key=by_chain.get)
     med = statistics.median
     p95 = lambda v: sorted(v)[max(0, -(-95 * len(v) // 100) - 1)]
     statuses = lambda s: ", ".join(f"{k} {v}" for k, v in sorted(s["summary"]["statuses"].items()))
@@ -93,6 +103,13 @@ def main():
         f"{'met' if ref[2]['wall'] <= 15 else 'not met'}.",
         f"- min T's iterations over these cells: median {med(ref_its):g}, p95 {p95(ref_its)} "
         f"({p95(ref_its) / med(ref_its):.1f}x the median; target <= 3x).",
+        "- Solver CPU by objective: " + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(by_objective.items())) +
+        f"; by chain: " + ", ".join(f"{k} {v:.1f} s" for k, v in by_chain.items()) +
+        f". The longest chain, {longest_chain}, is {100 * by_chain[longest_chain] / total_cpu:.0f} % of the work: "
+        "with 8 chains on 2 workers it bounds the efficiency.",
+        "- The end of the front is one jerk-bounded min T per cell, or at a jerk floor a min A with the duration free "
+        "and a jerk-bounded min T (docs/model.md §15). With the bisection over min-A solves before it (commit "
+        "3d7b8e4, 2026-12-23) the same 80 problems took 223.7 s with one worker and 142.5 s with two.",
         "",
         "Min T over the upshifts at 15 speeds (120 problems), each chain from its highest speed down:",
         "",

@@ -317,7 +317,7 @@ TEST(CliSweep, DownshiftsUnderPedalsCountEveryRunByType) {
                              "--objectives", "min-time", "--out", dir});
   ASSERT_EQ(run.status, 0) << run.err;
   const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
-  EXPECT_EQ(summary["runs"].as<int>(), 8);  // the 8 downshifts between neighbours, one speed each
+  EXPECT_EQ(summary["problems"].as<int>(), 8);  // the 8 downshifts between neighbours, one speed each
   int counted = 0;
   for (const YAML::Node& type : summary["types"]) {
     EXPECT_EQ(type["type"].as<std::string>(), "power-on downshift");
@@ -326,10 +326,10 @@ TEST(CliSweep, DownshiftsUnderPedalsCountEveryRunByType) {
   }
   EXPECT_EQ(counted, 8);
   // The tally against the table's own rows: solved = the rows whose status is optimal.
-  const std::vector<std::string> lines = splitLines(readText(dir + "/sweep.csv"));
+  const std::vector<std::string> lines = splitLines(readText(dir + "/map.csv"));
   ASSERT_EQ(lines.size(), 9u);
   int optimal = 0;
-  for (std::size_t i = 1; i < lines.size(); ++i) optimal += lines[i].find(",optimal,") != std::string::npos;
+  for (std::size_t i = 1; i < lines.size(); ++i) optimal += lines[i].find(",optimal,cold,") != std::string::npos;
   int solved = 0;
   for (const YAML::Node& type : summary["types"]) solved += type["solved"].as<int>();
   EXPECT_EQ(solved, optimal);

@@ -1,6 +1,7 @@
 // The robustness sweep on a reduced grid: every run ends with a status, no output is
 // non-finite, and the table counts every run (the full sweep is `atshift sweep` with its
-// defaults, README "Robustness").
+// defaults, README "Robustness"). The sweep is a preset of `atshift map` (every cell from
+// nothing, a level road): its table is the map's map.csv, its tallies in the map's summary.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -23,7 +24,7 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
   ASSERT_EQ(run.status, 0) << run.err;
   const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
   EXPECT_TRUE(summary["all_outputs_finite"].as<bool>());
-  EXPECT_EQ(summary["runs"].as<int>(), 6);
+  EXPECT_EQ(summary["problems"].as<int>(), 6);
   int counted = 0;
   for (const YAML::Node& shift : summary["shifts"])
     counted += shift["solved"].as<int>() + shift["not_representable"].as<int>() + shift["infeasible"].as<int>() +
@@ -38,18 +39,25 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
   EXPECT_EQ(typed, 6);
   const std::set<std::string> known{"optimal", "acceptable", "infeasible", "iteration_limit", "time_limit",
                                     "numerical_failure", "invalid_problem", "no_operating_point", "not_representable"};
-  const std::vector<std::string> lines = splitLines(readText(dir + "/sweep.csv"));
+  const std::vector<std::string> lines = splitLines(readText(dir + "/map.csv"));
   ASSERT_EQ(lines.size(), 7u);
+  EXPECT_EQ(lines[0].rfind("shift,type,pedal,grade_percent,speed_kmh,objective,status,start,duration_s,sync_time_s,"
+                           "jerk_integral,iterations,attempts,stages,negative_dissipation_fraction,replay_node_error,finite,",
+                           0),
+            0u)
+      << lines[0];
   for (std::size_t i = 1; i < lines.size(); ++i) {
     std::vector<std::string> fields;
     std::stringstream row(lines[i]);
     for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
-    ASSERT_GE(fields.size(), 16u) << lines[i];
-    EXPECT_EQ(fields[15], "1") << lines[i];  // stages: the adjacent upshifts solve in one phase
-    EXPECT_EQ(fields[1], "power-on upshift") << lines[i];  // shift,type,pedal,speed_kmh,objective,status,...
+    ASSERT_GE(fields.size(), 17u) << lines[i];
+    EXPECT_EQ(fields[1], "power-on upshift") << lines[i];
     EXPECT_EQ(fields[2], "road") << lines[i];
-    EXPECT_TRUE(known.count(fields[5])) << lines[i];
-    EXPECT_EQ(fields[9], "yes") << lines[i];  // finite
+    EXPECT_EQ(fields[3], "0") << lines[i];  // a level road
+    EXPECT_TRUE(known.count(fields[6])) << lines[i];
+    EXPECT_EQ(fields[7], "cold") << lines[i];  // every run from nothing
+    EXPECT_EQ(fields[13], "1") << lines[i];  // stages: the adjacent upshifts solve in one phase
+    EXPECT_EQ(fields[16], "yes") << lines[i];  // finite
     EXPECT_EQ(lines[i].find("nan"), std::string::npos) << lines[i];
   }
   std::filesystem::remove_all(dir);
@@ -63,16 +71,16 @@ TEST(CliSweep, TheSpeedsSpanTheLongestRangeWithEndPointsNotALonePointAtACrawl) {
   const CliRun run = runCli({"sweep", referencePowertrain(), "--shifts", "8-9", "--pedal", "0", "--speeds", "3",
                              "--objectives", "min-time", "--out", dir});
   ASSERT_EQ(run.status, 0) << run.err;
-  const std::vector<std::string> lines = splitLines(readText(dir + "/sweep.csv"));
+  const std::vector<std::string> lines = splitLines(readText(dir + "/map.csv"));
   ASSERT_EQ(lines.size(), 4u);
   std::set<double> speeds;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     std::vector<std::string> fields;
     std::stringstream row(lines[i]);
     for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
-    ASSERT_GE(fields.size(), 6u);
-    speeds.insert(std::stod(fields[3]));
-    EXPECT_EQ(fields[5], "optimal") << lines[i];
+    ASSERT_GE(fields.size(), 7u);
+    speeds.insert(std::stod(fields[4]));
+    EXPECT_EQ(fields[6], "optimal") << lines[i];
   }
   ASSERT_EQ(speeds.size(), 3u);
   EXPECT_GT(*speeds.begin(), 19.0);

@@ -54,6 +54,7 @@ MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObj
     r.peak_reaction[m.locked()[l]] = s.peak_reaction[l];
   r.iterations = s.total_iterations;
   r.attempts = s.attempts;
+  r.stages = s.in_two_stages ? 2 : 1;
   r.finite = s.outputsFinite();
   r.wall_time = s.total_solve_time;
   r.cpu_time = s.total_cpu_time;

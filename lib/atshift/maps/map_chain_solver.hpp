@@ -53,6 +53,8 @@ struct MapCellResult {
   std::vector<double> energy, peak_reaction;
   int iterations = 0;  ///< every solve of the result (a failed warm start included)
   int attempts = 0;
+  /// 1: one phase; 2: the steady end reached in two stages (ShiftSolution::in_two_stages); 0: no solve.
+  int stages = 0;
   bool finite = true;  ///< every output finite (false is a bug)
   /// The solves' wall and CPU time [s]: what the table leaves out (they depend on the machine
   /// and its load, not on the chain).

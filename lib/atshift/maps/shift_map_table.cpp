@@ -23,7 +23,7 @@ std::string csvText(const std::string& text) {
 std::string mapTableHeader(const Powertrain& pt) {
   std::string h =
       "shift,type,pedal,grade_percent,speed_kmh,objective,status,start,duration_s,sync_time_s,jerk_integral,iterations,"
-      "attempts,negative_dissipation_fraction,replay_node_error,finite";
+      "attempts,stages,negative_dissipation_fraction,replay_node_error,finite";
   for (const auto& e : pt.gearbox().elements) h += "," + csvText("energy_J_" + e.name);
   for (const auto& e : pt.gearbox().elements) h += "," + csvText("peak_reaction_Nm_" + e.name);
   return h + ",message";
@@ -35,7 +35,7 @@ std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCe
       << mapNumber(chain.grade_percent) << ',' << mapNumber(c.speed_kmh) << ',' << c.objective << ',' << c.status << ','
       << toString(c.start) << ',' << mapNumber(c.duration) << ',' << mapNumber(c.sync_time) << ','
       << mapNumber(c.jerk_integral) << ',' << c.iterations << ',' << c.attempts << ','
-      << mapNumber(c.negative_dissipation_fraction) << ',' << mapNumber(c.replay_node_error) << ','
+      << (c.stages > 0 ? std::to_string(c.stages) : std::string()) << ',' << mapNumber(c.negative_dissipation_fraction) << ',' << mapNumber(c.replay_node_error) << ','
       << (c.finite ? "yes" : "no");
   for (double e : c.energy) out << ',' << mapNumber(e);
   for (double p : c.peak_reaction) out << ',' << mapNumber(p);

@@ -718,9 +718,8 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
                                                  affordable_limit);
   // 0. The end in one solve: min T with the jerk bounded by the tolerance (the ε-constraint
   // form, jerkBoundedMinTimeFrom), from min T. Where it converges it is the shortest shift with
-  // the jerk at most the tolerance, to the solver's tolerance rather than to a bracket's width;
-  // over the reference upshifts it took 16-115 iterations where the search below took 65-718
-  // (docs/model.md §15). Where a jerk floor lies above the tolerance (step 2 below) the bounded
+  // the jerk at most the tolerance, to the solver's tolerance rather than to a bracket's width,
+  // in a tenth of the search's iterations (docs/model.md §15). Where a jerk floor lies above the tolerance (step 2 below) the bounded
   // problem is infeasible: then min A with the duration free finds the floor in one solve, and
   // min T bounded at the floor plus the tolerance is the end. The search remains for where
   // these do not converge.

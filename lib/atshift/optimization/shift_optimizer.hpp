@@ -309,9 +309,9 @@ class ShiftOptimizer {
   /// kHomotopyReach × durationUpper().
   static constexpr double kHomotopyGrowth = 3.0, kHomotopyReach = 3.0;
   static constexpr int kFirstAttemptIterations = 400;
-  /// endOfFront's jerk-bounded min T: at most this many iterations (the reference upshifts took
-  /// 16-96), and its jerk may exceed the bound by this fraction (the row is normalised by the
-  /// bound, so Ipopt's absolute constraint tolerance is a relative one here).
+  /// endOfFront's jerk-bounded min T and jerk floor: at most this many iterations each, and the
+  /// jerk may exceed the bound by this fraction (the row is normalised by the bound, so Ipopt's
+  /// absolute constraint tolerance is a relative one here).
   static constexpr int kBoundedEndIterations = 300;
   static constexpr double kBoundedEndSlack = 1e-4;
   /// A jerk floor this close (relative) to either end of the durations is on that end, not inside.
