@@ -339,10 +339,12 @@ namespace {
 struct StatusTally {
   int solved = 0, not_representable = 0, infeasible = 0, failed = 0;
   void count(const std::string& status) {
-    if (status == "optimal" || status == "acceptable") ++solved;
-    else if (status == "not_representable") ++not_representable;
-    else if (status == "infeasible" || status == "no_operating_point") ++infeasible;
-    else ++failed;
+    switch (statusGroup(status)) {
+      case StatusGroup::Solved: ++solved; break;
+      case StatusGroup::NotRepresentable: ++not_representable; break;
+      case StatusGroup::Infeasible: ++infeasible; break;
+      case StatusGroup::Failed: ++failed; break;
+    }
   }
 };
 

@@ -2,6 +2,7 @@
 // resumed after an interruption gives the same bytes), --resume runs only what is missing and
 // refuses another grid, and bad grid values are rejected by name.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,6 +58,17 @@ TEST(CliMap, TheTableIsTheSameToTheByteForOneWorkerAndForTwo) {
   EXPECT_NE(run.err.find("map: 8/8 problems"), std::string::npos) << run.err;  // the progress line
   const std::string summary = readText(dir + "/summary.json");
   EXPECT_NE(summary.find("\"workers\": 2"), std::string::npos) << summary;
+  // The tallies: per shift and demand (each of the four chains solved), and per type.
+  const YAML::Node tallies = YAML::LoadFile(dir + "/summary.json");
+  ASSERT_EQ(tallies["shifts"].size(), 4u);
+  const char* keys[] = {"1-2", "1-2 pedal 0.5", "4-5", "4-5 pedal 0.5"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(tallies["shifts"][i]["shift"].as<std::string>(), keys[i]);
+    EXPECT_EQ(tallies["shifts"][i]["solved"].as<int>(), 2) << keys[i];
+  }
+  int typed = 0;
+  for (const YAML::Node& type : tallies["types"]) typed += type["solved"].as<int>() + type["failed"].as<int>();
+  EXPECT_EQ(typed, 8);
   // Four chains, four records, and the timings beside the table.
   int records = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir + "/chains"))

@@ -41,6 +41,17 @@ TEST_F(ShiftMap, ChainsRunShiftByShiftThenDemandThenGradeWithSpeedsSortedOnce) {
   EXPECT_EQ(demandLabel(chains[3].pedal), "0.5");
 }
 
+TEST_F(ShiftMap, TheTalliesGroupEveryStatusAsTheRobustnessTableDoes) {
+  EXPECT_EQ(statusGroup("optimal"), StatusGroup::Solved);
+  EXPECT_EQ(statusGroup("acceptable"), StatusGroup::Solved);
+  EXPECT_EQ(statusGroup("not_representable"), StatusGroup::NotRepresentable);
+  EXPECT_EQ(statusGroup("infeasible"), StatusGroup::Infeasible);
+  EXPECT_EQ(statusGroup("no_operating_point"), StatusGroup::Infeasible);
+  for (const char* failed : {"iteration_limit", "time_limit", "numerical_failure", "at_artificial_bound",
+                             "invalid_problem", "interrupted", ""})
+    EXPECT_EQ(statusGroup(failed), StatusGroup::Failed) << failed;
+}
+
 TEST_F(ShiftMap, ACountOfSpeedsSpreadsOverEachChainsReachableRange) {
   ShiftMapRequest r;
   r.shifts = {shift("4", "5")};

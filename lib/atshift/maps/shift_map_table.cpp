@@ -43,6 +43,13 @@ std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCe
   return out.str();
 }
 
+StatusGroup statusGroup(const std::string& status) {
+  if (status == "optimal" || status == "acceptable") return StatusGroup::Solved;
+  if (status == "not_representable") return StatusGroup::NotRepresentable;
+  if (status == "infeasible" || status == "no_operating_point") return StatusGroup::Infeasible;
+  return StatusGroup::Failed;
+}
+
 std::string mapTimingHeader() { return "chain,speed_kmh,objective,wall_time_s,cpu_time_s"; }
 
 std::string mapTimingRow(const MapChain& chain, const MapCellResult& c) {

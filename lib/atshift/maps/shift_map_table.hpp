@@ -44,6 +44,13 @@ std::optional<MapChainRecord> decodeChainRecord(const std::string& text);
 
 /// A number as map.csv writes it: %.17g, empty when not finite.
 std::string mapNumber(double value);
+
+/// How a map's tallies (summary.json `shifts` and `types`, the robustness sweep's table) count a
+/// row's status: solved (optimal or acceptable), not representable (the optimum needs a slip to
+/// change sign), infeasible (Ipopt's local infeasibility, or no operating point), failed
+/// (anything else: an iteration or time limit, a numerical failure, an artificial bound).
+enum class StatusGroup { Solved, NotRepresentable, Infeasible, Failed };
+StatusGroup statusGroup(const std::string& status);
 /// A text field as map.csv writes it (RFC 4180): on one line (newlines become spaces), and in
 /// double quotes, its quotes doubled, when it holds a comma or a quote.
 std::string csvText(const std::string& text);
