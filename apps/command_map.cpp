@@ -558,7 +558,9 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
   double cpu = 0.0;
   const std::size_t c_status = column("status"), c_objective = column("objective"), c_start = column("start"),
                     c_iterations = column("iterations"), c_finite = column("finite"), c_shift = column("shift"),
-                    c_type = column("type"), c_pedal = column("pedal"), c_grade = column("grade_percent");
+                    c_type = column("type"), c_pedal = column("pedal"), c_grade = column("grade_percent"),
+                    c_negative = column("negative_dissipation_fraction");
+  double worst_negative = 0.0;  // over the solved rows: the replay's check that friction never motors
   for (const auto& r : records) {
     for (const std::string& row : r->rows) {
       const std::vector<std::string> f = fields(row);
@@ -569,6 +571,9 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
                      f[c_status]);
       by_type.count(f[c_type], f[c_status]);
       finite = finite && f[c_finite] == "yes";
+      const double negative = f[c_negative].empty() ? NAN : std::atof(f[c_negative].c_str());
+      if (statusGroup(f[c_status]) == StatusGroup::Solved && std::isfinite(negative))
+        worst_negative = std::max(worst_negative, negative);
       if (f[c_objective] != "min-time" || f[c_status] != "optimal") continue;
       const double its = std::atof(f[c_iterations].c_str());
       min_time.push_back(its);
@@ -580,6 +585,7 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
     JsonWriter json(out);
     json.beginObject().key("powertrain").value(pt.name).key("chains").value(static_cast<int>(chains.size()));
     json.key("problems").value(total_problems).key("all_outputs_finite").value(finite);
+    json.key("worst_negative_dissipation_fraction").value(worst_negative);
     json.key("statuses").beginObject();
     for (const auto& [name, count] : statuses) json.key(name).value(count);
     json.endObject();
@@ -623,9 +629,11 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
   std::printf("map: %zu chains, %d rows in %s/map.csv", chains.size(), total_problems, o.out.c_str());
   for (const auto& [name, count] : statuses) std::printf(", %s %d", name.c_str(), count);
   std::printf("\nmin T iterations: median %g, p95 %g", median(min_time), quantile(min_time, 0.95));
-  if (warm.empty()) std::printf(", every cell from nothing\n");
+  if (o.cold) std::printf(", every cell from nothing (--cold)\n");
   else std::printf("; warm-started median %g (%zu cells), cold median %g (%zu cells)\n", median(warm), warm.size(),
                    median(cold), cold.size());
+  std::printf("worst negative dissipation of a replayed solution: %.2e of the element's dissipated energy\n",
+              worst_negative);
   by_shift.print("shift");
   by_type.print("type");
   if (pictures > 0) std::printf("\n%zu heat maps: %s/plots/index.html\n", pictures, o.out.c_str());

@@ -169,7 +169,8 @@ void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o) {
                       "an Ipopt options file, read after atshift's settings (default: none; ./ipopt.opt is never read)");
   command->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 3000)");
   command->add_option("--jerk-tolerance", o.jerk_tolerance,
-                      "end of the front by bisection: min-jerk below this fraction of the min-T jerk (default 1e-4)");
+                      "end of the front: the shortest shift whose jerk integral is at most this fraction of the min-T jerk "
+                      "(default 1e-4)");
   command->add_option("--end", o.end,
                       "steady: the shift ends at the target gear's steady point (default, the paper's); "
                       "sync: it ends at synchronisation, then the target gear settles (see --settle)");

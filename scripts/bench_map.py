@@ -7,13 +7,15 @@
 Measured, never asserted: the reference sweep's 80 problems (8 upshifts x 5 speeds x min T and
 the end of the front) with one worker and with two (wall time, parallel efficiency, peak RSS of a
 worker), and min T over the upshifts at 15 speeds with the continuation and without (--cold):
-the iterations of warm-started cells against cold ones, and the spread of min T's iterations.
-About 10 minutes on 2 cores. Standard library only.
+the iterations of warm-started cells against cold ones, and the spread of min T's iterations;
+and the 80 problems under `mpirun -np 2` where Open MPI's mpirun is installed.
+About 8 minutes on 2 cores. Standard library only.
 """
 import argparse
 import json
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -23,10 +25,10 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def run_map(cli, args, out):
+def run_map(cli, args, out, launcher=()):
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.monotonic()
-    done = subprocess.run([cli, "map", os.path.join(ROOT, "gearboxes/a40g-hauler.yaml"), *args, "--out", out],
+    done = subprocess.run([*launcher, cli, "map", os.path.join(ROOT, "gearboxes/a40g-hauler.yaml"), *args, "--out", out],
                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -57,6 +59,16 @@ def main():
     tmp = tempfile.mkdtemp(prefix="atshift-bench-map-")
     ref = {j: run_map(cli, ["--jobs", str(j)], os.path.join(tmp, f"ref-{j}")) for j in (1, 2)}
     same = open(os.path.join(tmp, "ref-1/map.csv")).read() == open(os.path.join(tmp, "ref-2/map.csv")).read()
+    # Under mpirun -np 2 (where Open MPI's mpirun is installed): rank 0 keeps the books and solves
+    # in one local worker, rank 1 solves in-process: two solvers, as --jobs 2.
+    mpirun = shutil.which("mpirun")
+    mpi = None
+    if mpirun:
+        env = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMPI_MCA_btl": "self,vader,tcp",
+               "OMPI_MCA_btl_base_warn_component_unused": "0"}
+        os.environ.update(env)
+        mpi = run_map(cli, [], os.path.join(tmp, "ref-mpi"), (mpirun, "--oversubscribe", "-np", "2"))
+        same_mpi = open(os.path.join(tmp, "ref-1/map.csv")).read() == open(os.path.join(tmp, "ref-mpi/map.csv")).read()
     dense = run_map(cli, ["--objectives", "min-time", "--speeds", "15", "--jobs", "2"], os.path.join(tmp, "dense"))
     cold = run_map(cli, ["--objectives", "min-time", "--speeds", "15", "--jobs", "2", "--cold"],
                    os.path.join(tmp, "dense-cold"))
@@ -95,10 +107,16 @@ def main():
         r = ref[j]
         lines.append(f"| {j} | {problems} | {r['wall']:.1f} | {r['summary']['solver_cpu_time_s']:.1f} | "
                      f"{problems / (j * r['wall']):.3f} | {r['maxrss_mb']:.0f} |")
+    if mpi:
+        lines.append(f"| 2 (`mpirun -np 2`) | {problems} | {mpi['wall']:.1f} | {mpi['summary']['solver_cpu_time_s']:.1f} | "
+                     f"{problems / (2 * mpi['wall']):.3f} | {mpi['maxrss_mb']:.0f} |")
     lines += [
         "",
-        f"- Statuses: {statuses(ref[1])}. The tables of 1 and 2 workers are {'identical' if same else 'DIFFERENT'}.",
-        f"- Parallel efficiency from 1 to 2 workers: {100 * efficiency:.0f} % (target >= 90 %).",
+        f"- Statuses: {statuses(ref[1])}. The tables of 1 and 2 workers are {'identical' if same else 'DIFFERENT'}"
+        + (f", and under `mpirun -np 2` {'identical' if same_mpi else 'DIFFERENT'}." if mpi else "."),
+        f"- Parallel efficiency from 1 to 2 workers: {100 * efficiency:.0f} % (target >= 90 %)"
+        + (f"; under `mpirun -np 2`: {100 * ref[1]['wall'] / (2 * mpi['wall']):.0f} %." if mpi else
+           "; `mpirun` is not installed, so not measured under MPI."),
         f"- Target: the 80 problems in at most 15 s with 2 workers: {ref[2]['wall']:.1f} s, "
         f"{'met' if ref[2]['wall'] <= 15 else 'not met'}.",
         f"- min T's iterations over these cells: median {med(ref_its):g}, p95 {p95(ref_its)} "

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -25,6 +26,10 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
   const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
   EXPECT_TRUE(summary["all_outputs_finite"].as<bool>());
   EXPECT_EQ(summary["problems"].as<int>(), 6);
+  // The replay's worst motoring friction over the solved runs, far below the bound of 1e-4 (and
+  // the largest of the rows', below).
+  const double worst = summary["worst_negative_dissipation_fraction"].as<double>();
+  EXPECT_LT(worst, 1e-4);
   int counted = 0;
   for (const YAML::Node& shift : summary["shifts"])
     counted += shift["solved"].as<int>() + shift["not_representable"].as<int>() + shift["infeasible"].as<int>() +
@@ -46,11 +51,13 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
                            0),
             0u)
       << lines[0];
+  double worst_row = 0.0;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     std::vector<std::string> fields;
     std::stringstream row(lines[i]);
     for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
     ASSERT_GE(fields.size(), 17u) << lines[i];
+    if (fields[6] == "optimal" || fields[6] == "acceptable") worst_row = std::max(worst_row, std::stod(fields[14]));
     EXPECT_EQ(fields[1], "power-on upshift") << lines[i];
     EXPECT_EQ(fields[2], "road") << lines[i];
     EXPECT_EQ(fields[3], "0") << lines[i];  // a level road
@@ -60,6 +67,8 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
     EXPECT_EQ(fields[16], "yes") << lines[i];  // finite
     EXPECT_EQ(lines[i].find("nan"), std::string::npos) << lines[i];
   }
+  EXPECT_GT(worst_row, 0.0);  // the replay's round-off: the check is not vacuous
+  EXPECT_NEAR(worst, worst_row, 1e-12 * worst_row);
   std::filesystem::remove_all(dir);
 }
 

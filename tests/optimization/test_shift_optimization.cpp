@@ -88,6 +88,13 @@ TEST_F(ShiftOptimizationTest, TradeOffFrontHasThePapersShape) {
     EXPECT_LT(t_compromise / t_min - 1.0, 0.05);
     EXPECT_LT(front.points[front.compromise].jerk_integral, 0.5 * front.points.front().jerk_integral);
     EXPECT_FALSE(front.end_definition.empty());
+    // Every point after min T is a min-A shift: the end, found as a jerk-bounded min T, is
+    // solved again as min A at its duration, with its jerk at most the tolerance.
+    for (std::size_t i = 1; i < front.points.size(); ++i)
+      EXPECT_EQ(front.points[i].objective, ShiftObjective::MinJerk) << "point " << i;
+    EXPECT_NE(front.end_definition.find("in one jerk-bounded min T"), std::string::npos) << front.end_definition;
+    EXPECT_LE(front.points.back().jerk_integral,
+              ShiftSolveOptions{}.jerk_tolerance_relative * front.points.front().jerk_integral * (1.0 + 1e-4));
   }
 }
 

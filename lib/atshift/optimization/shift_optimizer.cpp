@@ -75,7 +75,7 @@ ShiftOptimizer::Transcription ShiftOptimizer::transcribe(ShiftObjective objectiv
   const ocp::MultipleShootingOptions inertia{options_.intervals, substeps};
   if (options_.end == ShiftEnd::Steady) {
     t.single = std::make_unique<ocp::MultipleShooting>(
-        free_slip_directions_ ? problem_.ocpWithFreeSlipDirections(objective, duration, longest)
+        free_slip_directions_ ? problem_.ocpWithFreeSlipDirections(objective, duration, longest, jerk_bound_)
                               : problem_.ocp(objective, duration, longest, jerk_bound_),
         inertia);
   } else {
@@ -638,7 +638,7 @@ ShiftSolution ShiftOptimizer::jerkBoundedMinTimeFrom(double jerk_bound, const Sh
 }
 
 ShiftSolution ShiftOptimizer::jerkFloor(const ShiftSolution& shortest, double longest, int max_iterations) {
-  const double T0 = shortest.duration;
+  const double T0 = shortest.shiftDuration();
   if (!(T0 > 0.0 && longest > T0))
     throw std::invalid_argument("jerkFloor: the longest duration must exceed the shortest's");
   const Scoped<double> upper(duration_upper_, longest);
@@ -751,14 +751,21 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
       return bounded;
     }
     tell("jerk-bounded min T", bounded, false);
-    const ShiftSolution floor = jerkFloor(min_time, longest, kBoundedEndIterations);
+    // No room for a floor above min T within the affordable durations: the search says so.
+    ShiftSolution floor;
+    if (longest > T0 * (1.0 + 2.0 * kFloorInside)) floor = jerkFloor(min_time, longest, kBoundedEndIterations);
+    else floor.solver.status = ocp::SolveStatus::InvalidProblem;
     if (floor.solver.status == ocp::SolveStatus::Interrupted) return floor;
     // A floor inside the durations: at the upper bound (to within the barrier's distance from
     // it, up to 4e-6 measured) min A is still falling there; at min T it rises from the start.
     const bool inside = floor.converged() && floor.shiftDuration() < longest * (1.0 - kFloorInside) &&
                         floor.shiftDuration() > T0 * (1.0 + kFloorInside);
     if (inside) {
-      const double level = floor.shiftJerkIntegral() + tolerance;
+      // The first bounded solve can also fail for want of iterations: a floor at or below the
+      // tolerance is no floor, and the end is then bounded at the tolerance, from the floor's
+      // solution (feasible for it).
+      const bool above = floor.shiftJerkIntegral() > tolerance;
+      const double level = above ? floor.shiftJerkIntegral() + tolerance : tolerance;
       ShiftSolution end = jerkBoundedMinTimeFrom(level, floor, kBoundedEndIterations);
       if (end.solver.status == ocp::SolveStatus::Interrupted) return end;
       const char* from = "jerk-bounded min T at the floor, from the floor";
@@ -771,11 +778,18 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
       if (within(end, level)) {
         tell(from, end, true);
         char text[400];
-        std::snprintf(text, sizeof text,
-                      "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value over the "
-                      "duration, at %.4g s: more time gains less than the tolerance %.3g, %.0e of the min-T jerk; the "
-                      "floor in one min-jerk solve with the duration free, the end in one jerk-bounded min T)",
-                      whose, floor.shiftJerkIntegral(), floor.shiftDuration(), tolerance, options_.jerk_tolerance_relative);
+        if (above)
+          std::snprintf(text, sizeof text,
+                        "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value over the "
+                        "duration, at %.4g s: more time gains less than the tolerance %.3g, %.0e of the min-T jerk; "
+                        "the floor in one min-jerk solve with the duration free, the end in one jerk-bounded min T)",
+                        whose, floor.shiftJerkIntegral(), floor.shiftDuration(), tolerance,
+                        options_.jerk_tolerance_relative);
+        else
+          std::snprintf(text, sizeof text,
+                        "the shortest shift with its jerk%s at most the tolerance (%.3g, %.0e of the min-T jerk), in "
+                        "one jerk-bounded min T from the min-jerk shift with the duration free",
+                        whose, tolerance, options_.jerk_tolerance_relative);
         *definition = text;
         return end;
       }
@@ -932,6 +946,14 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   tell("min T", front.min_time);
   if (!front.min_time.converged()) return front;
   ShiftSolution end = endOfFront(front.min_time, &front.end_definition, progress);
+  // Every point of the front a min-A shift: the end found as a jerk-bounded min T is solved
+  // again as min A at its duration (one warm solve). With the sync end this also gives it the
+  // front's settle horizon, over which the other points minimise their jerk too (their A
+  // includes the settle phase's, which the bounded min T does not minimise).
+  if (end.converged() && end.objective == ShiftObjective::JerkBoundedMinTime) {
+    ShiftSolution at_end = minJerk(end.duration, &end);
+    if (at_end.converged()) end = std::move(at_end);
+  }
   tell("end", end);
   const double T0 = front.min_time.shiftDuration(), T1 = end.shiftDuration();
   front.points.push_back(front.min_time);

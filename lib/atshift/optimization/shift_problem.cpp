@@ -436,8 +436,9 @@ void ShiftProblem::endAtQuasiSteadyPoint(ocp::OcpProblem& p, const Eigen::Matrix
   p.final_lower = p.final_upper = Eigen::VectorXd::Zero(p.final_conditions->nh());
 }
 
-ocp::OcpProblem ShiftProblem::ocpWithFreeSlipDirections(ShiftObjective objective, double duration, double longest) const {
-  ocp::OcpProblem p = ocp(objective, duration, longest);
+ocp::OcpProblem ShiftProblem::ocpWithFreeSlipDirections(ShiftObjective objective, double duration, double longest,
+                                                        double jerk_bound) const {
+  ocp::OcpProblem p = ocp(objective, duration, longest, jerk_bound);
   const PowertrainDynamics& m = *model_;
   const int nx = m.nx(), s = m.state().s;
   const OutputLayout& y = m.outputs();

@@ -220,7 +220,7 @@ class ShiftProblem {
   /// that changes sign makes sigma wrong on part of the shift): the diagnosis of a shift whose
   /// optimum needs one (ShiftOptimizer::minTime, "not representable").
   ocp::OcpProblem ocpWithFreeSlipDirections(ShiftObjective objective, double duration = 0.0,
-                                            double longest = ocp::kInfinity) const;
+                                            double longest = ocp::kInfinity, double jerk_bound = ocp::kInfinity) const;
   /// States interpolated linearly between the end points, controls between the end controls.
   ocp::GridTrajectory linearGuess(int intervals, double t_final) const;
   /// A shift ended at synchronisation (`inertia`, then the target gear's `settle` phase) as one
