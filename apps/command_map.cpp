@@ -173,8 +173,8 @@ double quantile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
-/// A column of map.csv rows by header name (no row has a comma before its last column, the
-/// message, which is quoted).
+/// The fields of a map.csv row, split at the commas outside double quotes (csvText quotes a
+/// text field that holds a comma); a quoted field keeps its quotes.
 std::vector<std::string> fields(const std::string& row) {
   std::vector<std::string> out;
   std::string item;

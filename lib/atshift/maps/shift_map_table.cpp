@@ -35,8 +35,8 @@ std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCe
       << mapNumber(chain.grade_percent) << ',' << mapNumber(c.speed_kmh) << ',' << c.objective << ',' << c.status << ','
       << toString(c.start) << ',' << mapNumber(c.duration) << ',' << mapNumber(c.sync_time) << ','
       << mapNumber(c.jerk_integral) << ',' << c.iterations << ',' << c.attempts << ','
-      << (c.stages > 0 ? std::to_string(c.stages) : std::string()) << ',' << mapNumber(c.negative_dissipation_fraction) << ',' << mapNumber(c.replay_node_error) << ','
-      << (c.finite ? "yes" : "no");
+      << (c.stages > 0 ? std::to_string(c.stages) : std::string()) << ',' << mapNumber(c.negative_dissipation_fraction)
+      << ',' << mapNumber(c.replay_node_error) << ',' << (c.finite ? "yes" : "no");
   for (double e : c.energy) out << ',' << mapNumber(e);
   for (double p : c.peak_reaction) out << ',' << mapNumber(p);
   out << ',' << csvText(c.message);

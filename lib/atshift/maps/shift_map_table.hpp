@@ -3,7 +3,7 @@
 //
 // map.csv, one row per cell and objective, in the map's order (shift_map_grid.hpp):
 //   shift,type,pedal,grade_percent,speed_kmh,objective,status,start,duration_s,sync_time_s,
-//   jerk_integral,iterations,attempts,negative_dissipation_fraction,replay_node_error,finite,
+//   jerk_integral,iterations,attempts,stages,negative_dissipation_fraction,replay_node_error,finite,
 //   energy_J_<element>...,peak_reaction_Nm_<element>...,message
 // with an energy column and a peak-reaction column per element of the gearbox (empty where the
 // element does not slip, or is not held, in that shift), text quoted as RFC 4180 has it where it

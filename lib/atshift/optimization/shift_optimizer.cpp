@@ -611,10 +611,15 @@ ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm
   return minJerk(duration, warm, options_.ipopt.max_iterations);
 }
 
-ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm, int max_iterations) {
+void ShiftOptimizer::settleMinJerkAfter(const ShiftSolution* start) {
   if (problem_.settleHorizonGiven()) settle_for_min_jerk_ = problem_.settleHorizon();
-  else if (options_.end == ShiftEnd::Sync && warm && warm->objective == ShiftObjective::MinTime && warm->settle_grid.U.cols() > 0)
-    settle_for_min_jerk_ = warm->settle_grid.t_final;
+  else if (options_.end == ShiftEnd::Sync && start && start->objective == ShiftObjective::MinTime &&
+           start->settle_grid.U.cols() > 0)
+    settle_for_min_jerk_ = start->settle_grid.t_final;
+}
+
+ShiftSolution ShiftOptimizer::minJerk(double duration, const ShiftSolution* warm, int max_iterations) {
+  settleMinJerkAfter(warm);
   const ocp::SolverResult* duals = warm && warm->objective == ShiftObjective::MinJerk ? &warm->solver : nullptr;
   return asResult([&] {
     return solve(ShiftObjective::MinJerk, duration, startFrom(warm, duration), duals,
@@ -628,9 +633,7 @@ ShiftSolution ShiftOptimizer::jerkBoundedMinTimeFrom(double jerk_bound, const Sh
   const Scoped<double> bound(jerk_bound_, jerk_bound);
   // With the sync end, the min-A solves after it (a front's points) settle over the settle
   // duration of the min T it starts from, as after minJerk from that min T.
-  if (!problem_.settleHorizonGiven() && options_.end == ShiftEnd::Sync && start.objective == ShiftObjective::MinTime &&
-      start.settle_grid.U.cols() > 0)
-    settle_for_min_jerk_ = start.settle_grid.t_final;
+  settleMinJerkAfter(&start);
   return asResult([&] {
     return solve(ShiftObjective::JerkBoundedMinTime, 0.0, startFrom(&start, 0.0), nullptr,
                  std::min(max_iterations, options_.ipopt.max_iterations));
@@ -719,10 +722,10 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   // 0. The end in one solve: min T with the jerk bounded by the tolerance (the ε-constraint
   // form, jerkBoundedMinTimeFrom), from min T. Where it converges it is the shortest shift with
   // the jerk at most the tolerance, to the solver's tolerance rather than to a bracket's width,
-  // in a tenth of the search's iterations (docs/model.md §15). Where a jerk floor lies above the tolerance (step 2 below) the bounded
-  // problem is infeasible: then min A with the duration free finds the floor in one solve, and
-  // min T bounded at the floor plus the tolerance is the end. The search remains for where
-  // these do not converge.
+  // in a tenth of the search's iterations (docs/model.md §15). Where a jerk floor lies above the
+  // tolerance (step 2 below) the bounded problem is infeasible: then min A with the duration free
+  // finds the floor in one solve, and min T bounded at the floor plus the tolerance is the end.
+  // The search remains for where these do not converge.
   if (options_.jerk_bounded_end && !options_.zero_jerk_end) {
     // The free durations reach as far as the search's (an end with a floor lies up to 8 min T
     // out, beyond min T's own upper bound).
@@ -740,14 +743,18 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
     };
     ShiftSolution bounded = jerkBoundedMinTimeFrom(tolerance, min_time, kBoundedEndIterations);
     if (bounded.solver.status == ocp::SolveStatus::Interrupted) return bounded;
-    if (within(bounded, tolerance)) {
-      tell("jerk-bounded min T", bounded, true);
+    // The definition of an end bounded at the tolerance, found `how`.
+    auto atTolerance = [&](const char* how) {
       char text[300];
       std::snprintf(text, sizeof text,
                     "the shortest shift with its jerk%s at most the tolerance (%.3g, %.0e of the min-T jerk), in one "
-                    "jerk-bounded min T",
-                    whose, tolerance, options_.jerk_tolerance_relative);
-      *definition = text;
+                    "jerk-bounded min T%s",
+                    whose, tolerance, options_.jerk_tolerance_relative, how);
+      return std::string(text);
+    };
+    if (within(bounded, tolerance)) {
+      tell("jerk-bounded min T", bounded, true);
+      *definition = atTolerance("");
       return bounded;
     }
     tell("jerk-bounded min T", bounded, false);
@@ -777,20 +784,18 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
       }
       if (within(end, level)) {
         tell(from, end, true);
-        char text[400];
-        if (above)
+        if (above) {
+          char text[400];
           std::snprintf(text, sizeof text,
                         "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value over the "
                         "duration, at %.4g s: more time gains less than the tolerance %.3g, %.0e of the min-T jerk; "
                         "the floor in one min-jerk solve with the duration free, the end in one jerk-bounded min T)",
                         whose, floor.shiftJerkIntegral(), floor.shiftDuration(), tolerance,
                         options_.jerk_tolerance_relative);
-        else
-          std::snprintf(text, sizeof text,
-                        "the shortest shift with its jerk%s at most the tolerance (%.3g, %.0e of the min-T jerk), in "
-                        "one jerk-bounded min T from the min-jerk shift with the duration free",
-                        whose, tolerance, options_.jerk_tolerance_relative);
-        *definition = text;
+          *definition = text;
+        } else {
+          *definition = atTolerance(" from the min-jerk shift with the duration free");
+        }
         return end;
       }
       tell(from, end, false);

@@ -279,6 +279,9 @@ class ShiftOptimizer {
                           const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                           const std::string& mu_strategy);
   ShiftSolution minJerk(double duration, const ShiftSolution* warm, int max_iterations);
+  /// settle_for_min_jerk_ for the min-A solves from `start` on: the given horizon, or with the
+  /// sync end the settle duration of a min T `start`; otherwise as it was.
+  void settleMinJerkAfter(const ShiftSolution* start);
   ShiftSolution minTimeFromLadder(const ShiftSolution* warm);
   ShiftSolution searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
                                  const std::function<void(const std::string&)>& progress);
