@@ -161,6 +161,65 @@ TEST_F(ShiftMap, AWarmStartedCellsOptimumIsTheColdOnesWithinSolverTolerance) {
   EXPECT_LT(w.cells[0].iterations, c.cells[0].iterations);
 }
 
+TEST_F(ShiftMap, AWarmStartReachesPastTheDurationBoundOfTheTimeScaleEstimate) {
+  // 7-8 at 8.7 km/h, near converter stall: the time scale estimated at the start point bounds the
+  // duration at 0.12 s, and the shortest shift takes 0.19 s. From its neighbour at 15.6 km/h
+  // (0.13 s) the continuation converges there because the bound admits three times the start's
+  // duration (ShiftOptimizer::kWarmStartReach); cut to the problem's own bound it failed, and the
+  // cell was solved again from nothing through the whole ladder.
+  ShiftSolveOptions options;
+  options.intervals = 30;
+  const ShiftProblem from(*powertrain, shift("7", "8"), 15.625), to(*powertrain, shift("7", "8"), 8.70625);
+  const ShiftSolution neighbour = ShiftOptimizer(from, options).minTime();
+  ASSERT_TRUE(neighbour.converged()) << neighbour.message;
+  ASSERT_LT(neighbour.duration, 1.5 * to.durationUpper());
+  const ShiftSolution warm = ShiftOptimizer(to, options).minTimeFrom(continuationStart(from, neighbour, to), 200);
+  ASSERT_EQ(warm.solver.status, ocp::SolveStatus::Optimal) << warm.message;
+  EXPECT_GT(warm.duration, 1.3 * to.durationUpper());
+  // Independently, from a long smooth shift (min A at three times the bound, from nothing):
+  // min T from it finds the same shift.
+  ShiftOptimizer optimizer(to, options);
+  const ShiftSolution smooth = optimizer.minJerk(3.0 * to.durationUpper());
+  ASSERT_TRUE(smooth.converged()) << smooth.message;
+  const ShiftSolution other = optimizer.minTimeFrom(smooth, 3000);
+  ASSERT_EQ(other.solver.status, ocp::SolveStatus::Optimal) << other.message;
+  EXPECT_NEAR(warm.duration, other.duration, 1e-6 * other.duration);
+  EXPECT_NEAR(warm.jerk_integral, other.jerk_integral, 1e-3 * other.jerk_integral);
+}
+
+TEST_F(ShiftMap, AfterAnEndAtAJerkFloorTheChainLooksAtTheFloorFirstAndEndsTheSame) {
+  // 6-7 has a jerk floor at every speed (docs/model.md §15). Down the chain, the cell after one
+  // whose end lay at its floor starts the end search with the floor (FrontEndFirst::AtFloor):
+  // the same end as from nothing, where the search starts with a bounded solve the floor makes
+  // infeasible, in fewer iterations.
+  MapChain chain;
+  chain.shift = shift("6", "7");
+  chain.speeds = {13.875, 20.0};
+  MapSolveOptions warm, cold;
+  warm.shift.intervals = cold.shift.intervals = 20;
+  cold.continuation = false;
+  const std::vector<MapObjective> both{MapObjective::MinTime, MapObjective::ZeroJerk};
+  const MapChainResult w = solveMapChain(*powertrain, chain, both, warm);
+  const MapChainResult c = solveMapChain(*powertrain, chain, both, cold);
+  ASSERT_EQ(w.cells.size(), 4u);
+  ASSERT_EQ(c.cells.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    ASSERT_EQ(w.cells[k].status, "optimal") << k << ": " << w.cells[k].message;
+    ASSERT_EQ(c.cells[k].status, "optimal") << k << ": " << c.cells[k].message;
+  }
+  // Rows by speed, min T then the end: the ends are rows 1 (13.875 km/h, the second solved) and 3.
+  for (std::size_t k : {1u, 3u}) {
+    EXPECT_NE(w.cells[k].message.find("within tolerance of its floor"), std::string::npos) << w.cells[k].message;
+    EXPECT_NEAR(w.cells[k].duration, c.cells[k].duration, 1e-5 * c.cells[k].duration) << k;
+    EXPECT_NEAR(w.cells[k].jerk_integral, c.cells[k].jerk_integral, 1e-4 * c.cells[k].jerk_integral) << k;
+  }
+  EXPECT_EQ(w.cells[3].iterations, c.cells[3].iterations);  // the chain's first cell: the same solves
+  EXPECT_EQ(w.cells[3].attempts, 3);  // the bounded min T, the floor, the end at the floor
+  EXPECT_EQ(c.cells[1].attempts, 3);
+  EXPECT_EQ(w.cells[1].attempts, 2);  // the floor, the end at the floor
+  EXPECT_LT(w.cells[1].iterations, c.cells[1].iterations);
+}
+
 TEST_F(ShiftMap, AChainRecordReadsBackAndOneCutShortIsNotARecord) {
   MapChain chain;
   chain.index = 7;

@@ -233,6 +233,18 @@ TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtThe
   EXPECT_EQ(floor.objective, ShiftObjective::JerkFloor);
   EXPECT_NEAR(end.jerk_integral, floor.jerk_integral + tolerance, 1e-3 * tolerance);
   EXPECT_LT(end.duration, floor.duration);
+  EXPECT_TRUE(end.at_jerk_floor);
+  // Looking at the floor first (a map's chain, whose neighbouring cell had one) skips the bounded
+  // solve that the floor makes infeasible: the same end in fewer iterations.
+  std::string floor_first;
+  const ShiftSolution direct = optimizer.endOfFront(t, &floor_first, {}, FrontEndFirst::AtFloor);
+  ASSERT_EQ(direct.solver.status, ocp::SolveStatus::Optimal) << floor_first;
+  EXPECT_EQ(floor_first, definition);
+  EXPECT_TRUE(direct.at_jerk_floor);
+  EXPECT_NEAR(direct.duration, end.duration, 1e-9 * end.duration);
+  EXPECT_NEAR(direct.jerk_integral, end.jerk_integral, 1e-9 * end.jerk_integral);
+  EXPECT_LT(direct.total_iterations, end.total_iterations);
+  EXPECT_EQ(direct.attempts, end.attempts - 1);
   for (double factor : {0.9, 1.1}) {
     const ShiftSolution beside = optimizer.minJerk(factor * floor.duration, &floor);
     ASSERT_TRUE(beside.converged()) << factor;
@@ -300,6 +312,45 @@ TEST(ShiftFormulation, TheFrontsEndInOneSolveIsTheShortestShiftTheBisectionBrack
   EXPECT_GT(shorter.shiftJerkIntegral(), tolerance);
   // One solve where the search took many.
   EXPECT_LT(2 * end.total_iterations, found.total_iterations);
+  EXPECT_FALSE(end.at_jerk_floor);
+  // A floor expected where there is none (a map's chain leaving a range of floors): the floor
+  // solve finds none above the tolerance, and the end is the same shortest shift at the tolerance.
+  std::string floor_first;
+  const ShiftSolution direct = optimizer.endOfFront(t, &floor_first, {}, FrontEndFirst::AtFloor);
+  ASSERT_EQ(direct.solver.status, ocp::SolveStatus::Optimal) << floor_first;
+  EXPECT_NE(floor_first.find("at most the tolerance"), std::string::npos) << floor_first;
+  EXPECT_FALSE(direct.at_jerk_floor);
+  EXPECT_NEAR(direct.duration, end.duration, 1e-5 * end.duration);
+  EXPECT_NEAR(direct.shiftJerkIntegral(), tolerance, 1e-4 * tolerance);
+}
+
+TEST(ShiftFormulation, LookingAtTheFloorFirstWhereNoneLiesInsideTheDurationsEndsAtTheTolerance) {
+  // 1-2 at 6.85 km/h with a given M that resolves the fastest mode only up to about 1.1 min T:
+  // min A with the duration free still falls at that limit, so no floor lies inside, and the
+  // end is the bounded min T at the tolerance, solved after the floor (its end lies 2 % above
+  // min T, inside the limit).
+  const ShiftProblem problem(reference().powertrain, reference().shift("1", "2"), 6.85);
+  const ShiftSolution first = ShiftOptimizer(problem, withIntervals(20)).minTime();
+  ASSERT_TRUE(first.converged());
+  ShiftSolveOptions options = withIntervals(20);
+  for (int M = 1; M < 100 && options.substeps == 0; ++M)
+    if (problem.longestResolvedDuration(20 * M) > 1.08 * first.duration) options.substeps = M;
+  ASSERT_LT(problem.longestResolvedDuration(20 * options.substeps), 1.3 * first.duration);
+  ShiftOptimizer optimizer(problem, options);
+  const ShiftSolution t = optimizer.minTime();
+  ASSERT_TRUE(t.converged());
+  const double tolerance = ShiftSolveOptions{}.jerk_tolerance_relative * t.shiftJerkIntegral();
+  std::string definition, floor_first;
+  const ShiftSolution end = optimizer.endOfFront(t, &definition);
+  const ShiftSolution direct = optimizer.endOfFront(t, &floor_first, {}, FrontEndFirst::AtFloor);
+  ASSERT_EQ(end.solver.status, ocp::SolveStatus::Optimal) << definition;
+  ASSERT_EQ(direct.solver.status, ocp::SolveStatus::Optimal) << floor_first;
+  EXPECT_EQ(end.attempts, 1);
+  EXPECT_EQ(direct.attempts, 2);  // the floor (on the limit), then the bounded min T
+  EXPECT_EQ(floor_first, definition);
+  EXPECT_NE(definition.find("in one jerk-bounded min T"), std::string::npos) << definition;
+  EXPECT_NEAR(direct.duration, end.duration, 1e-6 * end.duration);
+  EXPECT_NEAR(direct.shiftJerkIntegral(), tolerance, 1e-4 * tolerance);
 }
 
 TEST(ShiftFormulation, AFailedWideningStepOfTheEndSearchIsHalvedNotDoubled) {

@@ -90,6 +90,10 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
   // The last converged min T of the chain and its problem: the next cell's start.
   std::optional<ShiftProblem> previous_problem;
   ShiftSolution previous;
+  // Whether the last end of the front found lay at a jerk floor: the next cell's end search then
+  // starts with the floor (ShiftOptimizer::endOfFront, FrontEndFirst). Floors come in ranges of
+  // speed (docs/model.md §15), and the chain's order decides this, not the schedule.
+  bool previous_end_at_floor = false;
   // From the highest speed down: a crawl, with the converter near stall, is the hardest cell
   // of a chain (from nothing, hundreds of iterations where the others take tens), and from its
   // neighbour it converges like the others.
@@ -143,11 +147,14 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
         continue;
       }
       std::string definition;
-      const ShiftSolution end = optimizer.endOfFront(min_time, &definition);
+      const FrontEndFirst first =
+          options.continuation && previous_end_at_floor ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
+      const ShiftSolution end = optimizer.endOfFront(min_time, &definition, {}, first);
       if (end.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
         result.interrupted = true;
         return result;
       }
+      if (end.converged()) previous_end_at_floor = end.at_jerk_floor;
       result.cells.push_back(cellOf(*problem, end, objective, MapStart::None, definition));
     }
     if (min_time.converged()) {

@@ -223,6 +223,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
 ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
                                     const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                                     const std::string& mu_strategy) {
+  ++spent_.solves;
   const int N = options_.intervals;
   const bool fixed = objective == ShiftObjective::MinJerk;
   // w0's own duration (the inertia phase's variables come first in w either way).
@@ -324,13 +325,6 @@ ShiftSolution ShiftOptimizer::minTime(const ShiftSolution* warm) {
   return asResult([&] { return minTimeFromLadder(warm); });
 }
 
-ShiftSolution ShiftOptimizer::minTimeFrom(const ShiftSolution& start, int max_iterations) {
-  return asResult([&] {
-    return solve(ShiftObjective::MinTime, 0.0, startFrom(&start, 0.0), nullptr,
-                 std::min(max_iterations, options_.ipopt.max_iterations));
-  });
-}
-
 namespace {
 /// Sets a member for a scope, also if the scope throws.
 template <class T>
@@ -343,6 +337,22 @@ struct Scoped {
   const T before_;
 };
 }  // namespace
+
+ShiftSolution ShiftOptimizer::minTimeFrom(const ShiftSolution& start, int max_iterations) {
+  // The duration's upper bound admits kWarmStartReach times the start's: the bound comes from the
+  // time scale estimated at the start point (ShiftProblem::durationUpper), which near converter
+  // stall can lie far below the shift (the hauler's 7-8 at 7.7 km/h: 23 ms, where its shortest
+  // shift takes 0.2 s), while a neighbouring problem's duration is the better scale. The
+  // continuation start is otherwise cut to the bound and the solve fails (then from nothing, the
+  // whole ladder: 17 s for 7-8 at 8.7 km/h, against 0.8 s from its neighbour). A solution on the
+  // bound is still reported as at an artificial bound.
+  const Scoped<double> reach(duration_upper_, std::max(duration_upper_, kWarmStartReach * start.shiftDuration()));
+  return asResult([&] {
+    return solve(ShiftObjective::MinTime, 0.0, startFrom(&start, 0.0), nullptr,
+                 std::min(max_iterations, options_.ipopt.max_iterations));
+  });
+}
+
 
 namespace {
 /// A result min T's ladder returns: converged, or on an artificial bound (reported as such).
@@ -659,13 +669,17 @@ ShiftSolution ShiftOptimizer::zeroJerk(const ShiftSolution* warm) {
 }
 
 ShiftSolution ShiftOptimizer::endOfFront(const ShiftSolution& min_time, std::string* definition,
-                                         const std::function<void(const std::string&)>& progress) {
+                                         const std::function<void(const std::string&)>& progress, FrontEndFirst first) {
   // Its totals are the end search's own solves (not min T's, which is a result of its own).
-  return asResult([&] { return searchEndOfFront(min_time, definition, progress); });
+  const int before = spent_.solves;
+  ShiftSolution end = asResult([&] { return searchEndOfFront(min_time, definition, progress, first); });
+  end.attempts = spent_.solves - before;
+  return end;
 }
 
 ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
-                                               const std::function<void(const std::string&)>& progress) {
+                                               const std::function<void(const std::string&)>& progress,
+                                               FrontEndFirst look_first) {
   const double T0 = min_time.shiftDuration();
   // The shift's own jerk decides (shiftJerkIntegral): with the sync end the settle phase keeps
   // the jerk of the target gear settling on its own, which no longer shift removes, so the front
@@ -725,7 +739,11 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   // in a tenth of the search's iterations (docs/model.md §15). Where a jerk floor lies above the
   // tolerance (step 2 below) the bounded problem is infeasible: then min A with the duration free
   // finds the floor in one solve, and min T bounded at the floor plus the tolerance is the end.
-  // The search remains for where these do not converge.
+  // The search remains for where these do not converge. Where the floor is expected
+  // (FrontEndFirst::AtFloor: a map's neighbouring cell had one) the floor is solved first, and the
+  // bound at the tolerance only where no floor is found inside the durations: a floor above the
+  // tolerance makes that solve infeasible, and Ipopt needs hundreds of iterations to say so.
+  // Either order defines the end the same way.
   if (options_.jerk_bounded_end && !options_.zero_jerk_end) {
     // The free durations reach as far as the search's (an end with a floor lies up to 8 min T
     // out, beyond min T's own upper bound).
@@ -741,8 +759,6 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
     auto within = [](const ShiftSolution& s, double level) {
       return s.converged() && s.shiftJerkIntegral() <= level * (1.0 + kBoundedEndSlack);
     };
-    ShiftSolution bounded = jerkBoundedMinTimeFrom(tolerance, min_time, kBoundedEndIterations);
-    if (bounded.solver.status == ocp::SolveStatus::Interrupted) return bounded;
     // The definition of an end bounded at the tolerance, found `how`.
     auto atTolerance = [&](const char* how) {
       char text[300];
@@ -752,12 +768,17 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
                     whose, tolerance, options_.jerk_tolerance_relative, how);
       return std::string(text);
     };
-    if (within(bounded, tolerance)) {
-      tell("jerk-bounded min T", bounded, true);
-      *definition = atTolerance("");
-      return bounded;
-    }
-    tell("jerk-bounded min T", bounded, false);
+    // The end bounded at the tolerance, from min T: true where it is the end (or was interrupted).
+    ShiftSolution bounded;
+    auto boundedAtTolerance = [&] {
+      bounded = jerkBoundedMinTimeFrom(tolerance, min_time, kBoundedEndIterations);
+      if (bounded.solver.status == ocp::SolveStatus::Interrupted) return true;
+      const bool kept = within(bounded, tolerance);
+      tell("jerk-bounded min T", bounded, kept);
+      if (kept) *definition = atTolerance("");
+      return kept;
+    };
+    if (look_first == FrontEndFirst::AtTolerance && boundedAtTolerance()) return bounded;
     // No room for a floor above min T within the affordable durations: the search says so.
     ShiftSolution floor;
     if (longest > T0 * (1.0 + 2.0 * kFloorInside)) floor = jerkFloor(min_time, longest, kBoundedEndIterations);
@@ -785,6 +806,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
       if (within(end, level)) {
         tell(from, end, true);
         if (above) {
+          end.at_jerk_floor = true;
           char text[400];
           std::snprintf(text, sizeof text,
                         "min-jerk%s within tolerance of its floor (floor %.3g, the lowest min-jerk value over the "
@@ -801,6 +823,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
       tell(from, end, false);
     } else {
       tell("min-jerk with the duration free", floor, false);
+      if (look_first == FrontEndFirst::AtFloor && boundedAtTolerance()) return bounded;
     }
   }
   double hi = std::min(T0 * 1.05, longest);
@@ -934,6 +957,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
     }
   }
   *definition = text;
+  best.at_jerk_floor = found && has_floor;
   return best;
 }
 

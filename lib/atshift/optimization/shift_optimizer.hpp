@@ -155,7 +155,9 @@ struct ShiftSolution {
   std::vector<double> settle_peak_reaction;
   SampledTrajectory trajectory;
   int substeps = 0;  ///< M used
-  int attempts = 1;  ///< solves tried before this one converged (or the last one failed)
+  /// Solves tried before this one converged (or the last one failed); for an end of the front
+  /// (ShiftOptimizer::endOfFront), every solve of its search.
+  int attempts = 1;
   /// Ipopt's iterations, wall time and CPU time over every solve this result took (the ladder's
   /// failed attempts and the homotopy included); solver.iterations, solver.wall_time and
   /// solver.cpu_time are the last solve's. The time budget counts total_cpu_time.
@@ -176,6 +178,9 @@ struct ShiftSolution {
   /// slips change sign (ShiftOptimizer::minTime): the optimum needs what this form of the
   /// problem cannot represent. The solver status stays that of the failed solve.
   bool not_representable = false;
+  /// An end of the front (ShiftOptimizer::endOfFront) within the tolerance of a jerk floor above
+  /// the tolerance: no duration brings the shift's jerk below it (docs/model.md §15).
+  bool at_jerk_floor = false;
   bool converged() const { return ocp::converged(solver.status); }
   /// "not_representable", or the solver's status (ocp::toString).
   std::string statusName() const { return not_representable ? "not_representable" : ocp::toString(solver.status); }
@@ -192,6 +197,10 @@ struct TradeOffFront {
   int compromise = 0;                 ///< index into points
   bool complete = false;              ///< every point converged
 };
+
+/// Where ShiftOptimizer::endOfFront looks first: at the tolerance (a jerk-bounded min T from min
+/// T), or at a jerk floor (min A with the duration free).
+enum class FrontEndFirst { AtTolerance, AtFloor };
 
 class ShiftOptimizer {
  public:
@@ -221,7 +230,9 @@ class ShiftOptimizer {
   /// solution's grids, such as a neighbouring problem's min T moved onto this one's ends
   /// (continuation_start.hpp), a map's continuation along the speeds. (Ipopt's warm start
   /// from the neighbour's multipliers as well took 8 % more iterations over the reference
-  /// sweep's upshifts than the primal start alone; docs/model.md §23.)
+  /// sweep's upshifts than the primal start alone; docs/model.md §23.) The duration's upper
+  /// bound admits kWarmStartReach times the start's duration: near converter stall the problem's
+  /// own bound, from the time scale at the start point, can lie below the shift.
   ShiftSolution minTimeFrom(const ShiftSolution& start, int max_iterations);
   /// min T of the steady end in two stages (ShiftSolution::in_two_stages): the sync end's two
   /// phases, the settle phase's duration weighed like the synchronisation time, so that min T
@@ -249,8 +260,13 @@ class ShiftOptimizer {
   /// the tolerance of this value (docs/model.md §15).
   ShiftSolution jerkFloor(const ShiftSolution& shortest, double longest, int max_iterations);
   /// The end of the front and how it was defined; `progress` is told each min-jerk solve of the search.
+  /// `first`: FrontEndFirst::AtFloor starts with the jerk floor, where a neighbouring problem's end
+  /// lay at one (ShiftSolution::at_jerk_floor): the jerk-bounded min T at the tolerance, which a
+  /// floor makes infeasible, is then solved only if no floor is found. The end's definition does
+  /// not depend on it.
   ShiftSolution endOfFront(const ShiftSolution& min_time, std::string* definition,
-                           const std::function<void(const std::string&)>& progress = {});
+                           const std::function<void(const std::string&)>& progress = {},
+                           FrontEndFirst first = FrontEndFirst::AtTolerance);
   /// `points` >= 3; `progress` is told each point as it is solved.
   TradeOffFront tradeOff(int points, const std::function<void(const std::string&)>& progress = {});
 
@@ -284,9 +300,10 @@ class ShiftOptimizer {
   void settleMinJerkAfter(const ShiftSolution* start);
   ShiftSolution minTimeFromLadder(const ShiftSolution* warm);
   ShiftSolution searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
-                                 const std::function<void(const std::string&)>& progress);
+                                 const std::function<void(const std::string&)>& progress, FrontEndFirst look_first);
   /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference (asResult).
   struct Spent {
+    int solves = 0;             ///< calls of solve(): the attempts of a result (the M re-solves inside one count once)
     int iterations = 0;
     double seconds = 0.0;       ///< CPU time (what the budget counts)
     double wall_seconds = 0.0;
@@ -312,6 +329,8 @@ class ShiftOptimizer {
   /// kHomotopyReach × durationUpper().
   static constexpr double kHomotopyGrowth = 3.0, kHomotopyReach = 3.0;
   static constexpr int kFirstAttemptIterations = 400;
+  /// minTimeFrom: the duration's upper bound admits this many times the start's duration.
+  static constexpr double kWarmStartReach = 3.0;
   /// endOfFront's jerk-bounded min T and jerk floor: at most this many iterations each, and the
   /// jerk may exceed the bound by this fraction (the row is normalised by the bound, so Ipopt's
   /// absolute constraint tolerance is a relative one here).
