@@ -318,9 +318,10 @@ TEST(ShiftFormulation, TheFrontsEndInOneSolveIsTheShortestShiftTheBisectionBrack
   std::string floor_first;
   const ShiftSolution direct = optimizer.endOfFront(t, &floor_first, {}, FrontEndFirst::AtFloor);
   ASSERT_EQ(direct.solver.status, ocp::SolveStatus::Optimal) << floor_first;
-  EXPECT_NE(floor_first.find("at most the tolerance"), std::string::npos) << floor_first;
+  EXPECT_EQ(floor_first, definition);
   EXPECT_FALSE(direct.at_jerk_floor);
-  EXPECT_NEAR(direct.duration, end.duration, 1e-5 * end.duration);
+  EXPECT_EQ(direct.attempts, end.attempts + 1);  // the floor, then the same bounded solve
+  EXPECT_NEAR(direct.duration, end.duration, 1e-9 * end.duration);
   EXPECT_NEAR(direct.shiftJerkIntegral(), tolerance, 1e-4 * tolerance);
 }
 

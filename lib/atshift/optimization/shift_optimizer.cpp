@@ -169,6 +169,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
   if (ipopt.stop_requested && ipopt.stop_requested()) return unsolved(ocp::SolveStatus::Interrupted, "");
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
+  ++spent_.runs;
   spent_.iterations += solution.solver.iterations;
   spent_.seconds += solution.solver.cpu_time;
   spent_.wall_seconds += solution.solver.wall_time;
@@ -198,7 +199,10 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
                       "%.4g s for the fastest mode, %.4g 1/s): more substeps needed",
                       t, substeps, safe, problem_.fastestMode());
       else if (p.t_final_upper > problem_.durationUpper())
-        std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (a feasible min-jerk shift's)", t);
+        std::snprintf(text, sizeof text,
+                      "the duration %.6g s sits on its upper bound %.4g s (widened past the time scale's %.4g s to admit "
+                      "a longer feasible shift or start)",
+                      t, p.t_final_upper, problem_.durationUpper());
       else
         std::snprintf(text, sizeof text, "the duration %.6g s sits on its upper bound (the time scale %.4g s x %g)", t,
                       problem_.timeScale(), ShiftProblem::kDurationRange);
@@ -223,9 +227,11 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
 ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
                                     const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                                     const std::string& mu_strategy) {
-  ++spent_.solves;
   const int N = options_.intervals;
   const bool fixed = objective == ShiftObjective::MinJerk;
+  // One attempt however many times Ipopt runs below (the M rounds, the fuel branch), and none
+  // where it never ran (a budget already spent, a stop asked for).
+  const int runs_before = spent_.runs;
   // w0's own duration (the inertia phase's variables come first in w either way).
   const double expected =
       fixed ? duration : w0[ocp::MultipleShooting::timeIndexOf(problem_.model().nx(), problem_.model().nu())];
@@ -274,6 +280,7 @@ ShiftSolution ShiftOptimizer::solve(ShiftObjective objective, double duration, c
       break;
     }
   }
+  if (spent_.runs > runs_before) ++spent_.solves;
   return s;
 }
 
@@ -778,6 +785,8 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
       if (kept) *definition = atTolerance("");
       return kept;
     };
+    // The min-A solves from here on settle as after min T (sync end) in either order.
+    settleMinJerkAfter(&min_time);
     if (look_first == FrontEndFirst::AtTolerance && boundedAtTolerance()) return bounded;
     // No room for a floor above min T within the affordable durations: the search says so.
     ShiftSolution floor;
@@ -793,11 +802,15 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
       // tolerance is no floor, and the end is then bounded at the tolerance, from the floor's
       // solution (feasible for it).
       const bool above = floor.shiftJerkIntegral() > tolerance;
+      // Looking at the floor first, a floor at or below the tolerance is none: the end is then
+      // the bounded solve at the tolerance from min T, as in the other order.
+      if (!above && look_first == FrontEndFirst::AtFloor && boundedAtTolerance()) return bounded;
       const double level = above ? floor.shiftJerkIntegral() + tolerance : tolerance;
       ShiftSolution end = jerkBoundedMinTimeFrom(level, floor, kBoundedEndIterations);
       if (end.solver.status == ocp::SolveStatus::Interrupted) return end;
       const char* from = "jerk-bounded min T at the floor, from the floor";
-      if (!within(end, level)) {
+      // (At the tolerance, the bounded solve from min T has already failed, in either order.)
+      if (!within(end, level) && above) {
         tell(from, end, false);
         end = jerkBoundedMinTimeFrom(level, min_time, kBoundedEndIterations);
         if (end.solver.status == ocp::SolveStatus::Interrupted) return end;
@@ -957,7 +970,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
     }
   }
   *definition = text;
-  best.at_jerk_floor = found && has_floor;
+  best.at_jerk_floor = found && has_floor && floor_jerk > tolerance;
   return best;
 }
 
@@ -981,6 +994,7 @@ TradeOffFront ShiftOptimizer::tradeOff(int points, const std::function<void(cons
   // includes the settle phase's, which the bounded min T does not minimise).
   if (end.converged() && end.objective == ShiftObjective::JerkBoundedMinTime) {
     ShiftSolution at_end = minJerk(end.duration, &end);
+    at_end.at_jerk_floor = end.at_jerk_floor;
     if (at_end.converged()) end = std::move(at_end);
   }
   tell("end", end);

@@ -303,7 +303,8 @@ class ShiftOptimizer {
                                  const std::function<void(const std::string&)>& progress, FrontEndFirst look_first);
   /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference (asResult).
   struct Spent {
-    int solves = 0;             ///< calls of solve(): the attempts of a result (the M re-solves inside one count once)
+    int solves = 0;             ///< calls of solve() in which Ipopt ran: a result's attempts
+    int runs = 0;               ///< Ipopt's runs (a solve() may run it more than once)
     int iterations = 0;
     double seconds = 0.0;       ///< CPU time (what the budget counts)
     double wall_seconds = 0.0;
