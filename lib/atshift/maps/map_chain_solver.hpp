@@ -6,10 +6,10 @@
 // (ShiftOptimizer::minTimeFrom); where that does not converge, min T is solved again from
 // nothing, the cold retry. The end of the front (MapObjective::ZeroJerk) starts from the same
 // cell's min T; where the chain's last end lay at a jerk floor, its search starts with the floor
-// (FrontEndFirst::AtFloor) instead of a bounded solve the floor makes infeasible. Why downwards: a crawl, with the converter near stall, is a chain's hardest
-// cell; from nothing it takes hundreds of iterations (the hauler's 7-8 at 1.8 km/h 742, its 6-7
-// at 1.6 km/h 388 and only to Ipopt's acceptable level), from its faster neighbour tens (96 and
-// 53, optimal). Nothing else enters a chain's result: it is a function of the chain and the
+// (FrontEndFirst::AtFloor) instead of a bounded solve the floor makes infeasible. Why downwards:
+// a crawl, with the converter near stall, is a chain's hardest cell; from nothing it takes
+// hundreds of iterations (the hauler's 7-8 at 1.8 km/h 742, its 6-7 at 1.6 km/h 388 and only to
+// Ipopt's acceptable level), from its faster neighbour tens (96 and 53, optimal). Nothing else enters a chain's result: it is a function of the chain and the
 // options, whichever process solves it.
 #include <functional>
 #include <string>

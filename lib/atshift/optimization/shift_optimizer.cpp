@@ -360,7 +360,6 @@ ShiftSolution ShiftOptimizer::minTimeFrom(const ShiftSolution& start, int max_it
   });
 }
 
-
 namespace {
 /// A result min T's ladder returns: converged, or on an artificial bound (reported as such).
 bool usable(const ShiftSolution& s) { return s.converged() || s.solver.status == ocp::SolveStatus::AtArtificialBound; }
@@ -750,7 +749,8 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   // (FrontEndFirst::AtFloor: a map's neighbouring cell had one) the floor is solved first, and the
   // bound at the tolerance only where no floor is found inside the durations: a floor above the
   // tolerance makes that solve infeasible, and Ipopt needs hundreds of iterations to say so.
-  // Either order defines the end the same way.
+  // Where no floor lies above the tolerance, both orders end with the same bounded solve from
+  // min T; a floor found above it is not refuted by that solve in this order.
   if (options_.jerk_bounded_end && !options_.zero_jerk_end) {
     // The free durations reach as far as the search's (an end with a floor lies up to 8 min T
     // out, beyond min T's own upper bound).

@@ -262,8 +262,8 @@ class ShiftOptimizer {
   /// The end of the front and how it was defined; `progress` is told each min-jerk solve of the search.
   /// `first`: FrontEndFirst::AtFloor starts with the jerk floor, where a neighbouring problem's end
   /// lay at one (ShiftSolution::at_jerk_floor): the jerk-bounded min T at the tolerance, which a
-  /// floor makes infeasible, is then solved only if no floor is found. The end's definition does
-  /// not depend on it.
+  /// floor makes infeasible, is then solved only where no floor is found above the tolerance, and
+  /// the end is then the same as in the other order.
   ShiftSolution endOfFront(const ShiftSolution& min_time, std::string* definition,
                            const std::function<void(const std::string&)>& progress = {},
                            FrontEndFirst first = FrontEndFirst::AtTolerance);
