@@ -125,7 +125,7 @@ def main():
         f"; by chain: " + ", ".join(f"{k} {v:.1f} s" for k, v in by_chain.items()) +
         f". The longest chain, {longest_chain}, is {100 * by_chain[longest_chain] / total_cpu:.0f} % of the work "
         "(a chain is the unit of work: above 50 % it alone would bound the time with 2 workers).",
-        "- Since 2026-12-24 16:00 a warm start's duration bound admits 3x the start's duration (docs/model.md §23): "
+        "- Since commit 891c295 (2026-12-24) a warm start's duration bound admits 3x the start's duration (docs/model.md §23): "
         "before it 7-8 at 8.7 km/h failed its warm start and took 17.7 s through the cold ladder, and the 80 problems "
         "took 82.8 s with one worker and 51.3 s with two (81 % efficiency).",
         "- The end of the front is one jerk-bounded min T per cell, or at a jerk floor a min A with the duration free "
