@@ -40,6 +40,15 @@ ShiftSolveOptions withIntervals(int intervals) {
   return options;
 }
 
+/// The fewest RK4 substeps per interval (1..99; 0 if none) whose step resolves the problem's
+/// fastest mode beyond `duration` on `intervals` intervals: a given M that caps a free duration
+/// just above it.
+int substepsResolvingBeyond(const ShiftProblem& problem, int intervals, double duration) {
+  for (int M = 1; M < 100; ++M)
+    if (problem.longestResolvedDuration(intervals * M) > duration) return M;
+  return 0;
+}
+
 TEST(ShiftFormulation, TheFirstAndLastIntervalsAreNotIdle) {
   // With f(x_0, u_0) = 0 and f(x_N, u_{N-1}) = 0 imposed, piecewise-constant controls froze the
   // states over both end intervals (docs/model.md §14). Now the states move on both.
@@ -193,8 +202,7 @@ TEST(ShiftFormulation, AFrontEndNotReachedIsNotReportedOptimal) {
   ASSERT_TRUE(t.converged());
   ShiftSolveOptions options = withIntervals(20);
   options.jerk_tolerance_relative = 1e-30;
-  for (int M = 1; M < 100 && options.substeps == 0; ++M)
-    if (problem.longestResolvedDuration(20 * M) > 1.15 * t.duration) options.substeps = M;
+  options.substeps = substepsResolvingBeyond(problem, 20, 1.15 * t.duration);
   const double longest = problem.longestResolvedDuration(20 * options.substeps);
   ASSERT_LT(longest, 1.6 * t.duration);
   ShiftOptimizer optimizer(problem, options);
@@ -334,8 +342,7 @@ TEST(ShiftFormulation, LookingAtTheFloorFirstWhereNoneLiesInsideTheDurationsEnds
   const ShiftSolution first = ShiftOptimizer(problem, withIntervals(20)).minTime();
   ASSERT_TRUE(first.converged());
   ShiftSolveOptions options = withIntervals(20);
-  for (int M = 1; M < 100 && options.substeps == 0; ++M)
-    if (problem.longestResolvedDuration(20 * M) > 1.08 * first.duration) options.substeps = M;
+  options.substeps = substepsResolvingBeyond(problem, 20, 1.08 * first.duration);
   ASSERT_LT(problem.longestResolvedDuration(20 * options.substeps), 1.3 * first.duration);
   ShiftOptimizer optimizer(problem, options);
   const ShiftSolution t = optimizer.minTime();
