@@ -42,7 +42,7 @@ TEST(CliSweep, ReducedGridEndsEveryRunWithAStatusAndFiniteOutputs) {
              type["failed"].as<int>();
   }
   EXPECT_EQ(typed, 6);
-  const std::set<std::string> known{"optimal", "acceptable", "infeasible", "iteration_limit", "time_limit",
+  const std::set<std::string> known{"optimal", "acceptable", "infeasible", "local_infeasibility", "iteration_limit", "time_limit",
                                     "numerical_failure", "invalid_problem", "no_operating_point", "not_representable"};
   const std::vector<std::string> lines = splitLines(readText(dir + "/map.csv"));
   ASSERT_EQ(lines.size(), 7u);

@@ -46,6 +46,7 @@ TEST_F(ShiftMap, TheTalliesGroupEveryStatusAsTheRobustnessTableDoes) {
   EXPECT_EQ(statusGroup("acceptable"), StatusGroup::Solved);
   EXPECT_EQ(statusGroup("not_representable"), StatusGroup::NotRepresentable);
   EXPECT_EQ(statusGroup("infeasible"), StatusGroup::Infeasible);
+  EXPECT_EQ(statusGroup("local_infeasibility"), StatusGroup::Failed);  // no evidence: a failure of the method
   EXPECT_EQ(statusGroup("no_operating_point"), StatusGroup::Infeasible);
   for (const char* failed : {"iteration_limit", "time_limit", "numerical_failure", "at_artificial_bound",
                              "invalid_problem", "interrupted", ""})

@@ -73,7 +73,7 @@ TEST(IpoptDivergence, AnInfeasibleProblemKeepsItsVerdictAtTheShiftOptimizersThre
   IpoptOptions options;
   options.diverging_dual_infeasibility = 1e10;
   options.diverging_iterations = 10;
-  EXPECT_EQ(solveWithIpopt(infeasible, Eigen::VectorXd::Constant(1, 1.0), options).status, SolveStatus::Infeasible);
+  EXPECT_EQ(solveWithIpopt(infeasible, Eigen::VectorXd::Constant(1, 1.0), options).status, SolveStatus::LocalInfeasibility);
   options.diverging_iterations = 5;
   EXPECT_EQ(solveWithIpopt(infeasible, Eigen::VectorXd::Constant(1, 1.0), options).status, SolveStatus::NumericalFailure);
 }

@@ -3,11 +3,15 @@
 // grid, and an infeasible scenario (the re-simulation is in test_shift_resimulation.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
 #include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/core/format_number.hpp"
+#include "atshift/optimization/infeasibility_verdict.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/powertrain/operating_point.hpp"
 #include "support/reference_powertrain.hpp"
 #include "support/test_paths.hpp"
 
@@ -112,16 +116,31 @@ TEST_F(ShiftOptimizationTest, WarmStartFromAnotherGridIsResampled) {
   EXPECT_TRUE(solution.converged()) << ocp::toString(solution.solver.status);
 }
 
-TEST_F(ShiftOptimizationTest, TooWeakOnComingElementIsReportedInfeasible) {
-  // K3 at 300 N·m cannot hold gear 2 at the end of the shift: no feasible shift exists.
+TEST_F(ShiftOptimizationTest, TooWeakOnComingElementIsReportedInfeasibleWithItsTorqueBeforeAnySolve) {
+  // K3 at 300 N·m cannot hold gear 2 at the end of the shift: no feasible shift exists, and the
+  // statics of gear 2 say so at once (infeasibility_verdict.hpp), with K3's torque at the end
+  // point, independently of the optimiser (the gear's steady point).
   Powertrain weak = *powertrain;
   Gearbox box = weak.gearbox();
-  box.elements[box.findElement("K3")].capacity = 300.0;
+  const int K3 = box.findElement("K3");
+  box.elements[K3].capacity = 300.0;
   weak.setGearbox(box);
   const ShiftProblem problem(weak, shift("1", "2"), 6.0);
   const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();
   EXPECT_FALSE(s.converged());
   EXPECT_EQ(s.solver.status, ocp::SolveStatus::Infeasible) << ocp::toString(s.solver.status);
+  EXPECT_EQ(s.attempts, 0);
+  EXPECT_EQ(s.total_iterations, 0);
+  const OperatingPoint end = steadyOperatingPoint(weak, shift("1", "2").to, 6.0);
+  const std::vector<int>& engaged = box.gears[shift("1", "2").to].engaged;
+  const double hold = std::abs(end.reaction_torques[std::find(engaged.begin(), engaged.end(), K3) - engaged.begin()]);
+  ASSERT_GT(hold, 300.0);
+  EXPECT_NE(s.message.find("K3 must hold " + formatMessage("%.4g", hold) + " N·m at gear 2 at 6 km/h (the shift's end), "
+                           "its capacity is 300 N·m"),
+            std::string::npos)
+      << s.message;
+  // At its file capacity K3 holds the end, and no such verdict is given.
+  EXPECT_EQ(endsBeyondCapacity(ShiftProblem(*powertrain, shift("1", "2"), 6.0)), "");
 }
 
 }  // namespace

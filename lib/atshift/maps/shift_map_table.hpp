@@ -47,8 +47,10 @@ std::string mapNumber(double value);
 
 /// How a map's tallies (summary.json `shifts` and `types`, the robustness sweep's table) count a
 /// row's status: solved (optimal or acceptable), not representable (the optimum needs a slip to
-/// change sign), infeasible (Ipopt's local infeasibility, or no operating point), failed
-/// (anything else: an iteration or time limit, a numerical failure, an artificial bound).
+/// change sign), infeasible (with evidence: a minimum-violation optimum that leaves a violation,
+/// an end no gear holds, or no operating point), failed (anything else: Ipopt's local
+/// infeasibility, which found no feasible point but proves none absent, an iteration or time
+/// limit, a numerical failure, an artificial bound).
 enum class StatusGroup { Solved, NotRepresentable, Infeasible, Failed };
 StatusGroup statusGroup(const std::string& status);
 /// A text field as map.csv writes it (RFC 4180): on one line (newlines become spaces), and in

@@ -17,6 +17,7 @@ const char* toString(SolveStatus status) {
   switch (status) {
     case SolveStatus::Optimal: return "optimal";
     case SolveStatus::AcceptableLevel: return "acceptable";
+    case SolveStatus::LocalInfeasibility: return "local_infeasibility";
     case SolveStatus::Infeasible: return "infeasible";
     case SolveStatus::MaximumIterations: return "iteration_limit";
     case SolveStatus::MaximumTime: return "time_limit";
@@ -169,7 +170,7 @@ void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Index n, const 
   switch (status) {
     case Ipopt::SUCCESS: result_.status = SolveStatus::Optimal; break;
     case Ipopt::STOP_AT_ACCEPTABLE_POINT: result_.status = SolveStatus::AcceptableLevel; break;
-    case Ipopt::LOCAL_INFEASIBILITY: result_.status = SolveStatus::Infeasible; break;
+    case Ipopt::LOCAL_INFEASIBILITY: result_.status = SolveStatus::LocalInfeasibility; break;
     case Ipopt::MAXITER_EXCEEDED: result_.status = SolveStatus::MaximumIterations; break;
     case Ipopt::CPUTIME_EXCEEDED: result_.status = SolveStatus::MaximumTime; break;
     case Ipopt::USER_REQUESTED_STOP:

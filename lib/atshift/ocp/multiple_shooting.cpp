@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <string>
 
 #include "atshift/core/debug_check.hpp"
 #include "atshift/numerics/runge_kutta.hpp"
@@ -546,6 +547,59 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
     for (int i = 0; i < nx_; ++i)
       for (int j = 0; j <= i; ++j) v[end_index[i * ne + j]] += 0.5 * (final_data_->hessian(i, j) + final_data_->hessian(j, i));
   }
+}
+
+MultipleShooting::Meaning MultipleShooting::constraintMeaning(int row) const {
+  if (row < 0 || row >= m_) throw std::out_of_range("MultipleShooting: no constraint row " + std::to_string(row));
+  Meaning m;
+  if (row >= final_row_) {
+    if (row == integralRow()) m.kind = Meaning::Integral;
+    else m.kind = Meaning::Final, m.entry = row - final_row_;
+    m.interval = N_ - 1;
+    m.time_fraction = 1.0;
+    return m;
+  }
+  const int k = static_cast<int>(std::upper_bound(interval_row_.begin(), interval_row_.end(), row) - interval_row_.begin()) - 1;
+  m.interval = k;
+  const int local = row - interval_row_[k];
+  const double start = static_cast<double>(k) / N_, end = static_cast<double>(k + 1) / N_;
+  if (local < nx_) return {Meaning::Continuity, k, local, end};
+  if (local < nx_ + linkRows(k)) return {Meaning::DurationLink, k, 0, end};
+  int path = row - pathRow(k);
+  if (path < np_) return {Meaning::Path, k, problem_.path_constraints[path].index, start};
+  path -= np_;
+  const std::vector<int>& at_end = endPath(k);
+  if (path < static_cast<int>(at_end.size()))
+    return {Meaning::Path, k, problem_.path_constraints[at_end[path]].index, end};
+  path -= static_cast<int>(at_end.size());
+  if (k >= 1) {
+    if (path < ni_) return {Meaning::InteriorNode, k, problem_.interior_node_constraints[path].index, start};
+    path -= ni_;
+  }
+  // An inner point q of the interval: RK4 stage j = (q + 1)·stride, step j/4, stage j mod 4.
+  const int q = path / nc_, c = path % nc_;
+  const int stage = (q + 1) * pointStride();
+  static constexpr double kStageTime[4] = {0.0, 0.5, 0.5, 1.0};
+  const double within = (stage / 4 + kStageTime[stage % 4]) / M_;
+  return {Meaning::Path, k, problem_.path_constraints[stage_path_[c]].index, start + within / N_};
+}
+
+MultipleShooting::Meaning MultipleShooting::variableMeaning(int index) const {
+  if (index < 0 || index >= n_) throw std::out_of_range("MultipleShooting: no variable " + std::to_string(index));
+  const int k = index / nz_, local = index % nz_;
+  if (k == N_ || local < nx_) return {Meaning::State, k, local, static_cast<double>(k) / N_};
+  if (local < nx_ + nu_) return {Meaning::Control, k, local - nx_, (k + 0.5) / N_};
+  return {Meaning::Duration, k, 0, 1.0};
+}
+
+bool MultipleShooting::relaxableConstraint(int row) const {
+  const Meaning::Kind kind = constraintMeaning(row).kind;
+  return kind != Meaning::Continuity && kind != Meaning::DurationLink;
+}
+
+bool MultipleShooting::relaxableBound(int index) const {
+  const Meaning m = variableMeaning(index);
+  return m.kind == Meaning::Control || (m.kind == Meaning::State && m.interval > 0);
 }
 
 }  // namespace atshift::ocp

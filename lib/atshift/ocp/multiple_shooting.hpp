@@ -108,6 +108,31 @@ class MultipleShooting : public Nlp {
   Eigen::VectorXd pack(const GridTrajectory& trajectory) const;
   GridTrajectory unpack(const Eigen::Ref<const Eigen::VectorXd>& w) const;
 
+  /// What a row of g or an entry of w stands for (a verdict names what must give, elastic_nlp.hpp).
+  struct Meaning {
+    enum Kind {
+      Continuity,    ///< F(x_k, u_k, t_k) − x_{k+1}, entry = the state
+      DurationLink,  ///< t_k − t_{k+1}
+      Path,          ///< a path constraint at a node or an RK4 stage point; entry = its index into h
+      InteriorNode,  ///< an interior node constraint; entry = its index into h
+      Final,         ///< a final condition; entry = its index into the final conditions' values
+      Integral,      ///< the bounded integral
+      State,         ///< x at node `interval` (its node), entry = the state
+      Control,       ///< u_k, entry = the control
+      Duration,      ///< a copy of t_f
+    } kind = Continuity;
+    int interval = 0;  ///< the interval (the node for State)
+    int entry = 0;
+    /// Where it holds, as a fraction of the duration t_f (the node's, or the stage point's time).
+    double time_fraction = 0.0;
+  };
+  Meaning constraintMeaning(int row) const;
+  Meaning variableMeaning(int index) const;
+  /// Not relaxable: the continuity rows and duration links (they are the dynamics), the given
+  /// start x_0 and the duration's copies (the caller chooses the durations a verdict admits).
+  bool relaxableConstraint(int row) const override;
+  bool relaxableBound(int index) const override;
+
   // Nlp
   int numVariables() const override { return n_; }
   int numConstraints() const override { return m_; }

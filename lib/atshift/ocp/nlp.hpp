@@ -34,6 +34,12 @@ class Nlp {
   virtual void jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> values) = 0;
   virtual void hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w, double sigma,
                              const Eigen::Ref<const Eigen::VectorXd>& lambda, Eigen::Ref<Eigen::VectorXd> values) = 0;
+
+  /// What the minimum-violation problem (elastic_nlp.hpp) may relax: a constraint row, and a
+  /// variable's bounds. Rows and bounds that define the problem rather than constrain it (a
+  /// transcription's continuity rows, a given start) are not; every other one is by default.
+  virtual bool relaxableConstraint(int /*row*/) const { return true; }
+  virtual bool relaxableBound(int /*variable*/) const { return true; }
 };
 
 }  // namespace atshift::ocp

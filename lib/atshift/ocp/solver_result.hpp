@@ -10,7 +10,14 @@ namespace atshift::ocp {
 enum class SolveStatus {
   Optimal,              ///< Ipopt: Solve_Succeeded
   AcceptableLevel,      ///< Ipopt: Solved_To_Acceptable_Level
-  Infeasible,           ///< Ipopt: Infeasible_Problem_Detected (local infeasibility)
+  /// Ipopt: Infeasible_Problem_Detected. Its restoration phase converged to a point of least
+  /// infeasibility from where it started: no feasible point was found, which is a failure of the
+  /// method, not a property of the problem.
+  LocalInfeasibility,
+  /// The problem has no feasible point, with evidence: a minimum-violation problem (elastic_nlp.hpp)
+  /// solved to optimality leaves a positive violation, or a closed-form condition fails (a gear
+  /// that cannot hold its end point). Set by the caller who has the evidence, never by the adapter.
+  Infeasible,
   MaximumIterations,
   MaximumTime,
   Interrupted,          ///< stopped on request (Ctrl-C or a callback)

@@ -86,7 +86,7 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
   // budget (max_cpu_time would then be spent twice), a stop, an invalid problem or a solve that
   // converged (onto an artificial bound, too).
   const ocp::SolveStatus status = monotone.solver.status;
-  const bool retry = status == ocp::SolveStatus::NumericalFailure || status == ocp::SolveStatus::Infeasible ||
+  const bool retry = status == ocp::SolveStatus::NumericalFailure || status == ocp::SolveStatus::LocalInfeasibility ||
                      status == ocp::SolveStatus::MaximumIterations;
   const bool stopped = options_.stop_requested && options_.stop_requested();
   if (!retry || stopped) return monotone;

@@ -7,7 +7,9 @@
 #include <limits>
 
 #include "atshift/core/format_number.hpp"
+#include "atshift/ocp/elastic_nlp.hpp"
 #include "atshift/ocp/multi_phase_shooting.hpp"
+#include "atshift/optimization/infeasibility_verdict.hpp"
 #include "atshift/optimization/trade_off_knee.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
@@ -153,7 +155,7 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   solution.objective = objective;
   solution.substeps = substeps;
   // Not solved: the start point, with why.
-  const auto unsolved = [&](ocp::SolveStatus status, std::string message) {
+  const auto notSolved = [&](ocp::SolveStatus status, std::string message) {
     solution.solver.status = status;
     solution.solver.primal = w0;
     solution.message = std::move(message);
@@ -163,11 +165,11 @@ ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duratio
   if (budget_end_ >= 0.0) {
     const double remaining = budget_end_ - spent_.seconds;
     if (!(remaining > 0.0))
-      return unsolved(ocp::SolveStatus::MaximumTime, budgetSpent());
+      return notSolved(ocp::SolveStatus::MaximumTime, budgetSpent());
     ipopt.max_cpu_time = std::min(ipopt.max_cpu_time, remaining);
   }
   // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
-  if (ipopt.stop_requested && ipopt.stop_requested()) return unsolved(ocp::SolveStatus::Interrupted, "");
+  if (ipopt.stop_requested && ipopt.stop_requested()) return notSolved(ocp::SolveStatus::Interrupted, "");
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
   ++spent_.runs;
   spent_.iterations += solution.solver.iterations;
@@ -367,6 +369,14 @@ bool usable(const ShiftSolution& s) { return s.converged() || s.solver.status ==
 
 ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   const int limit = options_.ipopt.max_iterations;
+  // An end no gear holds is infeasible for any duration: said at once, with the element and the
+  // torque (infeasibility_verdict.hpp), instead of after the ladder's every attempt.
+  if (const std::string why = endsBeyondCapacity(problem_); !why.empty() && !warm) {
+    ShiftSolution s = unsolved(ShiftObjective::MinTime, linearStart(guessDuration()), ocp::SolveStatus::Infeasible,
+                               "infeasible: " + why);
+    s.attempts = 0;
+    return s;
+  }
   // From nothing, the first attempt gets fewer iterations: the solves that converge from the
   // linear guess take tens to hundreds, and one that has not after kFirstAttemptIterations is
   // better restarted from the homotopy below than continued (Ipopt's MUMPS workspace only grows,
@@ -448,6 +458,9 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   if (!s.converged() && s.solver.status != ocp::SolveStatus::Interrupted && options_.end == ShiftEnd::Steady &&
       !outOfBudget())
     diagnoseSlipDirections(s, attempts, linearStart(guessDuration()));
+  if (s.solver.status == ocp::SolveStatus::LocalInfeasibility && !s.not_representable &&
+      options_.end == ShiftEnd::Steady && !outOfBudget())
+    judgeLocalInfeasibility(s, attempts);
   if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
     s.solver.status = ocp::SolveStatus::MaximumTime;
     // One sentence, with the count (an attempt that found the budget spent said only that).
@@ -567,6 +580,94 @@ ShiftSolution ShiftOptimizer::solveInTwoStages(const ShiftSolution& sync) {
                      (why.empty() ? "" : "; " + why);
   }
   return staged;
+}
+
+ShiftSolution ShiftOptimizer::unsolved(ShiftObjective objective, const Eigen::VectorXd& w0, ocp::SolveStatus status,
+                                      std::string message) const {
+  ShiftSolution solution;
+  solution.objective = objective;
+  solution.substeps = substepsFor(guessDuration());
+  solution.solver.status = status;
+  solution.solver.primal = w0;
+  solution.message = std::move(message);
+  transcribe(objective, 0.0, std::min(duration_upper_, longestForGivenSubsteps()), solution.substeps)
+      .unpack(w0, solution);
+  return solution;
+}
+
+void ShiftOptimizer::judgeLocalInfeasibility(ShiftSolution& failed, int& attempts) {
+  // Ipopt's local infeasibility found no feasible point; whether there is one, the minimum-
+  // violation problem tells (ocp/elastic_nlp.hpp): the shift's limits, capacities and end
+  // relaxed under an l1 penalty, the dynamics kept. Its durations start past the time scale's
+  // bound (an artificial one, which near converter stall lies far below the shift: the hauler's
+  // 2-1 at 2.17 km/h, pedal 1, has a bound of 21 ms and a shortest shift of 0.166 s) and widen
+  // while its least violation sits on their bound: a verdict is never the bound's.
+  double longest = std::max(duration_upper_, kHomotopyReach * problem_.durationUpper());
+  // From the slowest shift admitted: the l1 problem is not convex, and from the time scale's
+  // linear guess it found a least violation at a shift of 1.2 ms for that 2-1, where a slow
+  // shift is feasible.
+  Eigen::VectorXd start = linearStart(longest);
+  for (int round = 0;; ++round) {
+    longest = std::min(longest, longestForGivenSubsteps());
+    const int M = substepsFor(longest);
+    Transcription transcription = transcribe(ShiftObjective::MinTime, 0.0, longest, M);
+    ocp::IpoptOptions ipopt = options_.ipopt;
+    ipopt.max_iterations = std::min(ipopt.max_iterations, kVerdictIterations);
+    if (budget_end_ >= 0.0) ipopt.max_cpu_time = std::min(ipopt.max_cpu_time, budget_end_ - spent_.seconds);
+    ++attempts;
+    const ocp::MinimumViolation least =
+        ocp::solveMinimumViolation(*transcription.single, start, ipopt, kViolationTolerance);
+    ++spent_.solves;
+    ++spent_.runs;
+    spent_.iterations += least.solver.iterations;
+    spent_.seconds += least.solver.cpu_time;
+    spent_.wall_seconds += least.solver.wall_time;
+    const double t_final = least.w[transcription.single->timeIndex()];
+    const bool on_bound = t_final >= longest * (1.0 - 1e-6);
+    if (least.feasible()) {
+      // A feasible shift exists after all: min T from it, its duration admitted.
+      duration_upper_ = std::max(duration_upper_, t_final * (1.0 + 1e-6));
+      ++attempts;
+      ShiftSolution again = solve(ShiftObjective::MinTime, 0.0, least.w, nullptr, options_.ipopt.max_iterations);
+      if (usable(again)) {
+        failed = std::move(again);
+        return;
+      }
+      failed.message += std::string(failed.message.empty() ? "" : "; ") +
+                        formatMessage("no feasible point found, though the minimum-violation problem found a feasible "
+                                      "shift of %.4g s, from which min T did not converge either",
+                                      t_final);
+      return;
+    }
+    if (least.evidence() && !on_bound) {
+      failed.solver.status = ocp::SolveStatus::Infeasible;
+      std::string named;
+      const std::size_t shown = std::min<std::size_t>(least.violated.size(), kViolationsNamed);
+      for (std::size_t i = 0; i < shown; ++i)
+        named += (i ? "; " : "") + describeViolation(problem_, *transcription.single, least.violated[i], t_final);
+      failed.message = formatMessage("infeasible: the least violation of the shift's limits (a minimum-violation "
+                                     "problem solved to optimality, at %.4g s within durations up to %.4g s) leaves "
+                                     "%.0f of them violated: ",
+                                     t_final, longest, static_cast<double>(least.violated.size())) +
+                       named + (least.violated.size() > shown ? "; ..." : "");
+      return;
+    }
+    const double wider = kHomotopyGrowth * longest;
+    const bool widen = least.evidence() && on_bound && round + 1 < kVerdictRounds && affordable(wider) &&
+                       wider <= longestForGivenSubsteps() && !outOfBudget();
+    if (!widen) {
+      failed.message += std::string(failed.message.empty() ? "" : "; ") +
+                        (least.evidence()
+                             ? formatMessage("no feasible point found, and no verdict: the least violation of the "
+                                             "shift's limits sits on the longest duration admitted (%.4g s)",
+                                             longest)
+                             : "no feasible point found, and no verdict: the minimum-violation problem did not "
+                               "converge (" + std::string(ocp::toString(least.solver.status)) + ")");
+      return;
+    }
+    longest = wider;
+    start = least.w;  // the least violation so far, a start on its way to a longer shift
+  }
 }
 
 void ShiftOptimizer::diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start) {

@@ -368,6 +368,23 @@ class ShiftOptimizer {
 
   /// ShiftProblem::endFuelProblem at the solution's end state (the settle phase's where there is one).
   std::string endFuelProblem(const ShiftSolution& s) const;
+  /// A result without a solve: `w0` on the grid, the status and why (a verdict found before any
+  /// solve, infeasibility_verdict.hpp's endsBeyondCapacity).
+  ShiftSolution unsolved(ShiftObjective objective, const Eigen::VectorXd& w0, ocp::SolveStatus status,
+                         std::string message) const;
+  /// minTime's last word where its ladder ends in Ipopt's local infeasibility: the minimum-violation
+  /// problem (ocp/elastic_nlp.hpp) from the linear guess. A positive least violation at a duration
+  /// inside the admitted ones makes the status Infeasible, its message naming the kViolationsNamed
+  /// largest violations; one on the longest duration widens the durations; a feasible point found
+  /// is min T's start once more; otherwise the status stays LocalInfeasibility, a failure of the
+  /// method.
+  void judgeLocalInfeasibility(ShiftSolution& failed, int& attempts);
+  static constexpr int kVerdictIterations = 1000;
+  /// The minimum-violation problem's durations widen by kHomotopyGrowth at most this many times
+  /// (where its least violation sits on their bound).
+  static constexpr int kVerdictRounds = 3;
+  static constexpr double kViolationTolerance = 1e-5;
+  static constexpr std::size_t kViolationsNamed = 3;
   /// The diagnosis of minTime's ladder (see there), its relaxed solve from `start`.
   void diagnoseSlipDirections(ShiftSolution& failed, int& attempts, const Eigen::VectorXd& start);
   /// min T's rung after the homotopy with the steady end: min T with the sync end from the linear guess, then, where it converges, min T from its two phases joined

@@ -9,6 +9,7 @@
 #include "atshift/core/interrupt.hpp"
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/io/json_writer.hpp"
+#include "atshift/numerics/units.hpp"
 
 namespace atshift {
 namespace {
@@ -27,7 +28,9 @@ void writeTrajectory(std::ostream& out, const Powertrain& pt, const ControlHisto
   for (const ShiftElement& e : box.elements) out << ",T_" << e.name;
   for (const ShiftElement& e : box.elements) out << ",slip_" << e.name;
   for (const ShiftElement& e : box.elements) out << ",P_" << e.name;
-  out << ",T_t,T_p,phi,T_w,a,da_dt,E_stored\n";
+  // The fuel as applied (the rev limiter's where it holds the engine, simulator.hpp) and whether
+  // it holds: last, so that the columns before keep their places.
+  out << ",T_t,T_p,phi,T_w,a,da_dt,E_stored,u_f_applied,rev_limited\n";
   char cell[32];
   auto put = [&](double v) {
     std::snprintf(cell, sizeof cell, ",%.10g", v);
@@ -52,7 +55,8 @@ void writeTrajectory(std::ostream& out, const Powertrain& pt, const ControlHisto
     for (int e = 0; e < s.element_slips.size(); ++e) put(s.element_slips[e]);
     for (int e = 0; e < s.element_power.size(); ++e) put(s.element_power[e]);
     for (double v : {s.turbine_torque, s.pump_torque, s.phi, s.wheel_torque, s.acceleration, s.jerk, s.stored_energy}) put(v);
-    out << '\n';
+    put(s.fuel);
+    out << (s.rev_limited ? ",1\n" : ",0\n");
   }
 }
 
@@ -117,6 +121,15 @@ void writeSummary(std::ostream& out, const SimulationRunDescription& run, const 
       .key("road").value(energy.road).key("stored_change").value(samples.back().stored_energy - samples.front().stored_energy)
       .key("balance_residual_relative").value(result.energyResidualRelative()).endObject();
   json.key("jerk_integral").value(jerk_integral);
+  // The rev limiter (simulator.hpp): where it held the engine at the top of its speed range.
+  double limited_time = 0.0;
+  json.key("rev_limiter").beginObject().key("speed_limit_rpm").value(pt.engine.speedMax() * kRadPerSecondToRpm);
+  json.key("intervals").beginArray();
+  for (const auto& [start, end] : result.rev_limited) {
+    json.beginArray().value(start).value(end).endArray();
+    limited_time += end - start;
+  }
+  json.endArray().key("time_at_limit_s").value(limited_time).endObject();
   // Per element that slipped at some time: what it dissipated, and what it put in as a motor.
   const Eigen::VectorXd negative = negativeDissipation(result);
   json.key("energy_dissipated_J").beginObject();

@@ -35,7 +35,8 @@ struct SimulationRunDescription {
 
 /// <path> (CSV): one row per sample of `result`, columns t, phase, w_e, w_<body>..., x_flex,
 /// w_w, u_f, u_<element> (the columns of `history`), T_/slip_/P_<element> (every element),
-/// T_t, T_p, phi, T_w, a, da_dt, E_stored; numbers as "%.10g". Throws
+/// T_t, T_p, phi, T_w, a, da_dt, E_stored, u_f_applied (the rev limiter's fuel where it holds the
+/// engine), rev_limited (0 or 1); numbers as "%.10g". Throws
 /// SimulationWriteInterrupted on an interrupt (see above).
 void writeSimulationTrajectoryCsv(const std::string& path, const Powertrain& powertrain, const ControlHistory& history,
                                   const SimulationResult& result);

@@ -1,6 +1,7 @@
 #include "atshift/simulation/simulator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -42,7 +43,8 @@ class PhaseIntegrator {
  public:
   PhaseIntegrator(const Powertrain& powertrain, std::vector<int> locked, std::vector<int> slipping,
                   const ControlHistory& controls, const SimulationOptions& options, const std::vector<double>& direction,
-                  const std::vector<std::pair<int, double>>& engaged, const PressureControl* pressure)
+                  const std::vector<std::pair<int, double>>& engaged, const PressureControl* pressure,
+                  const bool& rev_limited)
       : model(powertrain, std::move(locked), std::move(slipping), options.grade_percent),
         data(model.createData()),
         controls_(controls),
@@ -50,6 +52,10 @@ class PhaseIntegrator {
         direction_(direction),
         engaged_(engaged),
         pressure_(pressure),
+        rev_limited_(rev_limited),
+        speed_limit_(powertrain.engine.speedMax()),
+        fuel_gain_(powertrain.engine.indicatedTorquePerFuel() /
+                   (powertrain.engine.inertia() + powertrain.torque_converter.pumpInertia())),
         elements_(powertrain.gearbox().numElements()),
         history_values_(controls.columns()),
         u_(model.nu()),
@@ -122,7 +128,25 @@ class PhaseIntegrator {
         u_[1 + k] = -direction_[e] * capacity_[e];
       }
     }
-    model.calc(data, x, u_, TableBounds::Check);
+    commanded_fuel_ = u_[0];
+    engine_speed_ = x[0];
+    // The engine turns faster than its limit only at the stage points and probes of the step in
+    // which it reaches the limit, before that event is located: the dynamics hold there (the
+    // friction is a polynomial, the converter's tables are in phi), and the full-load curve, an
+    // output the simulation never uses, is read from its end cubic (a file's table may end at
+    // the speed limit).
+    const TableBounds bounds = x[0] > speed_limit_ ? TableBounds::Extend : TableBounds::Check;
+    model.calc(data, x, u_, bounds);
+    if (!rev_limited_) {
+      governed_fuel_ = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
+    // The rev limiter holds dw_e/dt = 0: f_0 = (T_i(u_f) − T_fr − T_p)/(J_e + J_tc,p) is affine in
+    // u_f with the constant slope fuel_gain_, so one evaluation gives the fuel that holds it. The
+    // fuel applied stays within [0, the command] (the watches end the hold where it would not).
+    governed_fuel_ = u_[0] - data.values[0] / fuel_gain_;
+    u_[0] = std::clamp(governed_fuel_, 0.0, commanded_fuel_);
+    model.calc(data, x, u_, bounds);
   }
 
   /// dX/dt of the augmented state.
@@ -205,7 +229,13 @@ class PhaseIntegrator {
   int lockedSlot(int e) const { return slotOf(model.locked(), e); }
   int slippingSlot(int e) const { return slotOf(model.slipping(), e); }
 
-  const Eigen::VectorXd& controls() const { return u_; }
+  const Eigen::VectorXd& controls() const { return u_; }  ///< as applied: u_f is the limiter's while it holds
+  /// After evaluate(): the history's fuel, and while the rev limiter holds the engine the fuel that
+  /// holds dw_e/dt = 0 before it is clamped to [0, the command] (NaN otherwise).
+  double commandedFuel() const { return commanded_fuel_; }
+  double governedFuel() const { return governed_fuel_; }
+  double speedLimit() const { return speed_limit_; }
+  double engineSpeed() const { return engine_speed_; }  ///< w_e at the last evaluate()
   const Eigen::VectorXd& historyValues() const { return history_values_; }
 
   PowertrainDynamics model;
@@ -240,6 +270,10 @@ class PhaseIntegrator {
   const std::vector<double>& direction_;
   const std::vector<std::pair<int, double>>& engaged_;  ///< (column, torque) of the engagements made
   const PressureControl* pressure_;  ///< null under torque control
+  const bool& rev_limited_;          ///< the Simulator's: the rev limiter holds the engine at its limit
+  double speed_limit_;               ///< w_max [rad/s]
+  double fuel_gain_;                 ///< d(dw_e/dt)/du_f = (dT_i/du_f)/(J_e + J_tc,p)
+  double commanded_fuel_ = 0.0, governed_fuel_ = 0.0, engine_speed_ = 0.0;
   int elements_;
   std::vector<int> columns_;          ///< per slipping slot: its history column, or -1
   std::vector<int> element_columns_;  ///< per element: its history column, or -1
@@ -255,8 +289,12 @@ class PhaseIntegrator {
 
 /// A quantity whose sign change within a step is an event.
 struct Watch {
-  enum Type { Crossing, Breakaway } type;
-  int element;
+  /// Crossing: a slip reaches zero. Breakaway: a stuck element's hold exceeds its threshold.
+  /// SpeedLimit: the engine reaches w_max (w_max − w_e below zero). While the limiter holds it,
+  /// LimiterRelease: the holding fuel exceeds the command (the engine falls below its limit), and
+  /// OverRun: the holding fuel falls below zero (the driveline drives the engine past its limit).
+  enum Type { Crossing, Breakaway, SpeedLimit, LimiterRelease, OverRun } type;
+  int element;  ///< -1 for the engine's watches
   int slot;  ///< in the phase's slipping list (Crossing) or locked list (Breakaway)
 };
 
@@ -309,7 +347,8 @@ class Simulator {
       PhaseIntegrator& p = *phase_;
       if (options_.friction == FrictionLaw::Prescribed)  // a sync is a change of sign from the step's start
         for (std::size_t i = 0; i < watches_.size(); ++i)
-          direction_[watches_[i].element] = start_values_[i] > 0.0 ? 1.0 : start_values_[i] < 0.0 ? -1.0 : 0.0;
+          if (watches_[i].type == Watch::Crossing)
+            direction_[watches_[i].element] = start_values_[i] > 0.0 ? 1.0 : start_values_[i] < 0.0 ? -1.0 : 0.0;
       if (error.size() != p.size()) error.resize(p.size());
       if (next_.size() != p.size()) next_.resize(p.size());
       double h;
@@ -382,8 +421,13 @@ class Simulator {
       t_ += event_h.second;
       X_.swap(next_);
       const Watch watch = watches_[static_cast<std::size_t>(event)];
-      if (watch.type == Watch::Breakaway) breakAway(watch.element);
-      else reachZeroSlip(watch.element);
+      switch (watch.type) {
+        case Watch::Breakaway: breakAway(watch.element); break;
+        case Watch::Crossing: reachZeroSlip(watch.element); break;
+        case Watch::SpeedLimit: engageRevLimiter(); break;
+        case Watch::LimiterRelease: releaseRevLimiter(); break;
+        case Watch::OverRun: throw overRun();
+      }
       resolveImmediateBreakaways();
       // A phase that an immediate breakaway ends at once is in `phases` but has no sample:
       // its element's hold would show above its capacity.
@@ -402,8 +446,14 @@ class Simulator {
   /// The watched quantity at the last evaluate(): the slip for a crossing, the threshold less
   /// |hold| for a breakaway.
   double watchValue(const PhaseIntegrator& p, const Watch& w) const {
-    return w.type == Watch::Crossing ? p.slip(w.slot)
-                                     : threshold(w.element, p.capacity(w.element)) - std::abs(p.reaction(w.slot));
+    switch (w.type) {
+      case Watch::Crossing: return p.slip(w.slot);
+      case Watch::Breakaway: return threshold(w.element, p.capacity(w.element)) - std::abs(p.reaction(w.slot));
+      case Watch::SpeedLimit: return p.speedLimit() - p.engineSpeed();
+      case Watch::LimiterRelease: return p.commandedFuel() - p.governedFuel();
+      case Watch::OverRun: return p.governedFuel();
+    }
+    return 0.0;
   }
   void watchValues(const PhaseIntegrator& p, std::vector<double>& out) const {
     for (std::size_t i = 0; i < watches_.size(); ++i) out[i] = watchValue(p, watches_[i]);
@@ -413,7 +463,7 @@ class Simulator {
   /// exactly zero, after a breakaway or a reversal, only strictly below), or the breakaway
   /// margin falling below zero.
   bool triggered(const Watch& w, double v0, double v1) const {
-    if (w.type == Watch::Breakaway) return v1 < 0.0;
+    if (w.type != Watch::Crossing) return v1 < 0.0;
     const double sigma = direction_[w.element];
     return sigma * v0 > 0.0 ? sigma * v1 <= 0.0 : sigma * v1 < 0.0;
   }
@@ -457,7 +507,8 @@ class Simulator {
       if (key == mask) return *integrator;
     auto integrator = std::make_unique<PhaseIntegrator>(powertrain_, lockedList(mask), slippingList(mask), controls_,
                                                         options_, direction_, engaged_,
-                                                        controls_.pressure_commands ? &pressure_control_ : nullptr);
+                                                        controls_.pressure_commands ? &pressure_control_ : nullptr,
+                                                        rev_limited_);
     cache_.emplace_back(mask, std::move(integrator));
     ++result_.dynamics_built;
     return *cache_.back().second;
@@ -491,7 +542,19 @@ class Simulator {
     }
     phase_ = &next;
     result_.phases.push_back({next.model.locked(), next.model.slipping(), t_, label(locked_)});
+    setWatches();
+  }
+
+  /// The watches of the current phase and of the rev limiter's state, and their values at t_.
+  void setWatches() {
+    PhaseIntegrator& next = *phase_;
     watches_.clear();
+    if (rev_limited_) {
+      watches_.push_back({Watch::LimiterRelease, -1, -1});
+      watches_.push_back({Watch::OverRun, -1, -1});
+    } else {
+      watches_.push_back({Watch::SpeedLimit, -1, -1});
+    }
     for (int e : setup_.slipping) {
       const bool coulomb = options_.friction == FrictionLaw::Coulomb;
       if (locked_[e]) {
@@ -589,6 +652,32 @@ class Simulator {
     refreshStartValues();
   }
 
+  /// The engine reaches its speed limit: the rev limiter holds it there (simulator.hpp, "Rev
+  /// limiter"). The event's point lies past the limit by the bisection's last 1e-15 s: the speed is
+  /// set to the limit.
+  void engageRevLimiter() {
+    X_[0] = phase_->speedLimit();
+    rev_limited_ = true;
+    result_.rev_limited.push_back({t_, options_.duration});
+    setWatches();
+    // Already at its limit with no fuel: the driveline drives the engine over it.
+    if (phase_->governedFuel() < 0.0) throw overRun();
+  }
+
+  /// The load needs more fuel than the driver commands: the engine leaves its limit, falling.
+  void releaseRevLimiter() {
+    rev_limited_ = false;
+    result_.rev_limited.back()[1] = t_;
+    setWatches();
+  }
+
+  std::domain_error overRun() const {
+    const double rpm = phase_->speedLimit() * kRadPerSecondToRpm;
+    return std::domain_error("simulate: at t = " + timeText(t_) + " s the driveline drives the engine past its speed " +
+                             "limit of " + timeText(rpm) + " rpm with the fuel cut off (an over-rev no governor can "
+                             "hold; engine.speed_range_rpm)");
+  }
+
   /// An engage_at_sync element whose slip reaches zero for the first time: its column reads the
   /// engagement's torque from now on.
   void engageAtSync(int e) {
@@ -655,6 +744,8 @@ class Simulator {
     s.wheel_speed = X[p.model.state().wheelSpeed()];
     s.body_speeds = v.segment(nx + y.bodySpeed(0), y.n);
     s.controls = p.historyValues();
+    s.fuel = p.controls()[0];
+    s.rev_limited = rev_limited_;
     s.element_torques = Eigen::VectorXd::Zero(E_);
     s.element_slips = Eigen::VectorXd::Zero(E_);
     s.element_power = Eigen::VectorXd::Zero(E_);
@@ -690,6 +781,7 @@ class Simulator {
 
   void finish() {
     const PhaseIntegrator& p = *phase_;
+    if (rev_limited_) result_.rev_limited.back()[1] = t_;
     result_.element_dissipation = X_.segment(p.dissipationOffset(), E_);
     result_.element_negative_dissipation = X_.segment(p.negativeOffset(), E_);
     for (std::size_t k = 0; k < setup_.lock_on_sync.size(); ++k) {
@@ -720,6 +812,7 @@ class Simulator {
   std::vector<double> direction_;  ///< per element: sigma, the slip direction (Coulomb)
   std::vector<double> stuck_since_;
   std::vector<std::pair<int, double>> engaged_;  ///< the engagements made: (history column, torque)
+  bool rev_limited_ = false;  ///< the rev limiter holds the engine at its speed limit (every phase reads it)
   PressureControl pressure_control_;  ///< pressure control only (its vectors are empty otherwise)
   std::vector<std::pair<std::vector<char>, std::unique_ptr<PhaseIntegrator>>> cache_;
   PhaseIntegrator* phase_ = nullptr;
@@ -758,6 +851,9 @@ void checkSetup(const Powertrain& powertrain, const SimulationSetup& setup, cons
     engaged[e] = 1;
   }
   if (setup.body_speeds.size() != powertrain.gearbox().numBodies()) fail("body_speeds must hold every body");
+  if (!(setup.engine_speed <= powertrain.engine.speedMax() * (1.0 + 1e-9)))
+    fail("the start's engine speed " + timeText(setup.engine_speed * kRadPerSecondToRpm) +
+         " rpm is above the engine's speed limit " + timeText(powertrain.engine.speedMax() * kRadPerSecondToRpm) + " rpm");
   if (controls.times.empty() || controls.values.rows() != static_cast<int>(controls.times.size()) ||
       controls.values.cols() != controls.columns())
     fail("the control history's values must have one row per time and one column per control");

@@ -120,6 +120,28 @@
 // element ∫−tau·slip and ∫min(0, −tau·slip). Table lookups are checked (TableBounds::Check):
 // leaving a table is an error, reported as a std::domain_error naming the table and the time.
 //
+// Rev limiter (docs/model.md §18): the engine's governor at the top of its speed range. A real
+// engine cuts fuel at its limit speed and so never runs past it under its own power; here the
+// limiter is ideal (isochronous): when w_e reaches w_max (an event located by bisection, like a
+// stick) the fuel applied becomes the one that holds dw_e/dt = 0,
+//     u_f = (T_fr(w_max) + T_p(w_max, w_t)) / (dT_i/du_f),
+// clamped to [0, the history's fuel], so the engine turns at exactly w_max (the average of a real
+// limiter's cut-and-resume about it). It lets go when that fuel would exceed the command (the
+// load pulls the engine below its limit) and the run stops with a std::domain_error when it
+// would fall below zero: the driveline drives the engine past its limit with the fuel cut off
+// (an over-rev no governor prevents). The samples hold the fuel as applied (`fuel`) beside the
+// history's (`controls`), and SimulationResult::rev_limited lists the intervals at the limit.
+// The energy account integrates the applied fuel's work. An optimiser's solution keeps
+// w_e <= w_max (a bound), so its replay meets the limiter only where it leaves that range.
+//
+// Tables' ends: the simulation never extrapolates a table. The engine's speed is held below
+// w_max by the limiter (the full-load table covers the speed range, checked on load); below the
+// table's start the engine has stalled, and that query, like one outside the converter's or a
+// friction table, ends the run with a std::domain_error naming the table, the query, its range
+// and the time. The stage points of the one step in which the engine reaches its limit may lie
+// just past w_max before the event is located: the full-load curve (an output the simulation does
+// not use) is read from its end cubic there.
+//
 // Interruption (core/interrupt.hpp): with `stop_on_interrupt`, the loop polls
 // interruptRequested() before every step; when it is set, the run stops there and the result
 // says so (`interrupted`, `interrupted_at`): its samples cover [0, interrupted_at] only, and
@@ -129,6 +151,7 @@
 // event may build a PowertrainDynamics (once per locked set and run).
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -178,6 +201,8 @@ struct SimulationSample {
   double engine_speed = 0.0, torsion = 0.0, wheel_speed = 0.0;
   Eigen::VectorXd body_speeds;      ///< every body
   Eigen::VectorXd controls;         ///< the history's columns at t (as given; an engage_at_sync column as applied)
+  double fuel = 0.0;                ///< u_f applied: the history's, or the rev limiter's while it holds [mg]
+  bool rev_limited = false;         ///< the rev limiter holds the engine at its speed limit
   Eigen::VectorXd element_torques;  ///< every element: reaction if locked, applied torque if slipping, else 0
   Eigen::VectorXd element_slips;    ///< every element: w_first − w_second (w_body for a brake)
   Eigen::VectorXd element_power;    ///< every element: dissipated power −tau·slip
@@ -230,6 +255,8 @@ struct SimulationResult {
   Eigen::VectorXd element_negative_dissipation;  ///< ∫ min(0, −tau·slip) dt [J], <= 0
   Eigen::VectorXd peak_locked_torque;            ///< max |reaction| over the samples where locked [N·m]
   std::vector<int> capacity_exceeded;            ///< elements whose locked reaction exceeded their file capacity
+  /// [start, end] of each interval in which the rev limiter held the engine at its speed limit [s].
+  std::vector<std::array<double, 2>> rev_limited;
   /// W_engine − losses − ΔE_stored, and its size relative to the largest energy flow.
   double energyResidual() const;
   double energyResidualRelative() const;
@@ -259,7 +286,7 @@ struct SimulationSetup {
 };
 
 /// Throws std::invalid_argument for bad options or an inconsistent setup, std::domain_error
-/// when a table is left, std::runtime_error when the adaptive step underflows, when the events
+/// when a table is left or the driveline over-revs the engine, std::runtime_error when the adaptive step underflows, when the events
 /// exceed max_events_per_step, or when sticking an element would lock the gearbox.
 SimulationResult simulate(const Powertrain& powertrain, const SimulationSetup& setup,
                           const ControlHistory& controls, const SimulationOptions& options);
