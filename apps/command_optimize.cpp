@@ -35,7 +35,7 @@ int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const Shif
   // A duration the problem cannot take is the user's to change: checked before any solve.
   if (o.objective == "min-jerk") {
     try {
-      problem.minJerk(o.duration, options.grid);
+      problem.minJerk(o.duration, options.grid, {o.duration, o.duration});  // the steps follow the duration (Reach)
     } catch (const std::invalid_argument& e) {
       throw InputError("command line", 0, "--duration", e.what());
     }
@@ -62,14 +62,15 @@ int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const Shif
               "%.5f s, sync %.5f s; torque-controlled min T %.5f s), jerk integral %.4g, %d iterations, %.3f s (%d attempt%s); replay: lock "
               "at %.5f s, node error %.1e%s%s\n",
               pt.name.c_str(), shift.label().c_str(), typeText(shift).c_str(), c.speed_kmh, gradeText(c.grade_percent).c_str(),
-              pedalText(c.pedal).c_str(), toString(solution.objective), solution.converged() ? "optimal" : "NOT converged",
+              pedalText(c.pedal).c_str(), toString(solution.objective),
+              !solution.converged() ? "NOT converged" : solution.endHolds() ? "optimal" : "converged, END DOES NOT HOLD",
               solution.duration,
               problem.fillTime(),
               solution.phase_start.empty() ? 0.0 : solution.phase_start[static_cast<std::size_t>(problem.inertiaPhase())],
               r.sync_time, solution.torque_controlled_duration, solution.jerk_integral, solution.total_iterations,
               solution.total_solve_time, solution.attempts, solution.attempts == 1 ? "" : "s",
               r.lock_time, r.node_state_error, solution.message.empty() ? "" : "; ", solution.message.c_str());
-  *converged = solution.converged();
+  *converged = solution.endHolds();  // an end that does not hold is no optimum of the shift (exit status 3)
   return 0;
 }
 

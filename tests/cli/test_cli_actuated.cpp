@@ -43,6 +43,21 @@ TEST(CliActuated, OptimizeWritesThePressuresAndSimulateReplaysItsCommandsToTheSa
   EXPECT_NEAR(summary["replay"]["breakaway_time_s"].as<double>(), breakaway, 1e-4 * T);
   EXPECT_NEAR(summary["replay"]["lock_time_s"].as<double>(), T, 1e-4 * T);
   EXPECT_LT(summary["replay"]["node_state_error"].as<double>(), 1e-4);
+  // The end as physics (ActuatedEndCheck), as summary.json reports it: B3 open at the end and in the
+  // replay's settle window, B1 holding with its margin and locked in it.
+  EXPECT_EQ(summary["status"].as<std::string>(), "optimal");
+  EXPECT_TRUE(summary["end_holds"].as<bool>());
+  const YAML::Node end = summary["replay"]["end"];
+  EXPECT_TRUE(end["holds"].as<bool>());
+  EXPECT_EQ(end["window_stick_slip_events"].as<int>(), 0);
+  const YAML::Node b3 = end["elements"]["B3"], b1 = end["elements"]["B1"];
+  EXPECT_EQ(b3["role"].as<std::string>(), "off-going");
+  EXPECT_LE(b3["torque_Nm"].as<double>(), b3["released_torque_Nm"].as<double>() * (1 + 1e-3));
+  EXPECT_LE(b3["window_peak_torque_Nm"].as<double>(), b3["released_torque_Nm"].as<double>() * (1 + 1e-3));
+  EXPECT_EQ(b1["role"].as<std::string>(), "on-coming");
+  EXPECT_GE(b1["holding_margin"].as<double>(), -1e-3);
+  EXPECT_EQ(b1["window_peak_slip_rad_s"].as<double>(), 0.0);
+  EXPECT_EQ(summary["phases"][2]["substeps"].as<int>(), 4);  // the bundled lags: the grid's own steps
   const std::vector<std::string> lines = splitLines(readText(dir + "/trajectory.csv"));
   ASSERT_GT(lines.size(), 50u);
   for (const char* column : {"phase", "u_f", "p_cmd_B3", "p_B3", "C_B3", "tau_B3", "slip_B1", "p_B1", "a", "da_dt"})

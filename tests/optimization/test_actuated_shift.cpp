@@ -1,11 +1,12 @@
 // The shift under pressure control (ActuatedShiftProblem, docs/model.md §22): fill, torque and
 // inertia phases on the actuated reference powertrain (gearboxes/a40g-hauler-actuated.yaml).
 //   - the limit of a fast lag, no fill and a constant mu is the torque-controlled min T of the
-//     same shift (within 1 %, 1→2 and 4→5);
+//     same shift (4→5 within 1 %; 1→2, on a test file of that limit, within 3 lags), whatever
+//     the grid's substeps: the phases' duration bounds follow the shift;
 //   - with the file's actuators the 1→2 solves, and its solution keeps the physics of every
 //     phase: pressures within their range, the on-coming element below its kiss point while it
 //     fills, the off-going element within its capacity until it breaks away and then exactly at
-//     it, the target gear able to hold at the end;
+//     it, the target gear able to hold at the end, and holding in a replay continued past it;
 //   - the fill and the pressure lag make it longer than the torque-controlled min T by at least
 //     the fill time;
 //   - halving the smooth positive part's width moves the min T by less than 0.5 %.
@@ -82,21 +83,48 @@ ActuatedSolve solveMinTime(const ShiftProblem& shift, int substeps, double width
 }
 
 TEST(ActuatedShift, TheLimitOfAFastLagNoFillAndConstantFrictionIsTheTorqueControlledMinTime) {
-  const Powertrain limit = withActuators(fastIdealActuator);
-  for (const auto& [from, to, speed] : {std::tuple<const char*, const char*, double>{"1", "2", 6.0}, {"4", "5", 15.0}}) {
-    SCOPED_TRACE(std::string(from) + "-" + to);
-    const ShiftProblem shift = shiftOf(limit, from, to, speed);
+  // The 4→5: the hauler's packs with the limit's actuators, 8 RK4 steps per interval (1 ms lags
+  // over the inertia phase's 50 intervals).
+  {
+    const ShiftProblem shift = shiftOf(withActuators(fastIdealActuator), "4", "5", 15.0);
     const ShiftSolution torque_controlled = ShiftOptimizer(shift, ShiftSolveOptions{}).minTime();
     ASSERT_TRUE(ocp::converged(torque_controlled.solver.status));
-    // 8 RK4 steps per interval: 1 ms lags over the inertia phase's 50 intervals.
     const ActuatedSolve actuated = solveMinTime(shift, 8);
     ASSERT_TRUE(ocp::converged(actuated.result().status)) << ocp::toString(actuated.result().status);
     EXPECT_FALSE(actuated.problem->hasFill());
-    std::printf("%s-%s: actuated limit %.5f s (%d iterations), torque-controlled %.5f s\n", from, to, actuated.duration(),
+    std::printf("4-5: actuated limit %.5f s (%d iterations), torque-controlled %.5f s\n", actuated.duration(),
                 actuated.result().iterations, torque_controlled.duration);
     EXPECT_NEAR(actuated.duration() / torque_controlled.duration, 1.0, 0.01)
         << actuated.duration() << " s against " << torque_controlled.duration << " s";
   }
+  // The 1→2 on a file of the limit the bundled ones are not (tests/data/powertrain/
+  // fast_actuator_hauler.yaml: 12 surfaces at 0.16 m, 1.5 to 17.5 bar, tau_p = 1 ms, no fill,
+  // mu = 0.14), on the default 4 substeps and a small grid (10 + 30 intervals). Those steps resolve
+  // 40 ms of torque phase and 0.12 s of inertia phase, below the torque-controlled 0.231 s (before
+  // issue 32 the solve ended on that bound, 0.2 s on 50 intervals): the phases' bounds follow the
+  // shift (each may last 1.5 times its start, the torque-controlled min T), their substeps raised.
+  const Powertrain fast = loadPowertrain(testing::dataPath("powertrain/fast_actuator_hauler.yaml"));
+  const ShiftProblem shift = shiftOf(fast, "1", "2", 6.0);
+  const ActuatedShiftProblem problem(shift);
+  ActuatedShiftSolveOptions options;
+  options.grid.torque_intervals = 10;
+  options.grid.inertia_intervals = 30;
+  const ActuatedShiftOptimizer optimizer(problem, options);
+  const ActuatedShiftSolution s = optimizer.minTime();
+  std::printf("1-2 (fast file): %.5f s, %d iterations, %d attempt(s), substeps %d and %d; torque-controlled %.5f s\n",
+              s.duration, s.total_iterations, s.attempts, s.substeps.front(), s.substeps.back(), s.torque_controlled_duration);
+  ASSERT_TRUE(s.converged()) << ocp::toString(s.solver.status) << ": " << s.message;  // AtArtificialBound is not
+  EXPECT_FALSE(problem.hasFill());
+  EXPECT_GT(s.substeps[static_cast<std::size_t>(problem.inertiaPhase())], options.grid.substeps);
+  // The tolerance the limit justifies: a first-order lag delays a step of its command by tau_p (the
+  // lost torque·time, ∫ e^(−t/tau_p) dt, is tau_p times the step). The on-coming element's apply,
+  // the off-going one's release and the end's hold are each such a step: at most 3·tau_p longer.
+  // Not shorter than the torque-controlled min T, to the two grids' difference (0.1 %): the
+  // actuated shift is one the torque-controlled problem could make.
+  const double tau_p = 1e-3, T0 = s.torque_controlled_duration;
+  EXPECT_GE(s.duration, T0 * (1.0 - 1e-3));
+  EXPECT_LE(s.duration, T0 + 3.0 * tau_p) << s.duration << " s against " << T0 << " s";
+  EXPECT_TRUE(s.endHolds()) << s.replay.end.message;
 }
 
 // One test for the file's actuators on the 1→2: each of its checks needs the same solve, and under
@@ -239,6 +267,58 @@ TEST(ActuatedShift, TheOneTwoWithTheFilesActuators) {
   }
   EXPECT_LT(replay.energyResidualRelative(), 1e-6);
   for (int e : p.elements()) EXPECT_GE(replay.element_negative_dissipation[e], -1e-9 * replay.element_dissipation.cwiseAbs().maxCoeff());
+
+  // The end holds, as physics (ActuatedEndCheck), each figure on the solution's end state (the
+  // NLP's target-gear model) and on the replay (the simulator's friction law), which agree:
+  //  (a) B5 is open: its friction torque at t_f at most its released torque, 1e-3 of 12 000 N·m;
+  //  (b) K3 holds its reaction: its static capacity C(p, 0) above the holding torque. Min T
+  //      leaves that margin active (K3 at the pressure that just holds it, 1.4e-3 of its torque
+  //      measured), so the margin stated is the row's own tolerance, 1e-3;
+  //  (c) replayed for 5 lags (0.2 s) in the second gear under the settle commands (K3 to line
+  //      pressure, B5 vented, the end's fuel): no stick-slip event, K3 locked, B5 dragging at most
+  //      its released torque, and K3 at its full capacity (within e^-5) at the window's end.
+  // With the release row dropped (mutation act-end-release-unbounded) the 1→2 ended with B5 at
+  // 1.22 bar dragging 197 N·m at 39 rad/s (7.7 kW).
+  {
+    const ActuatedEndCheck& end = solve->solution.replay.end;
+    EXPECT_TRUE(end.holds) << end.message;
+    EXPECT_TRUE(solve->solution.endHolds());
+    EXPECT_DOUBLE_EQ(end.settle_window, 5.0 * 0.04);
+    EXPECT_EQ(end.window_events, 0);
+    ASSERT_EQ(end.elements.size(), 2u);
+    const ActuatedEndCheck::Element& b5 = end.elements[off];
+    const ActuatedEndCheck::Element& k3 = end.elements[on];
+    EXPECT_EQ(b5.name, "B5");
+    EXPECT_FALSE(b5.on_coming);
+    const double released = ActuatedShiftProblem::kReleasedTorque * box.elements[p.elements()[off]].capacity;
+    EXPECT_DOUBLE_EQ(b5.released_torque, released);
+    EXPECT_LE(b5.torque, released * (1 + 1e-3));
+    EXPECT_NEAR(b5.replay_torque, b5.torque, 1e-3 * released);
+    EXPECT_LE(b5.window_peak_torque, released * (1 + 1e-3));
+    EXPECT_LE(b5.window_dissipation, released * b5.window_peak_slip * end.settle_window);
+    EXPECT_EQ(k3.name, "K3");
+    EXPECT_TRUE(k3.on_coming);
+    EXPECT_GE(k3.margin(), -1e-3) << k3.torque << " N·m against " << k3.capacity << " N·m";
+    EXPECT_NEAR(k3.replay_torque, k3.torque, 1e-3 * k3.torque);
+    EXPECT_NEAR(k3.replay_capacity, k3.capacity, 1e-3 * k3.capacity);
+    EXPECT_EQ(k3.window_peak_slip, 0.0);
+    EXPECT_EQ(k3.window_dissipation, 0.0);
+    EXPECT_GE(k3.window_end_capacity, (1.0 - std::exp(-5.0)) * box.elements[p.elements()[on]].capacity);
+    std::printf("end: B5 %.3f bar, %.2f N·m (released %.1f), window peak %.2f N·m, %.2f J; K3 %.1f of %.1f N·m (margin %.2e), "
+                "window end capacity %.0f N·m\n",
+                b5.pressure, b5.torque, released, b5.window_peak_torque, b5.window_dissipation, k3.torque, k3.capacity, k3.margin(),
+                k3.window_end_capacity);
+
+    // A non-holding end is reported as such: the same solution with B5 left at 1.22 bar at t_f (the
+    // mutated 1→2's end) fails (a) on the solution's end state, by name and size.
+    ActuatedShiftSolution dragging = solve->solution;
+    ocp::GridTrajectory& last = dragging.phases[p.inertiaPhase()];
+    last.X(p.inertiaModel().layout().pressure(off), last.X.cols() - 1) = 1.22;
+    dragging.replay.end = solve->optimizer->endCheck(dragging, replay, 0.05 * dragging.duration);
+    EXPECT_FALSE(dragging.endHolds());
+    EXPECT_NE(dragging.replay.end.message.find("off-going B5 drags"), std::string::npos) << dragging.replay.end.message;
+    EXPECT_GT(dragging.replay.end.elements[off].torque, 10.0 * released);
+  }
 
   // Halving the smooth positive part's width moves the min T by less than 0.5 %. From the
   // default width's optimum: the same grid, a nearby problem.

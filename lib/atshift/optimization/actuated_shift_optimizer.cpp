@@ -17,8 +17,9 @@ namespace atshift {
 ActuatedShiftOptimizer::ActuatedShiftOptimizer(const ActuatedShiftProblem& problem, ActuatedShiftSolveOptions options)
     : problem_(problem), options_(std::move(options)) {}
 
-ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0,
-                                                    ActuatedShiftSolution solution, const std::string& mu_strategy) const {
+ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp, const ActuatedShiftProblem::Reach& reach,
+                                                    const Eigen::VectorXd& w0, ActuatedShiftSolution solution,
+                                                    const std::string& mu_strategy) const {
   // The torque-controlled optimizer's settings: diverging attempts abandoned, the Hessian's
   // regularisation capped (shift_optimizer.hpp on why).
   ocp::IpoptOptions ipopt = ShiftSolveOptions{}.ipopt;
@@ -35,8 +36,11 @@ ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp
   solution.phase_start.clear();
   for (int p = 0; p <= nlp.phaseCount(); ++p) solution.phase_start.push_back(nlp.phaseStartTime(solution.solver.primal, p));
   solution.duration = solution.phase_start.back();
+  solution.reach = reach;
+  solution.substeps.clear();
+  for (int p = 0; p < nlp.phaseCount(); ++p) solution.substeps.push_back(nlp.phase(p).substeps());
   {
-    ocp::MultiPhaseShooting jerk(problem_.jerkPhases(options_.grid));  // the same layout as nlp's
+    ocp::MultiPhaseShooting jerk(problem_.jerkPhases(options_.grid, reach));  // nlp's layout and steps
     solution.jerk_integral = jerk.integralObjective(solution.solver.primal);
   }
   // A free phase whose duration ends on its bound is on an artificial limit (a phase ends at its
@@ -57,13 +61,47 @@ ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp
     }
   if (!solution.converged() && solution.message.empty())
     solution.message = "Ipopt: " + std::string(ocp::toString(solution.solver.status));
-  if (solution.converged()) solution.replay = checkReplay(solution);
+  if (solution.converged()) {
+    solution.replay = checkReplay(solution);
+    if (!solution.replay.end.holds) solution.message = "the end does not hold: " + solution.replay.end.message;
+  }
   return solution;
+}
+
+namespace {
+/// The free phase whose converged duration sits on its upper bound, or −1.
+int phaseOnUpperBound(const ocp::MultiPhaseShooting& nlp, const ActuatedShiftSolution& s) {
+  if (s.solver.status != ocp::SolveStatus::AtArtificialBound) return -1;
+  for (int p = 0; p < nlp.phaseCount(); ++p) {
+    const ocp::OcpProblem& phase = nlp.phase(p).problem();
+    if (phase.freeFinalTime() && s.phases[static_cast<std::size_t>(p)].t_final >= phase.t_final_upper * (1.0 - 1e-6)) return p;
+  }
+  return -1;
+}
+}  // namespace
+
+ActuatedShiftSolution ActuatedShiftOptimizer::minTimeAttempts(const ActuatedShiftProblem::Reach& reach, const Eigen::VectorXd& w0,
+                                                              ActuatedShiftSolution solution) const {
+  ocp::MultiPhaseShooting nlp(problem_.minTime(options_.grid, reach));
+  const int attempts = solution.attempts;
+  ActuatedShiftSolution monotone = solve(nlp, reach, w0, solution, "monotone");
+  // Another barrier update can mend a failure of the iteration itself, not an exhausted time
+  // budget (max_cpu_time would then be spent twice), a stop, an invalid problem or a solve that
+  // converged (onto an artificial bound, too).
+  const ocp::SolveStatus status = monotone.solver.status;
+  const bool retry = status == ocp::SolveStatus::NumericalFailure || status == ocp::SolveStatus::Infeasible ||
+                     status == ocp::SolveStatus::MaximumIterations;
+  const bool stopped = options_.stop_requested && options_.stop_requested();
+  if (!retry || stopped) return monotone;
+  solution.attempts = attempts + 1;
+  solution.total_iterations = monotone.total_iterations;
+  solution.total_solve_time = monotone.total_solve_time;
+  return solve(nlp, reach, w0, std::move(solution), "adaptive");
 }
 
 ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* start) const {
   ActuatedShiftSolution solution;
-  ocp::MultiPhaseShooting nlp(problem_.minTime(options_.grid));
+  ocp::MultiPhaseShooting nlp(problem_.minTime(options_.grid));  // the layout of w (the reach changes only the steps)
   Eigen::VectorXd w0;
   if (start != nullptr) {
     w0 = *start;
@@ -81,32 +119,62 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
     solution.torque_controlled_duration = reference.duration;
     w0 = nlp.pack(problem_.guessFrom(reference.grid, kGuessTorqueDuration, options_.grid));
   }
-  ActuatedShiftSolution monotone = solve(nlp, w0, solution, "monotone");
-  // Another barrier update can mend a failure of the iteration itself, not an exhausted time
-  // budget (max_cpu_time would then be spent twice), a stop, an invalid problem or a solve that
-  // converged (onto an artificial bound, too).
-  const ocp::SolveStatus status = monotone.solver.status;
-  const bool retry = status == ocp::SolveStatus::NumericalFailure || status == ocp::SolveStatus::Infeasible ||
-                     status == ocp::SolveStatus::MaximumIterations;
-  const bool stopped = options_.stop_requested && options_.stop_requested();
-  if (!retry || stopped) return monotone;
-  solution.attempts = 2;
-  solution.total_iterations = monotone.total_iterations;
-  solution.total_solve_time = monotone.total_solve_time;
-  return solve(nlp, w0, std::move(solution), "adaptive");
+  // The phases' bounds follow the shift, not the grid: each free phase may last kStartReach times
+  // its start's duration, and up to kWideningReach times the shift the start comes from.
+  const std::vector<ocp::GridTrajectory> from = nlp.unpack(w0);
+  const double torque_start = from[static_cast<std::size_t>(problem_.torquePhase())].t_final;
+  const double inertia_start = from[static_cast<std::size_t>(problem_.inertiaPhase())].t_final;
+  const double widest = kWideningReach * (solution.torque_controlled_duration > 0.0 ? solution.torque_controlled_duration
+                                                                                     : torque_start + inertia_start);
+  ActuatedShiftProblem::Reach reach{kStartReach * torque_start, kStartReach * inertia_start};
+  ActuatedShiftSolution s = minTimeAttempts(reach, w0, solution);
+  // On an upper bound below the widest: the bound doubled (to at most the widest), min T again
+  // from its solution; only a solution on the widest bound, or one the steps cannot buy
+  // (kMaxSubsteps), stays at an artificial bound.
+  for (int round = 0; round < 4; ++round) {
+    const int p = phaseOnUpperBound(ocp::MultiPhaseShooting(problem_.minTime(options_.grid, reach)), s);
+    if (p < 0 || (options_.stop_requested && options_.stop_requested())) break;
+    const double bound = s.phases[static_cast<std::size_t>(p)].t_final;
+    ActuatedShiftProblem::Reach wider = reach;
+    (p == problem_.torquePhase() ? wider.torque : wider.inertia) = std::min(widest, 2.0 * bound);
+    const double longest = ocp::MultiPhaseShooting(problem_.minTime(options_.grid, wider)).phase(p).problem().t_final_upper;
+    if (longest <= bound * (1.0 + 1e-6)) break;  // the widest, or no more steps to be had (kMaxSubsteps)
+    reach = wider;
+    ActuatedShiftSolution widened = s;
+    widened.attempts = s.attempts + 1;
+    widened.message.clear();
+    widened.replay = ActuatedReplayCheck{};
+    widened = minTimeAttempts(reach, s.solver.primal, std::move(widened));
+    if (!widened.converged() && widened.solver.status != ocp::SolveStatus::AtArtificialBound) {
+      // The solution on the narrower bound stands, and says what widening it gave.
+      s.attempts = widened.attempts;
+      s.total_iterations = widened.total_iterations;
+      s.total_solve_time = widened.total_solve_time;
+      s.message += "; with the " + std::string(problem_.phaseName(p)) + " phase's bound widened to " + std::to_string(longest) +
+                   " s, min T did not converge (" + ocp::toString(widened.solver.status) + ")";
+      break;
+    }
+    s = std::move(widened);
+  }
+  return s;
 }
 
 ActuatedShiftSolution ActuatedShiftOptimizer::minJerk(double duration, const ActuatedShiftSolution& warm) const {
   ActuatedShiftSolution solution;
   solution.objective = ShiftObjective::MinJerk;
   solution.torque_controlled_duration = warm.torque_controlled_duration;
-  ocp::MultiPhaseShooting nlp(problem_.minJerk(duration, options_.grid));
   std::vector<ocp::GridTrajectory> start = warm.phases;
   ocp::GridTrajectory& inertia = start[static_cast<std::size_t>(problem_.inertiaPhase())];
   inertia.t_final = std::max(inertia.t_final + duration - warm.duration, 0.1 * inertia.t_final);
   const double rest = duration - inertia.t_final - problem_.fillTime();  // the torque phase's share when the inertia phase cannot give it
   if (rest > 0.0) start[static_cast<std::size_t>(problem_.torquePhase())].t_final = rest;
-  return solve(nlp, nlp.pack(start), std::move(solution));
+  // The warm solution's reach, widened to the stretched phases (min A's phases end at their events
+  // within the fixed whole).
+  ActuatedShiftProblem::Reach reach = warm.reach;
+  reach.torque = std::max(reach.torque, start[static_cast<std::size_t>(problem_.torquePhase())].t_final);
+  reach.inertia = std::max(reach.inertia, kStartReach * inertia.t_final);
+  ocp::MultiPhaseShooting nlp(problem_.minJerk(duration, options_.grid, reach));
+  return solve(nlp, reach, nlp.pack(start), std::move(solution));
 }
 
 namespace {
@@ -241,9 +309,11 @@ ControlHistory actuatedCommandHistory(const ActuatedShiftProblem& problem, const
         history.values(row, 1 + c) = std::clamp(phase.U(m.layout().command(c), k), 0.0, m.actuator(c).maxPressure() / kPascalPerBar);
     }
   }
-  // At the shift's end the last interval's commands hold on (a replay then has a sample there).
+  // At the shift's end the target gear's own commands, as a controller gives them once the shift is
+  // over (a replay then has a sample there, and its settle window tests the end).
   history.times.push_back(solution.duration);
-  history.values.row(row) = history.values.row(row - 1);
+  history.values.row(row) = problem.settleCommands().transpose();
+  history.values(row, 0) = std::clamp(history.values(row, 0), 0.0, fuel_max);
   return history;
 }
 
@@ -276,10 +346,12 @@ SimulationResult ActuatedShiftOptimizer::replaySimulation(const ActuatedShiftSol
 ActuatedReplayCheck ActuatedShiftOptimizer::checkReplay(const ActuatedShiftSolution& solution) const {
   ActuatedReplayCheck check;
   SimulationResult replay;
+  const double window = std::max(0.05 * solution.duration, problem_.settleWindow());
   try {
-    replay = replaySimulation(solution);
+    replay = replaySimulation(solution, window / solution.duration);
   } catch (const std::exception& e) {
     check.message = e.what();
+    check.end.message = "no replay: " + check.message;
     return check;
   }
   const Shift& shift = problem_.shiftProblem().shift();
@@ -347,7 +419,91 @@ ActuatedReplayCheck ActuatedShiftOptimizer::checkReplay(const ActuatedShiftSolut
       break;
     }
   }
+  check.end = endCheck(solution, replay, window);
   return check;
+}
+
+ActuatedEndCheck ActuatedShiftOptimizer::endCheck(const ActuatedShiftSolution& solution, const SimulationResult& replay,
+                                                  double window) const {
+  ActuatedEndCheck end;
+  end.settle_window = window;
+  const Gearbox& box = problem_.shiftProblem().powertrain().gearbox();
+  const std::vector<int>& elements = problem_.elements();
+  const int n_off = static_cast<int>(problem_.shiftProblem().shift().off_going.size());
+  // The solution's end in the target gear's model: off-going slipping (outputs [tau, C(p, v)]),
+  // on-coming holding (outputs [C − rho, C + rho]).
+  const ActuatedPowertrainDynamics& target = problem_.targetModel();
+  const ocp::GridTrajectory& inertia = solution.phases[static_cast<std::size_t>(problem_.inertiaPhase())];
+  const Eigen::VectorXd x = problem_.targetState(inertia.X.col(inertia.X.cols() - 1));
+  ActuatedPowertrainDynamicsData data = target.createData();
+  target.calc(data, x, Eigen::VectorXd::Zero(target.nu()), TableBounds::Extend);
+  const double t_f = solution.duration, lock_tolerance = 1e-4 * t_f;
+  // The replay's sample at t_f (the last one there), and the window after it.
+  std::size_t at = 0;
+  while (at + 1 < replay.samples.size() && replay.samples[at + 1].t <= t_f * (1.0 + 1e-12)) ++at;
+  const SimulationSample& last = replay.samples.back();
+  for (const FrictionEvent& event : replay.events) {
+    const bool lock = event.kind == FrictionEventKind::Stick &&
+                      std::find(elements.begin() + n_off, elements.end(), event.element) != elements.end();
+    if (event.t > t_f * (1.0 + 1e-12) && !(lock && event.t <= t_f + lock_tolerance)) ++end.window_events;
+  }
+  std::string problems;
+  const auto fail = [&](const std::string& what) { problems += (problems.empty() ? "" : "; ") + what; };
+  char text[240];
+  for (int k = 0; k < static_cast<int>(elements.size()); ++k) {
+    const int e = elements[static_cast<std::size_t>(k)];
+    ActuatedEndCheck::Element el;
+    el.name = box.elements[e].name;
+    el.on_coming = k >= n_off;
+    el.pressure = x[target.layout().pressure(k)];
+    const double a = data.values[target.layout().channelOutput(k, 0)], b = data.values[target.layout().channelOutput(k, 1)];
+    if (el.on_coming) {
+      el.torque = 0.5 * std::abs(b - a);
+      el.capacity = 0.5 * (a + b);
+    } else {
+      el.torque = std::abs(a);
+      el.capacity = target.actuator(k).staticCapacity(el.pressure * kPascalPerBar).value;
+      el.released_torque = ActuatedShiftProblem::kReleasedTorque * box.elements[e].capacity;
+    }
+    el.replay_torque = std::abs(replay.samples[at].element_torques[e]);
+    el.replay_capacity = replay.samples[at].element_capacities[e];
+    el.window_peak_torque = el.window_peak_slip = el.window_dissipation = 0.0;
+    for (std::size_t i = at + 1; i < replay.samples.size(); ++i) {
+      const SimulationSample& s0 = replay.samples[i - 1];
+      const SimulationSample& s1 = replay.samples[i];
+      el.window_peak_torque = std::max(el.window_peak_torque, std::abs(s1.element_torques[e]));
+      if (s1.t > t_f + lock_tolerance) el.window_peak_slip = std::max(el.window_peak_slip, std::abs(s1.element_slips[e]));
+      el.window_dissipation += 0.5 * (s1.t - s0.t) * (s0.element_power[e] + s1.element_power[e]);
+    }
+    el.window_end_capacity = last.element_capacities[e];
+    const double slack = ActuatedEndCheck::kTolerance;
+    if (!el.on_coming) {
+      for (const auto& [what, torque] : {std::pair<const char*, double>{"at the end", el.torque}, {"in the replay's settle window",
+                                                                                              el.window_peak_torque}})
+        if (torque > el.released_torque * (1.0 + slack)) {
+          std::snprintf(text, sizeof text, "off-going %s drags %.4g N·m %s (%.3g bar), more than its released torque %.4g N·m",
+                        el.name.c_str(), torque, what, el.pressure, el.released_torque);
+          fail(text);
+        }
+    } else {
+      if (el.capacity < el.torque * (1.0 - slack)) {
+        std::snprintf(text, sizeof text, "on-coming %s cannot hold its %.4g N·m at the end, its static capacity %.4g N·m",
+                      el.name.c_str(), el.torque, el.capacity);
+        fail(text);
+      }
+      // Locked: no slip beyond the integrator's tolerance of its speeds.
+      if (el.window_peak_slip > 1e-6 * std::max(1.0, std::abs(replay.samples.front().element_slips[e]))) {
+        std::snprintf(text, sizeof text, "on-coming %s slips %.3g rad/s in the replay's settle window", el.name.c_str(),
+                      el.window_peak_slip);
+        fail(text);
+      }
+    }
+    end.elements.push_back(el);
+  }
+  if (end.window_events > 0) fail(std::to_string(end.window_events) + " stick-slip events in the replay's settle window");
+  end.holds = problems.empty();
+  end.message = problems;
+  return end;
 }
 
 }  // namespace atshift

@@ -54,6 +54,44 @@ struct ActuatedShiftSolveOptions {
   std::string ipopt_options_file;        ///< an Ipopt options file read after atshift's settings (empty: none)
 };
 
+/// Whether the end holds, as physics (ActuatedShiftOptimizer::checkReplay): the target gear can
+/// stay where the shift leaves it. Three conditions, each measured twice, on the solution's end
+/// state (the NLP's own target-gear model) and on the replay (the simulator's law):
+///   (a) every off-going element is open: its friction torque C(p, |s|) at t_f is at most its
+///       released torque, kReleasedTorque·capacity (the end's row);
+///   (b) every on-coming element holds its reaction rho: margin (C(p, 0) − |rho|)/|rho| >= 0;
+///   (c) the replay continued for settleWindow() in the target gear, under its settle commands
+///       (the on-coming elements to line pressure, the off-going ones vented, the end's fuel): no
+///       stick-slip event, the on-coming elements locked (slip 0), the off-going ones carrying at
+///       most their released torque (their dissipation that drag's, ~|s|·kReleasedTorque·capacity).
+/// A mutation that dropped (a)'s row left B5 at 1.22 bar, above its kiss point, dragging 197 N·m at
+/// 39 rad/s (7.7 kW) at what was reported as a steady end: issue 32.
+struct ActuatedEndCheck {
+  struct Element {
+    std::string name;
+    bool on_coming = false;
+    double pressure = kNaN;           ///< at t_f, the solution's [bar]
+    double torque = kNaN;             ///< at t_f, the solution's: off-going |tau| = C(p, |s|), on-coming |rho| [N·m]
+    double capacity = kNaN;           ///< at t_f, the solution's static capacity C(p, 0) [N·m]
+    double released_torque = kNaN;    ///< off-going: the most it may carry, kReleasedTorque·capacity [N·m]
+    double replay_torque = kNaN;      ///< at t_f, the replay's |tau| (off-going) or |rho| (on-coming) [N·m]
+    double replay_capacity = kNaN;    ///< at t_f, the replay's C (C(p, |s|) slipping, C(p, 0) stuck) [N·m]
+    double window_peak_torque = kNaN;    ///< over the settle window, the replay's largest |tau| [N·m]
+    double window_peak_slip = kNaN;      ///< over the settle window after the lock, the largest |slip| [rad/s]
+    double window_dissipation = kNaN;    ///< over the settle window, ∫ −tau·slip dt [J]
+    double window_end_capacity = kNaN;   ///< at the window's end, the replay's C [N·m]
+    double margin() const { return (capacity - torque) / torque; }  ///< on-coming: (C − |rho|)/|rho| at t_f
+    static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  };
+  std::vector<Element> elements;  ///< per channel element (ActuatedShiftProblem::elements())
+  double settle_window = 0.0;     ///< [s] replayed after t_f
+  int window_events = 0;          ///< stick-slip events in it (the on-coming lock excepted)
+  bool holds = false;
+  std::string message;            ///< what does not hold, by element and size; empty when it holds
+  /// The tolerance of each comparison, relative to its limit: the end's rows hold to Ipopt's.
+  static constexpr double kTolerance = 1e-3;
+};
+
 /// What the replay of a solution's commands found (ActuatedShiftOptimizer::checkReplay).
 struct ActuatedReplayCheck {
   std::string message;              ///< why there is no replay (it left a table, say), or empty
@@ -68,6 +106,7 @@ struct ActuatedReplayCheck {
   double jerk_integral = kNaN;      ///< ∫ (da/dt)² dt over [0, duration], trapezoidal on the replay's samples
   /// When the on-coming slips enter their band (kSyncSlipFraction of their start) for good [s].
   double sync_time = kNaN;
+  ActuatedEndCheck end;             ///< whether the end holds (measured on the solution and this replay)
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -87,6 +126,13 @@ struct ActuatedShiftSolution {
   int total_iterations = 0;
   double total_solve_time = 0.0;
   ActuatedReplayCheck replay;               ///< of a converged solution (every solve fills it)
+  /// The free phases' reach (ActuatedShiftProblem::Reach) and every phase's RK4 substeps of the
+  /// last solve.
+  ActuatedShiftProblem::Reach reach;
+  std::vector<int> substeps;
+  /// Converged, and its end holds (replay.end.holds); a converged solution whose end does not
+  /// hold says so in its message and is not an optimum of the shift.
+  bool endHolds() const { return converged() && replay.end.holds; }
   /// endOfFront only: false when no duration tried reached the tolerance (the solution is then the
   /// longest converged point above it, and the front is incomplete).
   bool end_of_front_found = true;
@@ -104,7 +150,9 @@ struct ActuatedTradeOffFront {
 
 /// The solution's fuel and pressure commands [bar] as a zero-order-hold history, each clamped to its
 /// range ([0, fuel_max], [0, p_max]): one row per interval of every phase, on the shift's clock, and
-/// one at the shift's end that holds the last interval's on; its elements are problem.elements().
+/// one at the shift's end with the target gear's settle commands (ActuatedShiftProblem::
+/// settleCommands: the on-coming elements to line pressure, the off-going ones vented, the end's
+/// fuel), what a controller commands once the shift is over; its elements are problem.elements().
 /// What the replay drives and what commands.csv holds. Throws std::invalid_argument without phases.
 ControlHistory actuatedCommandHistory(const ActuatedShiftProblem& problem, const ActuatedShiftSolution& solution);
 
@@ -112,6 +160,16 @@ class ActuatedShiftOptimizer {
  public:
   /// The torque phase's duration in min T's start [s].
   static constexpr double kGuessTorqueDuration = 0.05;
+  /// Min T's first solve: each free phase may last kStartReach times its start's duration
+  /// (ActuatedShiftProblem::Reach; the grid's own bound where that is longer).
+  static constexpr double kStartReach = 1.5;
+  /// Where a converged min T ends on a phase's upper bound below kWideningReach times the shift it
+  /// starts from (the torque-controlled min T, or a given start's free phases together), the bound
+  /// is doubled up to there and min T solved again from its solution; only a solution on the
+  /// widest bound is at an artificial bound. As ShiftOptimizer's kWarmStartReach: the actuated min
+  /// T is the torque-controlled one plus the fill and the lags (docs/model.md §22), and no phase of
+  /// it lasts three times that.
+  static constexpr double kWideningReach = 3.0;
 
   ActuatedShiftOptimizer(const ActuatedShiftProblem& problem, ActuatedShiftSolveOptions options);
 
@@ -148,17 +206,25 @@ class ActuatedShiftOptimizer {
   /// filling for the problem's fill time (lock_on_sync).
   SimulationSetup simulationSetup() const;
   /// The adaptive replay of commandHistory (tolerances 1e-10) over the shift and `extra` of its
-  /// duration after it, under the Coulomb law with the problem's actuator width.
+  /// duration after it (in the target gear under its settle commands), under the Coulomb law with
+  /// the problem's actuator width.
   SimulationResult replaySimulation(const ActuatedShiftSolution& solution, double extra = 0.05) const;
-  /// The replay's figures against the solution (ActuatedReplayCheck).
+  /// The replay's figures against the solution (ActuatedReplayCheck), the replay continued for the
+  /// settle window (ActuatedShiftProblem::settleWindow, at least 5 % of the shift).
   ActuatedReplayCheck checkReplay(const ActuatedShiftSolution& solution) const;
+  /// Whether the end holds (ActuatedEndCheck): the solution's end state and `replay` (a replay of
+  /// it that runs `window` past its end).
+  ActuatedEndCheck endCheck(const ActuatedShiftSolution& solution, const SimulationResult& replay, double window) const;
 
  private:
   /// Solves `nlp` from w0 into `solution` (its objective and reference set), then evaluates it
   /// and, when it converged, checks its replay.
   /// `mu_strategy`: Ipopt's barrier update, "adaptive" or "monotone".
-  ActuatedShiftSolution solve(ocp::MultiPhaseShooting& nlp, const Eigen::VectorXd& w0, ActuatedShiftSolution solution,
-                              const std::string& mu_strategy = "adaptive") const;
+  ActuatedShiftSolution solve(ocp::MultiPhaseShooting& nlp, const ActuatedShiftProblem::Reach& reach, const Eigen::VectorXd& w0,
+                              ActuatedShiftSolution solution, const std::string& mu_strategy = "adaptive") const;
+  /// Min T with `reach` from w0: the monotone barrier update, then the adaptive one if that fails.
+  ActuatedShiftSolution minTimeAttempts(const ActuatedShiftProblem::Reach& reach, const Eigen::VectorXd& w0,
+                                        ActuatedShiftSolution solution) const;
 
   const ActuatedShiftProblem& problem_;
   ActuatedShiftSolveOptions options_;

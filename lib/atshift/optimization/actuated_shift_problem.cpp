@@ -145,6 +145,24 @@ ocp::OcpProblem ActuatedShiftProblem::phaseProblem(const std::shared_ptr<const A
   return p;
 }
 
+Eigen::VectorXd ActuatedShiftProblem::targetState(const Eigen::VectorXd& x_inertia) const {
+  return blockDiagonal(shift_.toTarget(), static_cast<int>(elements_.size())) * x_inertia;
+}
+
+Eigen::VectorXd ActuatedShiftProblem::settleCommands() const {
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(1 + static_cast<Eigen::Index>(elements_.size()));
+  u[0] = shift_.finalControl()[0];
+  for (int k = n_off_; k < static_cast<int>(elements_.size()); ++k)
+    u[1 + k] = target_->actuator(k).maxPressure() / kPascalPerBar;
+  return u;
+}
+
+double ActuatedShiftProblem::settleWindow() const {
+  double slowest = 0.0;
+  for (int e : elements_) slowest = std::max(slowest, shift_.powertrain().gearbox().elements[e].actuator->time_constant);
+  return kSettleLags * slowest;
+}
+
 Eigen::VectorXd ActuatedShiftProblem::initialState() const {
   // The gear before the shift, its elements at line pressure, the on-coming ones vented.
   Eigen::VectorXd start(torque_->nx());
@@ -154,10 +172,18 @@ Eigen::VectorXd ActuatedShiftProblem::initialState() const {
   return start;
 }
 
-ocp::MultiPhaseProblem ActuatedShiftProblem::minTime(const Grid& grid) const { return shiftPhases(grid); }
+int ActuatedShiftProblem::substepsFor(int intervals, int substeps, double reach) const {
+  int M = substeps;
+  while (M < kMaxSubsteps && longestResolvedDuration(intervals * M) < reach) ++M;
+  return M;
+}
 
-ocp::MultiPhaseProblem ActuatedShiftProblem::jerkPhases(const Grid& grid) const {
-  ocp::MultiPhaseProblem problem = shiftPhases(grid);
+ocp::MultiPhaseProblem ActuatedShiftProblem::minTime(const Grid& grid, const Reach& reach) const {
+  return shiftPhases(grid, reach);
+}
+
+ocp::MultiPhaseProblem ActuatedShiftProblem::jerkPhases(const Grid& grid, const Reach& reach) const {
+  ocp::MultiPhaseProblem problem = shiftPhases(grid, reach);
   // The paper's eq. 24 over the whole shift: every phase's jerk squared.
   for (int p = 0; p < phaseCount(); ++p) {
     ocp::OcpProblem& phase = problem.phases[static_cast<std::size_t>(p)].problem;
@@ -169,8 +195,8 @@ ocp::MultiPhaseProblem ActuatedShiftProblem::jerkPhases(const Grid& grid) const 
   return problem;
 }
 
-ocp::MultiPhaseProblem ActuatedShiftProblem::minJerk(double duration, const Grid& grid) const {
-  ocp::MultiPhaseProblem problem = jerkPhases(grid);
+ocp::MultiPhaseProblem ActuatedShiftProblem::minJerk(double duration, const Grid& grid, const Reach& reach) const {
+  ocp::MultiPhaseProblem problem = jerkPhases(grid, reach);
   double shortest = 0.0, longest = 0.0;
   for (const ocp::Phase& phase : problem.phases) {
     shortest += phase.problem.t_final_lower;
@@ -186,12 +212,20 @@ ocp::MultiPhaseProblem ActuatedShiftProblem::minJerk(double duration, const Grid
   return problem;
 }
 
-ocp::MultiPhaseProblem ActuatedShiftProblem::shiftPhases(const Grid& grid) const {
+ocp::MultiPhaseProblem ActuatedShiftProblem::shiftPhases(const Grid& grid, const Reach& reach) const {
   const Gearbox& box = shift_.powertrain().gearbox();
   const int m = static_cast<int>(elements_.size());
   ocp::MultiPhaseProblem problem;
   const Eigen::VectorXd start = initialState();
   const double t_lower = shift_.durationLower(), t_upper = shift_.durationUpper();
+  // A free phase's upper bound: the shift's (its time scale's) widened to the reach, and what the
+  // phase's RK4 steps resolve, those raised until they resolve the reach. Without a reach, the
+  // grid's own bound.
+  const auto bounded = [&](ocp::OcpProblem& phase, int intervals, double phase_reach) {
+    const int M = substepsFor(intervals, grid.substeps, phase_reach);
+    phase.t_final_upper = std::min(std::max(t_upper, phase_reach), longestResolvedDuration(intervals * M));
+    return M;
+  };
 
   if (hasFill()) {
     ocp::OcpProblem fill = phaseProblem(fill_, true);
@@ -225,8 +259,8 @@ ocp::MultiPhaseProblem ActuatedShiftProblem::shiftPhases(const Grid& grid) const
   // A downshift's off-going element may break away at once: the torque phase may be as short as
   // the solver can resolve.
   torque.t_final_lower = 1e-3 * t_lower;
-  torque.t_final_upper = std::min(t_upper, longestResolvedDuration(grid.torque_intervals * grid.substeps));
-  problem.phases.push_back({std::move(torque), {grid.torque_intervals, grid.substeps}});
+  const int torque_substeps = bounded(torque, grid.torque_intervals, reach.torque);
+  problem.phases.push_back({std::move(torque), {grid.torque_intervals, torque_substeps}});
 
   ocp::OcpProblem inertia = phaseProblem(inertia_, false);
   const ocp::OcpProblem reference = shift_.ocp(ShiftObjective::MinTime);
@@ -273,8 +307,8 @@ ocp::MultiPhaseProblem ActuatedShiftProblem::shiftPhases(const Grid& grid) const
   inertia.final_upper = Eigen::Map<const Eigen::VectorXd>(upper.data(), static_cast<Eigen::Index>(upper.size()));
   inertia.time_weight = 1.0;
   inertia.t_final_lower = t_lower;
-  inertia.t_final_upper = std::min(t_upper, longestResolvedDuration(grid.inertia_intervals * grid.substeps));
-  problem.phases.push_back({std::move(inertia), {grid.inertia_intervals, grid.substeps}});
+  const int inertia_substeps = bounded(inertia, grid.inertia_intervals, reach.inertia);
+  problem.phases.push_back({std::move(inertia), {grid.inertia_intervals, inertia_substeps}});
 
   if (hasFill()) problem.junctions.push_back(ocp::continuity(fill_->nx()));
   problem.junctions.push_back(ocp::stateMap(blockDiagonal(gear_to_shift_, m), Eigen::VectorXd::Zero(inertia_->nx())));

@@ -50,6 +50,17 @@
 
 namespace atshift {
 
+/// How long the free phases must be able to last [s]: each one's upper duration bound admits at
+/// least its reach, its RK4 substeps raised above Grid::substeps where the grid's would not
+/// resolve it (ActuatedShiftProblem::longestResolvedDuration). 0: the bound of the grid as given,
+/// min(ShiftProblem::durationUpper(), longestResolvedDuration(N·M)). With a 1 ms pressure lag,
+/// 4 substeps on the inertia phase's 50 intervals resolve 0.2 s, less than the torque-controlled
+/// 1→2's 0.231 s: the reach is what makes the bound follow the shift, not the grid.
+struct ActuatedPhaseReach {
+  double torque = 0.0;
+  double inertia = 0.0;
+};
+
 class ActuatedShiftProblem {
  public:
   /// The largest torque an off-going element may carry at the end, as a fraction of its capacity:
@@ -62,8 +73,13 @@ class ActuatedShiftProblem {
     int fill_intervals = 10;
     int torque_intervals = 20;
     int inertia_intervals = 50;
-    int substeps = 4;
+    int substeps = 4;  ///< RK4 steps per interval, raised per phase where a phase's reach needs more
   };
+
+  using Reach = ActuatedPhaseReach;
+  /// Substeps beyond which a reach is not bought: the bound then stays below it (and a solution on
+  /// it is reported as at an artificial bound).
+  static constexpr int kMaxSubsteps = 64;
 
   /// `shift` is the torque-controlled problem of the same shift, scenario and powertrain: its
   /// ends, slip signs, scales and limits are this problem's too. Throws std::invalid_argument
@@ -99,18 +115,35 @@ class ActuatedShiftProblem {
   /// powertrain's modes, and h <= kSafeStepTimesRate·tau_p for the pressure lags.
   double longestResolvedDuration(int steps) const;
 
+  /// The target gear's state (targetModel()'s coordinates) of an inertia-phase state at the end.
+  Eigen::VectorXd targetState(const Eigen::VectorXd& x_inertia) const;
+  /// After the shift, the target gear as a controller holds it: the fuel of the end
+  /// (ShiftProblem::finalControl), the on-coming elements commanded to line pressure p_max (held
+  /// elements of the gear, as those held through the shift are), the off-going ones vented (0), in
+  /// the channels' order: [u_f ; c_off... ; c_on...] (bar).
+  Eigen::VectorXd settleCommands() const;
+  /// How long the end is replayed in the target gear [s]: kSettleLags of the channels' slowest
+  /// pressure lag, in which each pressure comes within e^-5 (0.7 %) of its settle command.
+  double settleWindow() const;
+  static constexpr double kSettleLags = 5.0;
+
   /// x(0) of the first phase: the start's (quasi-)steady state in gear g's coordinates, the
   /// off-going elements at p_max (line pressure), the on-coming ones vented (p = 0), in bar.
   Eigen::VectorXd initialState() const;
-  /// Min T (the whole shift: fill + torque + inertia phase) on `grid`.
-  ocp::MultiPhaseProblem minTime(const Grid& grid) const;
+  /// Min T (the whole shift: fill + torque + inertia phase) on `grid`, the free phases able to
+  /// last `reach`.
+  ocp::MultiPhaseProblem minTime(const Grid& grid, const Reach& reach = {}) const;
   /// Min A (the paper's eq. 24): ∫ (da/dt)² over every phase, the whole shift lasting `duration`
   /// (MultiPhaseProblem's total-duration row) and the switch times free. Throws
   /// std::invalid_argument for a duration not above the fill time or beyond what the grid resolves.
-  ocp::MultiPhaseProblem minJerk(double duration, const Grid& grid) const;
+  ocp::MultiPhaseProblem minJerk(double duration, const Grid& grid, const Reach& reach = {}) const;
   /// minJerk's phases without the total-duration row and without its checks: what evaluates the
   /// jerk integral of any point on `grid` (MultiPhaseShooting::integralObjective).
-  ocp::MultiPhaseProblem jerkPhases(const Grid& grid) const;
+  ocp::MultiPhaseProblem jerkPhases(const Grid& grid, const Reach& reach = {}) const;
+  /// The RK4 steps per interval of a free phase of `intervals` that must last `reach` [s]: the
+  /// smallest M >= `substeps` with longestResolvedDuration(intervals·M) >= reach, at most
+  /// kMaxSubsteps.
+  int substepsFor(int intervals, int substeps, double reach) const;
   /// A start for minTime: the torque-controlled min T's inertia phase (`inertia`, on its own
   /// grid) with the pressures that give its torques, after a fill at the start and a torque
   /// phase of `torque_duration` in which the on-coming pressures rise to their values at the
@@ -121,7 +154,7 @@ class ActuatedShiftProblem {
  private:
   ocp::OcpProblem phaseProblem(const std::shared_ptr<const ActuatedPowertrainDynamics>& model, bool filling) const;
   /// The phases, junctions and ends of the shift, each phase weighted by its duration (min T).
-  ocp::MultiPhaseProblem shiftPhases(const Grid& grid) const;
+  ocp::MultiPhaseProblem shiftPhases(const Grid& grid, const Reach& reach) const;
 
   ShiftProblem shift_;
   double width_fraction_ = ClutchActuatorModel::kDefaultWidthFraction;

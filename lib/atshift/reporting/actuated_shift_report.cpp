@@ -148,8 +148,10 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
   if (shift.pedal()) json.value(*shift.pedal());
   else json.null();
   json.key("actuators").value("pressure").key("objective").value(toString(s.objective));
-  json.key("status").value(s.converged() ? "optimal" : "not converged").key("solver_status").value(ocp::toString(s.solver.status));
-  json.key("converged").value(s.converged());
+  // A converged solve whose end does not hold (ActuatedEndCheck) is not an optimum of the shift.
+  json.key("status").value(!s.converged() ? "not converged" : s.endHolds() ? "optimal" : "end does not hold");
+  json.key("solver_status").value(ocp::toString(s.solver.status));
+  json.key("converged").value(s.converged()).key("end_holds").value(s.endHolds());
   json.key("shift_duration_s").value(s.duration);
   json.key("torque_controlled_min_time_s").value(s.torque_controlled_duration);
   json.key("phases").beginArray();
@@ -159,6 +161,7 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
         .key("start_s").value(s.phase_start[static_cast<std::size_t>(p)])
         .key("duration_s").value(s.phases[static_cast<std::size_t>(p)].t_final)
         .key("intervals").value(static_cast<int>(s.phases[static_cast<std::size_t>(p)].U.cols()))
+        .key("substeps").value(p < static_cast<int>(s.substeps.size()) ? s.substeps[static_cast<std::size_t>(p)] : options.grid.substeps)
         .endObject();
   json.endArray();
   json.key("fill_time_s").value(problem.fillTime());
@@ -178,6 +181,26 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
   json.endObject();
   if (!r.message.empty()) json.key("message").value(r.message);
   json.endObject();
+  // The end as physics (ActuatedEndCheck): at t_f on the solution and the replay, then the replay's
+  // settle window in the target gear.
+  const ActuatedEndCheck& end = r.end;
+  json.key("end").beginObject().key("holds").value(end.holds).key("settle_window_s").value(end.settle_window);
+  json.key("window_stick_slip_events").value(end.window_events);
+  json.key("elements").beginObject();
+  for (const ActuatedEndCheck::Element& e : end.elements) {
+    json.key(e.name).beginObject().key("role").value(e.on_coming ? "on-coming" : "off-going");
+    json.key("pressure_bar").value(e.pressure).key("torque_Nm").value(e.torque).key("static_capacity_Nm").value(e.capacity);
+    if (e.on_coming) json.key("holding_margin").value(e.margin());
+    else json.key("released_torque_Nm").value(e.released_torque);
+    json.key("replay_torque_Nm").value(e.replay_torque).key("replay_capacity_Nm").value(e.replay_capacity);
+    json.key("window_peak_torque_Nm").value(e.window_peak_torque).key("window_peak_slip_rad_s").value(e.window_peak_slip);
+    json.key("window_dissipation_J").value(e.window_dissipation).key("window_end_capacity_Nm").value(e.window_end_capacity);
+    json.endObject();
+  }
+  json.endObject();
+  if (!end.message.empty()) json.key("message").value(end.message);
+  json.endObject();
+  json.key("reach_s").beginObject().key("torque").value(s.reach.torque).key("inertia").value(s.reach.inertia).endObject();
   json.key("actuator_width_fraction").value(problem.widthFraction());
   json.key("grid").beginObject()
       .key("fill_intervals").value(options.grid.fill_intervals)
