@@ -47,7 +47,7 @@ TEST(CliActuated, OptimizeWritesThePressuresAndSimulateReplaysItsCommandsToTheSa
   // replay's settle window, B1 holding with its margin and locked in it.
   EXPECT_EQ(summary["status"].as<std::string>(), "optimal");
   EXPECT_TRUE(summary["end_holds"].as<bool>());
-  const YAML::Node end = summary["replay"]["end"];
+  const YAML::Node end = summary["end"];
   EXPECT_TRUE(end["holds"].as<bool>());
   EXPECT_EQ(end["window_stick_slip_events"].as<int>(), 0);
   const YAML::Node b3 = end["elements"]["B3"], b1 = end["elements"]["B1"];
