@@ -156,7 +156,16 @@ void readGearsets(YamlMap& root, Gearbox& gearbox) {
                                     : "body '" + gearbox.bodies[members[a]].name +
                                           "' is used twice in one gearset: expected three different members");
     readGearsetSize(set, value, gearset);
-    set.finish({"type", "sun", "ring", "carrier", "sun_radius", "ring_radius", "teeth"});
+    YamlNode limit;
+    if (set.optional("tooth_force_limit", &limit)) {
+      // In the unit of the set's tooth force: N with radii, N·m of ring mesh torque with teeth (§2.3).
+      const double value_read = limit.asFinite();
+      const std::string why = checkLimit(value_read, limits::kToothForceLimit);
+      if (!why.empty()) limit.fail(why + (gearset.given_as_teeth ? " (N*m of ring mesh torque: the set is given by teeth)" : " (N)"));
+      gearset.tooth_force_limit = value_read;
+      gearset.tooth_force_limit_line = limit.line();
+    }
+    set.finish({"type", "sun", "ring", "carrier", "sun_radius", "ring_radius", "teeth", "tooth_force_limit"});
     gearbox.gearsets.push_back(gearset);
   }
 }

@@ -35,10 +35,12 @@ std::string gearboxToYaml(const Gearbox& gearbox, const std::string& header) {
     out << "sun: " << body(gearbox, set.sun) << ", ring: " << body(gearbox, set.ring)
         << ", carrier: " << body(gearbox, set.carrier) << ", ";
     if (set.given_as_teeth)
-      out << "teeth: {sun: " << set.sun_teeth << ", ring: " << set.ring_teeth << "}}\n";
+      out << "teeth: {sun: " << set.sun_teeth << ", ring: " << set.ring_teeth << "}";
     else
       out << "sun_radius: " << JsonWriter::number(set.sun_radius)
-          << ", ring_radius: " << JsonWriter::number(set.ring_radius) << "}\n";
+          << ", ring_radius: " << JsonWriter::number(set.ring_radius);
+    if (set.tooth_force_limit) out << ", tooth_force_limit: " << JsonWriter::number(*set.tooth_force_limit);
+    out << "}\n";
   }
   out << "shift_elements:\n";
   for (const ShiftElement& e : gearbox.elements) {

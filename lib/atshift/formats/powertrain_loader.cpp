@@ -139,7 +139,15 @@ DrivelineParameters readDriveline(const YamlNode& section) {
   p.final_drive = readLimited(map, "final_drive", limits::kFinalDrive);
   p.shaft_stiffness = readLimited(map, "shaft_stiffness", limits::kShaftStiffness);
   p.shaft_damping = readLimited(map, "shaft_damping", limits::kShaftDamping);
-  map.finish({"final_drive", "shaft_stiffness", "shaft_damping"});
+  YamlNode limit;
+  if (map.optional("shaft_torque_limit", &limit)) {
+    const double value = limit.asFinite();
+    const std::string why = checkLimit(value, limits::kShaftTorqueLimit);
+    if (!why.empty()) limit.fail(why);
+    p.shaft_torque_limit = value;
+    p.shaft_torque_limit_line = limit.line();
+  }
+  map.finish({"final_drive", "shaft_stiffness", "shaft_damping", "shaft_torque_limit"});
   return p;
 }
 

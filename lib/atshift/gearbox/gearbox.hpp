@@ -38,6 +38,12 @@ struct Gearset {
   bool given_as_teeth = false;
   long sun_teeth = 0, ring_teeth = 0;  ///< only when given_as_teeth
   int line = 0;
+  /// The largest |F| (the set's tooth force of docs/model.md §3, the tangential force at each of
+  /// its meshes, all planets together) a shift may put on it, in the unit of F (N with radii,
+  /// N·m of ring mesh torque with teeth): a path constraint of the torque-controlled shift
+  /// problems where given (docs/model.md §14, "Load limits"); empty: no limit.
+  std::optional<double> tooth_force_limit;
+  int tooth_force_limit_line = 0;  ///< its line in the gearbox file (0: built in code)
 
   double alpha() const { return sun_radius / ring_radius; }  ///< the paper's alpha_i = S/R
 };

@@ -18,6 +18,7 @@ PowertrainDynamics::PowertrainDynamics(const Powertrain& powertrain, const std::
   outputs_.n = powertrain.gearbox().numBodies();
   outputs_.L = static_cast<int>(reduced_->locked().size());
   outputs_.s = state_.s;
+  outputs_.m = powertrain.gearbox().numGearsets();
   buildLinearStructure();
   compressStructure();
 }
@@ -152,7 +153,8 @@ void PowertrainDynamics::buildLinearStructure() {
   // Linear maps of the reduced gearbox: unit solves for T_t, each slipping tau, T_f.
   const GearboxAssembly& assembly = powertrain_.gearboxModel().assembly();
   const int n_inputs = s + 2;
-  Eigen::MatrixXd accelerations(n, n_inputs), reactions(outputs_.L, n_inputs);
+  const int m = outputs_.m, r = reduced_->numReduced();
+  Eigen::MatrixXd accelerations(n, n_inputs), reactions(outputs_.L, n_inputs), tooth_forces(m, n_inputs);
   ReducedGearboxData reduced_data = reduced_->createData();
   for (int column = 0; column < n_inputs; ++column) {
     Eigen::VectorXd T = Eigen::VectorXd::Zero(assembly.numTorques());
@@ -163,6 +165,7 @@ void PowertrainDynamics::buildLinearStructure() {
     reduced_->computeReactionTorques(T, reduced_data);
     accelerations.col(column) = reduced_data.body_accelerations;
     reactions.col(column) = reduced_data.reaction_torques;
+    tooth_forces.col(column) = reduced_data.solution.segment(r, m);  // [dw_r/dt; F]
   }
   const int tf = n_inputs - 1;
 
@@ -203,6 +206,7 @@ void PowertrainDynamics::buildLinearStructure() {
     L_.row(nx + y.slip(j)) = B_.row(feature_slip_[j]);
     C_(nx + y.dissipatedPower(j), kFirstDissipation + j) = 1.0;
   }
+  for (int j = 0; j < m; ++j) addTorqueMap(nx + y.toothForce(j), tooth_forces.row(j), 1.0);
   L_.row(nx + y.acceleration()) = accelerationOf(B_.row(feature_tw_));
   C_(nx + y.acceleration(), kRoadLoad) = per_road_load;
   // da/dt = (dT_w/dt − dT_load/dt)/M, (22) applied to the rates (it is linear), with dT_w/dt

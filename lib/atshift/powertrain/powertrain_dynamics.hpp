@@ -27,7 +27,19 @@
 // engine's net torque T_i − T_fr, the full-load margin T_i − T_fr − T_e,max(w_e) (<= 0 when
 // feasible), T_w, the reaction torque of every locked element, each slipping element's slip
 // (w_first − w_second; w_body for a brake) and dissipated power −tau·slip, the vehicle's
-// a = dw_w/dt and da/dt.
+// a = dw_w/dt and da/dt, and the tooth force F_j of every gearset.
+//
+// Tooth forces. F is the multiplier of the kinematic constraints K'·w = 0 in the KKT system (17):
+// the internal force of each set, the solution's tail [dw_r/dt; F] of (18). Set j exerts −K_j·F_j
+// on its members: for a simple set +S·F_j on the sun, +R·F_j on the ring and −(S+R)·F_j on the
+// carrier (double pinion: +S·F_j, −R·F_j, +(R−S)·F_j), so F_j is the tangential force at the
+// sun's pitch circle and, by the moment balance of the (massless) planets, at every other mesh of
+// the set too (sun–planet, planet–planet, planet–ring), all planets together. A steady simple set
+// with the ring held and the sun driven by T: F = T/S, the carrier reacting −(S+R)·T/S (tested).
+// Like the reactions, F is linear in T = [T_t, tau, T_f] (a fixed map of the locked set), so its
+// rows are L·z + C·p with the turbine-torque primitive. Its unit is N for sets given by radii; a
+// set given by teeth has lever arms in ring radii (gearbox.hpp), and F is then the ring mesh
+// torque F·R_ring [N·m].
 //
 // Structure used for exact derivatives: every entry of [f; y] is
 //     L·z + C·p(z),    z = [x; u],
@@ -70,6 +82,7 @@ struct OutputLayout {
   int n = 0;  ///< bodies
   int L = 0;  ///< locked elements
   int s = 0;  ///< slipping elements
+  int m = 0;  ///< gearsets
   int bodySpeed(int i) const { return i; }
   int turbineTorque() const { return n; }
   int pumpTorque() const { return n + 1; }
@@ -82,7 +95,8 @@ struct OutputLayout {
   int dissipatedPower(int k) const { return n + 6 + L + s + k; }
   int acceleration() const { return n + 6 + L + 2 * s; }
   int jerk() const { return n + 7 + L + 2 * s; }
-  int size() const { return n + 8 + L + 2 * s; }
+  int toothForce(int j) const { return n + 8 + L + 2 * s + j; }
+  int size() const { return n + 8 + L + 2 * s + m; }
 };
 
 struct PowertrainDynamicsData {

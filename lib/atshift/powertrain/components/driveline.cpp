@@ -8,6 +8,8 @@ DrivelineModel::DrivelineModel(const DrivelineParameters& parameters) : p_(param
   requireWithinLimit(p_.final_drive, limits::kFinalDrive, "driveline.final_drive");
   requireWithinLimit(p_.shaft_stiffness, limits::kShaftStiffness, "driveline.shaft_stiffness");
   requireWithinLimit(p_.shaft_damping, limits::kShaftDamping, "driveline.shaft_damping");
+  if (p_.shaft_torque_limit)
+    requireWithinLimit(*p_.shaft_torque_limit, limits::kShaftTorqueLimit, "driveline.shaft_torque_limit");
 }
 
 Derivatives<3> DrivelineModel::wheelTorqueDerivatives(double x_flex, double w_out,

@@ -14,6 +14,8 @@
 // The shaft mode is the stiff part of the powertrain: it bounds the integrator step of the
 // shift optimiser (docs/model.md §16). No workspace, no allocation.
 
+#include <optional>
+
 #include "atshift/numerics/derivatives.hpp"
 
 namespace atshift {
@@ -23,6 +25,11 @@ struct DrivelineParameters {
   double final_drive = 0.0;      ///< gamma_fd [-], > 0
   double shaft_stiffness = 0.0;  ///< k [N·m/rad], > 0
   double shaft_damping = 0.0;    ///< c [N·m·s/rad], >= 0
+  /// The largest |T_w| (19) [N·m] a shift may put on the drive shaft: a path constraint of the
+  /// torque-controlled shift problems where given (docs/model.md §14, "Load limits"); empty: no
+  /// limit (the paper's problem). Optional key `shaft_torque_limit`, > 0 and finite.
+  std::optional<double> shaft_torque_limit;
+  int shaft_torque_limit_line = 0;  ///< its line in the powertrain file (0: built in code)
 };
 
 class DrivelineModel {

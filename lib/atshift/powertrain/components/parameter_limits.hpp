@@ -83,6 +83,13 @@ inline constexpr ParameterLimit kShaftStiffness{
 inline constexpr ParameterLimit kShaftDamping{
     "drive-shaft damping", "N*m*s/rad", 0.0, true, 1.0e9,
     "vehicle drive shafts are well below 1e6 N*m*s/rad"};
+inline constexpr ParameterLimit kShaftTorqueLimit{
+    "drive-shaft torque limit", "N*m", 0.0, false, 1.0e8,
+    "the largest mining trucks' wheels carry about 1e6 N*m"};
+// Gearsets (the gearbox file's optional tooth_force_limit).
+inline constexpr ParameterLimit kToothForceLimit{
+    "tooth-force limit", "", 0.0, false, 1.0e9,
+    "the tangential force of the largest planetary meshes is about 1e7 N"};
 
 // Vehicle.
 inline constexpr ParameterLimit kVehicleMass{
