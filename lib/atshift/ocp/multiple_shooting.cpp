@@ -31,6 +31,8 @@ MultipleShooting::MultipleShooting(OcpProblem problem, const MultipleShootingOpt
   require(problem_.x_initial.size() == nx_ && problem_.x_final.size() == nx_, "x_initial/x_final must have nx entries");
   for (const auto* list : {&problem_.path_constraints, &problem_.interior_node_constraints})
     for (const OutputBound& b : *list) require(b.index >= 0 && b.index < nh_, "constraint index outside h");
+  for (const OutputBound& b : problem_.path_constraints) require(b.scale > 0.0 && std::isfinite(b.scale), "a path constraint's scale must be positive");
+  for (const OutputBound& b : problem_.interior_node_constraints) require(b.scale == 1.0, "interior node constraints are not scaled");
   for (const SquaredOutput& s : problem_.integrand) require(s.index >= 0 && s.index < nh_, "integrand index outside h");
   require(!problem_.integralConstrained() || (problem_.integral_upper > 0.0 && !problem_.integrand.empty()),
           "a bounded integral needs an integrand and a positive bound");
@@ -224,14 +226,14 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
     gl.segment(row, path - row).setZero();  // continuity and the duration link
     gu.segment(row, path - row).setZero();
     for (int j = 0; j < np_; ++j) {
-      gl[path + j] = problem_.path_constraints[j].lower;
-      gu[path + j] = problem_.path_constraints[j].upper;
+      gl[path + j] = problem_.path_constraints[j].scale * problem_.path_constraints[j].lower;
+      gu[path + j] = problem_.path_constraints[j].scale * problem_.path_constraints[j].upper;
     }
     const std::vector<int>& end = endPath(k);
     const int ne = static_cast<int>(end.size());
     for (int e = 0; e < ne; ++e) {
-      gl[path + np_ + e] = problem_.path_constraints[end[e]].lower;
-      gu[path + np_ + e] = problem_.path_constraints[end[e]].upper;
+      gl[path + np_ + e] = problem_.path_constraints[end[e]].scale * problem_.path_constraints[end[e]].lower;
+      gu[path + np_ + e] = problem_.path_constraints[end[e]].scale * problem_.path_constraints[end[e]].upper;
     }
     if (k >= 1)
       for (int j = 0; j < ni_; ++j) {
@@ -241,8 +243,8 @@ void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::
     for (int q = 0; q < innerPoints(); ++q)
       for (int c = 0; c < nc_; ++c) {
         const OutputBound& b = problem_.path_constraints[stage_path_[c]];
-        gl[stageRow(k) + q * nc_ + c] = b.lower;
-        gu[stageRow(k) + q * nc_ + c] = b.upper;
+        gl[stageRow(k) + q * nc_ + c] = b.scale * b.lower;
+        gu[stageRow(k) + q * nc_ + c] = b.scale * b.upper;
       }
   }
   if (nf_ > 0) {
@@ -311,7 +313,8 @@ void MultipleShooting::sweep(const Eigen::Ref<const Eigen::VectorXd>& w) {
         if (s == 0 && i == 0) start_jacobians_[k] = stage_data_->jacobian;
         if (innerPointIndex(s * 4 + i) >= 0)
           for (int c = 0; c < nc_; ++c)
-            r.Jc.row(c) = stage_data_->jacobian.row(problem_.path_constraints[stage_path_[c]].index).head(nx_);
+            r.Jc.row(c) = problem_.path_constraints[stage_path_[c]].scale *
+                          stage_data_->jacobian.row(problem_.path_constraints[stage_path_[c]].index).head(nx_);
         r.SK.noalias() = r.J.leftCols(nx_).lazyProduct(r.SX);  // tiny: no blocked GEMM
         r.SK.middleCols(nx_, nu_) += r.J.rightCols(nu_);
       }
@@ -361,16 +364,18 @@ void MultipleShooting::constraints(const Eigen::Ref<const Eigen::VectorXd>& w, E
     g.segment(row, nx_) = F_.col(k) - w.segment(stateIndex(k + 1), nx_);
     if (linkRows(k)) g[row + nx_] = w[timeIndex(k)] - w[timeIndex(k + 1)];
     const int path = pathRow(k);
-    for (int j = 0; j < np_; ++j) g[path + j] = startValues(k)[problem_.path_constraints[j].index];
+    for (int j = 0; j < np_; ++j) g[path + j] = problem_.path_constraints[j].scale * startValues(k)[problem_.path_constraints[j].index];
     const std::vector<int>& end = endPath(k);
     const int ne = static_cast<int>(end.size());
-    for (int e = 0; e < ne; ++e) g[path + np_ + e] = end_nodes_[k].h[problem_.path_constraints[end[e]].index];
+    for (int e = 0; e < ne; ++e)
+      g[path + np_ + e] = problem_.path_constraints[end[e]].scale * end_nodes_[k].h[problem_.path_constraints[end[e]].index];
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         g[path + np_ + ne + j] = startValues(k)[problem_.interior_node_constraints[j].index];
     for (int q = 0; q < innerPoints(); ++q) {
       const StageRecord& r = innerPoint(k, q);
-      for (int c = 0; c < nc_; ++c) g[stageRow(k) + q * nc_ + c] = r.h[problem_.path_constraints[stage_path_[c]].index];
+      for (int c = 0; c < nc_; ++c)
+        g[stageRow(k) + q * nc_ + c] = problem_.path_constraints[stage_path_[c]].scale * r.h[problem_.path_constraints[stage_path_[c]].index];
     }
   }
   if (nf_ > 0) {
@@ -394,11 +399,13 @@ void MultipleShooting::jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& w
       v[p++] = -1.0;
     }
     for (int j = 0; j < np_; ++j)
-      for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[k](problem_.path_constraints[j].index, c);
+      for (int c = 0; c < nx_ + nu_; ++c)
+        v[p++] = problem_.path_constraints[j].scale * start_jacobians_[k](problem_.path_constraints[j].index, c);
     for (int j : endPath(k))
-      for (int c = 0; c < nx_; ++c) v[p++] = end_nodes_[k].J(problem_.path_constraints[j].index, c);
+      for (int c = 0; c < nx_; ++c) v[p++] = problem_.path_constraints[j].scale * end_nodes_[k].J(problem_.path_constraints[j].index, c);
     for (int j : endPath(k))
-      for (int c = 0; c < nu_; ++c) v[p++] = end_nodes_[k].J(problem_.path_constraints[j].index, nx_ + c);
+      for (int c = 0; c < nu_; ++c)
+        v[p++] = problem_.path_constraints[j].scale * end_nodes_[k].J(problem_.path_constraints[j].index, nx_ + c);
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         for (int c = 0; c < nx_ + nu_; ++c) v[p++] = start_jacobians_[k](problem_.interior_node_constraints[j].index, c);
@@ -468,7 +475,9 @@ void MultipleShooting::intervalHessian(int k, const Eigen::Ref<const Eigen::Vect
       if (s == 0 && i == 0) weights_ += start_weights_;
       const int q = innerPointIndex(s * 4 + i);  // -1: not an inner point (the start node is not one)
       if (q >= 0)
-        for (int c = 0; c < nc_; ++c) weights_[problem_.path_constraints[stage_path_[c]].index] += stage_weights_[q * nc_ + c];
+        for (int c = 0; c < nc_; ++c)
+          weights_[problem_.path_constraints[stage_path_[c]].index] +=
+              problem_.path_constraints[stage_path_[c]].scale * stage_weights_[q * nc_ + c];
       // calcDiff first: the integrand's outer products need the Jacobian at this stage point.
       if (wq != 0.0) problem_.stage->calcDiff(*stage_data_, r.X, u);
       problem_.stage->calcHessian(*stage_data_, r.X, u, weights_);
@@ -517,7 +526,7 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
     // Hessian is taken with the interval's first RK4 stage, at the same point.
     start_weights_.setZero();
     const int path = pathRow(k);
-    for (int j = 0; j < np_; ++j) start_weights_[problem_.path_constraints[j].index] += lambda[path + j];
+    for (int j = 0; j < np_; ++j) start_weights_[problem_.path_constraints[j].index] += problem_.path_constraints[j].scale * lambda[path + j];
     if (k >= 1)
       for (int j = 0; j < ni_; ++j)
         start_weights_[problem_.interior_node_constraints[j].index] += lambda[path + np_ + endPath(k).size() + j];
@@ -529,7 +538,8 @@ void MultipleShooting::hessianValues(const Eigen::Ref<const Eigen::VectorXd>& w,
     // End node (x_{k+1}, u_k): path constraints.
     weights_.setZero();
     const std::vector<int>& end = endPath(k);
-    for (std::size_t e = 0; e < end.size(); ++e) weights_[problem_.path_constraints[end[e]].index] += lambda[path + np_ + e];
+    for (std::size_t e = 0; e < end.size(); ++e)
+      weights_[problem_.path_constraints[end[e]].index] += problem_.path_constraints[end[e]].scale * lambda[path + np_ + e];
     if (weights_.cwiseAbs().maxCoeff() > 0.0) {
       nodeHessian(w.segment(stateIndex(k + 1), nx_), w.segment(controlIndex(k), nu_), weights_, H_node_);
       const std::vector<int>& end_index = end_node_hessian_index_[k];

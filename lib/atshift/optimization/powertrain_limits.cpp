@@ -21,6 +21,43 @@ std::vector<ocp::OutputBound> powertrainLimits(const PowertrainDynamics& model, 
   return bounds;
 }
 
+std::vector<ocp::OutputBound> loadLimits(const PowertrainDynamics& model, int offset) {
+  const Powertrain& pt = model.powertrain();
+  const OutputLayout& y = model.outputs();
+  std::vector<ocp::OutputBound> bounds;
+  if (const auto& shaft = pt.driveline.parameters().shaft_torque_limit)
+    bounds.push_back({offset + y.wheelTorque(), -*shaft, *shaft, true, true, 1.0 / *shaft});
+  for (int j = 0; j < y.m; ++j)
+    if (const auto& limit = pt.gearbox().gearsets[j].tooth_force_limit)
+      bounds.push_back({offset + y.toothForce(j), -*limit, *limit, false, true, 1.0 / *limit});
+  return bounds;
+}
+
+bool hasLoadLimits(const Powertrain& pt) {
+  bool any = pt.driveline.parameters().shaft_torque_limit.has_value();
+  for (const Gearset& set : pt.gearbox().gearsets) any = any || set.tooth_force_limit.has_value();
+  return any;
+}
+
+Powertrain withoutLoadLimits(const Powertrain& powertrain) {
+  Powertrain pt = powertrain;
+  DrivelineParameters driveline = pt.driveline.parameters();
+  driveline.shaft_torque_limit.reset();
+  driveline.shaft_torque_limit_line = 0;
+  pt.driveline = DrivelineModel(driveline);
+  bool sets = false;
+  for (const Gearset& set : pt.gearbox().gearsets) sets = sets || set.tooth_force_limit.has_value();
+  if (sets) {
+    Gearbox gearbox = pt.gearbox();
+    for (Gearset& set : gearbox.gearsets) {
+      set.tooth_force_limit.reset();
+      set.tooth_force_limit_line = 0;
+    }
+    pt.setGearbox(std::move(gearbox));
+  }
+  return pt;
+}
+
 ocp::OutputBound slipDirection(const PowertrainDynamics& model, int offset, int slipping, double sigma, double largest) {
   const int index = offset + model.outputs().slip(slipping);
   return sigma > 0 ? ocp::OutputBound{index, 0.0, largest, true} : ocp::OutputBound{index, -largest, 0.0, true};

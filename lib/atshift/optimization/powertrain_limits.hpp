@@ -11,6 +11,18 @@
 // and the friction direction of a slipping element k with known sign sigma (model.md §13):
 //   sigma·slip_k in [0, largest]                   state only; `largest` the end of an actuator's
 //                                                  friction table, or infinity
+// and, where the files give them, the load limits (docs/model.md §14, "Load limits"):
+//   |T_w| <= shaft_torque_limit                    T_w (19) = k·x_flex + c·(w_out/gamma_fd − w_w) is
+//                                                  linear in the state alone: along every RK4 step,
+//                                                  so that the shaft keeps it between the nodes
+//   |F_j| <= tooth_force_limit_j                   every gearset with a limit; F_j (the set's
+//                                                  constraint multiplier, powertrain_dynamics.hpp)
+//                                                  depends on the element torques: both ends of
+//                                                  every interval, as the reactions
+// Their derivatives are the outputs' own, exact (L·z + C·p(z)). Each row is divided by its limit
+// (OutputBound::scale), so that Ipopt sees it in [-1, 1]: unscaled, an inactive limit of 5e5 N·m
+// doubled the iterations of the hauler's 1-2 (ocp_problem.hpp). The torque-controlled shift
+// problems impose them (shift_problem.hpp); the actuated ones do not yet.
 
 #include <vector>
 
@@ -21,6 +33,14 @@ namespace atshift {
 
 std::vector<ocp::OutputBound> powertrainLimits(const PowertrainDynamics& model, int offset,
                                                const std::vector<int>& own_capacity = {});
+
+std::vector<ocp::OutputBound> loadLimits(const PowertrainDynamics& model, int offset);
+
+/// The powertrain without its load limits (the shaft's and every gearset's): the paper's
+/// unconstrained problem (`--no-load-limits`). Its gearbox model is rebuilt when a gearset had one.
+Powertrain withoutLoadLimits(const Powertrain& powertrain);
+/// Whether the powertrain gives any load limit.
+bool hasLoadLimits(const Powertrain& powertrain);
 
 ocp::OutputBound slipDirection(const PowertrainDynamics& model, int offset, int slipping, double sigma,
                                double largest = ocp::kInfinity);

@@ -1108,6 +1108,7 @@ void ShiftOptimizer::evaluate(ShiftSolution& solution, Transcription& transcript
     integrate(multi.phase(1), w.segment(multi.stateIndex(1, 0), multi.phase(1).numVariables()), target,
               solution.settle_grid, g.t_final, store_settle, true);
   }
+  solution.loads = shiftLoads(m, tr);
   solution.settling_time = g.t_final + (settles ? solution.settle_grid.t_final : 0.0);
   solution.sync_time = settles ? g.t_final : synchronisationTime(tr, m, static_cast<int>(problem_.shift().off_going.size()));
   replay(solution);

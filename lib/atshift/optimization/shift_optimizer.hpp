@@ -30,6 +30,7 @@
 
 #include "atshift/ocp/ipopt_solver.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
+#include "atshift/optimization/shift_loads.hpp"
 #include "atshift/optimization/shift_problem.hpp"
 #include "atshift/simulation/simulator.hpp"
 
@@ -153,6 +154,9 @@ struct ShiftSolution {
   /// Per locked element of the target gear in the settle phase (ShiftProblem::targetModel()'s
   /// locked() order, the on-coming ones included) [N·m]; empty without a settle phase.
   std::vector<double> settle_peak_reaction;
+  /// What the trajectory puts on the shaft, the elements and the gearsets (shift_loads.hpp), from
+  /// `trajectory`'s samples.
+  ShiftLoads loads;
   SampledTrajectory trajectory;
   int substeps = 0;  ///< M used
   /// Solves tried before this one converged (or the last one failed); for an end of the front

@@ -156,11 +156,49 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, dou
     for (Eigen::Index i = 0; i < lambda.size(); ++i) fastest_mode_ = std::max(fastest_mode_, std::abs(lambda[i]));
   for (Eigen::Index i = 0; i < target.size(); ++i)
     if (target[i].real() < -1e-9) slowest = std::min(slowest, -target[i].real());
+  checkLoadLimitsAtEnds();
   time_scale_ = estimateTimeScale();
   settle_horizon_ = time_scale_;
   // The target gear settles at the pace of its slowest decaying mode (the engine and
   // converter, typically): kDurationRange of its time constants, or the shift's own range.
   settle_upper_ = std::max(durationUpper(), std::isfinite(slowest) ? kDurationRange / slowest : 0.0);
+}
+
+void ShiftProblem::checkLoadLimitsAtEnds() const {
+  // A load limit below the load of the shift's own start or end point leaves no shift to find:
+  // rejected as the file's error, with both numbers. (With a pedal the end is the reference end
+  // at the scenario speed; the shift's own end speed is free.)
+  const PowertrainDynamics& m = *model_;
+  const Powertrain& pt = m.powertrain();
+  const Gearbox& box = pt.gearbox();
+  const OutputLayout& y = m.outputs();
+  PowertrainDynamicsData data = m.createData();
+  const std::string where = " of shift " + label() + " at " + formatNumber(speed_kmh_) + " km/h" +
+                            (pedal_ ? ", pedal " + formatNumber(*pedal_) : std::string(", road load"));
+  const struct {
+    const Eigen::VectorXd& x;
+    const Eigen::VectorXd& u;
+    const char* name;
+  } ends[2] = {{x_initial_, u_initial_, "start"}, {x_final_, u_final_, "end"}};
+  for (const auto& end : ends) {
+    m.calc(data, end.x, end.u, TableBounds::Extend);
+    const Eigen::Ref<const Eigen::VectorXd> out = data.y(m.nx());
+    const DrivelineParameters& driveline = pt.driveline.parameters();
+    if (driveline.shaft_torque_limit && std::abs(out[y.wheelTorque()]) > *driveline.shaft_torque_limit)
+      throw LoadLimitBelowEnd(pt.source_file, driveline.shaft_torque_limit_line, "driveline.shaft_torque_limit",
+                       "the limit " + formatNumber(*driveline.shaft_torque_limit) +
+                           " N*m is below the drive-shaft torque |T_w| = " + formatNumber(std::abs(out[y.wheelTorque()])) +
+                           " N*m at the " + end.name + where + ": no shift could meet it; expected at least that");
+    for (int j = 0; j < y.m; ++j) {
+      const Gearset& set = box.gearsets[j];
+      const char* unit = set.given_as_teeth ? " N*m" : " N";
+      if (set.tooth_force_limit && std::abs(out[y.toothForce(j)]) > *set.tooth_force_limit)
+        throw LoadLimitBelowEnd(box.source_file, set.tooth_force_limit_line, "gearsets." + set.name + ".tooth_force_limit",
+                         "the limit " + formatNumber(*set.tooth_force_limit) + unit + " is below the set's tooth force |F| = " +
+                             formatNumber(std::abs(out[y.toothForce(j)])) + unit + " at the " + end.name + where +
+                             ": no shift could meet it; expected at least that");
+    }
+  }
 }
 
 double ShiftProblem::estimateTimeScale() {
@@ -241,6 +279,7 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   p.stage = std::make_shared<ShiftStageFunction>(target_model_);
   boundEngineAndFuel(p, nx, 1);
   p.path_constraints = powertrainLimits(g, nx);
+  for (const ocp::OutputBound& b : loadLimits(g, nx)) p.path_constraints.push_back(b);
   p.x_initial = Eigen::VectorXd::Constant(nx, std::numeric_limits<double>::quiet_NaN());
   p.x_final = end_.state;
   const bool runs_on = pedal_ && engine_end_ == EngineEnd::Free;
@@ -375,6 +414,7 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
   const int n = nx;  // offset of the outputs in h
   p.path_constraints = powertrainLimits(m, n);
   for (int k = 0; k < s; ++k) p.path_constraints.push_back(slipDirection(m, n, k, sigma_[k]));
+  for (const ocp::OutputBound& b : loadLimits(m, n)) p.path_constraints.push_back(b);
   p.x_initial = x_initial_;
   p.x_final = x_final_;
   if (pedal_) {

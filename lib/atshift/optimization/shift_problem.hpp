@@ -21,6 +21,10 @@
 //           under their holding controls, applied before t = 0 and after t_f, and the controls
 //           may jump at both ends (docs/model.md §14; stationarity rows there would idle the two end
 //           intervals and inflate min T by N/(N−2))
+//   loads   where the files give them (docs/model.md §14, "Load limits"): |T_w| <= the drive
+//           shaft's limit along every RK4 step, |F_j| <= each gearset's tooth-force limit at both
+//           ends of every interval (powertrain_limits.hpp); a limit that the start or the end point
+//           already exceeds is rejected (LoadLimitBelowEnd) when the problem is made
 //   bounds  u_f in [0, fuel_max]; |tau| <= capacity; engine speed in its range
 //   path    T_i − T_fr <= T_e,max(w_e); phi in the converter table; |reaction| <= capacity of
 //           every locked element; dissipation in known slip directions on every interval:
@@ -59,6 +63,7 @@
 #include <string>
 #include <vector>
 
+#include "atshift/core/input_error.hpp"
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/ocp/multi_phase_problem.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
@@ -69,6 +74,14 @@
 #include "atshift/powertrain/powertrain_dynamics.hpp"
 
 namespace atshift {
+
+/// A load limit of the files (docs/model.md §14, "Load limits") below the load of the shift's own
+/// start or end point: no shift could meet it. An InputError naming the file, the line and the
+/// key, with both numbers; a map records it as the cell's status (`load_limit_below_end`).
+class LoadLimitBelowEnd : public InputError {
+ public:
+  using InputError::InputError;
+};
 
 enum class ShiftObjective { MinTime, MinJerk, ZeroJerk, JerkBoundedMinTime, JerkFloor };
 const char* toString(ShiftObjective objective);
@@ -257,6 +270,9 @@ class ShiftProblem {
   bool settle_horizon_given_ = false;
   double sync_scale_ = 0.0;
   double estimateTimeScale();
+  /// Throws LoadLimitBelowEnd naming the file, line and key of a load limit that the start or end
+  /// point already exceeds (both numbers in the message).
+  void checkLoadLimitsAtEnds() const;
   /// A free end state under the final conditions of a quasi-steady point of the target gear
   /// (quasi_steady_end.hpp): `slips` and `to_gear` act on p's state.
   void endAtQuasiSteadyPoint(ocp::OcpProblem& p, const Eigen::MatrixXd& slips, const Eigen::MatrixXd& to_gear) const;
