@@ -38,6 +38,7 @@
 #include "atshift/core/domain_error.hpp"
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
+#include "atshift/optimization/powertrain_limits.hpp"
 #include "atshift/core/worker_processes.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/io/atomic_file.hpp"
@@ -89,9 +90,10 @@ std::string fileDigest(const std::string& path) {
 std::string fingerprint(const Powertrain& pt, const std::vector<MapChain>& chains, const ShiftMapRequest& request,
                         const Options& o) {
   std::ostringstream f;
-  f << "atshift-map-grid 2\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(pt.gearbox_file)
+  f << "atshift-map-grid 3\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(pt.gearbox_file)
     << "\nintervals " << o.intervals << "\nmax_iterations " << o.max_iterations << "\ntime_budget "
     << JsonWriter::number(o.time_budget) << "\nend " << o.end << "\ncontinuation " << (o.cold ? "off" : "on")
+    << "\nload_limits " << (o.no_load_limits ? "off" : "on")
     << "\nobjectives";
   for (MapObjective m : request.objectives) f << ' ' << toString(m);
   f << '\n';
@@ -258,7 +260,7 @@ int runMap(const Options& o) {
   }
   request.pedals = parsePedals(o.pedals, "--pedal");
   request.grades = parseNumbers(o.grades, "--grade", kGradePercent);
-  const Powertrain pt = loadPowertrain(o.powertrain);
+  const Powertrain pt = o.no_load_limits ? withoutLoadLimits(loadPowertrain(o.powertrain)) : loadPowertrain(o.powertrain);
   const GearTable table = pt.gearTable();
   for (const Shift* s : selectShifts(pt, table, o.shifts, "--shifts")) request.shifts.push_back(*s);
   std::vector<MapChain> chains;
@@ -280,6 +282,8 @@ int runMap(const Options& o) {
       posed.insert({c.shift.from, c.shift.to});
     } catch (const NoSteadyOperatingPoint&) {
       // a cell without end points (a status in its row): the shift is posed at another chain's
+    } catch (const LoadLimitBelowEnd&) {
+      // a cell whose own end exceeds a load limit (a status in its row, load_limit_below_end)
     } catch (const DomainError& e) {
       throw InputError(pt.source_file, 0, e.item(), e.detail());
     }
@@ -622,6 +626,7 @@ int keepBooks(const Options& o, const Powertrain& pt, const std::vector<MapChain
         c.duration = std::atof(f[column("duration_s")].c_str());
         c.jerk_integral = std::atof(f[column("jerk_integral")].c_str());
         for (std::size_t k : energy_columns) c.energy += f[k].empty() ? 0.0 : std::atof(f[k].c_str());
+        c.peak_shaft_torque = std::atof(f[column("peak_shaft_torque_Nm")].c_str());
         cells.push_back(c);
       }
     pictures = writeShiftMapPlots(cells, o.out).size();
@@ -664,6 +669,9 @@ void registerMap(CLI::App& app, Action& action) {
                     "where --out holds none)");
   command->add_flag("--no-plots", o->no_plots, "write the tables only (no heat maps)");
   command->add_flag("--cold", o->cold, "solve every cell from nothing (no continuation along the speeds)");
+  command->add_flag("--no-load-limits", o->no_load_limits,
+                    "drop the files' load limits (driveline.shaft_torque_limit, gearsets' tooth_force_limit): the "
+                    "paper's unconstrained problem");
   command->add_option("--out", o->out, "output directory")->required();
   command->callback([o, &action] { action = [o] { return runMap(*o); }; });
 }

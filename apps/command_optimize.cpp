@@ -75,7 +75,7 @@ int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const Shif
 
 int runOptimize(const ShiftCommandOptions& o) {
   const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
-  const Powertrain pt = loadPowertrain(o.powertrain);
+  const Powertrain pt = loadShiftPowertrain(o);
   const GearTable table = pt.gearTable();
   if (o.objective != "min-time" && o.objective != "min-jerk" && o.objective != "zero-jerk")
     throw InputError("command line", 0, "--objective", "expected min-time, min-jerk or zero-jerk, got '" + o.objective + "'");

@@ -120,7 +120,7 @@ int runActuatedFront(const Powertrain& pt, const ShiftCase& c, const ShiftComman
 
 int runPareto(const ShiftCommandOptions& o) {
   const ShiftSolveOptions options = solveOptions(o);  // the command line first, then the files
-  const Powertrain pt = loadPowertrain(o.powertrain);
+  const Powertrain pt = loadShiftPowertrain(o);
   const GearTable table = pt.gearTable();
   if (o.points < 3 || o.points > 100) throw InputError("command line", 0, "--points", "expected 3..100 front points");
   const auto cases = shiftCases(pt, table, o);

@@ -55,6 +55,7 @@ void registerSweep(CLI::App& app, Action& action) {
   command->add_option("--end", o->map.end, "steady (default) or sync: where each shift ends (see optimize --end)");
   command->add_flag("--resume", o->map.resume, "run only the runs that --out does not hold yet (as map --resume)");
   command->add_flag("--no-plots", o->map.no_plots, "write the tables only (no heat maps)");
+  command->add_flag("--no-load-limits", o->map.no_load_limits, "drop the files' load limits (as map --no-load-limits)");
   command->add_option("--out", o->map.out, "output directory")->required();
   command->callback([o, &action] { action = [o] { return run(*o); }; });
 }

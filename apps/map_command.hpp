@@ -14,6 +14,7 @@ struct MapCommandOptions {
   int jobs = 0, intervals = 50, max_iterations = 3000;
   double time_budget = 120.0;
   bool resume = false, cold = false, no_plots = false;
+  bool no_load_limits = false;  ///< --no-load-limits: the files' load limits dropped
 };
 
 /// Builds the grid, solves its chains (worker processes, or the ranks under mpirun), writes DIR

@@ -8,7 +8,9 @@
 
 #include "atshift/core/interrupt.hpp"
 #include "atshift/io/atomic_file.hpp"
+#include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/io/json_writer.hpp"
+#include "atshift/optimization/powertrain_limits.hpp"
 #include "atshift/reporting/actuated_shift_report.hpp"
 #include "atshift/reporting/shift_report.hpp"
 #include "domain_errors.hpp"
@@ -22,6 +24,11 @@ void makeDirectory(const std::string& path) {
 }
 
 }  // namespace
+
+Powertrain loadShiftPowertrain(const ShiftCommandOptions& o) {
+  const Powertrain pt = loadPowertrain(o.powertrain);
+  return o.no_load_limits ? withoutLoadLimits(pt) : pt;
+}
 
 std::vector<ShiftCase> shiftCases(const Powertrain& powertrain, const GearTable& table, const ShiftCommandOptions& o) {
   return shiftCases(powertrain, table, o.shift, o.speed_kmh, o.speed_option->count() > 0, o.grade,
@@ -110,7 +117,7 @@ void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& p
   // What an earlier run left must not stand beside this one's summary (a stale commands.csv
   // would replay another shift): summary.json first, written last.
   removeStaleFiles(dir, {"summary.json", "trajectory.csv", "last-iterate-trajectory.csv", "commands.csv", "pressures.png",
-                         "controls.png", "states.png"});
+                         "controls.png", "states.png", "torque_acceleration.png", "loads.png"});
   const std::string trajectory = s.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv";
   const bool have_iterate = !s.phases.empty();
   if (have_iterate) writeActuatedTrajectoryCsv(dir + "/" + trajectory, problem, s);
@@ -181,6 +188,9 @@ void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o) {
                       "pressure: the shift elements' hydraulic actuators, with fill, torque and inertia phases (the "
                       "default where the gearbox has actuators); ideal: element torques as controls (the paper's)");
   command->add_flag("--no-plots", o.no_plots, "write CSV and JSON only (no gnuplot PNGs)");
+  command->add_flag("--no-load-limits", o.no_load_limits,
+                    "drop the files' load limits (driveline.shaft_torque_limit, gearsets' tooth_force_limit): the "
+                    "paper's unconstrained problem");
 }
 
 }  // namespace atshift::cli

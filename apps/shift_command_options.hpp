@@ -22,11 +22,15 @@ struct ShiftCommandOptions {
   int intervals = 50, substeps = 0, points = 8, ipopt_print = 0, max_iterations = 3000;
   double jerk_tolerance = 1e-4;
   bool no_plots = false;
+  bool no_load_limits = false;  ///< --no-load-limits: the files' load limits dropped (the paper's problem)
   CLI::Option* speed_option = nullptr;
   CLI::Option* grade_option = nullptr;
   CLI::Option* pedal_option = nullptr;
   CLI::Option* substeps_option = nullptr;
 };
+
+/// The powertrain file, without its load limits under --no-load-limits.
+Powertrain loadShiftPowertrain(const ShiftCommandOptions& o);
 
 /// The command-line options of both commands (not --objective, --duration, --points).
 void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o);

@@ -52,6 +52,16 @@ MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObj
     r.energy[m.slipping()[k]] = s.dissipated_energy[k];
   for (std::size_t l = 0; l < s.peak_reaction.size() && l < m.locked().size(); ++l)
     r.peak_reaction[m.locked()[l]] = s.peak_reaction[l];
+  r.peak_shaft_torque = s.loads.shaft_torque.value;
+  r.peak_shaft_torque_time = s.loads.shaft_torque.time;
+  r.shaft_torque_min = s.loads.shaft_torque_min;
+  r.output_speed_drop = s.loads.output_speed_drop;
+  r.peak_element_torque.assign(elements, kNaN);
+  for (std::size_t e = 0; e < s.loads.element_torque.size() && e < elements; ++e)
+    r.peak_element_torque[e] = s.loads.element_torque[e].value;
+  r.peak_tooth_force.assign(problem.powertrain().gearbox().gearsets.size(), kNaN);
+  for (std::size_t j = 0; j < s.loads.tooth_force.size() && j < r.peak_tooth_force.size(); ++j)
+    r.peak_tooth_force[j] = s.loads.tooth_force[j].value;
   r.iterations = s.total_iterations;
   r.attempts = s.attempts;
   r.stages = s.in_two_stages ? 2 : 1;
@@ -71,7 +81,9 @@ MapCellResult withoutSolve(const Powertrain& pt, double speed, const std::string
   r.message = message;
   r.duration = r.sync_time = r.jerk_integral = r.negative_dissipation_fraction = r.replay_node_error = kNaN;
   r.energy.assign(pt.gearbox().elements.size(), kNaN);
-  r.peak_reaction = r.energy;
+  r.peak_reaction = r.peak_element_torque = r.energy;
+  r.peak_tooth_force.assign(pt.gearbox().gearsets.size(), kNaN);
+  r.peak_shaft_torque = r.peak_shaft_torque_time = r.shaft_torque_min = r.output_speed_drop = kNaN;
   return r;
 }
 
@@ -105,6 +117,12 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
     } catch (const NoSteadyOperatingPoint& e) {
       for (MapObjective objective : objectives)
         result.cells.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "no_operating_point", e.what()));
+      if (cell_done) cell_done(result);
+      continue;
+    } catch (const LoadLimitBelowEnd& e) {
+      // A load limit the cell's own start or end point exceeds: no shift of that cell meets it.
+      for (MapObjective objective : objectives)
+        result.cells.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "load_limit_below_end", e.what()));
       if (cell_done) cell_done(result);
       continue;
     }

@@ -52,6 +52,11 @@ struct MapCellResult {
   /// Per element of the gearbox (its order): the energy dissipated [J] where it slips in the
   /// shift, the peak |reaction| [N·m] where it is held; NaN otherwise.
   std::vector<double> energy, peak_reaction;
+  /// The loads (shift_loads.hpp): the peak |T_w| [N·m] and its time [s], the least T_w [N·m], the
+  /// output speed's largest drop below its start [rad/s]; per element its peak |torque|, held or
+  /// slipping [N·m]; per gearset its peak |F|. NaN without a solve.
+  double peak_shaft_torque = 0.0, peak_shaft_torque_time = 0.0, shaft_torque_min = 0.0, output_speed_drop = 0.0;
+  std::vector<double> peak_element_torque, peak_tooth_force;
   int iterations = 0;  ///< every solve of the result (a failed warm start included)
   int attempts = 0;
   /// 1: one phase; 2: the steady end reached in two stages (ShiftSolution::in_two_stages); 0: no solve.

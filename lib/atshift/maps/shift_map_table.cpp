@@ -26,7 +26,10 @@ std::string mapTableHeader(const Powertrain& pt) {
       "attempts,stages,negative_dissipation_fraction,replay_node_error,finite";
   for (const auto& e : pt.gearbox().elements) h += "," + csvText("energy_J_" + e.name);
   for (const auto& e : pt.gearbox().elements) h += "," + csvText("peak_reaction_Nm_" + e.name);
-  return h + ",message";
+  h += ",message,peak_shaft_torque_Nm,peak_shaft_torque_time_s,min_shaft_torque_Nm,output_speed_drop_rad_s";
+  for (const auto& e : pt.gearbox().elements) h += "," + csvText("peak_torque_Nm_" + e.name);
+  for (const auto& set : pt.gearbox().gearsets) h += "," + csvText("peak_tooth_force_" + set.name);
+  return h;
 }
 
 std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCellResult& c) {
@@ -40,13 +43,17 @@ std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCe
   for (double e : c.energy) out << ',' << mapNumber(e);
   for (double p : c.peak_reaction) out << ',' << mapNumber(p);
   out << ',' << csvText(c.message);
+  out << ',' << mapNumber(c.peak_shaft_torque) << ',' << mapNumber(c.peak_shaft_torque_time) << ','
+      << mapNumber(c.shaft_torque_min) << ',' << mapNumber(c.output_speed_drop);
+  for (double p : c.peak_element_torque) out << ',' << mapNumber(p);
+  for (double p : c.peak_tooth_force) out << ',' << mapNumber(p);
   return out.str();
 }
 
 StatusGroup statusGroup(const std::string& status) {
   if (status == "optimal" || status == "acceptable") return StatusGroup::Solved;
   if (status == "not_representable") return StatusGroup::NotRepresentable;
-  if (status == "infeasible" || status == "no_operating_point") return StatusGroup::Infeasible;
+  if (status == "infeasible" || status == "no_operating_point" || status == "load_limit_below_end") return StatusGroup::Infeasible;
   return StatusGroup::Failed;
 }
 

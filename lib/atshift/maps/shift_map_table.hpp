@@ -4,9 +4,13 @@
 // map.csv, one row per cell and objective, in the map's order (shift_map_grid.hpp):
 //   shift,type,pedal,grade_percent,speed_kmh,objective,status,start,duration_s,sync_time_s,
 //   jerk_integral,iterations,attempts,stages,negative_dissipation_fraction,replay_node_error,finite,
-//   energy_J_<element>...,peak_reaction_Nm_<element>...,message
+//   energy_J_<element>...,peak_reaction_Nm_<element>...,message,
+//   peak_shaft_torque_Nm,peak_shaft_torque_time_s,min_shaft_torque_Nm,output_speed_drop_rad_s,
+//   peak_torque_Nm_<element>...,peak_tooth_force_<gearset>...
 // with an energy column and a peak-reaction column per element of the gearbox (empty where the
-// element does not slip, or is not held, in that shift), text quoted as RFC 4180 has it where it
+// element does not slip, or is not held, in that shift), the loads of the solution
+// (shift_loads.hpp; the loads were added after `message`, so that earlier columns keep their
+// places), text quoted as RFC 4180 has it where it
 // needs to be (csvText), and every number written to 17
 // significant digits, so that two tables are equal as text exactly when their numbers are equal
 // as doubles. The table holds only what follows from the chain: the solve times, which depend
@@ -47,7 +51,8 @@ std::string mapNumber(double value);
 
 /// How a map's tallies (summary.json `shifts` and `types`, the robustness sweep's table) count a
 /// row's status: solved (optimal or acceptable), not representable (the optimum needs a slip to
-/// change sign), infeasible (Ipopt's local infeasibility, or no operating point), failed
+/// change sign), infeasible (Ipopt's local infeasibility, no operating point, or a load limit
+/// below the cell's own start or end point), failed
 /// (anything else: an iteration or time limit, a numerical failure, an artificial bound).
 enum class StatusGroup { Solved, NotRepresentable, Infeasible, Failed };
 StatusGroup statusGroup(const std::string& status);

@@ -61,20 +61,21 @@ std::vector<std::string> writeShiftMapPlots(const std::vector<MapPlotCell>& cell
   std::ostringstream index;
   index << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>atshift map</title>\n"
         << "<style>body{font-family:sans-serif} img{max-width:100%;border:1px solid #ccc}</style></head><body>\n"
-        << "<h1>Shift map</h1>\n<p>Per picture: duration, jerk integral and dissipated energy over vehicle speed and "
+        << "<h1>Shift map</h1>\n<p>Per picture: duration, jerk integral, dissipated energy and peak drive-shaft torque over vehicle speed and "
         << (by_grade ? "road grade" : "pedal (road load below pedal 0)") << "; &times; marks a cell that did not solve. "
         << "The numbers are in <a href=\"../map.csv\">map.csv</a>.</p>\n";
   for (const std::string& key : order) {
     const std::string name = fileSafe(key);
     const std::string solved_csv = plots + "/" + name + ".csv", failed_csv = plots + "/" + name + "-failed.csv";
     std::ostringstream solved, failed;
-    solved << "speed_kmh,y,duration_s,jerk_integral,energy_J\n";
+    solved << "speed_kmh,y,duration_s,jerk_integral,energy_J,peak_shaft_torque_Nm\n";
     failed << "speed_kmh,y\n";
     for (const MapPlotCell* c : groups[key]) {
       const double y = by_grade ? c->grade_percent : c->demand == "road" ? kRoadLoadRow : std::atof(c->demand.c_str());
       if (c->solved())
         solved << JsonWriter::number(c->speed_kmh) << ',' << JsonWriter::number(y) << ',' << JsonWriter::number(c->duration)
-               << ',' << JsonWriter::number(c->jerk_integral) << ',' << JsonWriter::number(c->energy) << '\n';
+               << ',' << JsonWriter::number(c->jerk_integral) << ',' << JsonWriter::number(c->energy) << ','
+               << JsonWriter::number(c->peak_shaft_torque) << '\n';
       else
         failed << JsonWriter::number(c->speed_kmh) << ',' << JsonWriter::number(y) << '\n';
     }
@@ -93,7 +94,8 @@ std::vector<std::string> writeShiftMapPlots(const std::vector<MapPlotCell>& cell
       const char* label;
       int column;
       bool log;
-    } quantities[] = {{"duration [s]", 3, false}, {"jerk integral [m^2/s^5]", 4, true}, {"energy dissipated [J]", 5, false}};
+    } quantities[] = {{"duration [s]", 3, false}, {"jerk integral [m^2/s^5]", 4, true}, {"energy dissipated [J]", 5, false},
+                      {"peak drive-shaft torque |T_w| [N m]", 6, false}};
     for (const auto& q : quantities) {
       PlotPanel panel;
       panel.y_label = y_label;

@@ -1,6 +1,6 @@
 #pragma once
-// Pictures of a shift map (issue 14): heat maps of the duration, the jerk integral and the energy
-// dissipated, over speed × grade per shift, demand and objective where the map has several
+// Pictures of a shift map (issue 14): heat maps of the duration, the jerk integral, the energy
+// dissipated and the peak drive-shaft torque |T_w| (issue 32), over speed × grade per shift, demand and objective where the map has several
 // grades, otherwise over speed × pedal per shift and objective (road load drawn below pedal 0),
 // with the cells that did not solve marked ×; and an index page of them (plots/index.html).
 #include <string>
@@ -12,6 +12,7 @@ struct MapPlotCell {
   std::string shift, demand, objective, status;  ///< demand: "road" or the pedal position
   double grade_percent = 0.0, speed_kmh = 0.0;
   double duration = 0.0, jerk_integral = 0.0, energy = 0.0;  ///< energy: over every slipping element [J]
+  double peak_shaft_torque = 0.0;  ///< peak |T_w| [N·m] (shift_loads.hpp)
   bool solved() const { return status == "optimal" || status == "acceptable"; }
 };
 

@@ -41,6 +41,7 @@ std::vector<Column> trajectoryColumns(const ShiftProblem& problem) {
   c.push_back({"a", Column::Output, y.acceleration()});
   c.push_back({"da_dt", Column::Output, y.jerk()});
   for (int i = 0; i < box.numBodies(); ++i) c.push_back({"w_" + box.bodies[i].name, Column::Output, y.bodySpeed(i)});
+  for (int j = 0; j < y.m; ++j) c.push_back({"F_" + box.gearsets[j].name, Column::Output, y.toothForce(j)});
   return c;
 }
 
@@ -71,6 +72,38 @@ void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& proble
       out << '\n';
     }
   });
+}
+
+void writeShiftLoads(JsonWriter& json, const ShiftProblem& problem, const ShiftLoads& loads) {
+  // Every peak with its time, and the limit it is held to (null where the files give none).
+  const Powertrain& pt = problem.powertrain();
+  const Gearbox& box = pt.gearbox();
+  auto peak = [&](const PeakLoad& p, const std::optional<double>& limit) {
+    json.beginObject().key("peak").value(p.value).key("time_s").value(p.time).key("limit");
+    if (limit) json.value(*limit);
+    else json.null();
+    json.endObject();
+  };
+  json.key("loads").beginObject();
+  json.key("shaft_torque_Nm");
+  peak(loads.shaft_torque, pt.driveline.parameters().shaft_torque_limit);
+  json.key("shaft_torque_min_Nm").value(loads.shaft_torque_min).key("shaft_torque_max_Nm").value(loads.shaft_torque_max);
+  json.key("element_torque_Nm").beginObject();
+  for (int e = 0; e < box.numElements() && e < static_cast<int>(loads.element_torque.size()); ++e) {
+    json.key(box.elements[e].name);
+    peak(loads.element_torque[e], box.elements[e].capacity);
+  }
+  json.endObject().key("tooth_force").beginObject();
+  for (int j = 0; j < box.numGearsets() && j < static_cast<int>(loads.tooth_force.size()); ++j) {
+    json.key(box.gearsets[j].name);
+    peak(loads.tooth_force[j], box.gearsets[j].tooth_force_limit);
+  }
+  json.endObject();
+  json.key("tooth_force_unit").beginObject();
+  for (const Gearset& set : box.gearsets) json.key(set.name).value(set.given_as_teeth ? "N*m (ring mesh torque)" : "N");
+  json.endObject();
+  json.key("output_speed_drop_rad_s").value(loads.output_speed_drop).key("output_speed_range_rad_s").value(loads.output_speed_range);
+  json.endObject();
 }
 
 void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& s, const ShiftSolveOptions& options) {
@@ -130,6 +163,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.endObject().key("peak_reaction_torque_Nm").beginObject();
   for (int l = 0; l < m.outputs().L; ++l) json.key(box.elements[m.locked()[l]].name).value(s.peak_reaction[l]);
   json.endObject();
+  writeShiftLoads(json, problem, s.loads);
   if (settles) {
     // The target gear's elements while it settles, the on-coming ones holding (their capacities beside).
     const PowertrainDynamics& gear = problem.targetModel();
@@ -186,8 +220,17 @@ std::vector<std::string> plotShiftSolutions(const std::string& prefix, const Shi
                             name.rfind("u_", 0) == 0 || name.rfind("tau_", 0) == 0 ? "steps" : "lines", ""});
     return p;
   };
-  std::vector<std::string> taus;
+  std::vector<std::string> taus, forces;
   for (int k = 0; k < m.state().s; ++k) taus.push_back("tau_" + box.elements[m.slipping()[k]].name);
+  for (const Gearset& set : box.gearsets) forces.push_back("F_" + set.name);
+  // The shaft's limit as two horizontal lines (on the first file's time axis).
+  auto loadPanel = [&](PlotPanel p, const std::optional<double>& limit) {
+    if (limit && !csv.empty())
+      for (double sign : {1.0, -1.0})
+        p.series.push_back({csv.front(), 1, 0, sign > 0 ? "shaft torque limit" : "", "lines dt 2 lc rgb 'red'",
+                            JsonWriter::number(sign * *limit)});
+    return p;
+  };
   const std::string title = problem.powertrain().name + ", " + problem.label() + " upshift at " +
                             JsonWriter::number(problem.speedKmh()) + " km/h";
   std::vector<std::string> written;
@@ -196,7 +239,9 @@ std::vector<std::string> plotShiftSolutions(const std::string& prefix, const Shi
       {"states.png",
        {panel("speed [rad/s]", {"w_e", "w_in", "w_out"}), panel("shaft torsion [rad]", {"x_flex"}), panel("wheel speed [rad/s]", {"w_w"})}},
       {"torque_acceleration.png",
-       {panel("transmission input torque T_t [N m]", {"T_t"}), panel("vehicle a = dw_w/dt [rad/s^2]", {"a"})}}};
+       {panel("transmission input torque T_t [N m]", {"T_t"}), panel("vehicle a = dw_w/dt [rad/s^2]", {"a"})}},
+      {"loads.png", {loadPanel(panel("drive-shaft torque T_w [N m]", {"T_w"}), problem.powertrain().driveline.parameters().shaft_torque_limit),
+                     panel("tooth force F [N, or N m with teeth]", forces), panel("output speed w_out [rad/s]", {"w_out"})}}};
   for (const auto& [name, panels] : plots) {
     PlotSpec spec{prefix + name, title, "time [s]", panels, markers};
     if (renderPlot(spec)) written.push_back(spec.png);

@@ -1,7 +1,8 @@
 #pragma once
 // Writing shift solutions for users: trajectory CSV, summary JSON and PNG plots like the
 // paper's Figures 6–11 (controls; states with w_in and w_out; input torque and vehicle
-// acceleration; the time/jerk front). Every file is written to a temporary name and renamed.
+// acceleration; the time/jerk front), and the loads (drive-shaft torque with its limit, tooth
+// forces, output speed). Every file is written to a temporary name and renamed.
 
 #include <string>
 #include <vector>
@@ -17,6 +18,9 @@ void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& proble
 /// iterations, timings, N, M), written as the current JSON value.
 void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& solution,
                        const ShiftSolveOptions& options);
+/// The `loads` object of a summary (shift_loads.hpp): the peak drive-shaft torque, every element's
+/// and every gearset's peak, each with its time and its limit, and the output speed's drop and range.
+void writeShiftLoads(JsonWriter& json, const ShiftProblem& problem, const ShiftLoads& loads);
 void writeFrontCsv(const std::string& path, const TradeOffFront& front);
 /// front.csv of any front: point, duration_s, jerk_integral, status, compromise (1 at the compromise).
 void writeFrontCsv(const std::string& path, const std::vector<double>& durations, const std::vector<double>& jerk_integrals,
