@@ -48,10 +48,23 @@ bodies:
   S3: 0.008        # large (middle) sun of the Ravigneaux set, 34 teeth (brake B1)
   C23: 0.012       # common Ravigneaux carrier (brake B2)
   R23: 0.030       # Ravigneaux ring gear with the output shaft
+# Tooth-force limits (tooth_force_limit, docs/formats.md §2.3; imposed by the torque-controlled
+# shift problems, dropped by --no-load-limits). Engineering basis, not manufacturer data: a
+# planetary set is sized for its largest static load in any forward gear at the transmission's
+# rated input, the AA80E's 550 N·m (the Wikipedia table row cited above; "maximum
+# torque rated at 550Nm", https://motorfrontier.com/aisin-longitudinal-8-speed-transmission-analysis)
+# through a car converter at stall (torque ratio 2.0, as the 8HP70 car's); each set's F there is the tooth force of the KKT system (docs/model.md §3,
+# the tangential force at each mesh, all planets together), computed from this file's topology
+# with the turbine torque T_t = 1100 N·m and the output at rest under T_f = ratio·T_t; the limit is
+# that load times the application factor K_A = 1.25 of ISO 6336-6 / DIN 3990 (uniform driver,
+# moderate shocks) for the short peaks of a shift. The sets are given by teeth:
+# forces are ring mesh torques in N·m (F·R_ring). Static loads: P1 2050 (gears 1-3), P2 5057
+# (1, 2), P3 2060 (2).
+
 gearsets:
-  P1: {type: double_pinion, sun: housing, ring: R1, carrier: turbine, teeth: {sun: 38, ring: 82}}
-  P2: {type: double_pinion, sun: S2, ring: R23, carrier: C23, teeth: {sun: 30, ring: 74}}
-  P3: {sun: S3, ring: R23, carrier: C23, teeth: {sun: 34, ring: 74}}
+  P1: {type: double_pinion, sun: housing, ring: R1, carrier: turbine, teeth: {sun: 38, ring: 82}, tooth_force_limit: 2560}
+  P2: {type: double_pinion, sun: S2, ring: R23, carrier: C23, teeth: {sun: 30, ring: 74}, tooth_force_limit: 6320}
+  P3: {sun: S3, ring: R23, carrier: C23, teeth: {sun: 34, ring: 74}, tooth_force_limit: 2580}
 shift_elements:
   C1: {clutch: [R1, S2],      capacity: 2000}
   C2: {clutch: [turbine, C23], capacity: 1600}

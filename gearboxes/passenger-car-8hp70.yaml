@@ -114,6 +114,13 @@ driveline:
   #   c gives that mode a damping ratio of 0.1 in 1st gear (0.4 in 8th): estimate.
   shaft_stiffness: 1.2e4
   shaft_damping: 100
+  # Load limit (docs/formats.md §3.5; dropped by --no-load-limits). Basis: the 8HP70's rated
+  #   input torque, 700 N·m ("In the 8HP70 version, it has a torque handling limit of 700 newton
+  #   metres", Wikipedia, "ZF 8HP transmission", http://piglix.com/piglix/TorqueFlite_8_transmission),
+  #   times this converter's stall torque ratio 2.0, first gear 4.6957 and the final drive 3.15
+  #   (20.7 kN·m at the wheels), times the application factor K_A = 1.25 (ISO 6336-6) for a
+  #   shift's short peaks: 2.59e4 N·m. The engine's 450 N·m stays well below the rating.
+  shaft_torque_limit: 2.59e4
 vehicle:
   # Kerb weight of the class plus a driver: BMW 740d (F01) "Minimum Kerbweight 1,875kg"
   #   (BBC TopGear spec, https://beta.cms.topgear.com/car-reviews/bmw/7-series/740d-4dr-auto/spec);

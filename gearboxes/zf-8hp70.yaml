@@ -43,11 +43,24 @@ bodies:
   R3S4: 0.015      # ring 3 and sun 4 (drum of clutches C and E)
   C3: 0.008        # carrier 3 (clutch D)
   C4: 0.030        # carrier 4 with the output shaft
+# Tooth-force limits (tooth_force_limit, docs/formats.md §2.3; imposed by the torque-controlled
+# shift problems, dropped by --no-load-limits). Engineering basis, not manufacturer data: a
+# planetary set is sized for its largest static load in any forward gear at the transmission's
+# rated input, the 8HP70's 700 N·m ("torque handling limit of 700 newton metres",
+# Wikipedia, "ZF 8HP transmission", http://piglix.com/piglix/TorqueFlite_8_transmission) through a
+# converter at stall (torque ratio 2.0, the passenger car's); each set's F there is the tooth force of the KKT system (docs/model.md §3,
+# the tangential force at each mesh, all planets together), computed from this file's topology
+# with the turbine torque T_t = 1400 N·m and the output at rest under T_f = ratio·T_t; the limit is
+# that load times the application factor K_A = 1.25 of ISO 6336-6 / DIN 3990 (uniform driver,
+# moderate shocks) for the short peaks of a shift. The sets are given by teeth:
+# forces are ring mesh torques in N·m (F·R_ring). Static loads: P1 3449 (gear 1), P2 1545 (3),
+# P3 863 (6), P4 5174 (1).
+
 gearsets:
-  P1: {sun: S1S2, ring: R1,   carrier: C1R4,    teeth: {sun: 48, ring: 96}}
-  P2: {sun: S1S2, ring: R2S3, carrier: turbine, teeth: {sun: 48, ring: 96}}
-  P3: {sun: R2S3, ring: R3S4, carrier: C3,      teeth: {sun: 69, ring: 111}}
-  P4: {sun: R3S4, ring: C1R4, carrier: C4,      teeth: {sun: 23, ring: 85}}
+  P1: {sun: S1S2, ring: R1,   carrier: C1R4,    teeth: {sun: 48, ring: 96}, tooth_force_limit: 4300}
+  P2: {sun: S1S2, ring: R2S3, carrier: turbine, teeth: {sun: 48, ring: 96}, tooth_force_limit: 1930}
+  P3: {sun: R2S3, ring: R3S4, carrier: C3,      teeth: {sun: 69, ring: 111}, tooth_force_limit: 1080}
+  P4: {sun: R3S4, ring: C1R4, carrier: C4,      teeth: {sun: 23, ring: 85}, tooth_force_limit: 6470}
 shift_elements:
   A: {brake: S1S2,            capacity: 2300}
   B: {brake: R1,              capacity: 3700}

@@ -242,7 +242,7 @@ TEST_F(ShiftMap, AChainRecordReadsBackAndOneCutShortIsNotARecord) {
   // Text with commas or quotes is quoted as RFC 4180 has it, and kept on one line.
   EXPECT_EQ(csvText("plain"), "plain");
   EXPECT_EQ(csvText("a, \"b\"\nc"), "\"a, \"\"b\"\" c\"");
-  // Every column of the header has its field in the row (the message last, quoted).
+  // Every column of the header has its field in the row (the message quoted, the loads after it).
   const std::string header = mapTableHeader(*powertrain);
   EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(r->rows[0].begin(), r->rows[0].end(), ','));
 }
