@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "atshift/formats/gearbox_loader.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
@@ -67,11 +68,11 @@ TEST_F(ShiftLoadsTest, ToothForceIsTheTorqueBalanceOfTheOutputSetAtASteadyPoint)
 
 TEST_F(ShiftLoadsTest, LimitsAreReadCheckedAndDropped) {
   const std::string text = testing::readText(testing::referencePowertrain());
-  const std::string key = "  shaft_damping: 2.0e4\n";
+  const std::string key = "  shaft_torque_limit: 5.1e5\n";  // the bundled limit
   ASSERT_NE(text.find(key), std::string::npos);
   auto withLimit = [&](const std::string& value) {
     std::string t = text;
-    t.replace(t.find(key), key.size(), key + "  shaft_torque_limit: " + value + "\n");
+    t.replace(t.find(key), key.size(), "  shaft_torque_limit: " + value + "\n");
     return t;
   };
   const Powertrain limited = parsePowertrain(withLimit("9.0e4"), "limited.yaml", testing::gearboxPath(""));
@@ -101,9 +102,9 @@ TEST_F(ShiftLoadsTest, LimitsAreReadCheckedAndDropped) {
     EXPECT_NE(e.detail().find("the limit 10000 N*m is below the drive-shaft torque |T_w| = "), std::string::npos) << e.what();
     EXPECT_NE(e.detail().find(" at the start of shift 1-2 at 6 km/h, road load"), std::string::npos) << e.what();
   }
-  // The 5-4 kickdown at 15 km/h, pedal 1, starts at |T_w| = 5.88e4 and ends near 6.8e4 N·m
-  // (issue 32): a limit between the two passes the start and is rejected at the end.
-  const ShiftProblem kickdown(withoutLoadLimits(*powertrain), shift("5", "4"), 15.0, 0.0, 1.0);
+  // The 4-5 at 15 km/h, pedal 1, starts in gear 4 at |T_w| = 5.57e4 and ends in gear 5 at
+  // 6.17e4 N·m: a limit between the two passes the start and is rejected at the end.
+  const ShiftProblem kickdown(withoutLoadLimits(*powertrain), shift("4", "5"), 15.0, 0.0, 1.0);
   PowertrainDynamicsData ends = kickdown.model().createData();
   kickdown.model().calc(ends, kickdown.initialState(), kickdown.initialControl());
   const double start_load = std::abs(ends.y(kickdown.model().nx())[kickdown.model().outputs().wheelTorque()]);
@@ -111,10 +112,10 @@ TEST_F(ShiftLoadsTest, LimitsAreReadCheckedAndDropped) {
   const double end_load = std::abs(ends.y(kickdown.model().nx())[kickdown.model().outputs().wheelTorque()]);
   ASSERT_GT(end_load, 1.05 * start_load);
   try {
-    ShiftProblem(withShaftLimit(*powertrain, 0.5 * (start_load + end_load)), shift("5", "4"), 15.0, 0.0, 1.0);
+    ShiftProblem(withShaftLimit(*powertrain, 0.5 * (start_load + end_load)), shift("4", "5"), 15.0, 0.0, 1.0);
     ADD_FAILURE() << "accepted";
   } catch (const LoadLimitBelowEnd& e) {
-    EXPECT_NE(e.detail().find(" at the end of shift 5-4 at 15 km/h, pedal 1"), std::string::npos) << e.what();
+    EXPECT_NE(e.detail().find(" at the end of shift 4-5 at 15 km/h, pedal 1"), std::string::npos) << e.what();
   }
   // Tooth forces: the gearbox file's key per set, checked alike.
   const std::string box_text = testing::readText(testing::referenceGearbox());
@@ -162,10 +163,10 @@ TEST_F(ShiftLoadsTest, LoadLimitRowsHaveExactDerivatives) {
   limited.setGearbox(box);
   std::mt19937 generator(7);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{{"1", "2"}, {"5", "4"}}) {
+  for (const auto& [from, to, speed] : std::vector<std::tuple<std::string, std::string, double>>{{"1", "2", 6.0}, {"5", "4", 15.0}}) {
     SCOPED_TRACE(from + "-" + to);
-    const ShiftProblem problem(limited, *limited.gearTable().findShift(limited.gearbox(), from, to), 10.0);
-    const ShiftProblem plain(withoutLoadLimits(*powertrain), shift(from, to), 10.0);
+    const ShiftProblem problem(limited, *limited.gearTable().findShift(limited.gearbox(), from, to), speed);
+    const ShiftProblem plain(withoutLoadLimits(*powertrain), shift(from, to), speed);
     ocp::MultipleShooting nlp(problem.ocp(ShiftObjective::MinTime), {3, 2});
     ocp::MultipleShooting without(plain.ocp(ShiftObjective::MinTime), {3, 2});
     EXPECT_GT(nlp.numConstraints(), without.numConstraints() + 3 * 5);  // the limits' rows are there
