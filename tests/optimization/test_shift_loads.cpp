@@ -191,7 +191,9 @@ TEST_F(ShiftLoadsTest, AShaftTorqueLimitHoldsBetweenTheNodesAndMinTimeRisesAsItT
   // 4-5 at 15 km/h, road load, N = 20: min T without a limit, then with two limits between the
   // ends' own |T_w| and the unlimited peak, each from the previous solution. The replay (the
   // simulator's adaptive Dormand–Prince at 1e-10, independent of the NLP's RK4) keeps each limit
-  // between the nodes to 0.5 %, and min T rises as the limit falls.
+  // between the nodes to 1e-6 (measured 4e-8 over), and min T rises as the limit falls (0.11033,
+  // 0.11071, 0.11099 s). (Imposed at the nodes only, the limit holds as well here: the shaft's
+  // peaks fall on the nodes in this shift, so that mutation is equivalent on it.)
   ShiftSolveOptions options;
   options.intervals = 20;
   const ShiftProblem free_problem(withoutLoadLimits(*powertrain), shift("4", "5"), 15.0);
@@ -221,12 +223,33 @@ TEST_F(ShiftLoadsTest, AShaftTorqueLimitHoldsBetweenTheNodesAndMinTimeRisesAsItT
     const SimulationResult replay = optimizer.replaySimulation(s);
     double replayed = 0.0;
     for (const SimulationSample& sample : replay.samples) replayed = std::max(replayed, std::abs(sample.wheel_torque));
-    EXPECT_LE(replayed, limit * 1.005) << "replayed peak " << replayed;
+    EXPECT_LE(replayed, limit * (1.0 + 1e-6)) << "replayed peak " << replayed;  // measured 1 + 4e-8
     EXPECT_GT(replayed, limit * 0.98) << "the limit is active";
     previous_duration = s.duration;
     last = std::move(s);
     warm = &last;
   }
+}
+
+TEST_F(ShiftLoadsTest, UnderTheBundledLimitsTheKickdownsInputNoLongerFallsBeforeItFlares) {
+  // The 5-4 kickdown at 15 km/h, pedal 1 (issue 32): without limits min T pulls the input down
+  // from 128.3 to 99.1 rad/s by braking the output through the shaft (B3 at its 12 000 N·m, T_w
+  // down to -72.7 kN·m) before it flares; under the bundled limits P2's tooth force (38 kN, its
+  // static load at the rated input times 1.25) is the active one, and the input dips by a few
+  // rad/s only: at N = 25, T = 0.1919 s, 128.3 -> 125.7 rad/s, T_w >= -31.4 kN·m, the output's
+  // drop 23.0 rad/s (N = 50: 0.1898 s against 0.1641 s without limits). It still dips, and T_w
+  // still reverses: the limits bound magnitudes, not the sign of T_w.
+  ShiftSolveOptions options;
+  options.intervals = 25;
+  const ShiftProblem problem(*powertrain, shift("5", "4"), 15.0, 0.0, 1.0);
+  const ShiftSolution s = ShiftOptimizer(problem, options).minTime();
+  ASSERT_TRUE(s.converged()) << s.message;
+  const int input = problem.model().outputs().bodySpeed(powertrain->gearbox().input);
+  const Eigen::RowVectorXd w_in = s.trajectory.y.row(input);
+  EXPECT_GT(w_in.minCoeff(), w_in[0] - 5.0);
+  EXPECT_GT(w_in[w_in.size() - 1], w_in[0] + 30.0);  // it flares to the gear-4 speed
+  EXPECT_LE(s.loads.tooth_force[1].value, 3.8e4 * (1.0 + 1e-6));
+  EXPECT_GT(s.loads.shaft_torque_min, -0.6 * 72.7e3);
 }
 
 }  // namespace
