@@ -68,11 +68,11 @@ TEST_F(ShiftLoadsTest, ToothForceIsTheTorqueBalanceOfTheOutputSetAtASteadyPoint)
 
 TEST_F(ShiftLoadsTest, LimitsAreReadCheckedAndDropped) {
   const std::string text = testing::readText(testing::referencePowertrain());
-  const std::string key = "  shaft_torque_limit: 5.1e5\n";  // the bundled limit
+  const std::string key = "  shaft_damping: 2.0e4\n";
   ASSERT_NE(text.find(key), std::string::npos);
   auto withLimit = [&](const std::string& value) {
     std::string t = text;
-    t.replace(t.find(key), key.size(), "  shaft_torque_limit: " + value + "\n");
+    t.replace(t.find(key), key.size(), key + "  shaft_torque_limit: " + value + "\n");
     return t;
   };
   const Powertrain limited = parsePowertrain(withLimit("9.0e4"), "limited.yaml", testing::gearboxPath(""));
