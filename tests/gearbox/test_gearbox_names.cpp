@@ -4,6 +4,7 @@
 // (fit --out writes such files).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <string>
 
@@ -41,7 +42,28 @@ struct NameCase {
   int line;             // its entry's line in the reference file
 };
 
-const NameCase kNames[] = {{"S1", "bodies", 11}, {"P1", "gearsets", 20}, {"K1", "shift_elements", 26}, {"\"1\"", "gears", 35}};
+/// The line of `name`'s entry in `section` of the reference file (counted, so that comments added
+/// to the file do not move the expectation).
+int entryLine(const std::string& section, const std::string& name) {
+  const std::string text = reference();
+  int line = 1;
+  bool inside = false;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::string row = text.substr(at, end - at);
+    if (row.rfind(section + ":", 0) == 0) inside = true;
+    const std::size_t first = row.find_first_not_of(' ');
+    if (inside && first != std::string::npos && first > 0 && row.compare(first, name.size() + 1, name + ":") == 0) return line;
+    at = end + 1;
+    ++line;
+  }
+  return -1;
+}
+
+const NameCase kNames[] = {{"S1", "bodies", entryLine("bodies", "S1")},
+                           {"P1", "gearsets", entryLine("gearsets", "P1")},
+                           {"K1", "shift_elements", entryLine("shift_elements", "K1")},
+                           {"\"1\"", "gears", entryLine("gears", "\"1\"")}};
 
 TEST(GearboxNames, ControlCharactersAndOverlongNamesAreRejected) {
   const std::string text = reference();

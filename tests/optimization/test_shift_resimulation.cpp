@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -306,9 +307,14 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   double dissipated = 0.0;
   for (double e : s.dissipated_energy) dissipated += e;
   EXPECT_GT(dissipated, 0.0);
+  // At most 1e-9 of the dissipation, or what the replay resolves: its energy quadratures are
+  // controlled to 1e-7 J absolute per step (SimulationOptions::quadrature_absolute_tolerance), so
+  // a few 1e-7 J is its noise (the car's 3-4 at 40 km/h, pedal 0, under its tooth-force limits:
+  // 5.0e-7 J against 496 J dissipated).
+  const double resolved = 10.0 * SimulationOptions{}.quadrature_absolute_tolerance;
   for (std::size_t k = 0; k < s.dissipated_energy.size(); ++k) {
     EXPECT_GE(s.dissipated_energy[k], 0.0) << "element " << k;
-    EXPECT_LE(-s.replay_negative_dissipation[k], 1e-9 * dissipated) << "element " << k;
+    EXPECT_LE(-s.replay_negative_dissipation[k], std::max(1e-9 * dissipated, resolved)) << "element " << k;
   }
   const PowertrainDynamics& m = problem.model();
   const ocp::GridTrajectory& g = s.grid;

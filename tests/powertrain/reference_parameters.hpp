@@ -40,7 +40,13 @@ inline TorqueConverterParameters referenceConverter() {
   return p;
 }
 
-inline DrivelineParameters referenceDriveline() { return DrivelineParameters{20.0, 1.2e6, 2.0e4}; }
+inline DrivelineParameters referenceDriveline() {
+  DrivelineParameters p;  // no shaft torque limit: the paper's problem
+  p.final_drive = 20.0;
+  p.shaft_stiffness = 1.2e6;
+  p.shaft_damping = 2.0e4;
+  return p;
+}
 
 inline VehicleParameters referenceVehicle() {
   return VehicleParameters{70000, 0.85, 1500, 11.0, 0.7, 0.03, 1.2, 9.81};

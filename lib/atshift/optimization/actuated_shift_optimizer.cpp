@@ -332,6 +332,10 @@ SimulationResult ActuatedShiftOptimizer::replaySimulation(const ActuatedShiftSol
   options.integrator = Integrator::Adaptive;
   options.friction = FrictionLaw::Coulomb;
   options.duration = solution.duration * (1.0 + extra);
+  // The controls as they are: the solution keeps w_e <= w_max at its nodes and stage points and
+  // may touch it (a bound), and a replay between them may pass it by round-off; a rev limiter
+  // would change the fuel there and hide what the controls do.
+  options.rev_limiter = false;
   int intervals = 0;
   for (const ocp::GridTrajectory& phase : solution.phases) intervals += static_cast<int>(phase.U.cols());
   options.step = solution.duration / (16.0 * intervals);

@@ -90,6 +90,8 @@ std::string shiftOutputName(const PowertrainDynamics& model, int index) {
   }
   if (j == y.acceleration()) return "the vehicle's acceleration [rad/s² at the wheel]";
   if (j == y.jerk()) return "the jerk [rad/s³ at the wheel]";
+  for (int g = 0; g < y.m; ++g)
+    if (j == y.toothForce(g)) return "gearset " + box.gearsets[static_cast<std::size_t>(g)].name + "'s tooth force";
   return "output " + std::to_string(j);
 }
 

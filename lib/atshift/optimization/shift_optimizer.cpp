@@ -1246,6 +1246,10 @@ SimulationResult ShiftOptimizer::replaySimulation(const ShiftSolution& solution)
   options.integrator = Integrator::Adaptive;
   options.friction = FrictionLaw::Prescribed;
   options.duration = g.t_final;
+  // The controls as they are: the solution keeps w_e <= w_max at its nodes and stage points and
+  // may touch it (a bound), and a replay between them may pass it by round-off; a rev limiter
+  // would change the fuel there and hide what the controls do.
+  options.rev_limiter = false;
   options.step = g.t_final / (N * 16.0);
   options.max_step = g.t_final / N;
   options.relative_tolerance = options.absolute_tolerance = 1e-10;

@@ -53,6 +53,7 @@ class PhaseIntegrator {
         engaged_(engaged),
         pressure_(pressure),
         rev_limited_(rev_limited),
+        limiter_on_(options.rev_limiter),
         speed_limit_(powertrain.engine.speedMax()),
         fuel_gain_(powertrain.engine.indicatedTorquePerFuel() /
                    (powertrain.engine.inertia() + powertrain.torque_converter.pumpInertia())),
@@ -135,7 +136,7 @@ class PhaseIntegrator {
     // friction is a polynomial, the converter's tables are in phi), and the full-load curve, an
     // output the simulation never uses, is read from its end cubic (a file's table may end at
     // the speed limit).
-    const TableBounds bounds = x[0] > speed_limit_ ? TableBounds::Extend : TableBounds::Check;
+    const TableBounds bounds = limiter_on_ && x[0] > speed_limit_ ? TableBounds::Extend : TableBounds::Check;
     model.calc(data, x, u_, bounds);
     if (!rev_limited_) {
       governed_fuel_ = std::numeric_limits<double>::quiet_NaN();
@@ -271,6 +272,7 @@ class PhaseIntegrator {
   const std::vector<std::pair<int, double>>& engaged_;  ///< (column, torque) of the engagements made
   const PressureControl* pressure_;  ///< null under torque control
   const bool& rev_limited_;          ///< the Simulator's: the rev limiter holds the engine at its limit
+  bool limiter_on_;                  ///< SimulationOptions::rev_limiter
   double speed_limit_;               ///< w_max [rad/s]
   double fuel_gain_;                 ///< d(dw_e/dt)/du_f = (dT_i/du_f)/(J_e + J_tc,p)
   double commanded_fuel_ = 0.0, governed_fuel_ = 0.0, engine_speed_ = 0.0;
@@ -552,7 +554,7 @@ class Simulator {
     if (rev_limited_) {
       watches_.push_back({Watch::LimiterRelease, -1, -1});
       watches_.push_back({Watch::OverRun, -1, -1});
-    } else {
+    } else if (options_.rev_limiter) {
       watches_.push_back({Watch::SpeedLimit, -1, -1});
     }
     for (int e : setup_.slipping) {

@@ -131,8 +131,8 @@
 // would fall below zero: the driveline drives the engine past its limit with the fuel cut off
 // (an over-rev no governor prevents). The samples hold the fuel as applied (`fuel`) beside the
 // history's (`controls`), and SimulationResult::rev_limited lists the intervals at the limit.
-// The energy account integrates the applied fuel's work. An optimiser's solution keeps
-// w_e <= w_max (a bound), so its replay meets the limiter only where it leaves that range.
+// The energy account integrates the applied fuel's work. The replays of an optimiser's solutions
+// turn it off (SimulationOptions::rev_limiter): they show what the controls do as they are.
 //
 // Tables' ends: the simulation never extrapolates a table. The engine's speed is held below
 // w_max by the limiter (the full-load table covers the speed range, checked on load); below the
@@ -187,6 +187,9 @@ struct SimulationOptions {
   int max_events_per_step = 8;
   /// Pressure control: the width of the actuators' smooth positive part (clutch_actuator.hpp).
   double actuator_width_fraction = ClutchActuatorModel::kDefaultWidthFraction;
+  /// The engine's rev limiter (see "Rev limiter" above). Off: the history's fuel is applied at
+  /// any speed, for a replay of an optimiser's controls as they are.
+  bool rev_limiter = true;
 };
 
 struct EnergyAccount {
