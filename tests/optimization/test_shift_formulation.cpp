@@ -12,6 +12,7 @@
 
 #include "atshift/ocp/multi_phase_shooting.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
+#include "atshift/optimization/powertrain_limits.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "support/nlp_finite_difference.hpp"
 #include "support/test_paths.hpp"
@@ -135,7 +136,9 @@ TEST(ShiftFormulation, APowerOffUpshiftsTimeScaleHasTheShaftsPaceAndItsFirstAtte
   for (const auto& [loaded, from, to, speed] :
        {std::make_tuple(&reference(), "1", "2", 6.0), std::make_tuple(&reference(), "4", "5", 15.0),
         std::make_tuple(&car, "1", "2", 20.0), std::make_tuple(&car, "3", "4", 40.0)}) {
-    const ShiftProblem problem(loaded->powertrain, loaded->shift(from, to), speed, 0.0, 0.0);
+    // Without the load limits: where one binds, its rows' solve is a second run of the same
+    // attempt (ShiftOptimizer::solveOnce), and this test counts runs.
+    const ShiftProblem problem(withoutLoadLimits(loaded->powertrain), loaded->shift(from, to), speed, 0.0, 0.0);
     SCOPED_TRACE(problem.label());
     ASSERT_EQ(problem.engineEnd(), EngineEnd::Free);
     const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();

@@ -10,6 +10,7 @@
 #include "atshift/ocp/elastic_nlp.hpp"
 #include "atshift/ocp/multi_phase_shooting.hpp"
 #include "atshift/optimization/infeasibility_verdict.hpp"
+#include "atshift/optimization/powertrain_limits.hpp"
 #include "atshift/optimization/trade_off_knee.hpp"
 #include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
@@ -137,6 +138,89 @@ Eigen::VectorXd ShiftOptimizer::linearStart(double duration) const {
 ShiftSolution ShiftOptimizer::solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
                                         const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                                         const std::string& mu_strategy) {
+  const Powertrain& pt = problem_.powertrain();
+  if (!problem_.loadRows().empty() || !hasLoadLimits(pt))
+    return solveTranscribed(objective, duration, substeps, w0, warm, max_iterations, max_seconds, mu_strategy);
+  // The mask is this solve's: every row again afterwards, also when a solve throws.
+  struct Restore {
+    ShiftProblem& problem;
+    ~Restore() { problem.setLoadRows({}); }
+  } restore{problem_};
+  std::vector<char> mask(static_cast<std::size_t>(1 + pt.gearbox().numGearsets()), 0);
+  problem_.setLoadRows(mask);
+  ShiftSolution s = solveTranscribed(objective, duration, substeps, w0, warm, max_iterations, max_seconds, mu_strategy);
+  for (std::size_t round = 0; round < mask.size(); ++round) {
+    // A solve that failed with fewer rows fails with more too (rows only take shifts away).
+    if (!s.converged() && s.solver.status != ocp::SolveStatus::AtArtificialBound) return s;
+    std::string first;
+    const std::vector<int> broken = loadLimitsBroken(s, objective, duration, substeps, &first);
+    if (broken.empty()) return s;
+    for (int id : broken) mask[static_cast<std::size_t>(id)] = 1;
+    problem_.setLoadRows(mask);
+    ShiftSolution with = solveTranscribed(objective, duration, substeps, s.solver.primal, nullptr, max_iterations,
+                                          max_seconds, mu_strategy);
+    if (!with.converged() && with.message.empty())
+      with.message = "with fewer load rows the solution breaks " + first + "; with its rows it did not converge";
+    s = std::move(with);
+  }
+  return s;
+}
+
+std::vector<int> ShiftOptimizer::loadLimitsBroken(const ShiftSolution& solution, ShiftObjective objective,
+                                                  double duration, int substeps, std::string* first) {
+  const std::vector<char> mask = problem_.loadRows();
+  problem_.setLoadRows({});  // every row for the check
+  Transcription transcription =
+      transcribe(objective, duration, std::min(duration_upper_, longestForGivenSubsteps()), substeps);
+  problem_.setLoadRows(mask);
+  std::vector<int> broken;
+  ocp::Nlp& nlp = transcription.nlp();
+  if (solution.solver.primal.size() != nlp.numVariables()) return broken;
+  Eigen::VectorXd g(nlp.numConstraints()), gl(nlp.numConstraints()), gu(nlp.numConstraints());
+  Eigen::VectorXd wl(nlp.numVariables()), wu(nlp.numVariables());
+  nlp.bounds(wl, wu, gl, gu);
+  nlp.constraints(solution.solver.primal, g);
+  // Per phase: its rows' and variables' offsets, its transcription, and its stage function's model.
+  struct Phase {
+    int rows, variables;
+    const ocp::MultipleShooting* shooting;
+    const PowertrainDynamics* model;
+  };
+  std::vector<Phase> phases;
+  if (transcription.single) {
+    phases.push_back({0, 0, transcription.single.get(), &problem_.model()});
+  } else {
+    const ocp::MultiPhaseShooting& multi = *transcription.multi;
+    phases.push_back({multi.constraintOffset(0), multi.variableOffset(0), &multi.phase(0), &problem_.model()});
+    phases.push_back({multi.constraintOffset(1), multi.variableOffset(1), &multi.phase(1), &problem_.targetModel()});
+  }
+  for (const Phase& phase : phases) {
+    const int nx = phase.model->nx();
+    std::vector<std::pair<int, int>> loads;  // (output index, limit id)
+    for (const ocp::OutputBound& b : loadLimits(*phase.model, nx))
+      loads.emplace_back(b.index, ShiftProblem::loadLimitId(*phase.model, nx, b));
+    const double t_final = solution.solver.primal[phase.variables + phase.shooting->timeIndex()];
+    for (int row = 0; row < phase.shooting->numConstraints(); ++row) {
+      const ocp::MultipleShooting::Meaning m = phase.shooting->constraintMeaning(row);
+      if (m.kind != ocp::MultipleShooting::Meaning::Path) continue;
+      const auto load = std::find_if(loads.begin(), loads.end(), [&](const auto& l) { return l.first == m.entry; });
+      if (load == loads.end()) continue;
+      const int i = phase.rows + row;
+      const double limit = std::max(std::abs(gl[i]), std::abs(gu[i]));
+      if (!(g[i] > gu[i] + kLoadRowTolerance * limit || g[i] < gl[i] - kLoadRowTolerance * limit)) continue;
+      if (std::find(broken.begin(), broken.end(), load->second) != broken.end()) continue;
+      if (broken.empty() && first)
+        *first = shiftOutputName(*phase.model, m.entry) +
+                 formatMessage(" %.6g at t = %.4g s (its limit %.6g)", g[i], m.time_fraction * t_final, limit);
+      broken.push_back(load->second);
+    }
+  }
+  return broken;
+}
+
+ShiftSolution ShiftOptimizer::solveTranscribed(ShiftObjective objective, double duration, int substeps,
+                                               const Eigen::VectorXd& w0, const ocp::SolverResult* warm,
+                                               int max_iterations, double max_seconds, const std::string& mu_strategy) {
   const int N = options_.intervals;
   // A given M caps a free duration where its step would stop resolving the fastest mode.
   const double resolved = problem_.longestResolvedDuration(N * substeps);

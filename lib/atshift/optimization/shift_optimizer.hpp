@@ -295,9 +295,24 @@ class ShiftOptimizer {
   ShiftSolution solve(ShiftObjective objective, double duration, const Eigen::VectorXd& w0,
                       const ocp::SolverResult* warm, int max_iterations, double max_seconds = 1e6,
                       const std::string& mu_strategy = "");
+  /// One solve, the load limits imposed lazily: first without their rows (many shifts keep every
+  /// limit with room, and the rows cost: the hauler's 1-2 took 66 iterations and 0.75 s with its
+  /// five gearsets' tooth-force rows against 46 and 0.40 s without); where that solution breaks
+  /// limits at points where their rows would be imposed (loadLimitsBroken), again from it with the
+  /// rows of those limits, until none is broken.
   ShiftSolution solveOnce(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
                           const ocp::SolverResult* warm, int max_iterations, double max_seconds,
                           const std::string& mu_strategy);
+  /// One solve of the transcription as problem_ poses it now.
+  ShiftSolution solveTranscribed(ShiftObjective objective, double duration, int substeps, const Eigen::VectorXd& w0,
+                                 const ocp::SolverResult* warm, int max_iterations, double max_seconds,
+                                 const std::string& mu_strategy);
+  /// The load limits (ShiftProblem::loadLimitId) that `solution` breaks by more than
+  /// kLoadRowTolerance at a point where their rows are imposed (a transcription with every row,
+  /// evaluated at its primal point), and the first of them named with its time in `first`.
+  std::vector<int> loadLimitsBroken(const ShiftSolution& solution, ShiftObjective objective, double duration,
+                                    int substeps, std::string* first);
+  static constexpr double kLoadRowTolerance = 1e-6;
   ShiftSolution minJerk(double duration, const ShiftSolution* warm, int max_iterations);
   /// settle_for_min_jerk_ for the min-A solves from `start` on: the given horizon, or with the
   /// sync end the settle duration of a min T `start`; otherwise as it was.

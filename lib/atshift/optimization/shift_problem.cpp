@@ -279,7 +279,7 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
   p.stage = std::make_shared<ShiftStageFunction>(target_model_);
   boundEngineAndFuel(p, nx, 1);
   p.path_constraints = powertrainLimits(g, nx);
-  for (const ocp::OutputBound& b : loadLimits(g, nx)) p.path_constraints.push_back(b);
+  for (const ocp::OutputBound& b : imposedLoadLimits(g, nx)) p.path_constraints.push_back(b);
   p.x_initial = Eigen::VectorXd::Constant(nx, std::numeric_limits<double>::quiet_NaN());
   p.x_final = end_.state;
   const bool runs_on = pedal_ && engine_end_ == EngineEnd::Free;
@@ -414,7 +414,7 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
   const int n = nx;  // offset of the outputs in h
   p.path_constraints = powertrainLimits(m, n);
   for (int k = 0; k < s; ++k) p.path_constraints.push_back(slipDirection(m, n, k, sigma_[k]));
-  for (const ocp::OutputBound& b : loadLimits(m, n)) p.path_constraints.push_back(b);
+  for (const ocp::OutputBound& b : imposedLoadLimits(m, n)) p.path_constraints.push_back(b);
   p.x_initial = x_initial_;
   p.x_final = x_final_;
   if (pedal_) {
@@ -474,6 +474,20 @@ void ShiftProblem::endAtQuasiSteadyPoint(ocp::OcpProblem& p, const Eigen::Matrix
   p.final_conditions =
       std::make_shared<QuasiSteadyEnd>(target_model_, slips, to_gear, demanded_fuel_, end_fuel_, end_.wheel_speed, engine_end_);
   p.final_lower = p.final_upper = Eigen::VectorXd::Zero(p.final_conditions->nh());
+}
+
+int ShiftProblem::loadLimitId(const PowertrainDynamics& model, int offset, const ocp::OutputBound& bound) {
+  const OutputLayout& y = model.outputs();
+  return bound.index == offset + y.wheelTorque() ? 0 : 1 + (bound.index - (offset + y.toothForce(0)));
+}
+
+std::vector<ocp::OutputBound> ShiftProblem::imposedLoadLimits(const PowertrainDynamics& model, int offset) const {
+  std::vector<ocp::OutputBound> imposed;
+  for (const ocp::OutputBound& b : loadLimits(model, offset)) {
+    const std::size_t id = static_cast<std::size_t>(loadLimitId(model, offset, b));
+    if (load_rows_.empty() || (id < load_rows_.size() && load_rows_[id])) imposed.push_back(b);
+  }
+  return imposed;
 }
 
 ocp::OcpProblem ShiftProblem::ocpWithFreeSlipDirections(ShiftObjective objective, double duration, double longest,

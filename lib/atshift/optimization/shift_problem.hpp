@@ -213,6 +213,16 @@ class ShiftProblem {
   /// The inertia phase's own time scale: each on-coming slip closed at full capacity [s].
   double syncScale() const { return sync_scale_; }
   const PowertrainDynamics& targetModel() const { return *target_model_; }
+  /// Which load limits (loadLimits, where the files give them) ocp() and the settle phase carry
+  /// as rows: per limit, the shaft's first and then each gearset's (loadLimitId), 1 to impose
+  /// it; empty (the default): all of them. The optimizer imposes them lazily
+  /// (ShiftOptimizer::solveOnce): first none, then those that solution breaks.
+  void setLoadRows(std::vector<char> mask) { load_rows_ = std::move(mask); }
+  const std::vector<char>& loadRows() const { return load_rows_; }
+  /// The load limits of `model`'s outputs (at `offset` in h) that the mask imposes.
+  std::vector<ocp::OutputBound> imposedLoadLimits(const PowertrainDynamics& model, int offset) const;
+  /// 0 for the shaft torque's bound, 1 + j for gearset j's tooth force (a bound of loadLimits).
+  static int loadLimitId(const PowertrainDynamics& model, int offset, const ocp::OutputBound& bound);
 
   /// Sets p's bounds for a phase of nx states and nu controls, the engine speed first in the state
   /// and the fuel first in the control (every layout of the shift's phases): the engine speed in
@@ -263,6 +273,7 @@ class ShiftProblem {
   Eigen::MatrixXd to_target_;       // x_gear = to_target_·x at synchronisation
   std::shared_ptr<const PowertrainDynamics> model_;
   OperatingPoint start_, end_;
+  std::vector<char> load_rows_;
   Eigen::VectorXd x_initial_, x_final_, u_initial_, u_final_;
   std::vector<double> sigma_;
   std::shared_ptr<const PowertrainDynamics> target_model_;  // gear `to`, locked
