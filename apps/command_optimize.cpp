@@ -4,6 +4,7 @@
 // A shift whose elements have actuators runs under pressure control (min-time or min-jerk),
 // unless --actuators ideal asks for torque control.
 // Exit status 3 when any solve did not converge (its status is in summary.json).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,6 +13,7 @@
 #include "atshift/core/interrupt.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
 #include "atshift/io/json_writer.hpp"
+#include "atshift/maps/continuation_ladder.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
@@ -98,11 +100,14 @@ int runOptimize(const ShiftCommandOptions& o) {
     ShiftOptimizer optimizer(problem, options);
     std::string definition;
     ShiftSolution solution;
+    double continued_from = NAN;  // the easier cell's speed where min T was found by continuation
     withSubstepsChecked([&] {
+      // min T from nothing, and where it fails as a method, by continuation from an easier cell
+      // of the same shift (continuation_ladder.hpp) before its failure stands.
       if (o.objective == "min-time") {
-        solution = optimizer.minTime();
+        solution = minTimeWithContinuation(optimizer, {}, &continued_from);
       } else {
-        const ShiftSolution min_time = optimizer.minTime();
+        const ShiftSolution min_time = minTimeWithContinuation(optimizer, {}, &continued_from);
         // A fixed duration is its own problem: it starts from min T where that converged, and
         // from the linear guess where it did not (min T failing says nothing of a longer shift).
         if (o.objective == "min-jerk") solution = optimizer.minJerk(o.duration, min_time.converged() ? &min_time : nullptr);
@@ -129,6 +134,9 @@ int runOptimize(const ShiftCommandOptions& o) {
                 solution.total_iterations, solution.total_solve_time, solution.attempts, solution.attempts == 1 ? "" : "s",
                 definition.empty() ? "" : "; asked for zero-jerk, end of the front: ", definition.c_str());
     if (solution.not_representable || solution.in_two_stages) std::printf("  %s\n", solution.message.c_str());
+    if (std::isfinite(continued_from))
+      std::printf("  min T did not converge from nothing; found from %g km/h by continuation (summary.json's message)\n",
+                  continued_from);
     all_converged = all_converged && solution.converged();
   }
   return all_converged ? kExitOk : kExitNotConverged;

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <optional>
+#include <utility>
 
+#include "atshift/core/format_number.hpp"
 #include "atshift/core/interrupt.hpp"
+#include "atshift/maps/continuation_ladder.hpp"
 #include "atshift/optimization/continuation_start.hpp"
 #include "atshift/powertrain/operating_point.hpp"
 
@@ -17,6 +19,7 @@ const char* toString(MapStart start) {
     case MapStart::Cold: return "cold";
     case MapStart::Warm: return "warm";
     case MapStart::ColdAfterWarm: return "cold_after_warm";
+    case MapStart::WarmRetry: return "warm_retry";
     case MapStart::None: return "-";
   }
   return "?";
@@ -89,6 +92,40 @@ MapCellResult withoutSolve(const Powertrain& pt, double speed, const std::string
 
 }  // namespace
 
+std::vector<std::size_t> mapRetrySources(const std::vector<double>& speeds, const std::vector<bool>& converged,
+                                         std::size_t cell) {
+  std::vector<std::size_t> sources;
+  for (std::size_t i = 0; i < speeds.size(); ++i)
+    if (i != cell && converged[i]) sources.push_back(i);
+  // Nearest first; at equal distance the faster (the chain's direction), then by index, so the
+  // order is total.
+  std::sort(sources.begin(), sources.end(), [&](std::size_t a, std::size_t b) {
+    const double da = std::abs(speeds[a] - speeds[cell]), db = std::abs(speeds[b] - speeds[cell]);
+    if (da != db) return da < db;
+    return speeds[a] != speeds[b] ? speeds[a] > speeds[b] : a > b;
+  });
+  return sources;
+}
+
+std::vector<std::size_t> mapRetryCells(const std::vector<double>& speeds, const std::vector<bool>& converged,
+                                       const std::vector<bool>& retry) {
+  std::vector<std::pair<double, std::size_t>> cells;  // (distance to the nearest converged cell, cell)
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    if (!retry[i] || converged[i]) continue;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < speeds.size(); ++j)
+      if (converged[j]) nearest = std::min(nearest, std::abs(speeds[j] - speeds[i]));
+    if (std::isfinite(nearest)) cells.emplace_back(nearest, i);
+  }
+  std::sort(cells.begin(), cells.end(), [&](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return speeds[a.second] != speeds[b.second] ? speeds[a.second] > speeds[b.second] : a.second > b.second;
+  });
+  std::vector<std::size_t> order;
+  for (const auto& c : cells) order.push_back(c.second);
+  return order;
+}
+
 MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const std::vector<MapObjective>& objectives,
                              const MapSolveOptions& options, const MapCellDone& cell_done) {
   MapChainResult result;
@@ -99,9 +136,59 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
     if (cell_done) cell_done(result);
     return result;
   }
-  // The last converged min T of the chain and its problem: the next cell's start.
-  std::optional<ShiftProblem> previous_problem;
-  ShiftSolution previous;
+  // Per cell, by speed ascending (chain.speeds' order): its problem (none without end points),
+  // its min T and how it started, the cell its warm start came from, whether its end of the front
+  // was found and lay at a jerk floor, and its rows.
+  struct Cell {
+    std::optional<ShiftProblem> problem;
+    ShiftSolution min_time;
+    MapStart start = MapStart::None;
+    std::optional<std::size_t> warm_from;
+    std::optional<bool> end_at_floor;
+    std::vector<MapCellResult> rows;
+  };
+  const std::size_t n = chain.speeds.size();
+  std::vector<Cell> cells(n);
+  // The rows by speed ascending, each speed's objectives in the request's order.
+  const auto assemble = [&] {
+    result.cells.clear();
+    for (const Cell& c : cells) result.cells.insert(result.cells.end(), c.rows.begin(), c.rows.end());
+  };
+  const auto done = [&] {
+    if (!cell_done) return;
+    assemble();
+    cell_done(result);
+  };
+  // Cell i's rows from its min T: min T's, and the end of the front from it (looking first where
+  // `first` says). False when interrupted.
+  const auto fillRows = [&](std::size_t i, ShiftOptimizer& optimizer, FrontEndFirst first) {
+    Cell& c = cells[i];
+    c.rows.clear();
+    for (MapObjective objective : objectives) {
+      if (objective == MapObjective::MinTime) {
+        c.rows.push_back(cellOf(*c.problem, c.min_time, objective, c.start, ""));
+        continue;
+      }
+      if (!c.min_time.converged()) {
+        // No end of the front without min T: the row says why, and counts no solve of its own
+        // (min T's row has them).
+        MapCellResult r = cellOf(*c.problem, c.min_time, objective, MapStart::None, "no min T to start the front from");
+        r.iterations = r.attempts = 0;
+        r.wall_time = r.cpu_time = 0.0;
+        c.rows.push_back(r);
+        continue;
+      }
+      std::string definition;
+      const ShiftSolution end = optimizer.endOfFront(c.min_time, &definition, {}, first);
+      if (end.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) return false;
+      if (end.converged()) c.end_at_floor = end.at_jerk_floor;
+      c.rows.push_back(cellOf(*c.problem, end, objective, MapStart::None, definition));
+    }
+    return true;
+  };
+
+  // The last converged min T of the chain: the next cell's start.
+  std::optional<std::size_t> previous;
   // Whether the last end of the front found lay at a jerk floor: the next cell's end search then
   // starts with the floor (ShiftOptimizer::endOfFront, FrontEndFirst). Floors come in ranges of
   // speed (docs/model.md §15), and the chain's order decides this, not the schedule.
@@ -109,81 +196,125 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
   // From the highest speed down: a crawl, with the converter near stall, is the hardest cell
   // of a chain (from nothing, hundreds of iterations where the others take tens), and from its
   // neighbour it converges like the others.
-  for (auto it = chain.speeds.rbegin(); it != chain.speeds.rend(); ++it) {
-    const double v = *it;
-    std::optional<ShiftProblem> problem;
+  for (std::size_t i = n; i-- > 0;) {
+    const double v = chain.speeds[i];
+    Cell& c = cells[i];
     try {
-      problem.emplace(pt, chain.shift, v, chain.grade_percent, chain.pedal);
+      c.problem.emplace(pt, chain.shift, v, chain.grade_percent, chain.pedal);
     } catch (const NoSteadyOperatingPoint& e) {
       for (MapObjective objective : objectives)
-        result.cells.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "no_operating_point", e.what()));
-      if (cell_done) cell_done(result);
+        c.rows.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "no_operating_point", e.what()));
+      done();
       continue;
     } catch (const LoadLimitBelowEnd& e) {
       // A load limit the cell's own start or end point exceeds: no shift of that cell meets it.
       for (MapObjective objective : objectives)
-        result.cells.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "load_limit_below_end", e.what()));
-      if (cell_done) cell_done(result);
+        c.rows.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "load_limit_below_end", e.what()));
+      done();
       continue;
     }
-    ShiftOptimizer optimizer(*problem, options.shift);
-    ShiftSolution min_time;
-    MapStart start = MapStart::Cold;
-    if (options.continuation && previous_problem) {
-      ShiftSolution guess = continuationStart(*previous_problem, previous, *problem);
-      min_time = optimizer.minTimeFrom(guess, options.warm_max_iterations);
-      start = MapStart::Warm;
-      if (!min_time.converged() && min_time.solver.status != ocp::SolveStatus::Interrupted) {
-        const int spent_iterations = min_time.total_iterations;
-        const double spent_wall = min_time.total_solve_time, spent_cpu = min_time.total_cpu_time;
-        min_time = optimizer.minTime();
-        min_time.total_iterations += spent_iterations;
-        min_time.total_solve_time += spent_wall;
-        min_time.total_cpu_time += spent_cpu;
-        min_time.attempts += 1;
-        start = MapStart::ColdAfterWarm;
+    ShiftOptimizer optimizer(*c.problem, options.shift);
+    c.start = MapStart::Cold;
+    if (options.continuation && previous) {
+      const Cell& from = cells[*previous];
+      const ShiftSolution guess = continuationStart(*from.problem, from.min_time, *c.problem);
+      c.min_time = optimizer.minTimeFrom(guess, options.warm_max_iterations);
+      c.start = MapStart::Warm;
+      c.warm_from = previous;
+      if (!c.min_time.converged() && c.min_time.solver.status != ocp::SolveStatus::Interrupted) {
+        const int spent_iterations = c.min_time.total_iterations;
+        const double spent_wall = c.min_time.total_solve_time, spent_cpu = c.min_time.total_cpu_time;
+        c.min_time = optimizer.minTime();
+        c.min_time.total_iterations += spent_iterations;
+        c.min_time.total_solve_time += spent_wall;
+        c.min_time.total_cpu_time += spent_cpu;
+        c.min_time.attempts += 1;
+        c.start = MapStart::ColdAfterWarm;
       }
     } else {
-      min_time = optimizer.minTime();
+      c.min_time = optimizer.minTime();
     }
-    if (min_time.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
+    if (c.min_time.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
       result.interrupted = true;
       return result;
     }
-    for (MapObjective objective : objectives) {
-      if (objective == MapObjective::MinTime) {
-        result.cells.push_back(cellOf(*problem, min_time, objective, start, ""));
-        continue;
-      }
-      if (!min_time.converged()) {
-        // No end of the front without min T: the row says why, and counts no solve of its own
-        // (min T's row has them).
-        MapCellResult r = cellOf(*problem, min_time, objective, MapStart::None, "no min T to start the front from");
-        r.iterations = r.attempts = 0;
-        r.wall_time = r.cpu_time = 0.0;
-        result.cells.push_back(r);
-        continue;
-      }
-      std::string definition;
-      const FrontEndFirst first =
-          options.continuation && previous_end_at_floor ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
-      const ShiftSolution end = optimizer.endOfFront(min_time, &definition, {}, first);
-      if (end.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
-        result.interrupted = true;
-        return result;
-      }
-      if (end.converged()) previous_end_at_floor = end.at_jerk_floor;
-      result.cells.push_back(cellOf(*problem, end, objective, MapStart::None, definition));
+    const FrontEndFirst first =
+        options.continuation && previous_end_at_floor ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
+    if (!fillRows(i, optimizer, first)) {
+      result.interrupted = true;
+      return result;
     }
-    if (min_time.converged()) {
-      previous_problem = problem;
-      previous = min_time;
-    }
-    if (cell_done) cell_done(result);
+    if (c.end_at_floor) previous_end_at_floor = *c.end_at_floor;
+    if (c.min_time.converged()) previous = i;
+    done();
   }
-  // The rows by speed ascending, each speed's objectives in the request's order.
-  std::stable_sort(result.cells.begin(), result.cells.end(),
-                   [](const MapCellResult& a, const MapCellResult& b) { return a.speed_kmh < b.speed_kmh; });
+
+  // The retries: each failed cell from the chain's converged cells (see the header).
+  if (options.continuation) {
+    std::vector<bool> converged(n), retry(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      converged[i] = cells[i].problem && cells[i].min_time.converged();
+      retry[i] = cells[i].problem && worthAContinuation(cells[i].min_time);
+    }
+    for (std::size_t i : mapRetryCells(chain.speeds, converged, retry)) {
+      Cell& c = cells[i];
+      ShiftSolution& failed = c.min_time;
+      std::string tried;  // the speeds of the retries that did not converge
+      double retries_cpu = 0.0;
+      bool out_of_budget = false;
+      for (std::size_t j : mapRetrySources(chain.speeds, converged, i)) {
+        if (c.warm_from && *c.warm_from == j) continue;  // the warm start's own: the same solve again
+        // The retries of a cell have a budget of their own, as the cold retry after a warm start does.
+        if (options.shift.time_budget > 0.0 && retries_cpu >= options.shift.time_budget) {
+          out_of_budget = true;
+          break;
+        }
+        const Cell& from = cells[j];
+        ShiftOptimizer optimizer(*c.problem, options.shift);
+        ShiftSolution again =
+            optimizer.minTimeFrom(continuationStart(*from.problem, from.min_time, *c.problem), options.warm_max_iterations);
+        if (again.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
+          result.interrupted = true;
+          return result;
+        }
+        retries_cpu += again.total_cpu_time;
+        if (!again.converged()) {
+          tried += (tried.empty() ? "" : ", ") + formatNumber(chain.speeds[j]);
+          failed.attempts += again.attempts;
+          failed.total_iterations += again.total_iterations;
+          failed.total_solve_time += again.total_solve_time;
+          failed.total_cpu_time += again.total_cpu_time;
+          continue;
+        }
+        again.attempts += failed.attempts;
+        again.total_iterations += failed.total_iterations;
+        again.total_solve_time += failed.total_solve_time;
+        again.total_cpu_time += failed.total_cpu_time;
+        again.message = "from the converged cell at " + formatNumber(chain.speeds[j]) + " km/h, retried after min T " +
+                        (c.start == MapStart::Cold ? "from nothing" : "warm and from nothing") + " ended " +
+                        failed.statusName() + (tried.empty() ? "" : " (the retries from " + tried + " km/h did not converge)") +
+                        (again.message.empty() ? "" : "; " + again.message);
+        c.min_time = std::move(again);
+        c.start = MapStart::WarmRetry;
+        converged[i] = true;
+        const FrontEndFirst first = from.end_at_floor.value_or(false) ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
+        if (!fillRows(i, optimizer, first)) {
+          result.interrupted = true;
+          return result;
+        }
+        break;
+      }
+      if (c.start != MapStart::WarmRetry && (!tried.empty() || out_of_budget)) {
+        failed.message += (failed.message.empty() ? "" : "; ") +
+                          (tried.empty() ? std::string("not retried") : "retried from the converged cells at " + tried + " km/h") +
+                          (out_of_budget ? ", then the retries' time budget ran out" : ": none converged");
+        ShiftOptimizer unused(*c.problem, options.shift);  // no end of the front without min T: no solve
+        fillRows(i, unused, FrontEndFirst::AtTolerance);
+      }
+      done();
+    }
+  }
+  assemble();
   return result;
 }
 

@@ -9,8 +9,25 @@
 // (FrontEndFirst::AtFloor) instead of a bounded solve the floor makes infeasible. Why downwards:
 // a crawl, with the converter near stall, is a chain's hardest cell; from nothing it takes
 // hundreds of iterations (the hauler's 7-8 at 1.8 km/h 742, its 6-7 at 1.6 km/h 388 and only to
-// Ipopt's acceptable level), from its faster neighbour tens (96 and 53, optimal). Nothing else enters a chain's result: it is a function of the chain and the
-// options, whichever process solves it.
+// Ipopt's acceptable level), from its faster neighbour tens (96 and 53, optimal).
+//
+// After the pass, before a failure stands (issue 32: a verdict only where nothing else solves
+// the cell), every cell whose min T did not converge and is worth it (worthAContinuation: not
+// `infeasible` with evidence, not `not_representable`, not interrupted, not out of its time
+// budget) is retried from each converged cell of the chain, faster and slower, nearest in speed
+// first (mapRetrySources), until one converges: one solve of at most warm_max_iterations from
+// that cell's min T moved onto the cell's ends, as the warm start is. The neighbour the warm start
+// came from is not tried again (the same start, the same solve). The cells are retried nearest
+// to a converged cell first (mapRetryCells), and a cell so solved is a start for the next ones, so
+// a run of failures is marched through from its ends. A cell solved so has the start `warm_retry`;
+// its end of the front follows from its min T as any cell's, looking at a jerk floor first where
+// the end of the cell it was solved from lay at one. Every retry counts in the cell's iterations,
+// attempts and times, the failed ones too; a cell's retries stop when they have spent its time
+// budget (ShiftSolveOptions::time_budget, each retry's own limit too). Why every converged cell,
+// not only the next ones: each retry is one solve of bounded cost, and without it the failure is
+// the cell's word (a cell solved cold at the top of a chain has only slower neighbours).
+// Nothing else enters a chain's result: it is a function of the chain and the options,
+// whichever process solves it (the retries' order is fixed by the chain, not by the schedule).
 #include <functional>
 #include <string>
 #include <vector>
@@ -36,6 +53,9 @@ enum class MapStart {
   Cold,          ///< from nothing: the chain's first cell, or continuation off
   Warm,          ///< from the neighbour, converged
   ColdAfterWarm, ///< the neighbour's start did not converge; solved again from nothing
+  /// min T failed in the chain's pass (warm and cold, or cold); solved after it from another
+  /// converged cell of the chain (mapRetrySources)
+  WarmRetry,
   None,          ///< no solve (no end points, or the row of a chain without speeds)
 };
 const char* toString(MapStart start);
@@ -73,6 +93,17 @@ struct MapChainResult {
   /// Stopped by SIGINT/SIGTERM (core/interrupt.hpp): not a result, not to be recorded.
   bool interrupted = false;
 };
+
+/// The cells of a chain to retry after its pass, in their order: those with `retry` set (their
+/// min T failed, and worthAContinuation), nearest in speed to a converged cell first, at equal
+/// distance the faster first; none where no cell converged. `speeds` ascending; the three
+/// vectors have the same size.
+std::vector<std::size_t> mapRetryCells(const std::vector<double>& speeds, const std::vector<bool>& converged,
+                                       const std::vector<bool>& retry);
+/// The converged cells to retry `cell` from, in their order: nearest in speed first, at equal
+/// distance the faster first (the chain's own direction); `cell` itself never.
+std::vector<std::size_t> mapRetrySources(const std::vector<double>& speeds, const std::vector<bool>& converged,
+                                         std::size_t cell);
 
 /// Called after each cell (all its objectives), with the cells done so far in the chain.
 using MapCellDone = std::function<void(const MapChainResult&)>;
