@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
+#include "atshift/maps/continuation_ladder.hpp"
 #include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/reachable_speed_range.hpp"
 #include "atshift/maps/shift_map_grid.hpp"
@@ -219,6 +221,122 @@ TEST_F(ShiftMap, AfterAnEndAtAJerkFloorTheChainLooksAtTheFloorFirstAndEndsTheSam
   EXPECT_EQ(c.cells[1].attempts, 3);
   EXPECT_EQ(w.cells[1].attempts, 2);  // the floor, the end at the floor
   EXPECT_LT(w.cells[1].iterations, c.cells[1].iterations);
+}
+
+TEST_F(ShiftMap, AFailedCellIsRetriedFromEveryConvergedCellNearestFirstInBothDirections) {
+  // Speeds ascending; converged at 6, 8 and 14 km/h.
+  const std::vector<double> v{6.0, 8.0, 10.0, 12.0, 14.0};
+  const std::vector<bool> converged{true, true, false, false, true};
+  // 12 km/h: 14 and 10 are 2 away (10 has not converged), then 8, then 6; the faster first on a tie.
+  EXPECT_EQ(mapRetrySources(v, converged, 3), (std::vector<std::size_t>{4, 1, 0}));
+  // 10 km/h: 8 and 14... 8 is 2 away, 14 4 away, 6 4 away: the faster of the tie first.
+  EXPECT_EQ(mapRetrySources(v, converged, 2), (std::vector<std::size_t>{1, 4, 0}));
+  EXPECT_EQ(mapRetrySources(v, {false, false, false, false, false}, 2), std::vector<std::size_t>{});
+  // Uneven speeds: by speed, not by index.
+  EXPECT_EQ(mapRetrySources({1.0, 9.0, 10.0, 30.0}, {true, false, true, true}, 1), (std::vector<std::size_t>{2, 0, 3}));
+  // The cells: nearest to a converged cell first, faster on a tie; only those to retry.
+  EXPECT_EQ(mapRetryCells(v, converged, {false, false, true, true, false}), (std::vector<std::size_t>{3, 2}));
+  EXPECT_EQ(mapRetryCells({1.0, 2.0, 4.0, 8.0}, {false, false, false, true}, {true, true, true, false}),
+            (std::vector<std::size_t>{2, 1, 0}));
+  EXPECT_EQ(mapRetryCells(v, {false, false, false, false, false}, {true, true, true, true, true}),
+            std::vector<std::size_t>{});  // nothing converged: nothing to retry from
+  // What is retried: a failure of the method, not a verdict, a stop or a spent budget.
+  ShiftSolution s;
+  for (auto [status, worth] : {std::pair{ocp::SolveStatus::MaximumIterations, true}, {ocp::SolveStatus::LocalInfeasibility, true},
+                               {ocp::SolveStatus::NumericalFailure, true}, {ocp::SolveStatus::AtArtificialBound, true},
+                               {ocp::SolveStatus::Infeasible, false}, {ocp::SolveStatus::Interrupted, false},
+                               {ocp::SolveStatus::MaximumTime, false}, {ocp::SolveStatus::Optimal, false},
+                               {ocp::SolveStatus::AcceptableLevel, false}}) {
+    s.solver.status = status;
+    EXPECT_EQ(worthAContinuation(s), worth) << ocp::toString(status);
+  }
+  s.solver.status = ocp::SolveStatus::MaximumIterations;
+  s.not_representable = true;
+  EXPECT_FALSE(worthAContinuation(s));
+  // The march's steps: the rest of the way where it lies within the step, else one step on.
+  EXPECT_EQ(ContinuationLadder::nextSpeed(17.5, 14.0, -3.5), 14.0);
+  EXPECT_EQ(ContinuationLadder::nextSpeed(17.5, 14.0, -1.75), 15.75);
+  EXPECT_EQ(ContinuationLadder::nextSpeed(15.75, 14.0, -1.75), 14.0);
+  EXPECT_EQ(ContinuationLadder::nextSpeed(10.5, 14.0, 1.75), 12.25);
+}
+
+namespace {
+/// The hauler's 4-5 on 10 intervals with Ipopt capped at `cap` iterations a solve: cheap solves
+/// whose ladder from nothing fails at some speeds while a warm start converges.
+MapSolveOptions capped(int cap) {
+  MapSolveOptions o;
+  o.shift.intervals = 10;
+  o.shift.ipopt.max_iterations = cap;
+  return o;
+}
+}  // namespace
+
+TEST_F(ShiftMap, ACellThatFailedInThePassIsSolvedFromItsSlowerConvergedNeighbourAsWithoutTheCap) {
+  // Capped at 25 iterations, 4-5 at 14 km/h (the chain's first cell) fails from nothing: every
+  // rung of min T's ladder stops at the cap (8 attempts, 200 iterations). 13.5 km/h, next, has no
+  // converged neighbour to start from and converges from nothing. After the pass 14 km/h is
+  // retried from 13.5 (the slower side, the only converged cell) and converges in 16 iterations:
+  // the same optimum as min T from nothing without the cap. (Min T only: the end of the front
+  // follows from a retried min T by the same code as from any, and would double the test's time.)
+  MapChain chain;
+  chain.shift = shift("4", "5");
+  chain.speeds = {13.5, 14.0};
+  const MapChainResult r = solveMapChain(*powertrain, chain, {MapObjective::MinTime}, capped(25));
+  ASSERT_EQ(r.cells.size(), 2u);
+  const MapCellResult &slower = r.cells[0], &cell = r.cells[1];
+  EXPECT_EQ(slower.start, MapStart::Cold);
+  ASSERT_EQ(slower.status, "optimal");
+  ASSERT_EQ(cell.status, "optimal") << cell.message;
+  EXPECT_EQ(cell.start, MapStart::WarmRetry);
+  EXPECT_STREQ(toString(cell.start), "warm_retry");
+  EXPECT_EQ(cell.message.rfind("from the converged cell at 13.5 km/h, retried after min T from nothing ended iteration_limit", 0), 0u)
+      << cell.message;
+  // Every solve counted: the failed ladder's attempts, each stopped at the cap, and the retry,
+  // which converged below it.
+  EXPECT_GE(cell.attempts, 3);
+  EXPECT_GT(cell.iterations, 25 * (cell.attempts - 1));
+  EXPECT_LT(cell.iterations, 25 * cell.attempts);
+  // Independently: min T from nothing without the cap.
+  ShiftSolveOptions uncapped_options = capped(25).shift;
+  uncapped_options.ipopt.max_iterations = 3000;
+  const ShiftSolution uncapped = ShiftOptimizer(ShiftProblem(*powertrain, chain.shift, 14.0), uncapped_options).minTime();
+  ASSERT_TRUE(uncapped.converged()) << uncapped.message;
+  EXPECT_NEAR(cell.duration, uncapped.shiftDuration(), 1e-6 * uncapped.shiftDuration());
+  EXPECT_NEAR(cell.jerk_integral, uncapped.jerk_integral, 1e-3 * uncapped.jerk_integral);
+}
+
+TEST_F(ShiftMap, MinTimeThatFailsFromNothingIsFoundByContinuationFromAFasterCell) {
+  // Capped at 26 iterations, 4-5 at 15 km/h fails from nothing (iteration_limit after 8
+  // attempts); 1.25 times the speed, 18.75 km/h, converges from nothing, and one step of the
+  // continuation carries it back. Against min T from nothing without the cap: the same optimum.
+  ShiftSolveOptions options = capped(26).shift;
+  const ShiftProblem problem(*powertrain, shift("4", "5"), 15.0);
+  ShiftOptimizer optimizer(problem, options);
+  double from = 0.0;
+  const ShiftSolution s = minTimeWithContinuation(optimizer, {}, &from);
+  ASSERT_TRUE(s.converged()) << s.message;
+  EXPECT_EQ(from, 18.75);
+  EXPECT_EQ(s.message.rfind("from 18.75 km/h by continuation in 1 step (min T from nothing: iteration_limit after ", 0), 0u)
+      << s.message;
+  // Every solve counted: the failed ladder's attempts (8, each stopped at the cap), the easier
+  // cell's from nothing (at least one), the step.
+  const std::size_t after = s.message.find("after ") + 6;
+  const int failed_attempts = std::atoi(s.message.c_str() + after);
+  EXPECT_GE(failed_attempts, 2);
+  EXPECT_GE(s.attempts, failed_attempts + 2);
+  EXPECT_GT(s.total_iterations, 26 * failed_attempts);
+  EXPECT_GT(s.total_cpu_time, s.solver.cpu_time);
+  options.ipopt.max_iterations = 3000;
+  const ShiftSolution uncapped = ShiftOptimizer(problem, options).minTime();
+  ASSERT_TRUE(uncapped.converged()) << uncapped.message;
+  EXPECT_NEAR(s.shiftDuration(), uncapped.shiftDuration(), 1e-6 * uncapped.shiftDuration());
+  EXPECT_NEAR(s.jerk_integral, uncapped.jerk_integral, 1e-3 * uncapped.jerk_integral);
+  // Converged from nothing: no continuation, and nothing said of one.
+  double none = 0.0;
+  ShiftOptimizer plain(problem, options);
+  const ShiftSolution direct = minTimeWithContinuation(plain, {}, &none);
+  EXPECT_TRUE(std::isnan(none));
+  EXPECT_EQ(direct.total_iterations, uncapped.total_iterations);
 }
 
 TEST_F(ShiftMap, AChainRecordReadsBackAndOneCutShortIsNotARecord) {
