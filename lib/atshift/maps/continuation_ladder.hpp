@@ -27,8 +27,11 @@
 //    easier cells and the march together; each solve gets what is left. Where it runs out the
 //    status is `time_limit`, and the message says where the continuation was.
 //  - The result counts every solve (attempts, iterations, wall and CPU time), the failed min T's
-//    included, and its message says how it was found ("from 2.71 km/h by continuation in 2
-//    steps"), or why the continuation found nothing.
+//    included, and its message says how it was found ("from 18.75 km/h by continuation in 1 step
+//    (min T from nothing: iteration_limit after 8 attempts)", the 4-5 at 15 km/h of the test),
+//    or why the continuation found nothing.
+// Not done: a lower pedal as the easier cell, and a march from the next candidate where the
+// first one's fails (both would add ladders from nothing to a failing cell's cost).
 #include <functional>
 #include <vector>
 
