@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "atshift/optimization/powertrain_limits.hpp"
 #include "atshift/maps/continuation_ladder.hpp"
 #include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/reachable_speed_range.hpp"
@@ -272,16 +273,19 @@ MapSolveOptions capped(int cap) {
 }  // namespace
 
 TEST_F(ShiftMap, ACellThatFailedInThePassIsSolvedFromItsSlowerConvergedNeighbourAsWithoutTheCap) {
-  // Capped at 25 iterations, 4-5 at 14 km/h (the chain's first cell) fails from nothing: every
-  // rung of min T's ladder stops at the cap (8 attempts, 200 iterations). 13.5 km/h, next, has no
-  // converged neighbour to start from and converges from nothing. After the pass 14 km/h is
-  // retried from 13.5 (the slower side, the only converged cell) and converges in 16 iterations:
+  // Capped at 25 iterations, 4-5 at 16 km/h (the chain's first cell) fails from nothing: every
+  // rung of min T's ladder stops at the cap. 15 km/h, next, has no converged neighbour to start
+  // from and converges from nothing. After the pass 16 km/h is retried from 15 (the slower side,
+  // the only converged cell) and converges below the cap:
   // the same optimum as min T from nothing without the cap. (Min T only: the end of the front
   // follows from a retried min T by the same code as from any, and would double the test's time.)
+  // The paper's problem (no load limits): where a limit binds its rows' solve is a second run,
+  // and the caps below count runs.
+  const Powertrain plain = withoutLoadLimits(*powertrain);
   MapChain chain;
   chain.shift = shift("4", "5");
-  chain.speeds = {13.5, 14.0};
-  const MapChainResult r = solveMapChain(*powertrain, chain, {MapObjective::MinTime}, capped(25));
+  chain.speeds = {15.0, 16.0};
+  const MapChainResult r = solveMapChain(plain, chain, {MapObjective::MinTime}, capped(25));
   ASSERT_EQ(r.cells.size(), 2u);
   const MapCellResult &slower = r.cells[0], &cell = r.cells[1];
   EXPECT_EQ(slower.start, MapStart::Cold);
@@ -289,7 +293,7 @@ TEST_F(ShiftMap, ACellThatFailedInThePassIsSolvedFromItsSlowerConvergedNeighbour
   ASSERT_EQ(cell.status, "optimal") << cell.message;
   EXPECT_EQ(cell.start, MapStart::WarmRetry);
   EXPECT_STREQ(toString(cell.start), "warm_retry");
-  EXPECT_EQ(cell.message.rfind("from the converged cell at 13.5 km/h, retried after min T from nothing ended iteration_limit", 0), 0u)
+  EXPECT_EQ(cell.message.rfind("from the converged cell at 15 km/h, retried after min T from nothing ended iteration_limit", 0), 0u)
       << cell.message;
   // Every solve counted: the failed ladder's attempts, each stopped at the cap, and the retry,
   // which converged below it.
@@ -299,24 +303,24 @@ TEST_F(ShiftMap, ACellThatFailedInThePassIsSolvedFromItsSlowerConvergedNeighbour
   // Independently: min T from nothing without the cap.
   ShiftSolveOptions uncapped_options = capped(25).shift;
   uncapped_options.ipopt.max_iterations = 3000;
-  const ShiftSolution uncapped = ShiftOptimizer(ShiftProblem(*powertrain, chain.shift, 14.0), uncapped_options).minTime();
+  const ShiftSolution uncapped = ShiftOptimizer(ShiftProblem(plain, chain.shift, 16.0), uncapped_options).minTime();
   ASSERT_TRUE(uncapped.converged()) << uncapped.message;
   EXPECT_NEAR(cell.duration, uncapped.shiftDuration(), 1e-6 * uncapped.shiftDuration());
   EXPECT_NEAR(cell.jerk_integral, uncapped.jerk_integral, 1e-3 * uncapped.jerk_integral);
 }
 
 TEST_F(ShiftMap, MinTimeThatFailsFromNothingIsFoundByContinuationFromAFasterCell) {
-  // Capped at 26 iterations, 4-5 at 15 km/h fails from nothing (iteration_limit after 8
-  // attempts); 1.25 times the speed, 18.75 km/h, converges from nothing, and one step of the
+  // Capped at 25 iterations, 4-5 at 14 km/h fails from nothing (iteration_limit after every
+  // attempt); 1.25 times the speed, 17.5 km/h, converges from nothing, and one step of the
   // continuation carries it back. Against min T from nothing without the cap: the same optimum.
-  ShiftSolveOptions options = capped(26).shift;
-  const ShiftProblem problem(*powertrain, shift("4", "5"), 15.0);
+  ShiftSolveOptions options = capped(25).shift;
+  const ShiftProblem problem(withoutLoadLimits(*powertrain), shift("4", "5"), 14.0);  // as above: runs counted
   ShiftOptimizer optimizer(problem, options);
   double from = 0.0;
   const ShiftSolution s = minTimeWithContinuation(optimizer, {}, &from);
   ASSERT_TRUE(s.converged()) << s.message;
-  EXPECT_EQ(from, 18.75);
-  EXPECT_EQ(s.message.rfind("from 18.75 km/h by continuation in 1 step (min T from nothing: iteration_limit after ", 0), 0u)
+  EXPECT_EQ(from, 17.5);
+  EXPECT_EQ(s.message.rfind("from 17.5 km/h by continuation in 1 step (min T from nothing: iteration_limit after ", 0), 0u)
       << s.message;
   // Every solve counted: the failed ladder's attempts (8, each stopped at the cap), the easier
   // cell's from nothing (at least one), the step.
@@ -324,7 +328,7 @@ TEST_F(ShiftMap, MinTimeThatFailsFromNothingIsFoundByContinuationFromAFasterCell
   const int failed_attempts = std::atoi(s.message.c_str() + after);
   EXPECT_GE(failed_attempts, 2);
   EXPECT_GE(s.attempts, failed_attempts + 2);
-  EXPECT_GT(s.total_iterations, 26 * failed_attempts);
+  EXPECT_GT(s.total_iterations, 25 * failed_attempts);
   EXPECT_GT(s.total_cpu_time, s.solver.cpu_time);
   options.ipopt.max_iterations = 3000;
   const ShiftSolution uncapped = ShiftOptimizer(problem, options).minTime();
