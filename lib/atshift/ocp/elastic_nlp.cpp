@@ -63,9 +63,15 @@ void ElasticNlp::bounds(Eigen::Ref<Eigen::VectorXd> w_lower, Eigen::Ref<Eigen::V
                         Eigen::Ref<Eigen::VectorXd> g_lower, Eigen::Ref<Eigen::VectorXd> g_upper) const {
   w_lower.head(n_) = w_lo_;
   w_upper.head(n_) = w_hi_;
-  for (int j : bound_of_) {  // the bound is a row now
-    w_lower[j] = -std::numeric_limits<double>::infinity();
-    w_upper[j] = std::numeric_limits<double>::infinity();
+  // The bound is a row now. A range's variable may pass it by kBoundReach of its scale at most
+  // (a relaxed engine speed must not reach standstill, where the model leaves its domain); a
+  // fixed value (an end state) is free, so that the hard part stays feasible. A feasible point
+  // lies inside, so a positive least violation in the wider box is still evidence.
+  constexpr double kFree = std::numeric_limits<double>::infinity();
+  for (int j : bound_of_) {
+    const bool fixed = w_lo_[j] == w_hi_[j];
+    w_lower[j] = fixed ? -kFree : w_lo_[j] - kBoundReach * w_scale_[j];
+    w_upper[j] = fixed ? kFree : w_hi_[j] + kBoundReach * w_scale_[j];
   }
   w_lower.tail(2 * (rows_ + bounds_)).setZero();
   w_upper.tail(2 * (rows_ + bounds_)).setConstant(std::numeric_limits<double>::infinity());

@@ -10,7 +10,9 @@
 //     min   Σ_i (p_i + n_i) / s_i
 //     s.t.  g_lo,i ≤ g_i(w) − p_i + n_i ≤ g_hi,i      relaxable rows
 //           g_lo,i ≤ g_i(w) ≤ g_hi,i                   the other rows (the dynamics: continuity)
-//           w_lo,j ≤ w_j − p_j + n_j ≤ w_hi,j          relaxable bounds, as rows; w_j itself free
+//           w_lo,j ≤ w_j − p_j + n_j ≤ w_hi,j          relaxable bounds, as rows; w_j itself within
+//                                                        kBoundReach of its scale beyond a range,
+//                                                        free where the bound fixes a value
 //           w_lo,j ≤ w_j ≤ w_hi,j                      the other bounds (a given start, the duration)
 //           p, n ≥ 0
 //
@@ -76,6 +78,10 @@ class ElasticNlp : public Nlp {
   /// Every relaxed item at z, with its violation (all of them, violated or not).
   std::vector<ElasticItem> items(const Eigen::Ref<const Eigen::VectorXd>& z);
   int relaxedRows() const { return rows_; }
+  /// How far beyond a relaxed bound its variable may go, in units of its scale: far enough to
+  /// measure a violation, not so far that the model leaves its domain (an engine speed through
+  /// zero, where the converter's speed ratio is not defined).
+  static constexpr double kBoundReach = 0.25;
   int relaxedBounds() const { return bounds_; }
 
  private:
