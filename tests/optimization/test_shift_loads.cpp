@@ -162,7 +162,6 @@ TEST_F(ShiftLoadsTest, LoadLimitRowsHaveExactDerivatives) {
   for (Gearset& set : box.gearsets) set.tooth_force_limit = 1.0e6;
   limited.setGearbox(box);
   std::mt19937 generator(7);
-  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   for (const auto& [from, to, speed] : std::vector<std::tuple<std::string, std::string, double>>{{"1", "2", 6.0}, {"5", "4", 15.0}}) {
     SCOPED_TRACE(from + "-" + to);
     const ShiftProblem problem(limited, *limited.gearTable().findShift(limited.gearbox(), from, to), speed);
@@ -170,20 +169,7 @@ TEST_F(ShiftLoadsTest, LoadLimitRowsHaveExactDerivatives) {
     ocp::MultipleShooting nlp(problem.ocp(ShiftObjective::MinTime), {3, 2});
     ocp::MultipleShooting without(plain.ocp(ShiftObjective::MinTime), {3, 2});
     EXPECT_GT(nlp.numConstraints(), without.numConstraints() + 3 * 5);  // the limits' rows are there
-    ocp::GridTrajectory guess = problem.linearGuess(3, 0.2);
-    for (int k = 0; k < guess.X.cols(); ++k)
-      for (int i = 0; i < guess.X.rows(); ++i) guess.X(i, k) *= 1.0 + 0.02 * uniform(generator);
-    for (int k = 0; k < guess.U.cols(); ++k)
-      for (int i = 0; i < guess.U.rows(); ++i) guess.U(i, k) += (i == 0 ? 5.0 : 300.0) * uniform(generator);
-    const Eigen::VectorXd w = nlp.pack(guess);
-    Eigen::VectorXd lambda(nlp.numConstraints());
-    for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
-    const Eigen::VectorXd scales = testing::gridScales(nlp, guess);
-    testing::DifferenceChecker first("gradient and Jacobian"), second("Hessian of the Lagrangian");
-    testing::checkGradientAndJacobian(first, nlp, w, scales);
-    testing::checkHessian(second, nlp, w, 0.7, lambda, scales);
-    EXPECT_TRUE(first.notVacuous());
-    EXPECT_TRUE(second.notVacuous());
+    testing::expectExactShiftNlpDerivatives(nlp, problem.linearGuess(3, 0.2), generator);
   }
 }
 

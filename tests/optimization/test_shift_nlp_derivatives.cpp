@@ -19,7 +19,6 @@ TEST(ShiftNlpDerivatives, ExactDerivativesMatchFiniteDifferences) {
   const Powertrain pt = loadPowertrain(testing::referencePowertrain());
   const GearTable& table = pt.gearTable();
   std::mt19937 generator(99);
-  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   // Upshifts and their downshifts at road load; pedal shifts (quasi-steady ends: the final
   // conditions' rows), power-on and power-off, on both branches of the end fuel.
   struct Case {
@@ -32,23 +31,7 @@ TEST(ShiftNlpDerivatives, ExactDerivativesMatchFiniteDifferences) {
     for (ShiftObjective objective : {ShiftObjective::MinTime, ShiftObjective::MinJerk, ShiftObjective::ZeroJerk}) {
       SCOPED_TRACE(from + "-" + to + (pedal ? " pedal " + std::to_string(*pedal) : " road load") + " " + toString(objective));
       ocp::MultipleShooting nlp(problem.ocp(objective, 0.25), {3, 2});
-      ocp::GridTrajectory guess = problem.linearGuess(3, 0.25);
-      // Perturb states and controls by a few per cent of their scale so that every term is active.
-      for (int k = 0; k < guess.X.cols(); ++k)
-        for (int i = 0; i < guess.X.rows(); ++i) guess.X(i, k) *= 1.0 + 0.02 * uniform(generator);
-      for (int k = 0; k < guess.U.cols(); ++k)
-        for (int i = 0; i < guess.U.rows(); ++i) guess.U(i, k) += (i == 0 ? 5.0 : 300.0) * uniform(generator);
-      const Eigen::VectorXd w = nlp.pack(guess);
-      Eigen::VectorXd lambda(nlp.numConstraints());
-      for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
-      // Steps relative to each state's and control's size over the grid (x_flex ~ 0.01 beside
-      // w_e ~ 150 and tau ~ 1000).
-      const Eigen::VectorXd scales = testing::gridScales(nlp, guess);
-      testing::DifferenceChecker first("gradient and Jacobian"), second("Hessian of the Lagrangian");
-      testing::checkGradientAndJacobian(first, nlp, w, scales);
-      testing::checkHessian(second, nlp, w, 0.7, lambda, scales);
-      EXPECT_TRUE(first.notVacuous());
-      EXPECT_TRUE(second.notVacuous());
+      testing::expectExactShiftNlpDerivatives(nlp, problem.linearGuess(3, 0.25), generator);
     }
   }
 }

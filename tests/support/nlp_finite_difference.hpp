@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <random>
 
 #include "atshift/ocp/multi_phase_shooting.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
@@ -95,6 +96,28 @@ inline void checkHessian(DifferenceChecker& checker, ocp::Nlp& nlp, const Eigen:
   nlp.objectiveGradient(w, grad);
   const Eigen::VectorXd terms = std::abs(sigma) * grad.cwiseAbs() + denseJacobian(nlp, w).cwiseAbs().transpose() * lambda.cwiseAbs();
   checker.jacobian("Hessian of the Lagrangian", lagrangianGradient, w, scales, H, terms);
+}
+
+/// The shift NLP's derivatives against central differences at `guess` perturbed so that every
+/// term is active: states by a few per cent of their size, the fuel by 5 mg and the element
+/// torques by 300 N·m; random multipliers. Steps relative to each state's and control's size over
+/// the grid (x_flex ~ 0.01 beside w_e ~ 150 and tau ~ 1000).
+template <class Generator>
+void expectExactShiftNlpDerivatives(ocp::MultipleShooting& nlp, ocp::GridTrajectory guess, Generator& generator) {
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  for (int k = 0; k < guess.X.cols(); ++k)
+    for (int i = 0; i < guess.X.rows(); ++i) guess.X(i, k) *= 1.0 + 0.02 * uniform(generator);
+  for (int k = 0; k < guess.U.cols(); ++k)
+    for (int i = 0; i < guess.U.rows(); ++i) guess.U(i, k) += (i == 0 ? 5.0 : 300.0) * uniform(generator);
+  const Eigen::VectorXd w = nlp.pack(guess);
+  Eigen::VectorXd lambda(nlp.numConstraints());
+  for (int i = 0; i < lambda.size(); ++i) lambda[i] = uniform(generator);
+  const Eigen::VectorXd scales = gridScales(nlp, guess);
+  DifferenceChecker first("gradient and Jacobian"), second("Hessian of the Lagrangian");
+  checkGradientAndJacobian(first, nlp, w, scales);
+  checkHessian(second, nlp, w, 0.7, lambda, scales);
+  EXPECT_TRUE(first.notVacuous());
+  EXPECT_TRUE(second.notVacuous());
 }
 
 }  // namespace atshift::testing
