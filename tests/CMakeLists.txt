@@ -7,6 +7,9 @@ include(GoogleTest)
 set(ATSHIFT_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(ATSHIFT_GEARBOX_DIR ${PROJECT_SOURCE_DIR}/gearboxes)
 
+# Suites, per layer, that share one costly fixture and so run in one process (see below).
+set(ATSHIFT_SHARED_FIXTURE_SUITES_optimization TwoStages)
+
 file(GLOB ATSHIFT_TEST_LAYERS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(layer ${ATSHIFT_TEST_LAYERS})
@@ -34,7 +37,21 @@ foreach(layer ${ATSHIFT_TEST_LAYERS})
     ATSHIFT_GEARBOX_DIR="${ATSHIFT_GEARBOX_DIR}"
     ATSHIFT_CLI_PATH="$<TARGET_FILE:atshift_cli>")
   add_dependencies(${target} atshift_cli)
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # A suite whose tests share one costly fixture (SetUpTestSuite) runs in one process: CTest
+  # starts a process per test, and each would solve the fixture again (TwoStages: the 9-5 in two
+  # stages, 8.7 s in Release and about a minute under the sanitizers, five times over).
+  set(filter)
+  if(DEFINED ATSHIFT_SHARED_FIXTURE_SUITES_${layer})
+    set(excluded)
+    foreach(suite ${ATSHIFT_SHARED_FIXTURE_SUITES_${layer}})
+      list(APPEND excluded "${suite}.*")
+      add_test(NAME ${suite}.EveryTestInOneProcess COMMAND ${target} --gtest_filter=${suite}.*)
+      set_tests_properties(${suite}.EveryTestInOneProcess PROPERTIES TIMEOUT 600)
+    endforeach()
+    list(JOIN excluded ":" excluded)
+    set(filter TEST_FILTER "-${excluded}")
+  endif()
+  gtest_discover_tests(${target} ${filter} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
 # The build's layer check (cmake/CheckLayers.cmake) passes on the tree and fails on a copy of it
