@@ -313,8 +313,10 @@ TEST(CliOptimize, BadPedalsShiftsAndEndsAreRejectedByName) {
 
 TEST(CliSweep, DownshiftsUnderPedalsCountEveryRunByType) {
   const std::string dir = tempPath("sweep_down");
+  // The tallies are the subject, not the loads: the paper's problem (the binding tooth-force
+  // limits of these kickdowns would add a solve each, 15 s against 8 s in Release).
   const CliRun run = runCli({"sweep", referencePowertrain(), "--shifts", "down", "--pedal", "1", "--speeds", "1",
-                             "--objectives", "min-time", "--out", dir});
+                             "--objectives", "min-time", "--no-load-limits", "--out", dir});
   ASSERT_EQ(run.status, 0) << run.err;
   const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
   EXPECT_EQ(summary["problems"].as<int>(), 8);  // the 8 downshifts between neighbours, one speed each
