@@ -280,16 +280,10 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
         retries_cpu += again.total_cpu_time;
         if (!again.converged()) {
           tried += (tried.empty() ? "" : ", ") + formatNumber(chain.speeds[j]);
-          failed.attempts += again.attempts;
-          failed.total_iterations += again.total_iterations;
-          failed.total_solve_time += again.total_solve_time;
-          failed.total_cpu_time += again.total_cpu_time;
+          failed.addCostOf(again);
           continue;
         }
-        again.attempts += failed.attempts;
-        again.total_iterations += failed.total_iterations;
-        again.total_solve_time += failed.total_solve_time;
-        again.total_cpu_time += failed.total_cpu_time;
+        again.addCostOf(failed);
         again.message = "from the converged cell at " + formatNumber(chain.speeds[j]) + " km/h, retried after min T " +
                         (c.start == MapStart::Cold ? "from nothing" : "warm and from nothing") + " ended " +
                         failed.statusName() + (tried.empty() ? "" : " (the retries from " + tried + " km/h did not converge)") +

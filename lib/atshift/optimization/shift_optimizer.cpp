@@ -235,30 +235,20 @@ ShiftSolution ShiftOptimizer::solveTranscribed(ShiftObjective objective, double 
   if (without_pivoting_) ipopt.mumps_pivot_tolerance = 0.0;
   const bool same_structure = warm && warm->constraint_multipliers.size() == nlp.numConstraints();
   ipopt.warm_start = same_structure;
-  ShiftSolution solution;
-  solution.objective = objective;
-  solution.substeps = substeps;
-  // Not solved: the start point, with why.
-  const auto notSolved = [&](ocp::SolveStatus status, std::string message) {
-    solution.solver.status = status;
-    solution.solver.primal = w0;
-    solution.message = std::move(message);
-    transcription.unpack(w0, solution);
-    return solution;
-  };
   if (budget_end_ >= 0.0) {
     const double remaining = budget_end_ - spent_.seconds;
     if (!(remaining > 0.0))
-      return notSolved(ocp::SolveStatus::MaximumTime, budgetSpent());
+      return unsolved(objective, substeps, w0, ocp::SolveStatus::MaximumTime, budgetSpent(), &transcription);
     ipopt.max_cpu_time = std::min(ipopt.max_cpu_time, remaining);
   }
   // A stop was asked for (Ctrl-C): every further solve of a sweep or front ends at once.
-  if (ipopt.stop_requested && ipopt.stop_requested()) return notSolved(ocp::SolveStatus::Interrupted, "");
+  if (ipopt.stop_requested && ipopt.stop_requested())
+    return unsolved(objective, substeps, w0, ocp::SolveStatus::Interrupted, "", &transcription);
+  ShiftSolution solution;
+  solution.objective = objective;
+  solution.substeps = substeps;
   solution.solver = ocp::solveWithIpopt(nlp, w0, ipopt, same_structure ? warm : nullptr);
-  ++spent_.runs;
-  spent_.iterations += solution.solver.iterations;
-  spent_.seconds += solution.solver.cpu_time;
-  spent_.wall_seconds += solution.solver.wall_time;
+  spent_.addRun(solution.solver);
   transcription.unpack(solution.solver.primal, solution);
   evaluate(solution, transcription);
   const ocp::OcpProblem& p = transcription.inertia().problem();
@@ -456,8 +446,8 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   // An end no gear holds is infeasible for any duration: said at once, with the element and the
   // torque (infeasibility_verdict.hpp), instead of after the ladder's every attempt.
   if (const std::string why = endsBeyondCapacity(problem_); !why.empty() && !warm) {
-    ShiftSolution s = unsolved(ShiftObjective::MinTime, linearStart(guessDuration()), ocp::SolveStatus::Infeasible,
-                               "infeasible: " + why);
+    ShiftSolution s = unsolved(ShiftObjective::MinTime, substepsFor(guessDuration()), linearStart(guessDuration()),
+                               ocp::SolveStatus::Infeasible, "infeasible: " + why);
     s.attempts = 0;
     return s;
   }
@@ -666,16 +656,20 @@ ShiftSolution ShiftOptimizer::solveInTwoStages(const ShiftSolution& sync) {
   return staged;
 }
 
-ShiftSolution ShiftOptimizer::unsolved(ShiftObjective objective, const Eigen::VectorXd& w0, ocp::SolveStatus status,
-                                      std::string message) const {
+ShiftSolution ShiftOptimizer::unsolved(ShiftObjective objective, int substeps, const Eigen::VectorXd& w0,
+                                      ocp::SolveStatus status, std::string message,
+                                      const Transcription* transcription) const {
   ShiftSolution solution;
   solution.objective = objective;
-  solution.substeps = substepsFor(guessDuration());
+  solution.substeps = substeps;
   solution.solver.status = status;
   solution.solver.primal = w0;
   solution.message = std::move(message);
-  transcribe(objective, 0.0, std::min(duration_upper_, longestForGivenSubsteps()), solution.substeps)
-      .unpack(w0, solution);
+  if (transcription) {
+    transcription->unpack(w0, solution);
+  } else {
+    transcribe(objective, 0.0, std::min(duration_upper_, longestForGivenSubsteps()), substeps).unpack(w0, solution);
+  }
   return solution;
 }
 
@@ -702,10 +696,7 @@ void ShiftOptimizer::judgeLocalInfeasibility(ShiftSolution& failed, int& attempt
     const ocp::MinimumViolation least =
         ocp::solveMinimumViolation(*transcription.single, start, ipopt, kViolationTolerance);
     ++spent_.solves;
-    ++spent_.runs;
-    spent_.iterations += least.solver.iterations;
-    spent_.seconds += least.solver.cpu_time;
-    spent_.wall_seconds += least.solver.wall_time;
+    spent_.addRun(least.solver);
     const double t_final = least.w[transcription.single->timeIndex()];
     const bool on_bound = t_final >= longest * (1.0 - 1e-6);
     if (least.feasible()) {

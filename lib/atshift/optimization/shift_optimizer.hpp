@@ -168,6 +168,13 @@ struct ShiftSolution {
   int total_iterations = 0;
   double total_solve_time = 0.0;
   double total_cpu_time = 0.0;
+  /// Adds what `other`'s solves cost (its attempts, iterations and times) to this result's.
+  void addCostOf(const ShiftSolution& other) {
+    attempts += other.attempts;
+    total_iterations += other.total_iterations;
+    total_solve_time += other.total_solve_time;
+    total_cpu_time += other.total_cpu_time;
+  }
   std::string message;  ///< why the status is what it is, where the solver's word is not enough
   /// The steady end reached in two stages (ShiftOptimizer::minTime's last form): every on-coming
   /// element locks at synchronisation (grid, duration T_0 = sync_time), and the target gear,
@@ -320,13 +327,20 @@ class ShiftOptimizer {
   ShiftSolution minTimeFromLadder(const ShiftSolution* warm);
   ShiftSolution searchEndOfFront(const ShiftSolution& min_time, std::string* definition,
                                  const std::function<void(const std::string&)>& progress, FrontEndFirst look_first);
-  /// What every solve so far cost (solveOnce adds to it); a result's totals are the difference (asResult).
+  /// What every solve so far cost (solveTranscribed adds to it); a result's totals are the difference (asResult).
   struct Spent {
     int solves = 0;             ///< calls of solve() in which Ipopt ran: a result's attempts
     int runs = 0;               ///< Ipopt's runs (a solve() may run it more than once)
     int iterations = 0;
     double seconds = 0.0;       ///< CPU time (what the budget counts)
     double wall_seconds = 0.0;
+    /// One run of Ipopt: its iterations and times.
+    void addRun(const ocp::SolverResult& run) {
+      ++runs;
+      iterations += run.iterations;
+      seconds += run.cpu_time;
+      wall_seconds += run.wall_time;
+    }
   };
   Spent spent_;
   /// spent_.seconds at which the current result's time_budget runs out; < 0 outside a result or
@@ -387,10 +401,11 @@ class ShiftOptimizer {
 
   /// ShiftProblem::endFuelProblem at the solution's end state (the settle phase's where there is one).
   std::string endFuelProblem(const ShiftSolution& s) const;
-  /// A result without a solve: `w0` on the grid, the status and why (a verdict found before any
-  /// solve, infeasibility_verdict.hpp's endsBeyondCapacity).
-  ShiftSolution unsolved(ShiftObjective objective, const Eigen::VectorXd& w0, ocp::SolveStatus status,
-                         std::string message) const;
+  /// A result without a solve: `w0` on the grid of `transcription` (one of `substeps` built here
+  /// when null), the status and why (a spent budget, a stop, or a verdict found before any solve,
+  /// infeasibility_verdict.hpp's endsBeyondCapacity).
+  ShiftSolution unsolved(ShiftObjective objective, int substeps, const Eigen::VectorXd& w0, ocp::SolveStatus status,
+                         std::string message, const Transcription* transcription = nullptr) const;
   /// minTime's last word where its ladder ends in Ipopt's local infeasibility: the minimum-violation
   /// problem (ocp/elastic_nlp.hpp) from the linear guess. A positive least violation at a duration
   /// inside the admitted ones makes the status Infeasible, its message naming the kViolationsNamed
