@@ -69,12 +69,12 @@ ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp
 }
 
 namespace {
-/// The free phase whose converged duration sits on its upper bound, or −1.
-int phaseOnUpperBound(const ocp::MultiPhaseShooting& nlp, const ActuatedShiftSolution& s) {
+/// The free phase of `problem` whose converged duration sits on its upper bound, or −1.
+int phaseOnUpperBound(const ocp::MultiPhaseProblem& problem, const ActuatedShiftSolution& s) {
   if (s.solver.status != ocp::SolveStatus::AtArtificialBound) return -1;
-  for (int p = 0; p < nlp.phaseCount(); ++p) {
-    const ocp::OcpProblem& phase = nlp.phase(p).problem();
-    if (phase.freeFinalTime() && s.phases[static_cast<std::size_t>(p)].t_final >= phase.t_final_upper * (1.0 - 1e-6)) return p;
+  for (std::size_t p = 0; p < problem.phases.size(); ++p) {
+    const ocp::OcpProblem& phase = problem.phases[p].problem;
+    if (phase.freeFinalTime() && s.phases[p].t_final >= phase.t_final_upper * (1.0 - 1e-6)) return static_cast<int>(p);
   }
   return -1;
 }
@@ -132,12 +132,12 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* sta
   // from its solution; only a solution on the widest bound, or one the steps cannot buy
   // (kMaxSubsteps), stays at an artificial bound.
   for (int round = 0; round < 4; ++round) {
-    const int p = phaseOnUpperBound(ocp::MultiPhaseShooting(problem_.minTime(options_.grid, reach)), s);
+    const int p = phaseOnUpperBound(problem_.minTime(options_.grid, reach), s);
     if (p < 0 || (options_.stop_requested && options_.stop_requested())) break;
     const double bound = s.phases[static_cast<std::size_t>(p)].t_final;
     ActuatedShiftProblem::Reach wider = reach;
     (p == problem_.torquePhase() ? wider.torque : wider.inertia) = std::min(widest, 2.0 * bound);
-    const double longest = ocp::MultiPhaseShooting(problem_.minTime(options_.grid, wider)).phase(p).problem().t_final_upper;
+    const double longest = problem_.minTime(options_.grid, wider).phases[static_cast<std::size_t>(p)].problem.t_final_upper;
     if (longest <= bound * (1.0 + 1e-6)) break;  // the widest, or no more steps to be had (kMaxSubsteps)
     reach = wider;
     ActuatedShiftSolution widened = s;
