@@ -33,10 +33,15 @@ std::vector<ocp::OutputBound> loadLimits(const PowertrainDynamics& model, int of
   return bounds;
 }
 
+namespace {
+bool anyToothForceLimit(const Gearbox& box) {
+  return std::any_of(box.gearsets.begin(), box.gearsets.end(),
+                     [](const Gearset& set) { return set.tooth_force_limit.has_value(); });
+}
+}  // namespace
+
 bool hasLoadLimits(const Powertrain& pt) {
-  bool any = pt.driveline.parameters().shaft_torque_limit.has_value();
-  for (const Gearset& set : pt.gearbox().gearsets) any = any || set.tooth_force_limit.has_value();
-  return any;
+  return pt.driveline.parameters().shaft_torque_limit.has_value() || anyToothForceLimit(pt.gearbox());
 }
 
 Powertrain withoutLoadLimits(const Powertrain& powertrain) {
@@ -45,9 +50,7 @@ Powertrain withoutLoadLimits(const Powertrain& powertrain) {
   driveline.shaft_torque_limit.reset();
   driveline.shaft_torque_limit_line = 0;
   pt.driveline = DrivelineModel(driveline);
-  bool sets = false;
-  for (const Gearset& set : pt.gearbox().gearsets) sets = sets || set.tooth_force_limit.has_value();
-  if (sets) {
+  if (anyToothForceLimit(pt.gearbox())) {
     Gearbox gearbox = pt.gearbox();
     for (Gearset& set : gearbox.gearsets) {
       set.tooth_force_limit.reset();

@@ -446,7 +446,7 @@ class Simulator {
   }
 
   /// The watched quantity at the last evaluate(): the slip for a crossing, the threshold less
-  /// |hold| for a breakaway.
+  /// |hold| for a breakaway, and for the rev limiter's watches the values of Watch's comment.
   double watchValue(const PhaseIntegrator& p, const Watch& w) const {
     switch (w.type) {
       case Watch::Crossing: return p.slip(w.slot);
@@ -462,8 +462,8 @@ class Simulator {
   }
 
   /// An event between the values v0 and v1 of a watch: sigma·slip falling to zero (from
-  /// exactly zero, after a breakaway or a reversal, only strictly below), or the breakaway
-  /// margin falling below zero.
+  /// exactly zero, after a breakaway or a reversal, only strictly below), or any other watch's
+  /// value (a breakaway margin, the rev limiter's) falling below zero.
   bool triggered(const Watch& w, double v0, double v1) const {
     if (w.type != Watch::Crossing) return v1 < 0.0;
     const double sigma = direction_[w.element];
