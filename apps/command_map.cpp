@@ -35,6 +35,7 @@
 #include <string>
 #include <thread>
 
+#include "stage_policy_option.hpp"
 #include "atshift/core/domain_error.hpp"
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
@@ -92,7 +93,7 @@ std::string fingerprint(const Powertrain& pt, const std::vector<MapChain>& chain
   std::ostringstream f;
   f << "atshift-map-grid 3\npowertrain " << fileDigest(pt.source_file) << "\ngearbox " << fileDigest(pt.gearbox_file)
     << "\nintervals " << o.intervals << "\nmax_iterations " << o.max_iterations << "\ntime_budget "
-    << JsonWriter::number(o.time_budget) << "\nend " << o.end << "\ncontinuation " << (o.cold ? "off" : "on")
+    << JsonWriter::number(o.time_budget) << "\nend " << o.end << "\nstages " << o.stages << "\ncontinuation " << (o.cold ? "off" : "on")
     << "\nload_limits " << (o.no_load_limits ? "off" : "on")
     << "\nobjectives";
   for (MapObjective m : request.objectives) f << ' ' << toString(m);
@@ -309,6 +310,7 @@ int runMap(const Options& o) {
   solve.shift.ipopt.max_iterations = o.max_iterations;
   solve.shift.time_budget = o.time_budget;
   solve.shift.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
+  solve.shift.stages = stagePolicyOption(o.stages);
   solve.shift.ipopt.stop_requested = [] { return interruptRequested(); };
 
   // A chain's record as a worker returns it: "" when the chain was interrupted (not a result).
@@ -664,6 +666,7 @@ void registerMap(CLI::App& app, Action& action) {
   command->add_option("--time-budget", o->time_budget,
                       "solver CPU seconds per cell and objective, all attempts together (default 120; 0: none)");
   command->add_option("--end", o->end, "steady (default) or sync: where each shift ends (see optimize --end)");
+  command->add_option("--stages", o->stages, kStagesHelp);
   command->add_flag("--resume", o->resume,
                     "run only the chains that --out does not hold yet (same grid, settings and files; a new map "
                     "where --out holds none)");

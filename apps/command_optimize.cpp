@@ -133,7 +133,7 @@ int runOptimize(const ShiftCommandOptions& o) {
                 solution.statusName().c_str(), solution.shiftDuration(), solution.sync_time, solution.jerk_integral,
                 solution.total_iterations, solution.total_solve_time, solution.attempts, solution.attempts == 1 ? "" : "s",
                 definition.empty() ? "" : "; asked for zero-jerk, end of the front: ", definition.c_str());
-    if (solution.not_representable || solution.in_two_stages) std::printf("  %s\n", solution.message.c_str());
+    if (solution.not_representable || solution.in_two_stages || solution.stages.active()) std::printf("  %s\n", solution.message.c_str());
     if (std::isfinite(continued_from))
       std::printf("  min T did not converge from nothing; found from %g km/h by continuation (summary.json's message)\n",
                   continued_from);

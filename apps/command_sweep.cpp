@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "stage_policy_option.hpp"
 #include "atshift/core/input_error.hpp"
 #include "commands.hpp"
 #include "grid_arguments.hpp"
@@ -53,6 +54,7 @@ void registerSweep(CLI::App& app, Action& action) {
                       "(waiting for the processor does not count; default 120; 0: none): a run that spends it is "
                       "reported time_limit, a failure");
   command->add_option("--end", o->map.end, "steady (default) or sync: where each shift ends (see optimize --end)");
+  command->add_option("--stages", o->map.stages, kStagesHelp);
   command->add_flag("--resume", o->map.resume, "run only the runs that --out does not hold yet (as map --resume)");
   command->add_flag("--no-plots", o->map.no_plots, "write the tables only (no heat maps)");
   command->add_flag("--no-load-limits", o->map.no_load_limits, "drop the files' load limits (as map --no-load-limits)");

@@ -10,7 +10,7 @@ namespace atshift::cli {
 /// `atshift map`'s options, with its defaults.
 struct MapCommandOptions {
   std::string powertrain, shifts = "up", speeds = "5", pedals = "road", grades = "0", objectives = "min-time,zero-jerk";
-  std::string out, end = "steady";
+  std::string out, end = "steady", stages = "auto";
   int jobs = 0, intervals = 50, max_iterations = 3000;
   double time_budget = 120.0;
   bool resume = false, cold = false, no_plots = false;

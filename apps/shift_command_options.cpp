@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cmath>
 
+#include "stage_policy_option.hpp"
 #include "atshift/core/interrupt.hpp"
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
@@ -56,6 +57,7 @@ ShiftSolveOptions solveOptions(const ShiftCommandOptions& o) {
   if (o.end != "steady" && o.end != "sync")
     throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
   s.end = o.end == "sync" ? ShiftEnd::Sync : ShiftEnd::Steady;
+  s.stages = stagePolicyOption(o.stages);
   if (o.settle_option->count() > 0 && !(std::isfinite(o.settle) && o.settle > 0.0 && o.settle <= 10.0))
     throw InputError("command line", 0, "--settle", "expected a settle horizon in (0, 10] s");
   if (!o.ipopt_options.empty()) {
@@ -181,6 +183,7 @@ void addShiftCommandOptions(CLI::App* command, ShiftCommandOptions& o) {
   command->add_option("--end", o.end,
                       "steady: the shift ends at the target gear's steady point (default, the paper's); "
                       "sync: it ends at synchronisation, then the target gear settles (see --settle)");
+  command->add_option("--stages", o.stages, kStagesHelp);
   o.settle_option = command->add_option("--settle", o.settle,
                                         "with --end sync: the settle horizon after synchronisation [s] (default: the shift's time scale)");
   command->add_option("--out", o.out, "output directory")->required();

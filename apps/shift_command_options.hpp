@@ -14,7 +14,7 @@
 namespace atshift::cli {
 
 struct ShiftCommandOptions {
-  std::string powertrain, shift, out, objective = "min-time", ipopt_options, end = "steady";
+  std::string powertrain, shift, out, objective = "min-time", ipopt_options, end = "steady", stages = "auto";
   std::string actuators;  ///< "pressure", "ideal", or empty: pressure where the gearbox has actuators
   double settle = 0.0;
   CLI::Option* settle_option = nullptr;

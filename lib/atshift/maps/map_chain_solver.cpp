@@ -67,7 +67,7 @@ MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObj
     r.peak_tooth_force[j] = s.loads.tooth_force[j].value;
   r.iterations = s.total_iterations;
   r.attempts = s.attempts;
-  r.stages = s.in_two_stages ? 2 : 1;
+  r.stages = s.in_two_stages || s.stages.active() ? 2 : 1;
   r.finite = s.outputsFinite();
   r.wall_time = s.total_solve_time;
   r.cpu_time = s.total_cpu_time;

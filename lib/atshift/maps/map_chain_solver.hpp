@@ -79,7 +79,9 @@ struct MapCellResult {
   std::vector<double> peak_element_torque, peak_tooth_force;
   int iterations = 0;  ///< every solve of the result (a failed warm start included)
   int attempts = 0;
-  /// 1: one phase; 2: the steady end reached in two stages (ShiftSolution::in_two_stages); 0: no solve.
+  /// 1: one phase; 2: two (the steady end reached in two stages, ShiftSolution::in_two_stages, or
+  /// a skip shift in stages through an intermediate gear, ShiftSolution::stages; the message says
+  /// which); 0: no solve.
   int stages = 0;
   bool finite = true;  ///< every output finite (false is a bug)
   /// The solves' wall and CPU time [s]: what the table leaves out (they depend on the machine

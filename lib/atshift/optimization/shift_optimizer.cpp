@@ -6,13 +6,15 @@
 #include <iterator>
 #include <limits>
 
+#include "atshift/core/domain_error.hpp"
 #include "atshift/core/format_number.hpp"
 #include "atshift/ocp/elastic_nlp.hpp"
 #include "atshift/ocp/multi_phase_shooting.hpp"
+#include "atshift/optimization/grid_replay.hpp"
 #include "atshift/optimization/infeasibility_verdict.hpp"
 #include "atshift/optimization/powertrain_limits.hpp"
+#include "atshift/optimization/staged_shift_solver.hpp"
 #include "atshift/optimization/trade_off_knee.hpp"
-#include "atshift/simulation/shift_profile.hpp"
 #include "atshift/simulation/simulator.hpp"
 
 namespace atshift {
@@ -52,6 +54,15 @@ bool ShiftOptimizer::affordable(double duration) const {
 }
 
 const char* toString(ShiftEnd end) { return end == ShiftEnd::Sync ? "sync" : "steady"; }
+
+const char* toString(StagePolicy policy) {
+  switch (policy) {
+    case StagePolicy::Never: return "never";
+    case StagePolicy::Always: return "always";
+    case StagePolicy::Auto: break;
+  }
+  return "auto";
+}
 
 struct ShiftOptimizer::Transcription {
   std::unique_ptr<ocp::MultipleShooting> single;   // steady ends
@@ -442,7 +453,6 @@ bool usable(const ShiftSolution& s) { return s.converged() || s.solver.status ==
 }  // namespace
 
 ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
-  const int limit = options_.ipopt.max_iterations;
   // An end no gear holds is infeasible for any duration: said at once, with the element and the
   // torque (infeasibility_verdict.hpp), instead of after the ladder's every attempt.
   if (const std::string why = endsBeyondCapacity(problem_); !why.empty() && !warm) {
@@ -451,6 +461,31 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
     s.attempts = 0;
     return s;
   }
+  if (options_.stages == StagePolicy::Always && stageable() && !warm) {
+    int attempts = 0;
+    std::string why;
+    std::optional<ShiftSolution> staged = inStages(attempts, why);
+    if (staged) {
+      staged->attempts = attempts;
+      return std::move(*staged);
+    }
+    // What the stages did is said with the one-phase result below.
+    ShiftSolution s = minTimeFromOnePhase(warm);
+    if (!s.converged()) s.message += (s.message.empty() ? "" : "; ") + why;
+    s.attempts += attempts;
+    return s;
+  }
+  return minTimeFromOnePhase(warm);
+}
+
+bool ShiftOptimizer::stageable() const {
+  return options_.end == ShiftEnd::Steady && problem_.shift().off_going.size() >= 2;
+}
+
+bool ShiftOptimizer::stagesAfterFirstAttempts() const { return options_.stages == StagePolicy::Auto && stageable(); }
+
+ShiftSolution ShiftOptimizer::minTimeFromOnePhase(const ShiftSolution* warm) {
+  const int limit = options_.ipopt.max_iterations;
   // From nothing, the first attempt gets fewer iterations: the solves that converge from the
   // linear guess take tens to hundreds, and one that has not after kFirstAttemptIterations is
   // better restarted from the homotopy below than continued (Ipopt's MUMPS workspace only grows,
@@ -477,6 +512,20 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   if (usable(s)) {
     s.attempts = attempts;
     return s;
+  }
+  // A shift that swaps two or more element pairs at once, which the one-phase form has not made
+  // from its first starts: in stages through an intermediate gear, as a controller makes it
+  // (staged_shift_problem.hpp). Before the homotopy and the ladder, whose further attempts at
+  // the one phase cost the most and find it rarely: the hauler's 9-5 at 15 km/h spent 30 s in
+  // them to end in the two stages of the sync end at 0.32 s, in stages through gear 7 it takes
+  // 3.6 s to 0.178 s; the car's 1-4 at 20 km/h ran past 10 minutes in them.
+  std::string unstaged;  // why one phase failed and the stages did not help, by the elements' names
+  if (stagesAfterFirstAttempts() && !outOfBudget()) {
+    std::optional<ShiftSolution> staged = inStages(attempts, unstaged);
+    if (staged) {
+      staged->attempts = attempts;
+      return std::move(*staged);
+    }
   }
   // A homotopy: a long shift is an easy problem (the slips have time to close, the friction
   // directions hold with room to spare), and its smoothest solution is a feasible start from
@@ -535,6 +584,7 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
   if (s.solver.status == ocp::SolveStatus::LocalInfeasibility && !s.not_representable &&
       options_.end == ShiftEnd::Steady && !outOfBudget())
     judgeLocalInfeasibility(s, attempts);
+  if (!s.converged() && !unstaged.empty()) s.message += (s.message.empty() ? "" : "; ") + unstaged;
   if (!s.converged() && outOfBudget() && (cut_short || s.solver.status == ocp::SolveStatus::MaximumTime)) {
     s.solver.status = ocp::SolveStatus::MaximumTime;
     // One sentence, with the count (an attempt that found the budget spent said only that).
@@ -654,6 +704,38 @@ ShiftSolution ShiftOptimizer::solveInTwoStages(const ShiftSolution& sync) {
                      (why.empty() ? "" : "; " + why);
   }
   return staged;
+}
+
+std::optional<ShiftSolution> ShiftOptimizer::inStages(int& attempts, std::string& why) {
+  const Gearbox& box = problem_.powertrain().gearbox();
+  const std::string swap = swappedElements(box, problem_.shift());
+  const std::string one_phase = options_.stages == StagePolicy::Always
+                                    ? "the swap of " + swap + " made in stages (asked for)"
+                                    : "one inertia phase did not swap " + swap + " at once from its first two starts";
+  const int through = intermediateGear(problem_.powertrain(), problem_.shift());
+  if (through < 0) {
+    why = one_phase + ", and no gear between the two shares the held elements with both to make it in stages";
+    return std::nullopt;
+  }
+  try {
+    const StagedShiftProblem staged(problem_, through);
+    const double remaining = budget_end_ >= 0.0 ? budget_end_ - spent_.seconds : 0.0;
+    ShiftSolution s = minTimeInStages(staged, options_, remaining);
+    attempts += s.attempts;
+    spent_.solves += s.attempts;
+    spent_.runs += s.attempts;
+    spent_.iterations += s.total_iterations;
+    spent_.seconds += s.total_cpu_time;
+    spent_.wall_seconds += s.total_solve_time;
+    if (usable(s)) {
+      s.message = one_phase + "; " + s.message;
+      return s;
+    }
+    why = one_phase + ", and in stages " + staged.label() + " it ended " + s.statusName() + (s.message.empty() ? "" : ": " + s.message);
+  } catch (const DomainError& e) {
+    why = one_phase + ", and it cannot be made in stages through gear " + box.gears[through].name + ": " + e.detail();
+  }
+  return std::nullopt;
 }
 
 ShiftSolution ShiftOptimizer::unsolved(ShiftObjective objective, int substeps, const Eigen::VectorXd& w0,
@@ -1304,63 +1386,15 @@ double ShiftSolution::worstNegativeDissipationFraction() const {
 }
 
 SimulationResult ShiftOptimizer::replaySimulation(const ShiftSolution& solution) const {
-  const PowertrainDynamics& m = problem_.model();
-  const ocp::GridTrajectory& g = solution.grid;
-  const int N = static_cast<int>(g.U.cols());
-  ControlHistory history;
-  history.elements = m.slipping();
-  history.zero_order_hold = true;
-  history.values.resize(N, m.nu());
-  for (int k = 0; k < N; ++k) {
-    history.times.push_back(g.t_final * k / N);
-    history.values.row(k) = g.U.col(k).transpose();
-  }
-  SimulationSetup setup = shiftSetup(problem_.shift(), problem_.start());
-  setup.lock_on_sync.clear();  // a replay of the torques as they are, through the whole shift
-  SimulationOptions options;
-  options.integrator = Integrator::Adaptive;
-  options.friction = FrictionLaw::Prescribed;
-  options.duration = g.t_final;
-  // The controls as they are: the solution keeps w_e <= w_max at its nodes and stage points and
-  // may touch it (a bound), and a replay between them may pass it by round-off; a rev limiter
-  // would change the fuel there and hide what the controls do.
-  options.rev_limiter = false;
-  options.step = g.t_final / (N * 16.0);
-  options.max_step = g.t_final / N;
-  options.relative_tolerance = options.absolute_tolerance = 1e-10;
-  options.grade_percent = problem_.gradePercent();
-  options.stop_on_interrupt = false;
-  return simulate(problem_.powertrain(), setup, history, options);
+  return replayGrid(problem_, solution.grid);
 }
 
 void ShiftOptimizer::replay(ShiftSolution& solution) const {
-  const PowertrainDynamics& m = problem_.model();
-  const ocp::GridTrajectory& g = solution.grid;
-  const int N = static_cast<int>(g.U.cols());
-  solution.replay_negative_dissipation.assign(m.state().s, 0.0);
-  solution.replay_state_error = 0.0;
-  solution.replay_message.clear();
-  if (!(g.t_final > 0.0)) return;
-  try {
-    const SimulationResult result = replaySimulation(solution);
-    const Eigen::VectorXd negative = negativeDissipation(result);
-    for (int k = 0; k < m.state().s; ++k) solution.replay_negative_dissipation[k] = negative[m.slipping()[k]];
-    // The node states of the replay (every node is a step end) against the NLP's.
-    const Eigen::VectorXd scale = problem_.initialState().cwiseAbs().cwiseMax(problem_.finalState().cwiseAbs()).cwiseMax(1e-6);
-    int node = 0;
-    for (const SimulationSample& s : result.samples) {
-      const double node_time = g.t_final * node / N;
-      if (node > N || std::abs(s.t - node_time) > 1e-9 * g.t_final) continue;
-      const Eigen::VectorXd x = m.stateFromBodySpeeds(s.engine_speed, s.body_speeds, s.torsion, s.wheel_speed);
-      solution.replay_state_error =
-          std::max(solution.replay_state_error, (x - g.X.col(node)).cwiseQuotient(scale).cwiseAbs().maxCoeff());
-      ++node;
-    }
-    if (node != N + 1) solution.replay_message = "the replay met " + std::to_string(node) + " of the nodes";
-  } catch (const std::exception& e) {
-    solution.replay_message = e.what();
-    solution.replay_state_error = std::numeric_limits<double>::quiet_NaN();
-  }
+  const Eigen::VectorXd scale = problem_.initialState().cwiseAbs().cwiseMax(problem_.finalState().cwiseAbs()).cwiseMax(1e-6);
+  GridReplay replay = replayAgainstNodes(problem_, solution.grid, scale);
+  solution.replay_negative_dissipation = std::move(replay.negative_dissipation);
+  solution.replay_state_error = replay.state_error;
+  solution.replay_message = std::move(replay.message);
 }
 
 double ShiftOptimizer::synchronisationTime(const SampledTrajectory& tr, const PowertrainDynamics& m, int off_going) {

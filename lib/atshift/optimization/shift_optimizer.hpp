@@ -48,8 +48,16 @@ struct UnsafeStepError : std::invalid_argument {
 enum class ShiftEnd { Steady, Sync };
 const char* toString(ShiftEnd end);
 
+/// Whether min T makes a shift that swaps two or more element pairs in stages through an
+/// intermediate gear (staged_shift_solver.hpp; steady end only): Auto where the one-phase form
+/// fails from its first two starts, Never (the paper's one inertia phase alone), Always (in
+/// stages wherever a gear qualifies, the one phase only where none does or the stages fail).
+enum class StagePolicy { Auto, Never, Always };
+const char* toString(StagePolicy policy);
+
 struct ShiftSolveOptions {
   ShiftEnd end = ShiftEnd::Steady;
+  StagePolicy stages = StagePolicy::Auto;
   int intervals = 50;
   /// Intervals of the settle phase (ShiftEnd::Sync). Its duration in min T is a time-optimal
   /// settling (the fuel on its bounds), whose switching times converge slowly in N1 (order
@@ -182,6 +190,15 @@ struct ShiftSolution {
   /// settling_time = T_0 + T_1. A locked element holds with a reaction of either sign within its
   /// capacity, where the one-phase form keeps an on-coming torque's friction direction to the end.
   bool in_two_stages = false;
+  /// A skip shift made in stages through an intermediate gear (staged_shift_solver.hpp): the gear
+  /// (-1: not in stages) and the switch time, when the first stage's on-coming elements lock.
+  /// The grid and the samples are the whole shift's; duration and settling_time are T_0 + T_1.
+  struct Stages {
+    int through_gear = -1;
+    double switch_time = 0.0;
+    bool active() const { return through_gear >= 0; }
+  };
+  Stages stages;
   /// What min T minimises: the time to the steady point with the steady end (settling_time, which
   /// is `duration` in the one-phase form), the synchronisation time with the sync end (`duration`).
   double shiftDuration() const { return in_two_stages ? settling_time : duration; }
@@ -229,7 +246,8 @@ class ShiftOptimizer {
   /// minTimeInTwoStages, is the result if it converges or stops on an artificial bound), then a fixed ladder (the two-element swaps are sensitive to the start):
   /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
   /// linear guesses of half and twice the guess duration, all without pivoting. The first that
-  /// converges is returned. An attempt whose multipliers diverge is abandoned
+  /// converges is returned. Where none does and the shift swaps two or more element pairs, it is
+  /// made in stages through an intermediate gear (inStages, steady end only). An attempt whose multipliers diverge is abandoned
   /// (IpoptOptions::diverging_dual_infeasibility).
   /// When none does (steady ends), the shift is solved once more with its slip directions free
   /// (ShiftProblem::ocpWithFreeSlipDirections), from the joined sync-ended shift where
@@ -427,6 +445,18 @@ class ShiftOptimizer {
   /// Nothing where the sync-ended min T does not converge or its joined duration is not
   /// affordable.
   std::optional<ShiftSolution> fromSyncEnded(int& attempts);
+  /// min T's rung after its fixed ladder for a shift that swaps two or more element pairs: in
+  /// stages through the intermediate gear (staged_shift_solver.hpp, within what is left of the
+  /// budget), the result where it converges or stops on an artificial bound; otherwise nothing,
+  /// and `why` says by name which elements one phase could not swap and what the stages did.
+  std::optional<ShiftSolution> inStages(int& attempts, std::string& why);
+  /// The shift swaps two or more pairs and ends at the steady point: it may be made in stages.
+  bool stageable() const;
+  /// StagePolicy::Auto's rung (minTimeFromOnePhase, after its first two attempts).
+  bool stagesAfterFirstAttempts() const;
+  /// min T's ladder from the one-phase form's starts (minTime's documentation), under the
+  /// verdict of minTimeFromLadder and StagePolicy::Always's staged solve.
+  ShiftSolution minTimeFromOnePhase(const ShiftSolution* warm);
   /// minTimeInTwoStages without the checks of its start and the result's totals (min T's rung,
   /// fromSyncEnded); throws std::invalid_argument when the end leaves the engine free
   /// (ShiftProblem::engineEnd(), a power-off pedal shift: no steady point to reach).

@@ -144,6 +144,14 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("shift_duration_s").value(s.shiftDuration());
   json.key("end").value(toString(options.end));
   json.key("in_two_stages").value(s.in_two_stages);
+  // A skip shift made in stages through an intermediate gear (staged_shift_solver.hpp), or null.
+  json.key("stages");
+  if (s.stages.active()) {
+    json.beginObject().key("through_gear").value(box.gears[s.stages.through_gear].name);
+    json.key("switch_time_s").value(s.stages.switch_time).endObject();
+  } else {
+    json.null();
+  }
   const bool settles = s.settle_grid.U.cols() > 0;  // the sync end, or a steady end in two stages
   if (settles) json.key("settle_duration_s").value(s.settle_grid.t_final);
   json.key("sync_time_s").value(s.sync_time).key("settling_time_s");
