@@ -2,11 +2,14 @@
 # Installs what is missing, builds atshift, and runs the main job on the built-in reference
 # powertrain (gearboxes/a40g-hauler.yaml with gearboxes/nezhadali2015-9speed.yaml), writing
 # everything under results/.
+# It builds only what the main job runs: the command-line program (CMake target atshift_cli,
+# build/apps/atshift) and the library it links, not the tests or the benchmarks, which
+# scripts/test.sh and scripts/bench.sh build in the same build/ (the configuration is the same).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"$(nproc)"
+cmake --build build -j"$(nproc)" --target atshift_cli
 mkdir -p results
 build/apps/atshift check gearboxes/nezhadali2015-9speed.yaml
 build/apps/atshift ratios gearboxes/nezhadali2015-9speed.yaml | tee results/ratios.txt
