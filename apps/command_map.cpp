@@ -239,6 +239,7 @@ int runMap(const Options& o) {
     throw InputError("command line", 0, "--time-budget", "expected seconds >= 0 (0: none)");
   if (o.end != "steady" && o.end != "sync")
     throw InputError("command line", 0, "--end", "expected steady or sync, got '" + o.end + "'");
+  stagePolicyOption(o.stages);  // checked with the other options, before anything is written
   ShiftMapRequest request;
   request.objectives.clear();
   for (const std::string& name : splitList(o.objectives)) {

@@ -23,7 +23,7 @@
 namespace atshift::cli {
 namespace {
 
-/// One case under pressure control (docs/model.md §22): min T over the fill, torque and inertia
+/// One case under pressure control (docs/model.md §19): min T over the fill, torque and inertia
 /// phases, written to its directory. Returns 0, or the exit status when Ctrl-C stopped it
 /// (nothing written).
 int runUnderPressureControl(const Powertrain& pt, const ShiftCase& c, const ShiftCommandOptions& o, std::size_t cases,

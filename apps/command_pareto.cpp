@@ -57,7 +57,7 @@ void printPaperTable(const std::vector<FrontRow>& rows, const std::vector<const 
   }
 }
 
-/// The front of one case under pressure control (docs/model.md §22): min T, the end of the front
+/// The front of one case under pressure control (docs/model.md §19): min T, the end of the front
 /// (the shortest min A whose jerk integral is below --jerk-tolerance of min T's) and min A between.
 /// Returns 0, or the exit status when Ctrl-C stopped it; *complete says whether every point
 /// converged.

@@ -1,5 +1,5 @@
 #pragma once
-// Open MPI for `atshift map` on a cluster (docs/model.md §23), loaded at run time.
+// Open MPI for `atshift map` on a cluster (docs/model.md §20), loaded at run time.
 //
 // Why not linked: Debian's sequential MUMPS (libdmumps_seq, libmumps_common_seq), which Ipopt
 // loads, exports its own stub MPI_Init, MPI_Comm_rank, MPI_Finalize and MPI_Wtime. Linked beside

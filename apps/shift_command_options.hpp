@@ -48,7 +48,7 @@ std::string typeText(const ShiftProblem& problem);
 /// The solver options, each option checked (InputError naming it).
 ShiftSolveOptions solveOptions(const ShiftCommandOptions& o);
 
-/// Whether a shift runs under pressure control (docs/model.md §22): --actuators pressure, the
+/// Whether a shift runs under pressure control (docs/model.md §19): --actuators pressure, the
 /// default where the gearbox has actuators, or ideal (torque control, the paper's). InputError
 /// naming --actuators for another value, or for pressure control of a shift one of whose
 /// off-going or on-coming elements has no actuator.

@@ -121,7 +121,7 @@ void BM_ActuatedMinTimeSolve(benchmark::State& state) {
 BENCHMARK(BM_ActuatedMinTimeSolve)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Min T under pressure control over eight shifts of the actuated hauler at road load, up and
-// down (ActuatedShiftOptimizer::minTime's two attempts, docs/model.md §22). Arg: index into the
+// down (ActuatedShiftOptimizer::minTime's two attempts, docs/model.md §19). Arg: index into the
 // table below.
 void BM_ActuatedMinTimeShifts(benchmark::State& state) {
   struct Case {

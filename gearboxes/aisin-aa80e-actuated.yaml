@@ -40,7 +40,7 @@
 #
 # Actuators (this file only; bodies, gearsets, gears and capacities are those of
 # aisin-aa80e.yaml, unchanged). Every shift element has the hydraulic actuator of a wet
-# multi-plate pack (docs/formats.md §2.4, docs/model.md §22). The per-element values are NOT
+# multi-plate pack (docs/formats.md §2.4, docs/model.md §19). The per-element values are NOT
 # Aisin or Toyota data: they are choices typical of a passenger-car planetary AT, made to
 # reproduce the reference capacities above.
 #  - Pressures: p_max = 1.9 MPa for every element (passenger-car ATs apply their clutches at

@@ -1,11 +1,11 @@
 # Nine-speed heavy-duty automatic transmission of Nezhadali & Eriksson (IFAC 2015),
 # five simple planetary sets, three clutches, five brakes. Topology as in the paper's
-# Figures 3 and 5 and matrices K, kappa; gear table corrected (docs/model.md §19, erratum 1).
+# Figures 3 and 5 and matrices K, kappa; gear table corrected (docs/model.md §21, erratum 1).
 # Inertias and radii are reference values for an A40G-class hauler (not published).
 #
 # Actuators (this file only; bodies, gearsets, gears and capacities are those of
 # nezhadali2015-9speed.yaml, unchanged). Every shift element has the hydraulic actuator of a
-# wet multi-plate pack (docs/formats.md §2.4, docs/model.md §22). The per-element values are
+# wet multi-plate pack (docs/formats.md §2.4, docs/model.md §19). The per-element values are
 # NOT manufacturer data (the paper has no actuators): they are choices typical of a
 # heavy-duty planetary AT of the A40G class, made to reproduce the capacities above.
 #  - Pressures: p_max = 1.8 MPa for every element (heavy-duty ATs run about 1.6-2.0 MPa);

@@ -125,11 +125,11 @@ def main():
         f"; by chain: " + ", ".join(f"{k} {v:.1f} s" for k, v in by_chain.items()) +
         f". The longest chain, {longest_chain}, is {100 * by_chain[longest_chain] / total_cpu:.0f} % of the work "
         "(a chain is the unit of work: above 50 % it alone would bound the time with 2 workers).",
-        "- Since commit 891c295 (2026-12-24) a warm start's duration bound admits 3x the start's duration (docs/model.md §23): "
+        "- Since commit 891c295 (2026-12-24) a warm start's duration bound admits 3x the start's duration (docs/model.md §20): "
         "before it 7-8 at 8.7 km/h failed its warm start and took 17.7 s through the cold ladder, and the 80 problems "
         "took 82.8 s with one worker and 51.3 s with two (81 % efficiency).",
         "- The end of the front is one jerk-bounded min T per cell, or at a jerk floor a min A with the duration free "
-        "and a jerk-bounded min T (docs/model.md §15). With the bisection over min-A solves before it (commit "
+        "and a jerk-bounded min T (docs/model.md §16). With the bisection over min-A solves before it (commit "
         "3d7b8e4, 2026-12-23) the same 80 problems took 223.7 s with one worker and 142.5 s with two.",
         "",
         "Min T over the upshifts at 15 speeds (120 problems), each chain from its highest speed down:",

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Mesh convergence of the reference shifts: min T, its synchronisation time, the shortest
 # synchronisation with the shift ending there (--end sync), and min A at the durations of the
-# reference front of docs/model.md §15, for N = 25 ... 400 intervals (M chosen by atshift),
+# reference front of docs/model.md §16, for N = 25 ... 400 intervals (M chosen by atshift),
 # with the observed order of convergence p = log2(|T_N − T_2N| / |T_2N − T_4N|).
 # Usage: bash scripts/mesh_convergence.sh [build/apps/atshift]   (prints a Markdown table)
 set -euo pipefail

@@ -8,7 +8,7 @@ set(ATSHIFT_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(ATSHIFT_GEARBOX_DIR ${PROJECT_SOURCE_DIR}/gearboxes)
 
 # Suites, per layer, that share one costly fixture and so run in one process (see below).
-set(ATSHIFT_SHARED_FIXTURE_SUITES_optimization TwoStages)
+set(ATSHIFT_SHARED_FIXTURE_SUITES_optimization TwoStages StagedNineFive)
 
 file(GLOB ATSHIFT_TEST_LAYERS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)

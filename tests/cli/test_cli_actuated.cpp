@@ -1,5 +1,5 @@
 // `atshift optimize` and `atshift simulate` on a powertrain whose gearbox has actuators
-// (docs/model.md §22): the shift runs under pressure control, its commands come out as a
+// (docs/model.md §19): the shift runs under pressure control, its commands come out as a
 // control history that `simulate --controls` replays to the same breakaway and lock, and
 // `--actuators ideal` keeps torque control.
 #include <gtest/gtest.h>

@@ -268,30 +268,29 @@ TEST(CliOptimize, APowerOffUpshiftSaysItsEngineIsFreeAndWhatItsAttemptsCost) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(CliOptimize, ASkipShiftThatOnlyTwoStagesReachSaysSoAndReportsTheTimeToTheSteadyPoint) {
-  // The hauler's 9-5 at road load: the one-phase attempts of min T's ladder fail, the sync end
-  // converges, the one-phase form fails from it too, and min T in two stages is the result
-  // (docs/model.md §16). Its duration is the time to the steady point, not the lock.
-  const std::string dir = tempPath("opt_two_stages");
+TEST(CliOptimize, ASkipShiftThatOnePhaseDoesNotSwapIsMadeInStagesAndSaysSoByName) {
+  // The hauler's 9-5 at road load (K2 B2 -> K1 B1, held K3): the one-phase form fails from its
+  // first two starts, and the shift is made in stages through gear 7 (9-7: B2 for K1, then 7-5:
+  // K2 for B1; docs/model.md §17). Its duration is the time to the steady point.
+  const std::string dir = tempPath("opt_in_stages");
   const CliRun run = runCli({"optimize", referencePowertrain(), "--shift", "9-5", "--speed-kmh", "15", "--no-plots", "--out", dir});
   ASSERT_EQ(run.status, 0) << run.err << run.out;
   EXPECT_NE(run.out.find("9-5 (power-on downshift, skip) at 15 km/h: min-time optimal"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("reached in two stages"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("one inertia phase did not swap K2 B2 for K1 B1 at once"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("in stages through gear 7: 9-7 (B2 for K1)"), std::string::npos) << run.out;
   const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
   EXPECT_EQ(summary["end"].as<std::string>(), "steady");
-  EXPECT_TRUE(summary["in_two_stages"].as<bool>());
-  const double duration = summary["shift_duration_s"].as<double>(), sync = summary["sync_time_s"].as<double>();
+  EXPECT_FALSE(summary["in_two_stages"].as<bool>());
+  ASSERT_TRUE(summary["stages"].IsMap());
+  EXPECT_EQ(summary["stages"]["through_gear"].as<std::string>(), "7");
+  const double duration = summary["shift_duration_s"].as<double>(), lock = summary["stages"]["switch_time_s"].as<double>();
   EXPECT_DOUBLE_EQ(duration, summary["settling_time_s"].as<double>());
-  EXPECT_NEAR(duration, sync + summary["settle_duration_s"].as<double>(), 1e-12);
-  EXPECT_GT(duration, 3.0 * sync);
-  EXPECT_GT(summary["attempts"].as<int>(), 3);
-  // Gear 5's elements while it settles, the on-coming K1 and B1 among them, each holding something.
-  const YAML::Node settle = summary["settle_peak_reaction_torque_Nm"];
-  ASSERT_TRUE(settle.IsMap());
-  for (const char* element : {"K1", "B1"}) {
-    ASSERT_TRUE(settle[element]) << element;
-    EXPECT_GT(settle[element].as<double>(), 10.0) << element;
-  }
+  EXPECT_GT(lock, 0.0);
+  EXPECT_LT(lock, duration);
+  EXPECT_GT(summary["attempts"].as<int>(), 2);
+  // Every element of the whole shift is in the replay's account, none motoring.
+  for (const char* element : {"K2", "B2", "K1", "B1"})
+    EXPECT_GE(summary["replay"]["negative_dissipation_J"][element].as<double>(), -1e-6) << element;
   std::filesystem::remove_all(dir);
 }
 
@@ -301,6 +300,7 @@ TEST(CliOptimize, BadPedalsShiftsAndEndsAreRejectedByName) {
       {{"optimize", pt, "--shift", "2-1", "--speed-kmh", "6", "--pedal", "1.5", "--out", "/tmp/x"}, "--pedal"},
       {{"pareto", pt, "--shift", "2-1", "--speed-kmh", "6", "--pedal", "-0.1", "--out", "/tmp/x"}, "--pedal"},
       {{"optimize", pt, "--shift", "2-1", "--speed-kmh", "6", "--pedal", "0.5", "--end", "soon", "--out", "/tmp/x"}, "--end"},
+      {{"optimize", pt, "--shift", "9-5", "--speed-kmh", "15", "--stages", "sometimes", "--out", "/tmp/x"}, "--stages"},
       {{"optimize", pt, "--shift", "3-3", "--speed-kmh", "6", "--out", "/tmp/x"}, "--shift"},
       {{"optimize", pt, "--shift", "1-R", "--speed-kmh", "6", "--out", "/tmp/x"}, "--shift"},
   };

@@ -1,4 +1,4 @@
-// The paper's closed-form gear ratios (7c), (8a)–(8h), with (8e) as corrected in docs/model.md §19,
+// The paper's closed-form gear ratios (7c), (8a)–(8h), with (8e) as corrected in docs/model.md §21,
 // against the ratios computed from the topology, for the reference file and random alphas.
 #include <gtest/gtest.h>
 
@@ -55,7 +55,7 @@ TEST(ClosedForms, HundredRandomAlphaVectors) {
 
 TEST(ClosedForms, PrintedEquation8eIsWrong) {
   // The paper's printed (8e) has 1 + alpha2 + alpha1·alpha2 in the inner denominator; it
-  // does not match the topology (docs/model.md §19, erratum 2), so the check above can fail.
+  // does not match the topology (docs/model.md §21, erratum 2), so the check above can fail.
   const Gearbox gearbox = loadGearbox(testing::referenceGearbox());
   const Eigen::VectorXd a = setRatios(gearbox);
   const double printed_g2 = a[2] / (1 + a[2] - (1 + a[0]) / (1 + a[1] + a[0] * a[1]));

@@ -1,4 +1,4 @@
-// Every shift between two forward gears (docs/model.md §13): on every gearbox file each ordered
+// Every shift between two forward gears (docs/model.md §14): on every gearbox file each ordered
 // pair of forward gears is listed once, as a direct shift or with the reason it is not one; a
 // shift's elements partition the two gears' engaged sets; its direction and skip follow from
 // the ratios; its inertia phase has 1 + (off-going) degrees of freedom, checked against the

@@ -192,7 +192,7 @@ TEST_F(ShiftMap, AWarmStartReachesPastTheDurationBoundOfTheTimeScaleEstimate) {
 }
 
 TEST_F(ShiftMap, AfterAnEndAtAJerkFloorTheChainLooksAtTheFloorFirstAndEndsTheSame) {
-  // 6-7 has a jerk floor at every speed (docs/model.md §15). Down the chain, the cell after one
+  // 6-7 has a jerk floor at every speed (docs/model.md §16). Down the chain, the cell after one
   // whose end lay at its floor starts the end search with the floor (FrontEndFirst::AtFloor):
   // the same end as from nothing, where the search starts with a bounded solve the floor makes
   // infeasible, in fewer iterations.

@@ -1,4 +1,4 @@
-// The shift under pressure control (ActuatedShiftProblem, docs/model.md §22): fill, torque and
+// The shift under pressure control (ActuatedShiftProblem, docs/model.md §19): fill, torque and
 // inertia phases on the actuated reference powertrain (gearboxes/a40g-hauler-actuated.yaml).
 //   - the limit of a fast lag, no fill and a constant mu is the torque-controlled min T of the
 //     same shift (4→5 within 1 %; 1→2, on a test file of that limit, within 3 lags), whatever
@@ -48,7 +48,7 @@ Powertrain withActuators(const std::function<void(ElementActuator&)>& change) {
   return pt;
 }
 
-/// tau_p = 1 ms, no fill, mu constant at its static value: the limit of docs/model.md §22.
+/// tau_p = 1 ms, no fill, mu constant at its static value: the limit of docs/model.md §19.
 void fastIdealActuator(ElementActuator& a) {
   a.time_constant = 1e-3;
   a.fill_time = 0.0;

@@ -64,7 +64,7 @@ TEST(NoAllocation, NlpCallbacksOfAShiftProblem) {
     EXPECT_EQ(testing::heapAllocations() - before, 0) << from << "-" << to << " pedal " << pedal << ": callbacks allocated";
     EXPECT_TRUE(std::isfinite(sink + grad.sum() + g.sum() + jac.sum() + hess.sum()));
   }
-  // Under pressure control (docs/model.md §22): the fill, torque and inertia phases' actuated
+  // Under pressure control (docs/model.md §19): the fill, torque and inertia phases' actuated
   // stage functions, the breakaway and end conditions (StateOnlyRows, StackedConditions), at
   // road load and with a pedal (the quasi-steady end lifted into the actuated state).
   const Powertrain actuated = loadPowertrain(std::string(ATSHIFT_GEARBOX_DIR) + "/a40g-hauler-actuated.yaml");

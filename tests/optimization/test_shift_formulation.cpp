@@ -52,7 +52,7 @@ int substepsResolvingBeyond(const ShiftProblem& problem, int intervals, double d
 
 TEST(ShiftFormulation, TheFirstAndLastIntervalsAreNotIdle) {
   // With f(x_0, u_0) = 0 and f(x_N, u_{N-1}) = 0 imposed, piecewise-constant controls froze the
-  // states over both end intervals (docs/model.md §14). Now the states move on both.
+  // states over both end intervals (docs/model.md §15). Now the states move on both.
   for (const auto& [from, to, speed] : {std::make_tuple("1", "2", 6.0), std::make_tuple("4", "5", 15.0)}) {
     SCOPED_TRACE(std::string(from) + "-" + to);
     const ShiftProblem problem(reference().powertrain, reference().shift(from, to), speed);

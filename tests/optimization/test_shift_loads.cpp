@@ -1,4 +1,4 @@
-// Loads and load limits (docs/model.md §14 "Load limits", §17 "Loads"; issue 32 item 4): the
+// Loads and load limits (docs/model.md §15 "Load limits", §18 "Loads"; issue 32 item 4): the
 // gearsets' tooth forces against a hand-computed torque balance, the limits' validation, their
 // exact derivatives in the NLP, and min T under a drive-shaft torque limit, re-simulated between
 // the nodes by the replay's independent Dormand–Prince integrator.

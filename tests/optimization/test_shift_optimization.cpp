@@ -1,5 +1,5 @@
 // The shift problems on the reference powertrain: min T and min A against the reference points
-// of docs/model.md §15, every upshift, the trade-off front's shape, warm starts from another
+// of docs/model.md §16, every upshift, the trade-off front's shape, warm starts from another
 // grid, and an infeasible scenario (the re-simulation is in test_shift_resimulation.cpp).
 #include <gtest/gtest.h>
 
@@ -21,7 +21,7 @@ namespace {
 using ShiftOptimizationTest = testing::ReferencePowertrainTest;
 
 TEST_F(ShiftOptimizationTest, MinTimeMatchesTheReferencePoints) {
-  // docs/model.md §15, an independent implementation of the same problem (N = 50, 4 RK4 substeps,
+  // docs/model.md §16, an independent implementation of the same problem (N = 50, 4 RK4 substeps,
   // no stationarity rows on the end intervals): 1-2 at 6 km/h 0.2310 s, 4-5 at 15 km/h 0.1101 s.
   const ShiftProblem p12(*powertrain, shift("1", "2"), 6.0);
   const ShiftSolution s12 = ShiftOptimizer(p12, {}).minTime();
@@ -34,7 +34,7 @@ TEST_F(ShiftOptimizationTest, MinTimeMatchesTheReferencePoints) {
 }
 
 TEST_F(ShiftOptimizationTest, MinJerkMatchesTheReferenceFront) {
-  // docs/model.md §15: 1-2 at 6 km/h, min A at 0.2315 / 0.232 / 0.233 / 0.234 / 0.236 s =
+  // docs/model.md §16: 1-2 at 6 km/h, min A at 0.2315 / 0.232 / 0.233 / 0.234 / 0.236 s =
   // 2.38 / 1.27 / 0.35 / 0.026 / 5e-5. The front falls by five decades over 2 % of duration, so
   // the check is on the logarithm: within 10 % (0.04 decades) at each point.
   const ShiftProblem problem(*powertrain, shift("1", "2"), 6.0);

@@ -189,7 +189,7 @@ TEST_F(ShiftResimulationTest, ReSimulationReproducesTheOptimalStatesAtEveryNode)
   expectHonestDiscretisation(*powertrain, p45, s45, "4-5 min T");
 }
 
-// The four classic types (docs/model.md §6 of the spec, §12–§14 here) on the reference
+// The four classic types (docs/model.md §6 of the spec, §12, §14–§15 here) on the reference
 // powertrain, each min T: optimal; honest under re-simulation (above); its replay through the
 // library's simulator (prescribed torques, adaptive Dormand–Prince) never lets friction motor
 // and closes the energy account; a pedal shift ends at the target gear's quasi-steady point at
@@ -219,7 +219,7 @@ const Powertrain& passengerCar() {
 // f_flex and turbine rows), so the twist moves as h³, its change over h eight times that over
 // h/2. The same end with the twist off by 2 % moves as h² (four times), so the check can see it.
 // (The engine's settling then changes the converter torque, which swings the drive shaft at its
-// own period: the physics of an open converter, docs/model.md §14.)
+// own period: the physics of an open converter, docs/model.md §15.)
 struct Continuation {
   double excess_start = 0.0, excess_end = 0.0;
   double twist_order_ratio = 0.0;  ///< |x_flex(h) − x_flex(0)| / |x_flex(h/2) − x_flex(0)|
@@ -393,7 +393,7 @@ TEST_F(ShiftResimulationTest, APowerOffDoubleSwapDownshiftSolvesAtItsFirstAttemp
   EXPECT_GT(s.duration, 0.1);
   EXPECT_LT(s.duration, 0.5);
   EXPECT_TRUE(s.replay_message.empty()) << s.replay_message;
-  // A double swap: the excess may end of either sign (docs/model.md §14); it settles either way.
+  // A double swap: the excess may end of either sign (docs/model.md §15); it settles either way.
   const Continuation c = continueInTargetGear(*powertrain, problem, problem.targetState(s.grid.X.col(s.grid.X.cols() - 1)));
   EXPECT_GT(std::abs(c.excess_start), 1.0);
   EXPECT_LT(std::abs(c.excess_end), 0.05 * std::abs(c.excess_start)) << "the engine settles within 2 s";

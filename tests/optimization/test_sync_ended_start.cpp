@@ -1,4 +1,4 @@
-// min T's start from the sync end (ShiftOptimizer::fromSyncEnded, docs/model.md §16): the
+// min T's start from the sync end (ShiftOptimizer::fromSyncEnded, docs/model.md §17): the
 // target gear's states lifted into the shift's coordinates, the on-coming elements' holding
 // torques, the two phases joined onto the steady end's grid, and the steady end solved from it.
 #include <gtest/gtest.h>
@@ -132,7 +132,7 @@ TEST(SyncEndedStart, FromTheJoinedShiftTheSteadyEndFindsTheSameOptimum) {
   EXPECT_NEAR(from_sync.duration, cold.duration, 1e-3 * cold.duration);
 }
 
-// The steady end reached in two stages (ShiftOptimizer::minTimeInTwoStages, docs/model.md §16):
+// The steady end reached in two stages (ShiftOptimizer::minTimeInTwoStages, docs/model.md §17):
 // the hauler's 9-5 at road load (K2 B2 -> K1 B1), which the one-phase form does not solve.
 struct TwoStages : ::testing::Test {
   static void SetUpTestSuite() {
@@ -190,7 +190,7 @@ TEST_F(TwoStages, TheShiftLocksAtTheJunctionAndTheLockedGearReachesItsSteadyPoin
       << x_end.transpose() << "\n" << steady.state.transpose();
   // Every engaged element of gear 5 holds within its capacity at every settle node; and an
   // on-coming one holds against its slip direction, which the one-phase form cannot (why the
-  // one-phase form finds no shift here: docs/model.md §20).
+  // one-phase form finds no shift here: docs/model.md §22).
   const PowertrainDynamics& gear = p.targetModel();
   PowertrainDynamicsData data = gear.createData();
   const Gearbox& box = hauler().gearbox();

@@ -1,4 +1,4 @@
-// ActuatedPowertrainDynamics (docs/model.md §22): the phases of an actuated 1→2 and 4→5 of the
+// ActuatedPowertrainDynamics (docs/model.md §19): the phases of an actuated 1→2 and 4→5 of the
 // reference powertrain (fill: the on-coming element open and the off-going one holding; torque
 // phase: the on-coming slipping at its pressure's friction torque and the off-going holding;
 // inertia phase: both slipping), with actuators attached in code. Values against the base
@@ -55,7 +55,7 @@ class ActuatedDynamicsTest : public testing::ReferencePowertrainTest {
       const Shift& s = shift(text.substr(0, 1), text.substr(2, 1));
       const std::vector<int>& from = actuated->gearbox().gears[s.from].engaged;
       const int off = s.off_going[0], on = s.on_coming[0];
-      // The slip signs of the slip-direction form (model.md §13), from the two gears' kinematics:
+      // The slip signs of the slip-direction form (model.md §14), from the two gears' kinematics:
       // the on-coming element's in the start gear, the off-going element's in the target gear.
       const double sigma_on = slipSign(from, on), sigma_off = slipSign(actuated->gearbox().gears[s.to].engaged, off);
       cases.push_back({text + " fill", from, {}, {{off, ActuatedRole::Holding, 0.0}, {on, ActuatedRole::Open, 0.0}}});

@@ -1,4 +1,4 @@
-// ClutchActuatorModel (docs/model.md §22): the smooth positive part against its closed-form
+// ClutchActuatorModel (docs/model.md §19): the smooth positive part against its closed-form
 // bounds, the capacity against C = mu·n·r_m·A·pos(p − p_ret) evaluated by hand, every derivative
 // against central differences, the inverse of the static capacity, and the validation of
 // parameters built in code.

@@ -1,4 +1,4 @@
-// The engine's rev limiter in simulation (simulator.hpp, "Rev limiter"; docs/model.md §18): a
+// The engine's rev limiter in simulation (simulator.hpp, "Rev limiter"; docs/model.md §13): a
 // full-load kickdown runs into the engine's speed limit and is held there to the end of the run,
 // with the fuel that balances the engine's friction and the converter's pump torque; a shift that
 // drives the engine past its limit with the fuel cut off is an over-rev, reported as such.
@@ -21,7 +21,7 @@ namespace {
 using RevLimiterTest = testing::ReferencePowertrainTest;
 
 /// The 2→1 kickdown at 6 km/h, pedal 1: the downshift-flare profile from the quasi-steady point
-/// of full fuel (docs/model.md §18), which reaches the engine's speed limit at about 0.29 s.
+/// of full fuel (docs/model.md §13), which reaches the engine's speed limit at about 0.29 s.
 struct Kickdown {
   OperatingPoint start;
   BuiltInShift built;

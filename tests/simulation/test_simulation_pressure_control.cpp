@@ -1,4 +1,4 @@
-// The simulator under pressure control (simulator.hpp, "Pressure control"; docs/model.md §22), on
+// The simulator under pressure control (simulator.hpp, "Pressure control"; docs/model.md §19), on
 // the actuated reference powertrain (gearboxes/a40g-hauler-actuated.yaml), 1→2 at 6 km/h:
 //   - each pressure follows the closed form of its lag under a constant command;
 //   - the off-going element (stuck at the steady point of gear 1) breaks away exactly when its

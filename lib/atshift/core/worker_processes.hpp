@@ -5,7 +5,7 @@
 // Why processes and not threads: Ipopt 3.11.9 with Debian's sequential MUMPS 5.5 is not safe to
 // run in two threads of one process (measured: MUMPS's "MPI_PACK_SIZE should not be called" and
 // "PB allocation in DMUMPS_LOAD_INIT", then an abort in free(), within seconds; docs/model.md
-// §23). Each worker is a fork of the caller, so it has the caller's state (the powertrain
+// §20). Each worker is a fork of the caller, so it has the caller's state (the powertrain
 // loaded, the grid built) without serialising it, and its solver state is its own.
 //
 // Protocol, over two pipes per worker: the parent writes a task index (int32, −1: exit); the

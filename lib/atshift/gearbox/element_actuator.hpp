@@ -1,6 +1,6 @@
 #pragma once
 // ElementActuator: the hydraulic actuator of one shift element, as declared under the element's
-// `actuator:` key in a gearbox file (docs/formats.md §2.4, docs/model.md §22). A plain value type;
+// `actuator:` key in a gearbox file (docs/formats.md §2.4, docs/model.md §19). A plain value type;
 // its model (the capacity C(p, s), the smooth positive part, the pressure lag) is
 // ClutchActuatorModel (powertrain/components/clutch_actuator.hpp), and its ranges are checked
 // there and by the loader from one table (parameter_limits.hpp).

@@ -1,6 +1,6 @@
 #pragma once
 // The gear table of a gearbox: per gear its ratio, body speeds and statics, and every shift
-// between two forward gears made as one direct swap of elements (docs/model.md §7, §13).
+// between two forward gears made as one direct swap of elements (docs/model.md §7, §14).
 //
 // A shift g→h is an ordered pair of forward gears (ratio > 0). Its elements:
 //   held (`locked`)  engaged in both gears: locked through the inertia phase;

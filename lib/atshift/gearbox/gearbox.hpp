@@ -41,7 +41,7 @@ struct Gearset {
   /// The largest |F| (the set's tooth force of docs/model.md §3, the tangential force at each of
   /// its meshes, all planets together) a shift may put on it, in the unit of F (N with radii,
   /// N·m of ring mesh torque with teeth): a path constraint of the torque-controlled shift
-  /// problems where given (docs/model.md §14, "Load limits"); empty: no limit.
+  /// problems where given (docs/model.md §15, "Load limits"); empty: no limit.
   std::optional<double> tooth_force_limit;
   int tooth_force_limit_line = 0;  ///< its line in the gearbox file (0: built in code)
 
@@ -59,7 +59,7 @@ struct ShiftElement {
   int second = kHousing;
   double capacity = 0.0;  ///< largest |tau| [N·m], engaged or slipping (with an actuator: C(p_max, 0))
   int line = 0;
-  /// Its hydraulic actuator, when the file declares one (docs/model.md §22); without one the
+  /// Its hydraulic actuator, when the file declares one (docs/model.md §19); without one the
   /// element's torque is commanded directly (the paper's assumption 5). After `line`, so that
   /// the aggregate initialisations {name, kind, first, second, capacity, line, ...} keep their meaning.
   std::optional<ElementActuator> actuator;

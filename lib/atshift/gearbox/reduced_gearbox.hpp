@@ -1,7 +1,7 @@
 #pragma once
 // The transmission reduced to one locked set: the gearbox with a set of locked (engaged)
 // shift elements, either all elements of a gear or the elements common to the two gears of a
-// shift, which stay locked in its inertia phase (docs/model.md §5, §13), with the locked
+// shift, which stay locked in its inertia phase (docs/model.md §5, §14), with the locked
 // bodies eliminated (locked_body_reduction.hpp) and the resulting KKT system factorised.
 // GearboxModel (gearbox_model.hpp) makes one per locked set and shares it.
 //

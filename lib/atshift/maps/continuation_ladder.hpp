@@ -3,7 +3,7 @@
 // nothing, it is solved at an easier cell of the same shift, pedal and grade (another vehicle
 // speed), and the solution is carried back to the asked cell in steps, each solve starting from
 // the previous one moved onto the next cell's ends (continuationStart, ShiftOptimizer::minTimeFrom),
-// as a map's chain does along its speeds (docs/model.md §23). Why: min T's ladder starts from
+// as a map's chain does along its speeds (docs/model.md §20). Why: min T's ladder starts from
 // guesses that know nothing of the shift; a neighbour's optimum knows its shape and duration.
 // The hauler's 2-1 at 2.1675 km/h, pedal 1, failed from nothing after 10 attempts and 33 s, and
 // the map's warm start from its neighbour at 3.47 km/h solved it (0.16581 s).

@@ -191,7 +191,7 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
   std::optional<std::size_t> previous;
   // Whether the last end of the front found lay at a jerk floor: the next cell's end search then
   // starts with the floor (ShiftOptimizer::endOfFront, FrontEndFirst). Floors come in ranges of
-  // speed (docs/model.md §15), and the chain's order decides this, not the schedule.
+  // speed (docs/model.md §16), and the chain's order decides this, not the schedule.
   bool previous_end_at_floor = false;
   // From the highest speed down: a crawl, with the converter near stall, is the hardest cell
   // of a chain (from nothing, hundreds of iterations where the others take tens), and from its

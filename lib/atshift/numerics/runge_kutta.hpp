@@ -1,5 +1,5 @@
 #pragma once
-// The classical fourth-order Runge–Kutta method (docs/model.md §16), once for the library:
+// The classical fourth-order Runge–Kutta method (docs/model.md §17), once for the library:
 //
 //   k_i = f(t + a_i·h, x + a_i·h·k_{i-1})   (i = 0..3, a = 0, 1/2, 1/2, 1)
 //   x(t + h) ≈ x + h·Σ_i b_i·k_i            (b = 1/6, 1/3, 1/3, 1/6)

@@ -1,6 +1,6 @@
 #pragma once
 // ElasticNlp: the minimum-violation problem of an Nlp, the evidence behind a verdict of
-// infeasibility (docs/model.md §16, "Verdicts").
+// infeasibility (docs/model.md §17, "Verdicts").
 //
 // Ipopt's "local infeasibility" says only that its restoration phase found no feasible point from
 // where it stood; it is no proof that there is none. The minimum-violation problem asks the

@@ -1,5 +1,5 @@
 #pragma once
-// Direct multiple shooting (the paper's transcription, docs/model.md §16) of an OcpProblem into an
+// Direct multiple shooting (the paper's transcription, docs/model.md §17) of an OcpProblem into an
 // Nlp with exact sparse derivatives.
 //
 // Grid: N intervals of length h = t_f/N, piecewise-constant controls u_k, and on each interval
@@ -29,7 +29,7 @@
 //     state-only path constraints at the RK4 stage points of the interval but its start node
 //         (the step points Y_1..Y_{M-1} and the stages between them, where the integrator
 //         evaluates the model): a slip direction or a speed ratio imposed at the nodes only can
-//         be violated in between (docs/model.md §16). At the step points alone a slip still
+//         be violated in between (docs/model.md §17). At the step points alone a slip still
 //         crossed zero inside a step (2-3 min T at M = 4: 9.7e-3 of an element's dissipation in
 //         a replay); with the stage points too, 1e-5. Up to M = 7 at every one of the 4M − 1;
 //         from M = 8 at every s-th, s = floor(M/4) (pointStride()): 15 to 21 points, spread
@@ -37,7 +37,7 @@
 //         between the controls' switches, which M = 4's already do, while a larger M resolves a
 //         stiff mode for the integration; and the rows of one interval all depend on the same
 //         z_k, so MUMPS amalgamates them into one dense front of their number (docs/model.md
-//         §16 has a long shift's cost either way).
+//         §17 has a long shift's cost either way).
 // and after the intervals, the final conditions e(x_N) of the problem (if any), and where the
 // integral is bounded (OcpProblem::integral_upper) one row Σ_k q_k(end) / Q_max <= 1, dense in
 // every interval's z_k (its Jacobian is the objective's integral gradient, its Hessian the

@@ -1,6 +1,6 @@
 #pragma once
 // ActuatedShiftOptimizer: solves the shift under pressure control (actuated_shift_problem.hpp,
-// docs/model.md §22) and replays its commands in the simulator.
+// docs/model.md §19) and replays its commands in the simulator.
 //
 // Min T starts from the torque-controlled min T of the same shift (ShiftOptimizer::minTime): its
 // inertia phase at the pressures that give its torques, after the fill and a torque phase of
@@ -8,7 +8,7 @@
 // (ActuatedShiftProblem::guessFrom). Without that start the 1→2 did not converge in 1000
 // iterations. From it, min T is tried twice: first with Ipopt's monotone barrier update (mu from
 // 0.1, Fiacco–McCormick), then, if that fails, with the adaptive update that the torque-controlled
-// optimizer uses. Over eight shifts of the actuated hauler (docs/model.md §22) the monotone update
+// optimizer uses. Over eight shifts of the actuated hauler (docs/model.md §19) the monotone update
 // alone solved seven, among them the 3→2 that the adaptive one fails, in fewer iterations than
 // the adaptive one's seven; the 3→4 that it fails the adaptive one solves. (A start shot forward
 // on the dynamics, with no defects, halved the 1→2's iterations but doubled the 4→5's and lost
@@ -167,7 +167,7 @@ class ActuatedShiftOptimizer {
   /// starts from (the torque-controlled min T, or a given start's free phases together), the bound
   /// is doubled up to there and min T solved again from its solution; only a solution on the
   /// widest bound is at an artificial bound. As ShiftOptimizer's kWarmStartReach: the actuated min
-  /// T is the torque-controlled one plus the fill and the lags (docs/model.md §22), and no phase of
+  /// T is the torque-controlled one plus the fill and the lags (docs/model.md §19), and no phase of
   /// it lasts three times that.
   static constexpr double kWideningReach = 3.0;
 

@@ -1,5 +1,5 @@
 #pragma once
-// The optimal-control problem of a shift under pressure control (docs/model.md §22): the shift
+// The optimal-control problem of a shift under pressure control (docs/model.md §19): the shift
 // elements' hydraulic actuators (actuated_powertrain_dynamics.hpp) between the commands and the
 // torques, and the shift split into the phases a real shift runs through, each an OCP phase of a
 // MultiPhaseProblem (multi_phase_problem.hpp), joined at free switch times:
@@ -15,7 +15,7 @@
 //                rho + sigma_off·C_off(p_off, 0) = 0   (C + sigma·rho = 0),
 //            which is a release (rho = 0) when its pressure is at the kiss point. Free duration.
 //   inertia  the shift's held elements locked, off-going and on-coming elements slipping at their
-//            friction torques, the slips in their known directions (docs/model.md §13). It ends
+//            friction torques, the slips in their known directions (docs/model.md §14). It ends
 //            at the target gear's steady point (road load) or quasi-steady point (pedal), as the
 //            torque-controlled problem's inertia phase does (ShiftProblem::ocp), and with the
 //            target gear able to stay there: each on-coming element can hold its reaction in the
@@ -34,7 +34,7 @@
 // capacities and their slips within their friction tables, all imposed along every RK4 step
 // where they are functions of the state alone.
 //
-// What this form leaves out (docs/model.md §22): the fill runs before everything, also in a
+// What this form leaves out (docs/model.md §19): the fill runs before everything, also in a
 // downshift, where a controller may release the off-going element while the on-coming one
 // still fills; the on-coming elements of a multi-element swap fill together, for the longest
 // fill time; elements held through the shift are at p_max and not modelled as actuators.

@@ -1,5 +1,5 @@
 #pragma once
-// The replay of an optimum's controls (docs/model.md §17), independent of the NLP's RK4: the
+// The replay of an optimum's controls (docs/model.md §18), independent of the NLP's RK4: the
 // controls of a grid trajectory held over each interval (zero-order hold) as prescribed torques
 // of the shift's slipping elements, integrated by the simulator's adaptive Dormand–Prince
 // (tolerance 1e-10, steps ending at every node), the held elements locked, no lock at

@@ -1,5 +1,5 @@
 #pragma once
-// The evidence behind a verdict of infeasibility for a shift (docs/model.md §16, "Verdicts"):
+// The evidence behind a verdict of infeasibility for a shift (docs/model.md §17, "Verdicts"):
 // a closed-form condition checked before any solve, and the names of what a minimum-violation
 // problem (ocp/elastic_nlp.hpp) finds must give.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The limits every phase of a shift puts on the powertrain's outputs (docs/model.md §14), as path
+// The limits every phase of a shift puts on the powertrain's outputs (docs/model.md §15), as path
 // constraints of an OCP whose h holds the outputs y of `model` from index `offset` on (offset = nx
 // for the torque-controlled phases, nx + the pressure states for the actuated ones):
 //
@@ -8,10 +8,10 @@
 //   |rho_l| <= capacity_l                          every locked element's reaction, except those
 //                                                  listed in `own_capacity` (actuated elements
 //                                                  whose capacity is C(p, 0) at their pressure)
-// and the friction direction of a slipping element k with known sign sigma (model.md §13):
+// and the friction direction of a slipping element k with known sign sigma (model.md §14):
 //   sigma·slip_k in [0, largest]                   state only; `largest` the end of an actuator's
 //                                                  friction table, or infinity
-// and, where the files give them, the load limits (docs/model.md §14, "Load limits"):
+// and, where the files give them, the load limits (docs/model.md §15, "Load limits"):
 //   |T_w| <= shaft_torque_limit                    T_w (19) = k·x_flex + c·(w_out/gamma_fd − w_w) is
 //                                                  linear in the state alone: along every RK4 step,
 //                                                  so that the shaft keeps it between the nodes

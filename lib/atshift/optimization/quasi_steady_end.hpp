@@ -1,5 +1,5 @@
 #pragma once
-// The end of a shift with a pedal position (docs/model.md §12 and §14): x(t_f) is a
+// The end of a shift with a pedal position (docs/model.md §12 and §15): x(t_f) is a
 // quasi-steady point of the target gear at whatever speed the vehicle has then. As final
 // conditions on the inertia phase's end state x (ocp::OcpProblem::final_conditions):
 //
@@ -22,7 +22,7 @@
 // C2 table, exact to second order); ShiftProblem checks the branch at the solution's end.
 //
 // EngineEnd::Free drops the engine row (nx − 2 conditions, the engine speed free at t_f): the end
-// of a power-off shift, up or down (docs/model.md §14), made at the demanded fuel. In an upshift
+// of a power-off shift, up or down (docs/model.md §15), made at the demanded fuel. In an upshift
 // the fuel cannot take away more than the demand, so nothing but the converter brings the engine
 // down onto its
 // quasi-steady speed; while the turbine comes down to its target monotonically, the engine's

@@ -619,7 +619,7 @@ ShiftSolution ShiftOptimizer::solveEndingAtSync(double settle_time_weight, const
 std::optional<ShiftSolution> ShiftOptimizer::fromSyncEnded(int& attempts) {
   // The sync end asks less of the inertia phase (its slips zero at T_0, the settling after it
   // to the locked gear with only the fuel to steer), and it converges from the linear guess
-  // where the steady end does not: the hauler's input-clutch swaps (docs/model.md §20). Its
+  // where the steady end does not: the hauler's input-clutch swaps (docs/model.md §22). Its
   // two phases joined are a shift that ends where the steady end does (the target gear's end
   // point; a power-off pedal shift's free settle phase only near it) with every slip on its side,
   // a start from which min T only has to shorten the settling. It is not always a shift of
@@ -683,7 +683,7 @@ ShiftSolution ShiftOptimizer::solveInTwoStages(const ShiftSolution& sync) {
   // Where the one-phase form finds no shift even from the joined sync-ended one, the shift may
   // need an on-coming element to hold against its slip direction before the end, which only a
   // locked element can: the hauler's 9-5 at road load, whose K1 and B1 hold gear 5's steady
-  // point with reactions against theirs (docs/model.md §20). The sync end's two phases are such
+  // point with reactions against theirs (docs/model.md §22). The sync end's two phases are such
   // a shift; weighing the settle phase's duration like the synchronisation time makes min T the
   // time to the steady point, the steady end's own objective. It starts from the sync-ended
   // min T's primal point, which has the same variables: not from its multipliers, which belong
@@ -1000,7 +1000,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   // 0. The end in one solve: min T with the jerk bounded by the tolerance (the ε-constraint
   // form, jerkBoundedMinTimeFrom), from min T. Where it converges it is the shortest shift with
   // the jerk at most the tolerance, to the solver's tolerance rather than to a bracket's width,
-  // in a tenth of the search's iterations (docs/model.md §15). Where a jerk floor lies above the
+  // in a tenth of the search's iterations (docs/model.md §16). Where a jerk floor lies above the
   // tolerance (step 2 below) the bounded problem is infeasible: then min A with the duration free
   // finds the floor in one solve, and min T bounded at the floor plus the tolerance is the end.
   // The search remains for where these do not converge. Where the floor is expected
@@ -1148,7 +1148,7 @@ ShiftSolution ShiftOptimizer::searchEndOfFront(const ShiftSolution& min_time, st
   // torque, and the steady-end shift has no torque phase: where an element's holding reaction at
   // its end of the shift (the off-going's at t = 0, the on-coming's at t_f) has the sign of a
   // motor for its slip, its torque must jump there, and the jerk around that jump stays whatever
-  // the duration (docs/model.md §15). The floor is the lowest min A over the
+  // the duration (docs/model.md §16). The floor is the lowest min A over the
   // duration: the lowest point tried, refined by golden-section search where min A rose on
   // both sides of it; the end is the shortest shift within the tolerance of it.
   double level = tolerance;

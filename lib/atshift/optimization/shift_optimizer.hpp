@@ -1,6 +1,6 @@
 #pragma once
 // Solving the shift problems of shift_problem.hpp and the paper's trade-off (its §3), as in
-// docs/model.md §15:
+// docs/model.md §16:
 //
 //   minTime()      min t_f
 //   minJerk(T)     min ∫(da/dt)² dt at t_f = T
@@ -8,7 +8,7 @@
 //                  is below a tolerance, first in one solve (min T with the jerk integral bounded
 //                  by the tolerance, the ε-constraint form), and where that does not converge by
 //                  bisection over warm-started min-jerk solves; where
-//                  min A levels off above the tolerance (a jerk floor, docs/model.md §15), the
+//                  min A levels off above the tolerance (a jerk floor, docs/model.md §16), the
 //                  shortest within the tolerance of that floor; or, with
 //                  ShiftSolveOptions::zero_jerk_end, first the paper's min t_f with a = 0 at the
 //                  interior nodes (degenerate for a discretised shift). The definition used is
@@ -42,7 +42,7 @@ struct UnsafeStepError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// Where the shift ends (docs/model.md §14): at the target gear's steady point (the paper's
+/// Where the shift ends (docs/model.md §15): at the target gear's steady point (the paper's
 /// x(t_f) = x_T), or at synchronisation, followed by the target gear locked and settling to its
 /// steady point over ShiftProblem::settleHorizon(); min T then minimises the synchronisation time.
 enum class ShiftEnd { Steady, Sync };
@@ -73,12 +73,12 @@ struct ShiftSolveOptions {
   static constexpr int kMinimumSubsteps = 4;
   /// Ipopt's settings, with diverging attempts abandoned (IpoptOptions::diverging_dual_infeasibility):
   /// the downshifts that failed in the robustness sweep spent their whole budget in one attempt
-  /// whose dual infeasibility climbed to 1e13 at 0.7 s an iteration (docs/model.md §16); an
+  /// whose dual infeasibility climbed to 1e13 at 0.7 s an iteration (docs/model.md §17); an
   /// attempt abandoned leaves the budget to the next one of min T's ladder and to the diagnosis.
   /// The Hessian regularisation is capped (IpoptOptions::max_hessian_perturbation): past 1e10 the
   /// attempt goes to Ipopt's restoration phase. Uncapped, one iteration of the hauler's power-off
   /// 3-2 at 12.1 km/h took 166 s, its regularisation at 1e11 and MUMPS's workspace reallocated four
-  /// times; capped, its first attempt converges in 185 iterations (docs/model.md §16).
+  /// times; capped, its first attempt converges in 185 iterations (docs/model.md §17).
   ocp::IpoptOptions ipopt = [] {
     ocp::IpoptOptions o;
     o.diverging_dual_infeasibility = kDivergingDualInfeasibility;
@@ -105,7 +105,7 @@ struct ShiftSolveOptions {
   /// reason (a sweep's or a map's cap on what one failing shift may cost).
   double time_budget = 0.0;
   int zero_jerk_max_iterations = 300;
-  /// The zero-jerk problem can be degenerate (docs/model.md §15): its attempt is capped in time too.
+  /// The zero-jerk problem can be degenerate (docs/model.md §16): its attempt is capped in time too.
   double zero_jerk_max_seconds = 3.0;
   /// End of the front by bisection: min-jerk value below this fraction of the min-T jerk.
   double jerk_tolerance_relative = 1e-4;
@@ -207,7 +207,7 @@ struct ShiftSolution {
   /// problem cannot represent. The solver status stays that of the failed solve.
   bool not_representable = false;
   /// An end of the front (ShiftOptimizer::endOfFront) within the tolerance of a jerk floor above
-  /// the tolerance: no duration brings the shift's jerk below it (docs/model.md §15).
+  /// the tolerance: no duration brings the shift's jerk below it (docs/model.md §16).
   bool at_jerk_floor = false;
   bool converged() const { return ocp::converged(solver.status); }
   /// "not_representable", or the solver's status (ocp::toString).
@@ -238,7 +238,7 @@ class ShiftOptimizer {
   const ShiftSolveOptions& options() const { return options_; }
 
   /// From `warm` when given (one solve); otherwise from the linear guess (at most
-  /// kFirstAttemptIterations), then from it again without MUMPS's pivoting (docs/model.md §16),
+  /// kFirstAttemptIterations), then from it again without MUMPS's pivoting (docs/model.md §17),
   /// then a homotopy (min-jerk at durationUpper() and
   /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
   /// new upper bound), then from the shift ended at synchronisation (fromSyncEnded, steady end
@@ -259,7 +259,7 @@ class ShiftOptimizer {
   /// solution's grids, such as a neighbouring problem's min T moved onto this one's ends
   /// (continuation_start.hpp), a map's continuation along the speeds. (Ipopt's warm start
   /// from the neighbour's multipliers as well took 8 % more iterations over the reference
-  /// sweep's upshifts than the primal start alone; docs/model.md §23.) The duration's upper
+  /// sweep's upshifts than the primal start alone; docs/model.md §20.) The duration's upper
   /// bound admits kWarmStartReach times the start's duration: near converter stall the problem's
   /// own bound, from the time scale at the start point, can lie below the shift.
   ShiftSolution minTimeFrom(const ShiftSolution& start, int max_iterations);
@@ -267,7 +267,7 @@ class ShiftOptimizer {
   /// phases, the settle phase's duration weighed like the synchronisation time, so that min T
   /// minimises the time to the steady point; one solve from `sync_ended`, a converged min T of
   /// an optimizer like this one with ShiftEnd::Sync (the same grids). minTime's last form, where
-  /// the one-phase form finds no shift (docs/model.md §16). Throws std::invalid_argument when
+  /// the one-phase form finds no shift (docs/model.md §17). Throws std::invalid_argument when
   /// this optimizer ends at synchronisation, when a power-off pedal shift's engine is free at the
   /// end (no steady point), or when `sync_ended` is not on this optimizer's grids.
   ShiftSolution minTimeInTwoStages(const ShiftSolution& sync_ended);
@@ -286,7 +286,7 @@ class ShiftOptimizer {
   /// `shortest` stretched to twice its duration (or `longest`). A solution on either bound is
   /// reported as at an artificial bound: min A still falling at `longest`, or rising from the
   /// start. Where no duration brings the jerk below the tolerance, endOfFront's end lies within
-  /// the tolerance of this value (docs/model.md §15).
+  /// the tolerance of this value (docs/model.md §16).
   ShiftSolution jerkFloor(const ShiftSolution& shortest, double longest, int max_iterations);
   /// The end of the front and how it was defined; `progress` is told each min-jerk solve of the search.
   /// `first`: FrontEndFirst::AtFloor starts with the jerk floor, where a neighbouring problem's end

@@ -72,7 +72,7 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, dou
     end_fuel_ = end_.full_load ? EndFuel::FullLoad : EndFuel::Demand;
     // A power-off shift, up or down (the engine delivers no torque at the start, typeName()), is
     // made at the demanded fuel and ends with the gearbox in the target gear, the engine settling
-    // through the converter after it (quasi_steady_end.hpp, docs/model.md §14).
+    // through the converter after it (quasi_steady_end.hpp, docs/model.md §15).
     if (!powerOn()) engine_end_ = EngineEnd::Free;
   } else {
     start_ = steadyOperatingPoint(powertrain, shift.from, speed_kmh, grade_percent);

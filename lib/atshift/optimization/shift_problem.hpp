@@ -1,5 +1,5 @@
 #pragma once
-// The optimal-control problem of a shift's inertia phase (docs/model.md §13–§16, the paper's (26)),
+// The optimal-control problem of a shift's inertia phase (docs/model.md §14–§17, the paper's (26)),
 // built for any direct shift of any powertrain file: up or down, adjacent or skip, at road load
 // or with a pedal position, on any grade.
 //
@@ -19,9 +19,9 @@
 //           engine's row, the engine settling through the converter after the shift (engineEnd())
 //   ends    nothing on the first and last interval's controls: the end states are steady
 //           under their holding controls, applied before t = 0 and after t_f, and the controls
-//           may jump at both ends (docs/model.md §14; stationarity rows there would idle the two end
+//           may jump at both ends (docs/model.md §15; stationarity rows there would idle the two end
 //           intervals and inflate min T by N/(N−2))
-//   loads   where the files give them (docs/model.md §14, "Load limits"): |T_w| <= the drive
+//   loads   where the files give them (docs/model.md §15, "Load limits"): |T_w| <= the drive
 //           shaft's limit along every RK4 step, |F_j| <= each gearset's tooth-force limit at both
 //           ends of every interval (powertrain_limits.hpp); a limit that the start or the end point
 //           already exceeds is rejected (LoadLimitBelowEnd) when the problem is made
@@ -41,7 +41,7 @@
 //           solution on either bound is reported as such, not as an optimum.
 //   step    the RK4 step must resolve the fastest mode of the dynamics, |lambda|max of df/dx at the
 //           two ends (the drive shaft's, typically): h·|lambda|max <= kSafeStepTimesRate, well
-//           inside RK4's stability limit of 2.8 (docs/model.md §16), and small enough that the mode
+//           inside RK4's stability limit of 2.8 (docs/model.md §17), and small enough that the mode
 //           keeps its amplitude over the whole duration. On an oscillation, RK4's step
 //           multiplies the amplitude by |R(i·theta)| = sqrt(1 − theta^6/72 + theta^8/576),
 //           theta = h·|lambda|, a loss of about theta^6/144 per step; over t·|lambda| radians
@@ -55,7 +55,7 @@
 //           with ∫(da/dt)² dt <= A_max (the ε-constraint form of the paper's trade-off, §3:
 //           with A_max the front's jerk tolerance, the end of the front in one solve); jerk floor:
 //           ∫(da/dt)² dt with t_f free in [duration, longest] (the lowest min-jerk value over the
-//           duration, where no duration brings the jerk below the tolerance, docs/model.md §15).
+//           duration, where no duration brings the jerk below the tolerance, docs/model.md §16).
 
 #include <Eigen/Core>
 #include <memory>
@@ -75,7 +75,7 @@
 
 namespace atshift {
 
-/// A load limit of the files (docs/model.md §14, "Load limits") below the load of the shift's own
+/// A load limit of the files (docs/model.md §15, "Load limits") below the load of the shift's own
 /// start or end point: no shift could meet it. An InputError naming the file, the line and the
 /// key, with both numbers; a map records it as the cell's status (`load_limit_below_end`).
 class LoadLimitBelowEnd : public InputError {
@@ -174,7 +174,7 @@ class ShiftProblem {
   /// `settle` fixes the settle phase's duration for MinJerk (0: settleHorizon()).
   /// `settle_time_weight` is the settle duration's weight in min T: kSettleTieBreak for the sync
   /// end (min T minimises the synchronisation time), 1 for the steady end reached in two stages
-  /// (min T minimises the time to the steady point, T_0 + T_1; docs/model.md §16).
+  /// (min T minimises the time to the steady point, T_0 + T_1; docs/model.md §17).
   /// JerkBoundedMinTime bounds the inertia phase's jerk (the shift's, up to synchronisation)
   /// by `jerk_bound`; its settle phase is min T's.
   ocp::MultiPhaseProblem syncEnded(ShiftObjective objective, double duration, double longest,

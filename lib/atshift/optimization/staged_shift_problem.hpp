@@ -1,7 +1,7 @@
 #pragma once
 // A skip shift that swaps two or more element pairs at once (g→h: off-going a, b, ...,
 // on-coming c, d, ...), made in stages through an intermediate gear i as a controller makes it
-// (docs/model.md §16, "Skip shifts in stages"): first g→i, which releases some of the off-going
+// (docs/model.md §17, "Skip shifts in stages"): first g→i, which releases some of the off-going
 // elements and engages some of the on-coming ones while the rest of g's stay held, then i→h.
 //
 // The intermediate gear: a forward gear of the table, neither g nor h, whose engaged elements

@@ -1,6 +1,6 @@
 #pragma once
 // min T of a skip shift made in stages through an intermediate gear (staged_shift_problem.hpp,
-// docs/model.md §16): min T_0 + T_1 over the two inertia phases g→i and i→h joined at the first
+// docs/model.md §17): min T_0 + T_1 over the two inertia phases g→i and i→h joined at the first
 // stage's synchronisation, solved as one multi-phase NLP (multi_phase_shooting.hpp) with Ipopt.
 //
 //   start      each stage's linear guess (g's start to gear i's point over T_s,0, gear i's point

@@ -1,6 +1,6 @@
 #pragma once
 // ActuatedPowertrainDynamics: the powertrain's dynamics with some shift elements driven by their
-// hydraulic actuators (docs/model.md §22), composed over PowertrainDynamics (powertrain_dynamics.hpp)
+// hydraulic actuators (docs/model.md §19), composed over PowertrainDynamics (powertrain_dynamics.hpp)
 // of the same locked and slipping sets. Pressures are states and pressure commands controls; a
 // slipping element's torque is no longer a control but its friction torque at its pressure:
 //
@@ -13,7 +13,7 @@
 //   dp_k/dt = (c_k − p_k) / tau_p,k             the pressure lag of channel k
 //   tau_j   = −sigma_j · C_j(p_j, sigma_j·s_j(x))   for every slipping element j (each must have
 //                                               a Slipping channel): friction against the slip's
-//                                               known direction sigma_j (model.md §13), at the slip
+//                                               known direction sigma_j (model.md §14), at the slip
 //                                               speed v = sigma_j·s_j (>= 0 where the problem's
 //                                               slip-direction constraints hold)
 //

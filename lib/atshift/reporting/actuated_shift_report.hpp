@@ -1,5 +1,5 @@
 #pragma once
-// Result files of a shift under pressure control (ActuatedShiftOptimizer, docs/model.md §22):
+// Result files of a shift under pressure control (ActuatedShiftOptimizer, docs/model.md §19):
 //   trajectory.csv  the solution at the nodes of every phase, on the shift's clock: the phase, the
 //                   fuel, per channel element its command, pressure, capacity, torque and slip, and
 //                   the speeds, the turbine torque, the acceleration and the jerk

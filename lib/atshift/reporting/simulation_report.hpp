@@ -30,7 +30,7 @@ struct SimulationRunDescription {
   std::string profile;        ///< the built-in profile ("upshift", "downshift-flare", ...); "" for a history file
   bool pedal_given = false;   ///< the run started from the quasi-steady point of `pedal`
   double pedal = 0.0;         ///< pedal position in [0, 1] (when pedal_given)
-  bool pressure_commands = false;  ///< the history's element columns are pressure commands (docs/model.md §22)
+  bool pressure_commands = false;  ///< the history's element columns are pressure commands (docs/model.md §19)
 };
 
 /// <path> (CSV): one row per sample of `result`, columns t, phase, w_e, w_<body>..., x_flex,

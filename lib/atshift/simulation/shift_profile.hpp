@@ -2,7 +2,7 @@
 // Built-in control profiles for simulating a shift from an operating point `start` (the steady
 // point of the `from` gear, or a quasi-steady point with a pedal: the profiles read its fuel,
 // body speeds and reaction torques, whichever it is). shiftProfileKind chooses the profile
-// from the shift and the start (docs/model.md §18):
+// from the shift and the start (docs/model.md §13):
 //
 //   upshift (|ratio(to)| < |ratio(from)|), any fuel:
 //     the off-going elements hold their start reaction torque until `release_at`, then ramp
@@ -79,7 +79,7 @@ ControlHistory shiftProfile(const Powertrain& powertrain, const Shift& shift, co
 SimulationSetup shiftSetup(const Shift& shift, const OperatingPoint& start);
 
 /// shiftSetup under pressure control (simulator.hpp, "Pressure control"; the actuated shift
-/// problem's start, docs/model.md §22): the off-going elements at p_max (line pressure, stuck in
+/// problem's start, docs/model.md §19): the off-going elements at p_max (line pressure, stuck in
 /// gear `from`), the on-coming ones vented and filling for the longest of their fill times.
 /// Throws std::invalid_argument naming an off-going or on-coming element without an actuator.
 SimulationSetup pressureControlSetup(const Gearbox& gearbox, const Shift& shift, const OperatingPoint& start);
@@ -95,7 +95,7 @@ BuiltInShift builtInShift(const Powertrain& powertrain, const Shift& shift, cons
                           const ShiftProfileOptions& options);
 
 /// The upshift and downshift-pull-up profiles under pressure control (simulator.hpp, "Pressure
-/// control"; docs/model.md §18), for a shift whose off-going and on-coming elements have
+/// control"; docs/model.md §13), for a shift whose off-going and on-coming elements have
 /// actuators, from pressureControlSetup's start. With t_f the end of the fill:
 ///   on-coming  the command at the kiss point p_ret through the fill, then from t_f a ramp over
 ///              `ramp_time` to the pressure whose static capacity is `oncoming_torque` (default

@@ -1,5 +1,5 @@
 #pragma once
-// Simulation of the powertrain for a given control history (docs/model.md §18), phase by phase.
+// Simulation of the powertrain for a given control history (docs/model.md §13), phase by phase.
 //
 // A phase (SimulationPhase) is a time segment with one set of locked elements; the others of
 // the setup slip and carry torques. In each phase the simulation integrates the dynamics of
@@ -80,7 +80,7 @@
 // reduced and factorised once and cached in the GearboxModel (gearbox_model.hpp), shared by
 // every run; within a run the simulator keeps one PowertrainDynamics per locked set it enters.
 //
-// Pressure control (ControlHistory::pressure_commands, docs/model.md §22)
+// Pressure control (ControlHistory::pressure_commands, docs/model.md §19)
 // ------------------------------------------------------------------------
 // The history's element columns are pressure commands c(t) [bar] to the elements' actuators
 // (ClutchActuatorModel, powertrain/components/clutch_actuator.hpp), under the Coulomb law only.
@@ -120,7 +120,7 @@
 // element ∫−tau·slip and ∫min(0, −tau·slip). Table lookups are checked (TableBounds::Check):
 // leaving a table is an error, reported as a std::domain_error naming the table and the time.
 //
-// Rev limiter (docs/model.md §18): the engine's governor at the top of its speed range. A real
+// Rev limiter (docs/model.md §13): the engine's governor at the top of its speed range. A real
 // engine cuts fuel at its limit speed and so never runs past it under its own power; here the
 // limiter is ideal (isochronous): when w_e reaches w_max (an event located by bisection, like a
 // stick) the fuel applied becomes the one that holds dw_e/dt = 0,

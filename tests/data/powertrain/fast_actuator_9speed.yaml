@@ -1,5 +1,5 @@
 # The nine-speed box of nezhadali2015-9speed-actuated.yaml (the same bodies, gearsets, gears and
-# capacities) with fast, ideal actuators: the limit of docs/model.md §22 (tau_p -> 0, no fill,
+# capacities) with fast, ideal actuators: the limit of docs/model.md §19 (tau_p -> 0, no fill,
 # constant mu), in which the actuated min T must approach the torque-controlled one. For the test
 # that the actuated phases' duration bounds follow the shift, not the grid (issue 32, item 3):
 # with tau_p = 1 ms, 4 substeps on the inertia phase's 50 intervals resolve only 0.2 s, below

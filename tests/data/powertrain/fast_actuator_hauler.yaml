@@ -1,6 +1,6 @@
 # The actuated reference hauler (gearboxes/a40g-hauler-actuated.yaml, everything but the name and
 # the gearbox unchanged) on fast_actuator_9speed.yaml: actuators with tau_p = 1 ms, no fill and a
-# constant mu, the limit of docs/model.md §22. For the test that the actuated min T reaches the
+# constant mu, the limit of docs/model.md §19. For the test that the actuated min T reaches the
 # torque-controlled one in that limit on a file the bundled gearboxes are not (issue 32, item 3).
 format: atshift-powertrain/1
 name: A40G-class hauler, 9-speed AT with fast ideal actuators (test)

@@ -1,6 +1,6 @@
 #pragma once
 // ClutchActuatorModel: the hydraulic actuator of a wet multi-plate shift element, docs/model.md
-// §22 (beyond the paper, whose assumption 5 is perfect fill with torques applied directly).
+// §19 (beyond the paper, whose assumption 5 is perfect fill with torques applied directly).
 //
 // Variables and units: clutch pressure p and its command p_c [Pa], slip speed magnitude
 // v = |s| >= 0 [rad/s], torques [N·m]. With the parameters of ElementActuator
@@ -23,7 +23,7 @@
 //
 // mu is a natural cubic spline over v (C2 like every table, numerics/cubic_spline.hpp); its first
 // abscissa is 0, so mu(0) is the static coefficient. v is the slip's magnitude: the shift
-// problems know each slip's sign sigma (docs/model.md §13) and pass v = sigma·s, which keeps C
+// problems know each slip's sign sigma (docs/model.md §14) and pass v = sigma·s, which keeps C
 // smooth where |s| is not. Queries outside the table follow TableBounds: an error in simulation,
 // the end cubic continued for the optimiser, which bounds v to the table instead.
 // No workspace, no allocation.

@@ -12,7 +12,7 @@
 // Everything is linear: gradients are constant and Hessians zero. In steady operation
 // (dx_flex/dt = 0) w_out = gamma_fd·w_w, the damping term vanishes and x_flex = T_w/k.
 // The shaft mode is the stiff part of the powertrain: it bounds the integrator step of the
-// shift optimiser (docs/model.md §16). No workspace, no allocation.
+// shift optimiser (docs/model.md §17). No workspace, no allocation.
 
 #include <optional>
 
@@ -26,7 +26,7 @@ struct DrivelineParameters {
   double shaft_stiffness = 0.0;  ///< k [N·m/rad], > 0
   double shaft_damping = 0.0;    ///< c [N·m·s/rad], >= 0
   /// The largest |T_w| (19) [N·m] a shift may put on the drive shaft: a path constraint of the
-  /// torque-controlled shift problems where given (docs/model.md §14, "Load limits"); empty: no
+  /// torque-controlled shift problems where given (docs/model.md §15, "Load limits"); empty: no
   /// limit (the paper's problem). Optional key `shaft_torque_limit`, > 0 and finite.
   std::optional<double> shaft_torque_limit;
   int shaft_torque_limit_line = 0;  ///< its line in the powertrain file (0: built in code)
