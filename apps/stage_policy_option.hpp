@@ -11,8 +11,9 @@ namespace atshift::cli {
 
 inline constexpr const char* kStagesHelp =
     "auto (default): a shift that swaps two or more element pairs is made in stages through an intermediate gear "
-    "where one inertia phase fails from its first two starts; never: one inertia phase only (the paper's); always: in "
-    "stages wherever a gear between shares the held elements";
+    "where one inertia phase fails from its first two starts; never: not through an intermediate gear (the paper's one "
+    "inertia phase, with min T's other rungs); always: in stages wherever a gear between shares the held elements "
+    "(min T from nothing: a continued map cell starts from its neighbour)";
 
 /// The policy of a --stages value; an InputError for anything else.
 inline StagePolicy stagePolicyOption(const std::string& value) {

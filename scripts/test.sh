@@ -34,5 +34,6 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "   ($((SECONDS - started)) s so far)"
 
 echo "== libFuzzer targets: ${FUZZ_SECONDS:-60} s each (FUZZ_SECONDS)"
-bash scripts/fuzz.sh
+# The three targets side by side on however many cores: a minute of wall time, not two on 2 cores.
+FUZZ_PARALLEL=${FUZZ_PARALLEL:-3} bash scripts/fuzz.sh
 echo "== all tests passed in $((SECONDS - started)) s"

@@ -78,15 +78,19 @@ TEST(ShiftFormulation, MinTimeIsMeshConvergedFromFiftyToTwoHundredIntervals) {
   EXPECT_LT(std::abs(coarse.duration / fine.duration - 1.0), 0.01) << coarse.duration << " against " << fine.duration;
 }
 
-TEST(ShiftFormulation, FrictionHoldsAtEveryRk4StepOfEveryUpshift) {
-  // sigma·slip >= 0 and sigma·tau <= 0 at every RK4 step point of the solution (the samples are
-  // those points), so no element ever motors: -tau·slip >= 0 to round-off.
+TEST(ShiftFormulation, EveryUpshiftSolvesMinTimeWithFrictionHoldingAtEveryRk4Step) {
+  // Every upshift of the reference box, 2-3 and 7-8 among them, which swap two elements each:
+  // optimal, and sigma·slip >= 0 and sigma·tau <= 0 at every RK4 step point of the solution (the
+  // samples are those points), so no element ever motors: -tau·slip >= 0 to round-off.
   const std::vector<double> speeds{6, 6, 8, 15, 15, 20, 25, 30};
+  ASSERT_EQ(reference().table.upshifts.size(), speeds.size());
   for (std::size_t i = 0; i < reference().table.upshifts.size(); ++i) {
     const ShiftProblem problem(reference().powertrain, reference().table.upshifts[i], speeds[i]);
     SCOPED_TRACE(problem.label());
     const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();
-    ASSERT_TRUE(s.converged());
+    ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.statusName() << ": " << s.message;
+    EXPECT_GT(s.duration, 0.01);
+    EXPECT_LE(s.solver.constraint_violation, 1e-6);
     const PowertrainDynamics& m = problem.model();
     for (int k = 0; k < m.state().s; ++k) {
       const double sigma = problem.slipSigns()[k];

@@ -53,23 +53,7 @@ TEST_F(ShiftOptimizationTest, MinJerkMatchesTheReferenceFront) {
   }
 }
 
-TEST_F(ShiftOptimizationTest, EveryUpshiftOfTheReferenceBoxSolvesMinTime) {
-  // Including 2-3 and 7-8, which swap two elements each.
-  const std::vector<std::pair<std::string, double>> speeds{{"1", 6}, {"2", 6}, {"3", 8}, {"4", 15},
-                                                           {"5", 15}, {"6", 20}, {"7", 25}, {"8", 30}};
-  for (const Shift& up : table.upshifts) {
-    const std::string from = powertrain->gearbox().gears[up.from].name;
-    double speed = 0.0;
-    for (const auto& [gear, v] : speeds)
-      if (gear == from) speed = v;
-    SCOPED_TRACE(from + " at " + std::to_string(speed) + " km/h");
-    const ShiftProblem problem(*powertrain, up, speed);
-    const ShiftSolution s = ShiftOptimizer(problem, {}).minTime();
-    EXPECT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << ocp::toString(s.solver.status);
-    EXPECT_GT(s.duration, 0.01);
-    EXPECT_LE(s.solver.constraint_violation, 1e-6);
-  }
-}
+// Every upshift of the reference box solves min T: ShiftFormulation.EveryUpshiftSolvesMinTimeWithFrictionHoldingAtEveryRk4Step.
 
 TEST_F(ShiftOptimizationTest, TradeOffFrontHasThePapersShape) {
   for (const auto& [from, to, speed] :

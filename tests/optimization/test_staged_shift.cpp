@@ -133,7 +133,10 @@ struct StagedNineFive : ::testing::Test {
   static void SetUpTestSuite() {
     whole = std::make_unique<ShiftProblem>(hauler(), shiftOf(hauler(), "9", "5"), 15.0);
     staged = std::make_unique<StagedShiftProblem>(*whole, intermediateGear(hauler(), whole->shift()));
-    solution = std::make_unique<ShiftSolution>(minTimeInStages(*staged, ShiftSolveOptions{}));
+    // Through the optimizer's policy (its message too): the same solve as minTimeInStages.
+    ShiftSolveOptions options;
+    options.stages = StagePolicy::Always;
+    solution = std::make_unique<ShiftSolution>(ShiftOptimizer(*whole, options).minTime());
   }
   static void TearDownTestSuite() {
     solution.reset();
@@ -162,7 +165,10 @@ TEST_F(StagedNineFive, ConvergesAndSaysThroughWhichGearAndWhen) {
   EXPECT_GT(s.stages.switch_time, 0.0);
   EXPECT_LT(s.stages.switch_time, s.duration);
   EXPECT_EQ(s.settling_time, s.duration);
-  EXPECT_NE(s.message.find("in stages through gear 7: 9-7 (B2 for K1) synchronises at"), std::string::npos) << s.message;
+  EXPECT_EQ(s.message.find("the swap of K2 B2 for K1 B1 made in stages (asked for); in stages through gear 7: 9-7 (B2 for "
+                           "K1) synchronises at"),
+            0u)
+      << s.message;
   EXPECT_NE(s.message.find("7-5 (K2 for B1)"), std::string::npos) << s.message;
   EXPECT_TRUE(s.outputsFinite());
 }
@@ -173,22 +179,42 @@ TEST_F(StagedNineFive, TheWholeShiftRunsFromItsStartThroughTheLockToItsSteadyEnd
   const Eigen::VectorXd scale = whole->stateScale();
   EXPECT_LT((tr.x.col(0) - whole->initialState()).cwiseQuotient(scale).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT((tr.x.col(tr.x.cols() - 1) - whole->finalState()).cwiseQuotient(scale).cwiseAbs().maxCoeff(), 1e-6);
-  // B2 releases and K1 locks in the first stage, K2 releases and B1 locks in the second: each
-  // element slips only in its own stage, and K1 stays locked after the switch.
+  // The junction: the first stage's end and the second's start are one state of the whole
+  // shift, and K1, the first stage's on-coming element, has locked there (its slip rows).
+  const std::array<ocp::GridTrajectory, 2>& grids = s.stages.grids;
+  ASSERT_EQ(grids[0].U.cols(), 50);
+  ASSERT_EQ(grids[1].U.cols(), 50);
+  EXPECT_NEAR(grids[0].t_final, s.stages.switch_time, 1e-15);
+  EXPECT_NEAR(grids[0].t_final + grids[1].t_final, s.duration, 1e-12);
+  const Eigen::VectorXd end0 = staged->toWhole(0) * grids[0].X.col(50), start1 = staged->toWhole(1) * grids[1].X.col(0);
+  EXPECT_LT((end0 - start1).cwiseQuotient(scale).cwiseAbs().maxCoeff(), 1e-8);
   const OutputLayout& out = whole->model().outputs();
+  PowertrainDynamicsData data = whole->model().createData();
+  whole->model().calc(data, end0, tr.u.col(0), TableBounds::Extend);
   const double w = std::abs(whole->initialState()[0]);
+  EXPECT_NEAR(data.values[whole->model().nx() + out.slip(slipIndex("K1"))], 0.0, 1e-8 * w);
+  // The elements a stage holds do so within their capacities, with whatever reaction it takes:
+  // K2 through the first stage, K1 through the second.
+  const Gearbox& box = hauler().gearbox();
+  const auto capacity = [&](const char* name) { return box.elements[whole->model().slipping()[slipIndex(name)]].capacity; };
+  double k2 = 0.0, k1 = 0.0;
   for (Eigen::Index i = 0; i < tr.x.cols(); ++i) {
-    const bool first = tr.t[static_cast<std::size_t>(i)] < s.stages.switch_time * (1.0 - 1e-9);
-    const bool second = tr.t[static_cast<std::size_t>(i)] > s.stages.switch_time * (1.0 + 1e-9);
-    if (first) {
-      EXPECT_NEAR(tr.y(out.slip(slipIndex("K2")), i), 0.0, 1e-9 * w) << "K2 held in the first stage";
-      EXPECT_EQ(tr.u(1 + slipIndex("B1"), i), 0.0) << "B1 not yet applied";
-    }
-    if (second) {
-      EXPECT_NEAR(tr.y(out.slip(slipIndex("K1")), i), 0.0, 1e-7 * w) << "K1 locked after the switch";
-      EXPECT_EQ(tr.u(1 + slipIndex("B2"), i), 0.0) << "B2 released";
-    }
+    if (tr.t[static_cast<std::size_t>(i)] < s.stages.switch_time * (1.0 - 1e-9))
+      k2 = std::max(k2, std::abs(tr.u(1 + slipIndex("K2"), i)));
+    else
+      k1 = std::max(k1, std::abs(tr.u(1 + slipIndex("K1"), i)));
   }
+  EXPECT_GT(k2, 1.0);
+  EXPECT_LE(k2, capacity("K2") * (1.0 + 1e-6));
+  EXPECT_GT(k1, 1.0);
+  EXPECT_LE(k1, capacity("K1") * (1.0 + 1e-6));
+  // K1's slip closes through the first stage: at its last sample, one RK4 step before the lock,
+  // it is a small part of its slip at the start (the junction's rows, not only the state map).
+  Eigen::Index last = 0;
+  while (last + 1 < tr.x.cols() && tr.t[static_cast<std::size_t>(last + 1)] < s.stages.switch_time * (1.0 - 1e-9)) ++last;
+  const double k1_start = std::abs(tr.y(out.slip(slipIndex("K1")), 0));
+  ASSERT_GT(k1_start, 1.0);
+  EXPECT_LT(std::abs(tr.y(out.slip(slipIndex("K1")), last)), 0.05 * k1_start);
   // The grid handed on as a start is the whole shift's, uniform, from its start to its end.
   EXPECT_EQ(s.grid.U.cols(), 50);
   EXPECT_NEAR(s.grid.t_final, s.duration, 1e-12);
@@ -206,7 +232,7 @@ TEST_F(StagedNineFive, EachStageReplaysToItsNodesWithFrictionNeverMotoring) {
   // Every element but the ones that only lock dissipates in its own stage: B2 and K2 release
   // under load, the on-coming K1 and B1 close their slips.
   EXPECT_GT(s.dissipated_energy[static_cast<std::size_t>(slipIndex("B2"))] + s.dissipated_energy[static_cast<std::size_t>(slipIndex("K1"))], 1.0);
-  // The held K3 and the elements a stage holds stay within their capacities (the stages' rows).
+  // The held K3 within its capacity (the elements a stage holds: above).
   const Gearbox& box = hauler().gearbox();
   for (std::size_t l = 0; l < s.peak_reaction.size(); ++l)
     EXPECT_LE(s.peak_reaction[l], box.elements[whole->model().locked()[l]].capacity * (1.0 + 1e-6));

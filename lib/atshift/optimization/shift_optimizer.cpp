@@ -469,9 +469,9 @@ ShiftSolution ShiftOptimizer::minTimeFromLadder(const ShiftSolution* warm) {
       staged->attempts = attempts;
       return std::move(*staged);
     }
-    // What the stages did is said with the one-phase result below.
+    // What the stages did is said with the one-phase result below, whatever it is.
     ShiftSolution s = minTimeFromOnePhase(warm);
-    if (!s.converged()) s.message += (s.message.empty() ? "" : "; ") + why;
+    s.message += (s.message.empty() ? "" : "; ") + why;
     s.attempts += attempts;
     return s;
   }
@@ -712,29 +712,43 @@ std::optional<ShiftSolution> ShiftOptimizer::inStages(int& attempts, std::string
   const std::string one_phase = options_.stages == StagePolicy::Always
                                     ? "the swap of " + swap + " made in stages (asked for)"
                                     : "one inertia phase did not swap " + swap + " at once from its first two starts";
-  const int through = intermediateGear(problem_.powertrain(), problem_.shift());
-  if (through < 0) {
+  const std::vector<int> gears = intermediateGears(problem_.powertrain(), problem_.shift());
+  if (gears.empty()) {
     why = one_phase + ", and no gear between the two shares the held elements with both to make it in stages";
     return std::nullopt;
   }
-  try {
-    const StagedShiftProblem staged(problem_, through);
+  // Each stage's solve as min T's first attempts: a few hundred iterations suffice where the
+  // stages converge (113 to 186 on the shifts of benchmarks/RESULTS.md), and the rest of the
+  // ladder keeps its budget where they do not.
+  ShiftSolveOptions options = options_;
+  options.ipopt.max_iterations = std::min(options.ipopt.max_iterations, kStagedIterations);
+  std::string tried;
+  for (const int through : gears) {
     const double remaining = budget_end_ >= 0.0 ? budget_end_ - spent_.seconds : 0.0;
-    ShiftSolution s = minTimeInStages(staged, options_, remaining);
-    attempts += s.attempts;
-    spent_.solves += s.attempts;
-    spent_.runs += s.attempts;
-    spent_.iterations += s.total_iterations;
-    spent_.seconds += s.total_cpu_time;
-    spent_.wall_seconds += s.total_solve_time;
-    if (usable(s)) {
-      s.message = one_phase + "; " + s.message;
-      return s;
+    if (budget_end_ >= 0.0 && !(remaining > 0.0)) break;
+    try {
+      const StagedShiftProblem staged(problem_, through);
+      ShiftSolution s = minTimeInStages(staged, options, remaining);
+      attempts += s.attempts;
+      spent_.solves += s.attempts;
+      spent_.runs += s.attempts;
+      spent_.iterations += s.total_iterations;
+      spent_.seconds += s.total_cpu_time;
+      spent_.wall_seconds += s.total_solve_time;
+      if (usable(s)) {
+        s.message = one_phase + "; " + s.message;
+        return s;
+      }
+      tried += (tried.empty() ? "" : "; ") + ("in stages " + staged.label() + " it ended " + s.statusName() +
+                                              (s.message.empty() ? "" : ": " + s.message));
+      if (s.solver.status == ocp::SolveStatus::Interrupted) break;
+    } catch (const DomainError& e) {  // gear i has no (quasi-)steady point at this speed, say
+      tried += (tried.empty() ? "" : "; ") + ("through gear " + box.gears[through].name + " it cannot be made: " + e.detail());
+    } catch (const LoadLimitBelowEnd& e) {  // gear i's own point breaks a load limit of the files
+      tried += (tried.empty() ? "" : "; ") + ("through gear " + box.gears[through].name + " it cannot be made: " + e.what());
     }
-    why = one_phase + ", and in stages " + staged.label() + " it ended " + s.statusName() + (s.message.empty() ? "" : ": " + s.message);
-  } catch (const DomainError& e) {
-    why = one_phase + ", and it cannot be made in stages through gear " + box.gears[through].name + ": " + e.detail();
   }
+  why = one_phase + (tried.empty() ? ", and the budget left nothing for the stages" : ", and " + tried);
   return std::nullopt;
 }
 

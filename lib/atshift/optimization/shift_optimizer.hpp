@@ -21,6 +21,7 @@
 // jerk integral, energy dissipated per slipping element (∫ −tau·slip dt), peak |reaction| per
 // locked element, and the trajectory sampled at every RK4 step.
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <memory>
@@ -196,6 +197,8 @@ struct ShiftSolution {
   struct Stages {
     int through_gear = -1;
     double switch_time = 0.0;
+    /// Each stage's own grid, in its own coordinates (StagedShiftProblem::stage(k)'s shift).
+    std::array<ocp::GridTrajectory, 2> grids;
     bool active() const { return through_gear >= 0; }
   };
   Stages stages;
@@ -239,15 +242,16 @@ class ShiftOptimizer {
 
   /// From `warm` when given (one solve); otherwise from the linear guess (at most
   /// kFirstAttemptIterations), then from it again without MUMPS's pivoting (docs/model.md §17),
-  /// then a homotopy (min-jerk at durationUpper() and
+  /// then, for a shift that swaps two or more element pairs, in stages through an intermediate
+  /// gear (inStages; steady end, StagePolicy::Auto; StagePolicy::Always tries them before any
+  /// one-phase attempt, Never not at all), then a homotopy (min-jerk at durationUpper() and
   /// kHomotopyGrowth times it, the first that converges the start of min T, its duration the
   /// new upper bound), then from the shift ended at synchronisation (fromSyncEnded, steady end
   /// only; where the one-phase form fails from it, the steady end in two stages,
   /// minTimeInTwoStages, is the result if it converges or stops on an artificial bound), then a fixed ladder (the two-element swaps are sensitive to the start):
   /// the monotone barrier strategy, a restart from the first attempt's last iterate, and
   /// linear guesses of half and twice the guess duration, all without pivoting. The first that
-  /// converges is returned. Where none does and the shift swaps two or more element pairs, it is
-  /// made in stages through an intermediate gear (inStages, steady end only). An attempt whose multipliers diverge is abandoned
+  /// converges is returned. An attempt whose multipliers diverge is abandoned
   /// (IpoptOptions::diverging_dual_infeasibility).
   /// When none does (steady ends), the shift is solved once more with its slip directions free
   /// (ShiftProblem::ocpWithFreeSlipDirections), from the joined sync-ended shift where
@@ -445,11 +449,13 @@ class ShiftOptimizer {
   /// Nothing where the sync-ended min T does not converge or its joined duration is not
   /// affordable.
   std::optional<ShiftSolution> fromSyncEnded(int& attempts);
-  /// min T's rung after its fixed ladder for a shift that swaps two or more element pairs: in
-  /// stages through the intermediate gear (staged_shift_solver.hpp, within what is left of the
-  /// budget), the result where it converges or stops on an artificial bound; otherwise nothing,
-  /// and `why` says by name which elements one phase could not swap and what the stages did.
+  /// min T's rung for a shift that swaps two or more element pairs (StagePolicy: after the first
+  /// two one-phase attempts, or first): in stages through the intermediate gears, best first
+  /// (staged_shift_solver.hpp, within what is left of the budget, at most kStagedIterations per
+  /// Ipopt run), the result where it converges or stops on an artificial bound; otherwise
+  /// nothing, and `why` says by name which elements one phase did not swap and what the stages did.
   std::optional<ShiftSolution> inStages(int& attempts, std::string& why);
+  static constexpr int kStagedIterations = 1000;
   /// The shift swaps two or more pairs and ends at the steady point: it may be made in stages.
   bool stageable() const;
   /// StagePolicy::Auto's rung (minTimeFromOnePhase, after its first two attempts).

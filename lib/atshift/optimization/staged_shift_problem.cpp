@@ -53,16 +53,19 @@ Eigen::MatrixXd liftInto(const PowertrainDynamics& to, const PowertrainDynamics&
 
 }  // namespace
 
-int intermediateGear(const Powertrain& powertrain, const Shift& shift) {
-  if (shift.off_going.size() < 2) return -1;
+std::vector<int> intermediateGears(const Powertrain& powertrain, const Shift& shift) {
+  if (shift.off_going.size() < 2) return {};
   const Gearbox& box = powertrain.gearbox();
   const std::vector<int>& g = box.gears[shift.from].engaged;
   const std::vector<int>& h = box.gears[shift.to].engaged;
   const double rg = std::abs(ratioOf(powertrain, shift.from)), rh = std::abs(ratioOf(powertrain, shift.to));
   const double mean = std::sqrt(rg * rh);
-  int best = -1;
-  std::size_t best_swaps = 0;
-  double best_distance = 0.0;
+  struct Candidate {
+    int gear;
+    std::size_t swaps;
+    double distance;
+  };
+  std::vector<Candidate> candidates;
   for (const GearEntry& entry : powertrain.gearTable().gears) {
     const int i = entry.gear;
     if (i == shift.from || i == shift.to || !entry.forward()) continue;
@@ -75,15 +78,19 @@ int intermediateGear(const Powertrain& powertrain, const Shift& shift) {
     const Shift* first = directShift(powertrain, shift.from, i);
     const Shift* second = directShift(powertrain, i, shift.to);
     if (!within || !first || !second) continue;
-    const std::size_t swaps = std::max(first->off_going.size(), second->off_going.size());
-    const double distance = std::abs(std::log(ri / mean));
-    if (best < 0 || swaps < best_swaps || (swaps == best_swaps && distance < best_distance)) {
-      best = i;
-      best_swaps = swaps;
-      best_distance = distance;
-    }
+    candidates.push_back({i, std::max(first->off_going.size(), second->off_going.size()), std::abs(std::log(ri / mean))});
   }
-  return best;
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    return a.swaps != b.swaps ? a.swaps < b.swaps : a.distance < b.distance;
+  });
+  std::vector<int> gears;
+  for (const Candidate& c : candidates) gears.push_back(c.gear);
+  return gears;
+}
+
+int intermediateGear(const Powertrain& powertrain, const Shift& shift) {
+  const std::vector<int> gears = intermediateGears(powertrain, shift);
+  return gears.empty() ? -1 : gears.front();
 }
 
 std::string swappedElements(const Gearbox& gearbox, const Shift& shift) {
@@ -103,6 +110,19 @@ StagedShiftProblem::StagedShiftProblem(const ShiftProblem& whole, int through)
                                               std::string(stages_[1].engineEnd() == EngineEnd::Free ? "free" : "at its quasi-steady point") +
                                               " where the whole shift does not");
   const PowertrainDynamics& m = whole_.model();
+  // A stage of this shift: it moves only elements that the whole shift moves, and holds what the
+  // whole shift holds (the gear rule of the header; a gear given by hand may break it).
+  const Gearbox& box = whole_.powertrain().gearbox();
+  for (std::size_t k = 0; k < 2; ++k) {
+    for (int e : stages_[k].model().slipping())
+      if (!contains(m.slipping(), e))
+        throw DomainError("shift " + label(), "element " + box.elements[e].name + " slips in stage " + stages_[k].label() +
+                                                  " but not in the shift " + whole_.label());
+    for (int e : whole_.shift().locked)
+      if (!contains(stages_[k].shift().locked, e))
+        throw DomainError("shift " + label(), "element " + box.elements[e].name + ", held through " + whole_.label() +
+                                                  ", is not held in stage " + stages_[k].label());
+  }
   for (std::size_t k = 0; k < 2; ++k) to_whole_[k] = liftInto(m, stages_[k].model());
   // At the switch: the first stage's state at synchronisation into gear i's, and that lifted
   // into the second stage's coordinates (gear i is the first stage's target gear).

@@ -37,14 +37,17 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "atshift/ocp/multi_phase_problem.hpp"
 #include "atshift/optimization/shift_problem.hpp"
 
 namespace atshift {
 
-/// The intermediate gear of `shift` by the rule of the header, or -1 where the shift swaps one
-/// pair or no gear qualifies.
+/// Every gear that qualifies as `shift`'s intermediate gear, best first by the rule of the
+/// header; none where the shift swaps one pair.
+std::vector<int> intermediateGears(const Powertrain& powertrain, const Shift& shift);
+/// The first of intermediateGears, or -1.
 int intermediateGear(const Powertrain& powertrain, const Shift& shift);
 
 /// "B3 B5 for K3 B4": the off-going elements and the on-coming ones a shift swaps.

@@ -50,7 +50,7 @@ ocp::GridTrajectory uniformGrid(const SampledTrajectory& tr, int N) {
 }
 
 /// Metrics, samples and the replay of a solve (the header's "result" and "replay").
-void evaluate(const StagedShiftProblem& problem, ocp::MultiPhaseShooting& nlp, ShiftSolution& s) {
+void evaluate(const StagedShiftProblem& problem, ocp::MultiPhaseShooting& nlp, ShiftSolution& s, bool with_replay) {
   const ShiftProblem& whole = problem.whole();
   const PowertrainDynamics& m = whole.model();
   const OutputLayout& out = m.outputs();
@@ -120,11 +120,12 @@ void evaluate(const StagedShiftProblem& problem, ocp::MultiPhaseShooting& nlp, S
   s.loads = shiftLoads(m, tr);
   s.grid = uniformGrid(tr, static_cast<int>(grids[0].U.cols()));
   s.settle_grid = ocp::GridTrajectory{};
-  // Each stage replayed in its own dynamics, the second from the switch state.
+  // Each stage replayed in its own dynamics, the second from the switch state (not for a failed
+  // solve, which is no result: its CPU is the budget's).
   s.replay_negative_dissipation.assign(S, 0.0);
   s.replay_state_error = 0.0;
   s.replay_message.clear();
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < 2 && with_replay; ++k) {
     const ShiftProblem& stage = problem.stage(k);
     const Eigen::VectorXd scale = stage.initialState().cwiseAbs().cwiseMax(stage.finalState().cwiseAbs()).cwiseMax(1e-6);
     const Eigen::VectorXd start = grids[k].X.col(0);
@@ -180,7 +181,12 @@ ShiftSolution minTimeInStages(const StagedShiftProblem& problem, const ShiftSolv
     s.total_cpu_time += s.solver.cpu_time;
     return true;
   };
-  if (run(w0, true) && !s.converged()) run(w0, false);
+  if (run(w0, true) && !s.converged() && s.solver.status != ocp::SolveStatus::Interrupted) run(w0, false);
+  if (s.attempts == 0) {  // the budget was spent before Ipopt could start: nothing to evaluate
+    s.solver.status = ocp::SolveStatus::MaximumTime;
+    s.message = "the time budget was spent before the stages could be solved";
+    return s;
+  }
   // The solution's own durations decide the RK4 steps (shift_problem.hpp's rule).
   for (int round = 0; round < 3 && s.converged() && options.substeps == 0; ++round) {
     const std::vector<ocp::GridTrajectory> grids = nlp->unpack(s.solver.primal);
@@ -197,19 +203,32 @@ ShiftSolution minTimeInStages(const StagedShiftProblem& problem, const ShiftSolv
     const Eigen::VectorXd start = finer->pack(grids);
     std::swap(nlp, finer);
     if (!run(start, true) || (!s.converged() && !more)) {  // fewer steps that fail: keep the converged solution
-      const int attempts = s.attempts;
+      ShiftSolution spent = std::move(s);  // its totals include the failed round's cost
       s = kept;
-      s.attempts = attempts;
+      s.attempts = spent.attempts;
+      s.total_iterations = spent.total_iterations;
+      s.total_solve_time = spent.total_solve_time;
+      s.total_cpu_time = spent.total_cpu_time;
       M = kept_M;
       std::swap(nlp, finer);
       break;
     }
   }
   s.substeps = std::max(M[0], M[1]);
-  evaluate(problem, *nlp, s);
-  if (s.converged()) {
+  const bool usable = s.converged();
+  evaluate(problem, *nlp, s, usable);
+  const std::vector<ocp::GridTrajectory> grids = nlp->unpack(s.solver.primal);
+  s.stages.grids = {grids[0], grids[1]};
+  if (usable) {
+    // A pedal shift's end holds the fuel branch of its reference end (quasi_steady_end.hpp); an
+    // end speed that takes it onto the other is no end of this problem (ShiftOptimizer::solve
+    // solves the one phase again on the other branch; the stages do not yet).
+    const std::string fuel = problem.stage(1).endFuelProblem(grids[1].X.col(grids[1].X.cols() - 1));
     const std::string bound = onABound(problem, *nlp, s);
-    if (!bound.empty()) {
+    if (!fuel.empty()) {
+      s.solver.status = ocp::SolveStatus::NumericalFailure;
+      s.message = fuel + " (the stages keep the branch of the reference end)";
+    } else if (!bound.empty()) {
       s.solver.status = ocp::SolveStatus::AtArtificialBound;
       s.message = bound;
     }
@@ -224,8 +243,12 @@ ShiftSolution minTimeInStages(const StagedShiftProblem& problem, const ShiftSolv
                   problem.stage(1).label().c_str(), swappedElements(box, problem.stage(1).shift()).c_str(), s.duration);
     s.message = text + (s.message.empty() ? std::string() : "; " + s.message);
   }
-  // The grid's one-phase layout: what a neighbouring cell's solve starts from (ShiftOptimizer::startFrom).
+  // The grid's one-phase layout: what a neighbouring cell's solve starts from
+  // (ShiftOptimizer::startFrom); the two phases' multipliers belong to no such layout.
   s.solver.primal = ocp::MultipleShooting(problem.whole().ocp(ShiftObjective::MinTime), {N, s.substeps}).pack(s.grid);
+  s.solver.constraint_multipliers.resize(0);
+  s.solver.lower_bound_multipliers.resize(0);
+  s.solver.upper_bound_multipliers.resize(0);
   return s;
 }
 
