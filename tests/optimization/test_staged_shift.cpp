@@ -162,8 +162,8 @@ TEST_F(StagedNineFive, ConvergesAndSaysThroughWhichGearAndWhen) {
   const ShiftSolution& s = *solution;
   ASSERT_EQ(s.solver.status, ocp::SolveStatus::Optimal) << s.message;
   EXPECT_EQ(s.stages.through_gear, gearIndex(hauler(), "7"));
-  EXPECT_GT(s.stages.switch_time, 0.0);
-  EXPECT_LT(s.stages.switch_time, s.duration);
+  EXPECT_GT(s.stages.switchTime(), 0.0);
+  EXPECT_LT(s.stages.switchTime(), s.duration);
   EXPECT_EQ(s.settling_time, s.duration);
   EXPECT_EQ(s.message.find("the swap of K2 B2 for K1 B1 made in stages (asked for); in stages through gear 7: 9-7 (B2 for "
                            "K1) synchronises at"),
@@ -184,7 +184,7 @@ TEST_F(StagedNineFive, TheWholeShiftRunsFromItsStartThroughTheLockToItsSteadyEnd
   const std::array<ocp::GridTrajectory, 2>& grids = s.stages.grids;
   ASSERT_EQ(grids[0].U.cols(), 50);
   ASSERT_EQ(grids[1].U.cols(), 50);
-  EXPECT_NEAR(grids[0].t_final, s.stages.switch_time, 1e-15);
+  EXPECT_NEAR(grids[0].t_final, s.stages.switchTime(), 1e-15);
   EXPECT_NEAR(grids[0].t_final + grids[1].t_final, s.duration, 1e-12);
   const Eigen::VectorXd end0 = staged->toWhole(0) * grids[0].X.col(50), start1 = staged->toWhole(1) * grids[1].X.col(0);
   EXPECT_LT((end0 - start1).cwiseQuotient(scale).cwiseAbs().maxCoeff(), 1e-8);
@@ -199,7 +199,7 @@ TEST_F(StagedNineFive, TheWholeShiftRunsFromItsStartThroughTheLockToItsSteadyEnd
   const auto capacity = [&](const char* name) { return box.elements[whole->model().slipping()[slipIndex(name)]].capacity; };
   double k2 = 0.0, k1 = 0.0;
   for (Eigen::Index i = 0; i < tr.x.cols(); ++i) {
-    if (tr.t[static_cast<std::size_t>(i)] < s.stages.switch_time * (1.0 - 1e-9))
+    if (tr.t[static_cast<std::size_t>(i)] < s.stages.switchTime() * (1.0 - 1e-9))
       k2 = std::max(k2, std::abs(tr.u(1 + slipIndex("K2"), i)));
     else
       k1 = std::max(k1, std::abs(tr.u(1 + slipIndex("K1"), i)));
@@ -211,7 +211,7 @@ TEST_F(StagedNineFive, TheWholeShiftRunsFromItsStartThroughTheLockToItsSteadyEnd
   // K1's slip closes through the first stage: at its last sample, one RK4 step before the lock,
   // it is a small part of its slip at the start (the junction's rows, not only the state map).
   Eigen::Index last = 0;
-  while (last + 1 < tr.x.cols() && tr.t[static_cast<std::size_t>(last + 1)] < s.stages.switch_time * (1.0 - 1e-9)) ++last;
+  while (last + 1 < tr.x.cols() && tr.t[static_cast<std::size_t>(last + 1)] < s.stages.switchTime() * (1.0 - 1e-9)) ++last;
   const double k1_start = std::abs(tr.y(out.slip(slipIndex("K1")), 0));
   ASSERT_GT(k1_start, 1.0);
   EXPECT_LT(std::abs(tr.y(out.slip(slipIndex("K1")), last)), 0.05 * k1_start);
@@ -246,7 +246,7 @@ TEST_F(StagedNineFive, AStageIsOnlyAsLongAsItsShiftAlone) {
   sync.end = ShiftEnd::Sync;
   const ShiftSolution alone = ShiftOptimizer(staged->stage(0), sync).minTime();
   ASSERT_TRUE(alone.converged()) << alone.message;
-  EXPECT_LE(alone.duration, solution->stages.switch_time * (1.0 + 1e-3));
+  EXPECT_LE(alone.duration, solution->stages.switchTime() * (1.0 + 1e-3));
 }
 
 }  // namespace

@@ -44,9 +44,9 @@ SimulationResult replayGrid(const ShiftProblem& problem, const ocp::GridTrajecto
   return simulate(problem.powertrain(), setup, history, options);
 }
 
-GridReplay replayAgainstNodes(const ShiftProblem& problem, const ocp::GridTrajectory& g, const Eigen::VectorXd& scale,
-                              const Eigen::VectorXd* x_start) {
+GridReplay replayAgainstNodes(const ShiftProblem& problem, const ocp::GridTrajectory& g, const Eigen::VectorXd* x_start) {
   const PowertrainDynamics& m = problem.model();
+  const Eigen::VectorXd scale = problem.initialState().cwiseAbs().cwiseMax(problem.finalState().cwiseAbs()).cwiseMax(1e-6);
   const int N = static_cast<int>(g.U.cols());
   GridReplay replay;
   replay.negative_dissipation.assign(m.state().s, 0.0);

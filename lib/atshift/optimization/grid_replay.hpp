@@ -37,9 +37,10 @@ struct GridReplay {
 SimulationResult replayGrid(const ShiftProblem& problem, const ocp::GridTrajectory& grid,
                             const Eigen::VectorXd* x_start = nullptr);
 
-/// replayGrid compared with the grid's nodes, each state relative to `scale`; a throw of the
-/// simulator is the message, with a NaN state error. An empty grid (t_final <= 0) replays nothing.
-GridReplay replayAgainstNodes(const ShiftProblem& problem, const ocp::GridTrajectory& grid, const Eigen::VectorXd& scale,
+/// replayGrid compared with the grid's nodes, each state relative to its larger size at the
+/// problem's two ends (at least 1e-6); a throw of the simulator is the message, with a NaN state
+/// error. An empty grid (t_final <= 0) replays nothing.
+GridReplay replayAgainstNodes(const ShiftProblem& problem, const ocp::GridTrajectory& grid,
                               const Eigen::VectorXd* x_start = nullptr);
 
 }  // namespace atshift

@@ -39,30 +39,25 @@ ocp::GridTrajectory ShiftOptimizer::resample(const ocp::GridTrajectory& coarse, 
   return fine;
 }
 
-int ShiftOptimizer::substepsFor(double duration) const {
-  if (options_.substeps > 0) return options_.substeps;
-  const double steps = duration / (options_.intervals * problem_.largestSafeStep(duration));
+int substepsFor(const ShiftProblem& problem, const ShiftSolveOptions& options, double duration) {
+  if (options.substeps > 0) return options.substeps;
+  const double steps = duration / (options.intervals * problem.largestSafeStep(duration));
   return std::max(ShiftSolveOptions::kMinimumSubsteps, static_cast<int>(std::ceil(steps)));
 }
 
-double ShiftOptimizer::longestForGivenSubsteps() const {
-  return options_.substeps > 0 ? problem_.longestResolvedDuration(options_.intervals * options_.substeps) : ocp::kInfinity;
+double longestForGivenSubsteps(const ShiftProblem& problem, const ShiftSolveOptions& options) {
+  return options.substeps > 0 ? problem.longestResolvedDuration(options.intervals * options.substeps) : ocp::kInfinity;
 }
+
+int ShiftOptimizer::substepsFor(double duration) const { return atshift::substepsFor(problem_, options_, duration); }
+
+double ShiftOptimizer::longestForGivenSubsteps() const { return atshift::longestForGivenSubsteps(problem_, options_); }
 
 bool ShiftOptimizer::affordable(double duration) const {
   return options_.substeps > 0 || substepsFor(duration) <= kAffordableSubsteps;
 }
 
 const char* toString(ShiftEnd end) { return end == ShiftEnd::Sync ? "sync" : "steady"; }
-
-const char* toString(StagePolicy policy) {
-  switch (policy) {
-    case StagePolicy::Never: return "never";
-    case StagePolicy::Always: return "always";
-    case StagePolicy::Auto: break;
-  }
-  return "auto";
-}
 
 struct ShiftOptimizer::Transcription {
   std::unique_ptr<ocp::MultipleShooting> single;   // steady ends
@@ -730,11 +725,7 @@ std::optional<ShiftSolution> ShiftOptimizer::inStages(int& attempts, std::string
       const StagedShiftProblem staged(problem_, through);
       ShiftSolution s = minTimeInStages(staged, options, remaining);
       attempts += s.attempts;
-      spent_.solves += s.attempts;
-      spent_.runs += s.attempts;
-      spent_.iterations += s.total_iterations;
-      spent_.seconds += s.total_cpu_time;
-      spent_.wall_seconds += s.total_solve_time;
+      spent_.addSolves(s);
       if (usable(s)) {
         s.message = one_phase + "; " + s.message;
         return s;
@@ -1404,8 +1395,7 @@ SimulationResult ShiftOptimizer::replaySimulation(const ShiftSolution& solution)
 }
 
 void ShiftOptimizer::replay(ShiftSolution& solution) const {
-  const Eigen::VectorXd scale = problem_.initialState().cwiseAbs().cwiseMax(problem_.finalState().cwiseAbs()).cwiseMax(1e-6);
-  GridReplay replay = replayAgainstNodes(problem_, solution.grid, scale);
+  GridReplay replay = replayAgainstNodes(problem_, solution.grid);
   solution.replay_negative_dissipation = std::move(replay.negative_dissipation);
   solution.replay_state_error = replay.state_error;
   solution.replay_message = std::move(replay.message);

@@ -54,7 +54,6 @@ const char* toString(ShiftEnd end);
 /// fails from its first two starts, Never (the paper's one inertia phase alone), Always (in
 /// stages wherever a gear qualifies, the one phase only where none does or the stages fail).
 enum class StagePolicy { Auto, Never, Always };
-const char* toString(StagePolicy policy);
 
 struct ShiftSolveOptions {
   ShiftEnd end = ShiftEnd::Steady;
@@ -112,6 +111,14 @@ struct ShiftSolveOptions {
   double jerk_tolerance_relative = 1e-4;
   int bisection_steps = 8;
 };
+
+/// RK4 steps per interval for a phase of `problem` this long: `options.substeps` when given,
+/// otherwise at least kMinimumSubsteps and enough that every step resolves the fastest mode
+/// (ShiftProblem::largestSafeStep).
+int substepsFor(const ShiftProblem& problem, const ShiftSolveOptions& options, double duration);
+/// The longest phase that a given `options.substeps` resolves (ShiftProblem::longestResolvedDuration
+/// of N·M), or infinity when M is chosen.
+double longestForGivenSubsteps(const ShiftProblem& problem, const ShiftSolveOptions& options);
 
 /// The optimal trajectory sampled at every RK4 step (and the nodes), with the model's outputs.
 struct SampledTrajectory {
@@ -192,14 +199,15 @@ struct ShiftSolution {
   /// capacity, where the one-phase form keeps an on-coming torque's friction direction to the end.
   bool in_two_stages = false;
   /// A skip shift made in stages through an intermediate gear (staged_shift_solver.hpp): the gear
-  /// (-1: not in stages) and the switch time, when the first stage's on-coming elements lock.
-  /// The grid and the samples are the whole shift's; duration and settling_time are T_0 + T_1.
+  /// (-1: not in stages) and each stage's grid. The grid and the samples are the whole shift's;
+  /// duration and settling_time are T_0 + T_1.
   struct Stages {
     int through_gear = -1;
-    double switch_time = 0.0;
     /// Each stage's own grid, in its own coordinates (StagedShiftProblem::stage(k)'s shift).
     std::array<ocp::GridTrajectory, 2> grids;
     bool active() const { return through_gear >= 0; }
+    /// When the first stage's on-coming elements lock: T_0.
+    double switchTime() const { return grids[0].t_final; }
   };
   Stages stages;
   /// What min T minimises: the time to the steady point with the steady end (settling_time, which
@@ -362,6 +370,14 @@ class ShiftOptimizer {
       iterations += run.iterations;
       seconds += run.cpu_time;
       wall_seconds += run.wall_time;
+    }
+    /// A result solved outside solveTranscribed (the stages), one Ipopt run per attempt.
+    void addSolves(const ShiftSolution& s) {
+      solves += s.attempts;
+      runs += s.attempts;
+      iterations += s.total_iterations;
+      seconds += s.total_cpu_time;
+      wall_seconds += s.total_solve_time;
     }
   };
   Spent spent_;

@@ -11,17 +11,11 @@
 namespace atshift {
 namespace {
 
-int substepsFor(const ShiftProblem& stage, const ShiftSolveOptions& options, double duration) {
-  if (options.substeps > 0) return options.substeps;
-  const double steps = duration / (options.intervals * stage.largestSafeStep(duration));
-  return std::max(ShiftSolveOptions::kMinimumSubsteps, static_cast<int>(std::ceil(steps)));
-}
-
 std::unique_ptr<ocp::MultiPhaseShooting> transcribe(const StagedShiftProblem& problem, const ShiftSolveOptions& options,
                                                     const std::array<int, 2>& M) {
-  std::array<double, 2> longest{ocp::kInfinity, ocp::kInfinity};
-  if (options.substeps > 0)  // a given M caps each stage where its step stops resolving the fastest mode
-    for (int k = 0; k < 2; ++k) longest[k] = problem.stage(k).longestResolvedDuration(options.intervals * options.substeps);
+  // A given M caps each stage where its step stops resolving the fastest mode.
+  const std::array<double, 2> longest{longestForGivenSubsteps(problem.stage(0), options),
+                                      longestForGivenSubsteps(problem.stage(1), options)};
   return std::make_unique<ocp::MultiPhaseShooting>(
       problem.minTime({options.intervals, M[0]}, {options.intervals, M[1]}, longest));
 }
@@ -51,10 +45,10 @@ ocp::GridTrajectory uniformGrid(const SampledTrajectory& tr, int N) {
 
 /// Metrics, samples and the replay of a solve (the header's "result" and "replay").
 void evaluate(const StagedShiftProblem& problem, ocp::MultiPhaseShooting& nlp, ShiftSolution& s, bool with_replay) {
+  const std::array<ocp::GridTrajectory, 2>& grids = s.stages.grids;
   const ShiftProblem& whole = problem.whole();
   const PowertrainDynamics& m = whole.model();
   const OutputLayout& out = m.outputs();
-  const std::vector<ocp::GridTrajectory> grids = nlp.unpack(s.solver.primal);
   const int S = m.state().s;
   s.dissipated_energy.assign(S, 0.0);
   s.peak_reaction.assign(out.L, 0.0);
@@ -115,7 +109,6 @@ void evaluate(const StagedShiftProblem& problem, ocp::MultiPhaseShooting& nlp, S
   }
   s.duration = s.settling_time = t0;
   s.stages.through_gear = problem.throughGear();
-  s.stages.switch_time = grids[0].t_final;
   s.sync_time = ShiftOptimizer::synchronisationTime(tr, m, static_cast<int>(whole.shift().off_going.size()));
   s.loads = shiftLoads(m, tr);
   s.grid = uniformGrid(tr, static_cast<int>(grids[0].U.cols()));
@@ -127,9 +120,8 @@ void evaluate(const StagedShiftProblem& problem, ocp::MultiPhaseShooting& nlp, S
   s.replay_message.clear();
   for (int k = 0; k < 2 && with_replay; ++k) {
     const ShiftProblem& stage = problem.stage(k);
-    const Eigen::VectorXd scale = stage.initialState().cwiseAbs().cwiseMax(stage.finalState().cwiseAbs()).cwiseMax(1e-6);
     const Eigen::VectorXd start = grids[k].X.col(0);
-    const GridReplay replay = replayAgainstNodes(stage, grids[k], scale, k == 0 ? nullptr : &start);
+    const GridReplay replay = replayAgainstNodes(stage, grids[k], k == 0 ? nullptr : &start);
     for (std::size_t j = 0; j < replay.negative_dissipation.size(); ++j)
       s.replay_negative_dissipation[problem.slippingInWhole(k)[j]] += replay.negative_dissipation[j];
     s.replay_state_error = std::isnan(replay.state_error) ? replay.state_error : std::max(s.replay_state_error, replay.state_error);
@@ -138,8 +130,8 @@ void evaluate(const StagedShiftProblem& problem, ocp::MultiPhaseShooting& nlp, S
 }
 
 /// A stage's duration on one of its own bounds: the bound's answer (the message), or "".
-std::string onABound(const StagedShiftProblem& problem, const ocp::MultiPhaseShooting& nlp, const ShiftSolution& s) {
-  const std::vector<ocp::GridTrajectory> grids = nlp.unpack(s.solver.primal);
+std::string onABound(const StagedShiftProblem& problem, const ocp::MultiPhaseShooting& nlp,
+                     const std::array<ocp::GridTrajectory, 2>& grids) {
   for (int k = 0; k < 2; ++k) {
     const ocp::OcpProblem& p = nlp.phase(k).problem();
     const double T = grids[k].t_final, tolerance = 1e-6;
@@ -216,15 +208,16 @@ ShiftSolution minTimeInStages(const StagedShiftProblem& problem, const ShiftSolv
   }
   s.substeps = std::max(M[0], M[1]);
   const bool usable = s.converged();
+  std::vector<ocp::GridTrajectory> grids = nlp->unpack(s.solver.primal);
+  s.stages.grids = {std::move(grids[0]), std::move(grids[1])};
   evaluate(problem, *nlp, s, usable);
-  const std::vector<ocp::GridTrajectory> grids = nlp->unpack(s.solver.primal);
-  s.stages.grids = {grids[0], grids[1]};
   if (usable) {
     // A pedal shift's end holds the fuel branch of its reference end (quasi_steady_end.hpp); an
     // end speed that takes it onto the other is no end of this problem (ShiftOptimizer::solve
     // solves the one phase again on the other branch; the stages do not yet).
-    const std::string fuel = problem.stage(1).endFuelProblem(grids[1].X.col(grids[1].X.cols() - 1));
-    const std::string bound = onABound(problem, *nlp, s);
+    const ocp::GridTrajectory& second = s.stages.grids[1];
+    const std::string fuel = problem.stage(1).endFuelProblem(second.X.col(second.X.cols() - 1));
+    const std::string bound = onABound(problem, *nlp, s.stages.grids);
     if (!fuel.empty()) {
       s.solver.status = ocp::SolveStatus::NumericalFailure;
       s.message = fuel + " (the stages keep the branch of the reference end)";
@@ -239,7 +232,7 @@ ShiftSolution minTimeInStages(const StagedShiftProblem& problem, const ShiftSolv
     std::snprintf(text, sizeof text,
                   "in stages through gear %s: %s (%s) synchronises at %.4g s, then %s (%s) reaches the end at %.4g s",
                   box.gears[problem.throughGear()].name.c_str(), problem.stage(0).label().c_str(),
-                  swappedElements(box, problem.stage(0).shift()).c_str(), s.stages.switch_time,
+                  swappedElements(box, problem.stage(0).shift()).c_str(), s.stages.switchTime(),
                   problem.stage(1).label().c_str(), swappedElements(box, problem.stage(1).shift()).c_str(), s.duration);
     s.message = text + (s.message.empty() ? std::string() : "; " + s.message);
   }

@@ -148,7 +148,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const Shif
   json.key("stages");
   if (s.stages.active()) {
     json.beginObject().key("through_gear").value(box.gears[s.stages.through_gear].name);
-    json.key("switch_time_s").value(s.stages.switch_time).endObject();
+    json.key("switch_time_s").value(s.stages.switchTime()).endObject();
   } else {
     json.null();
   }
