@@ -39,7 +39,7 @@ std::vector<ShiftCase> shiftCases(const Powertrain& powertrain, const GearTable&
 ShiftProblem shiftProblem(const Powertrain& powertrain, const ShiftCase& c, const ShiftCommandOptions& o) {
   ShiftProblem problem = aboutPowertrainFile(
       powertrain, [&] { return ShiftProblem(powertrain, *c.shift, c.speed_kmh, c.grade_percent, c.pedal); });
-  if (o.settle_option->count() > 0) problem.setSettleHorizon(o.settle);
+  if (o.settle_option->count() > 0) problem = problem.withSettleHorizon(o.settle);
   return problem;
 }
 

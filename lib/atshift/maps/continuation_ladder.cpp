@@ -51,7 +51,7 @@ ShiftSolution ContinuationLadder::solve(const ShiftProblem& problem, const Shift
   if (from_speed) *from_speed = std::numeric_limits<double>::quiet_NaN();
   const ProblemAtSpeed make = at_speed ? at_speed : [&problem](double speed) {
     ShiftProblem p(problem.powertrain(), problem.shift(), speed, problem.gradePercent(), problem.pedal());
-    if (problem.settleHorizonGiven()) p.setSettleHorizon(problem.settleHorizon());
+    if (problem.settleHorizonGiven()) p = p.withSettleHorizon(problem.settleHorizon());
     return p;
   };
   const double v = problem.speedKmh();

@@ -133,20 +133,18 @@ Eigen::VectorXd MultiPhaseShooting::switchTimes(const Eigen::Ref<const Eigen::Ve
   return t;
 }
 
+MultiPhaseLayout MultiPhaseShooting::layout() const {
+  std::vector<ShootingLayout> phases;
+  for (const MultipleShooting& p : phases_) phases.push_back(p.layout());
+  return MultiPhaseLayout(std::move(phases));
+}
+
 Eigen::VectorXd MultiPhaseShooting::pack(const std::vector<GridTrajectory>& trajectories) const {
-  if (static_cast<int>(trajectories.size()) != phaseCount())
-    throw std::invalid_argument("MultiPhaseShooting::pack: " + std::to_string(trajectories.size()) +
-                                " trajectories for " + std::to_string(phaseCount()) + " phases");
-  Eigen::VectorXd w(numVariables());
-  for (int p = 0; p < phaseCount(); ++p) w.segment(var_offset_[p], phaseVariables(p)) = phases_[p].pack(trajectories[p]);
-  return w;
+  return layout().pack(trajectories);
 }
 
 std::vector<GridTrajectory> MultiPhaseShooting::unpack(const Eigen::Ref<const Eigen::VectorXd>& w) const {
-  std::vector<GridTrajectory> t;
-  t.reserve(phases_.size());
-  for (int p = 0; p < phaseCount(); ++p) t.push_back(phases_[p].unpack(w.segment(var_offset_[p], phaseVariables(p))));
-  return t;
+  return layout().unpack(w);
 }
 
 double MultiPhaseShooting::integralObjective(const Eigen::Ref<const Eigen::VectorXd>& w) {

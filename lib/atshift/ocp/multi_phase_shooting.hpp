@@ -100,6 +100,8 @@ class MultiPhaseShooting : public Nlp {
   /// The P − 1 switch times t_1 .. t_{P-1}.
   Eigen::VectorXd switchTimes(const Eigen::Ref<const Eigen::VectorXd>& w) const;
 
+  /// Where each variable sits in w (shooting_layout.hpp), without the transcription.
+  MultiPhaseLayout layout() const;
   /// One GridTrajectory per phase, each on its own clock [0, T_p] and grid.
   Eigen::VectorXd pack(const std::vector<GridTrajectory>& trajectories) const;
   std::vector<GridTrajectory> unpack(const Eigen::Ref<const Eigen::VectorXd>& w) const;

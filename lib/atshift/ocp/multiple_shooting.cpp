@@ -171,35 +171,11 @@ void MultipleShooting::buildPatterns() {
   }
 }
 
-Eigen::VectorXd MultipleShooting::pack(const GridTrajectory& t) const {
-  if (t.X.rows() != nx_ || t.X.cols() != N_ + 1 || t.U.rows() != nu_ || t.U.cols() != N_)
-    throw std::invalid_argument("MultipleShooting::pack: trajectory sizes do not match the grid");
-  Eigen::VectorXd w(n_);
-  for (int k = 0; k < N_; ++k) {
-    w.segment(stateIndex(k), nx_) = t.X.col(k);
-    w.segment(controlIndex(k), nu_) = t.U.col(k);
-  }
-  w.segment(stateIndex(N_), nx_) = t.X.col(N_);
-  setDuration(w, t.t_final);
-  return w;
-}
+Eigen::VectorXd MultipleShooting::pack(const GridTrajectory& t) const { return layout().pack(t); }
 
-void MultipleShooting::setDuration(Eigen::Ref<Eigen::VectorXd> w, double t_final) const {
-  for (int k = 0; k < N_; ++k) w[timeIndex(k)] = t_final;
-}
+void MultipleShooting::setDuration(Eigen::Ref<Eigen::VectorXd> w, double t_final) const { layout().setDuration(w, t_final); }
 
-GridTrajectory MultipleShooting::unpack(const Eigen::Ref<const Eigen::VectorXd>& w) const {
-  GridTrajectory t;
-  t.X.resize(nx_, N_ + 1);
-  t.U.resize(nu_, N_);
-  for (int k = 0; k < N_; ++k) {
-    t.X.col(k) = w.segment(stateIndex(k), nx_);
-    t.U.col(k) = w.segment(controlIndex(k), nu_);
-  }
-  t.X.col(N_) = w.segment(stateIndex(N_), nx_);
-  t.t_final = w[timeIndex()];
-  return t;
-}
+GridTrajectory MultipleShooting::unpack(const Eigen::Ref<const Eigen::VectorXd>& w) const { return layout().unpack(w); }
 
 void MultipleShooting::bounds(Eigen::Ref<Eigen::VectorXd> wl, Eigen::Ref<Eigen::VectorXd> wu,
                               Eigen::Ref<Eigen::VectorXd> gl, Eigen::Ref<Eigen::VectorXd> gu) const {

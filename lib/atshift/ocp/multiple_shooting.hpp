@@ -69,6 +69,7 @@
 #include "atshift/numerics/runge_kutta.hpp"
 #include "atshift/ocp/nlp.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
+#include "atshift/ocp/shooting_layout.hpp"
 
 namespace atshift::ocp {
 
@@ -90,13 +91,15 @@ class MultipleShooting : public Nlp {
   const OcpProblem& problem() const { return problem_; }
   int intervals() const { return N_; }
   int substeps() const { return M_; }
+  /// Where each variable sits in w (shooting_layout.hpp), without the transcription.
+  ShootingLayout layout() const { return {nx_, nu_, N_}; }
   int stateIndex(int node) const { return node * nz_; }
   int controlIndex(int interval) const { return interval * nz_ + nx_; }
   /// Interval k's copy of the duration (k = 0..N-1); timeIndex() is copy 0, which carries the
   /// objective's c_T and the duration bounds.
   int timeIndex(int interval = 0) const { return timeIndexOf(nx_, nu_, interval); }
   /// The same for any problem of nx states and nu controls, without building its transcription.
-  static int timeIndexOf(int nx, int nu, int interval = 0) { return interval * (nx + nu + 1) + nx + nu; }
+  static int timeIndexOf(int nx, int nu, int interval = 0) { return ShootingLayout{nx, nu, interval + 1}.timeIndex(interval); }
   /// Sets every copy of the duration in w to t_final.
   void setDuration(Eigen::Ref<Eigen::VectorXd> w, double t_final) const;
   int continuityRow(int interval) const { return interval_row_[interval]; }

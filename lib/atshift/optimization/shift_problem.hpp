@@ -117,10 +117,16 @@ class ShiftProblem {
   bool powerOn() const { return start_.indicated_torque - start_.friction_torque > 0.0; }
   /// "power-on upshift", "power-off downshift", ...: powerOn(), and up or down by the ratios.
   std::string typeName() const;
-  /// Switches the branch of the end fuel (the optimiser's second try when the solution's end
-  /// holds the other one, endFuelProblem).
-  void setEndFuelBranch(EndFuel branch) { end_fuel_ = branch; }
-  /// Which branch of the end fuel min(demand, full load) the final conditions use (pedal only).
+  /// The same problem with the end fuel on `branch` (the optimiser's second try when the
+  /// solution's end holds the other one, endFuelProblem). A problem never changes once built:
+  /// its variants are copies (cheap: they share the dynamics).
+  ShiftProblem withEndFuelBranch(EndFuel branch) const {
+    ShiftProblem p = *this;
+    p.end_fuel_ = branch;
+    return p;
+  }
+  /// Which branch of the end fuel min(demand, full load) the final conditions use (pedal only):
+  /// the one the reference end holds, or the one withEndFuelBranch chose.
   EndFuel endFuelBranch() const { return end_fuel_; }
   /// Whether the end puts the engine on its quasi-steady speed (AtPoint) or leaves it free
   /// (Free: a power-off shift, the engine settles through the converter after the shift;
@@ -204,11 +210,14 @@ class ShiftProblem {
   /// within its bounds, weighted by kSettleTieBreak behind the synchronisation time.
   static constexpr double kSettleTieBreak = 1e-5;
   double settleHorizon() const { return settle_horizon_; }
-  void setSettleHorizon(double seconds) {
-    settle_horizon_ = seconds;
-    settle_horizon_given_ = true;
+  /// The same problem with the settle horizon given (`--settle`).
+  ShiftProblem withSettleHorizon(double seconds) const {
+    ShiftProblem p = *this;
+    p.settle_horizon_ = seconds;
+    p.settle_horizon_given_ = true;
+    return p;
   }
-  /// Whether setSettleHorizon() was called (a given horizon is used for min A as it is).
+  /// Whether the horizon was given (withSettleHorizon; a given horizon is used for min A as it is).
   bool settleHorizonGiven() const { return settle_horizon_given_; }
   /// The inertia phase's own time scale: each on-coming slip closed at full capacity [s].
   double syncScale() const { return sync_scale_; }
@@ -216,8 +225,12 @@ class ShiftProblem {
   /// Which load limits (loadLimits, where the files give them) ocp() and the settle phase carry
   /// as rows: per limit, the shaft's first and then each gearset's (loadLimitId), 1 to impose
   /// it; empty (the default): all of them. The optimizer imposes them lazily
-  /// (ShiftOptimizer::solveOnce): first none, then those that solution breaks.
-  void setLoadRows(std::vector<char> mask) { load_rows_ = std::move(mask); }
+  /// (ShiftSolver::solveOnce): first none, then those that solution breaks.
+  ShiftProblem withLoadRows(std::vector<char> mask) const {
+    ShiftProblem p = *this;
+    p.load_rows_ = std::move(mask);
+    return p;
+  }
   const std::vector<char>& loadRows() const { return load_rows_; }
   /// The load limits of `model`'s outputs (at `offset` in h) that the mask imposes.
   std::vector<ocp::OutputBound> imposedLoadLimits(const PowertrainDynamics& model, int offset) const;
