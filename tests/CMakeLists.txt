@@ -59,6 +59,16 @@ endforeach()
 add_test(NAME LayerCheckRejectsAnUpwardInclude
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data/layer_check/check.sh ${PROJECT_SOURCE_DIR})
 
+# No library file over 600 lines and no function over 120 (scripts/check_sizes.py), and the check
+# bites: it finds the excess in a file made to exceed both.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME LibrarySizesWithinBounds COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_sizes.py
+                                                 ${PROJECT_SOURCE_DIR}/lib)
+  add_test(NAME LibrarySizeCheckFindsAnExcess
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data/size_check/check.sh ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR})
+endif()
+
 # atshift map under mpirun gives the table of one worker (where CMake found Open MPI and mpirun).
 if(ATSHIFT_MPI_LIBRARY AND ATSHIFT_MPIRUN)
   add_test(NAME MapUnderMpirunGivesTheTableOfOneWorker
