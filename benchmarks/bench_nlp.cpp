@@ -146,9 +146,10 @@ void BM_ActuatedMinTimeShifts(benchmark::State& state) {
 }
 BENCHMARK(BM_ActuatedMinTimeShifts)->DenseRange(0, 7)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-// The sweep's hardest min-T cases from nothing (issue 10): converter near stall, where the
-// first attempt fails and the homotopy finds the shift (7-8 at 1.8 and 8.7 km/h), and 6-7 at
-// 1.6 km/h, whose first attempt converges late. Arg: index into the table below.
+// The sweep's hardest min-T cases from nothing (issue 10): converter near stall, where min T's
+// ladder needs more than its first attempt (7-8 at 1.8 and 8.7 km/h, 6-7 at 1.6 km/h; their
+// attempts: benchmarks/RESULTS.md, "Cost of the stage-point constraints"). Arg: index into the
+// table below.
 void BM_HardMinTime(benchmark::State& state) {
   struct Case {
     const char *from, *to;

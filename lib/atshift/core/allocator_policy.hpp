@@ -4,8 +4,8 @@
 // MUMPS, inside Ipopt, allocates its factor workspace (megabytes at N = 800 intervals) for every
 // factorisation and frees it afterwards. glibc serves large blocks by mmap and unmaps them on
 // free, and trims the top of the heap; the next factorisation then page-faults the whole
-// workspace in again. Measured on the 1-2 min-T solve at N = 800 (benchmarks/RESULTS.md):
-// 0.42 s of 5.1 s spent in the kernel with glibc's defaults, 0.09 s with freed memory kept.
+// workspace in again, kernel time that grows with the factor (the measurement at N = 800:
+// benchmarks/RESULTS.md, "Allocator policy").
 // Programs that solve (the CLI, the benchmarks) call this once at start; a program that embeds
 // the library decides for its own process.
 

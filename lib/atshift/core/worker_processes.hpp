@@ -1,6 +1,7 @@
 #pragma once
 // Tasks run in forked worker processes, handed out one at a time as workers become free (the
-// costs of a map's chains differ by 10×, so a static split would leave workers idle).
+// costs of a map's chains differ widely, a crawl near converter stall against a cruise, so a
+// static split would leave workers idle).
 //
 // Why processes and not threads: Ipopt 3.11.9 with Debian's sequential MUMPS 5.5 is not safe to
 // run in two threads of one process (measured: MUMPS's "MPI_PACK_SIZE should not be called" and

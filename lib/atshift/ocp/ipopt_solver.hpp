@@ -31,7 +31,7 @@ struct IpoptOptions {
   double max_cpu_time = 1e6;
   std::string mu_strategy = "adaptive";
   /// How the adaptive strategy picks mu: Ipopt's quality function or Mehrotra's "probing".
-  /// The quality function took half the iterations over the min-T runs of `atshift sweep`
+  /// The quality function took far fewer iterations over the min-T runs of `atshift sweep`
   /// (benchmarks/RESULTS.md, "Solver settings").
   std::string mu_oracle = "quality-function";
   /// Floor of the barrier parameter (Ipopt's default 1e-11). A min-T shift ends on degenerate

@@ -12,9 +12,9 @@
 // (a standard device for free final time in multiple shooting). Why copies: with one t_f
 // every interval's dynamics, and so every interval block of the Hessian, depend on it; t_f is
 // then a dense row and column of Ipopt's KKT matrix, and the sparse LDL' inside Ipopt (MUMPS)
-// loses the band structure: from N = 100 to 800 Ipopt's time per iteration grew 18× (MUMPS's
-// automatic ordering) or 12× (AMD) with one t_f, and 8–10× with the copies and AMD. With
-// copies every coupling is between neighbouring blocks and the KKT matrix is banded.
+// loses the band structure, so that its time per iteration grows faster than N (the growth
+// with and without the copies: docs/development.md, "Design notes"). With copies every
+// coupling is between neighbouring blocks and the KKT matrix is banded.
 // t_f is always a variable; a fixed duration fixes every copy (equal bounds) and has no links.
 //
 // Constraints, interval by interval (k = 0..N-1):
@@ -29,9 +29,11 @@
 //     state-only path constraints at the RK4 stage points of the interval but its start node
 //         (the step points Y_1..Y_{M-1} and the stages between them, where the integrator
 //         evaluates the model): a slip direction or a speed ratio imposed at the nodes only can
-//         be violated in between (docs/model.md §17). At the step points alone a slip still
-//         crossed zero inside a step (2-3 min T at M = 4: 9.7e-3 of an element's dissipation in
-//         a replay); with the stage points too, 1e-5. Up to M = 7 at every one of the 4M − 1;
+//         be violated in between (docs/model.md §17). At the step points alone a slip can
+//         still cross zero inside a step, between two stage points the integrator evaluates;
+//         with the stage points too, a replay finds friction holding to its own tolerance
+//         (the figures: benchmarks/RESULTS.md, "Friction holds between the nodes"). Up to
+//         M = 7 at every one of the 4M − 1;
 //         from M = 8 at every s-th, s = floor(M/4) (pointStride()): 15 to 21 points, spread
 //         over the interval as M = 4's are. Why not all: the points resolve the trajectory
 //         between the controls' switches, which M = 4's already do, while a larger M resolves a

@@ -42,9 +42,8 @@ struct OutputBound {
   /// The row handed to the NLP is scale·h_index in [scale·lower, scale·upper] (> 0): a bound whose
   /// slack is large in h's units (a load limit of 5e5 N·m against loads of 2e4) is given in O(1)
   /// units, so that its barrier terms do not dominate Ipopt's average complementarity, from
-  /// which its adaptive barrier parameter is chosen. (Measured on the hauler's 1-2 at 6 km/h with
-  /// an inactive drive-shaft limit of 5.1e5 N·m at the nodes: 92 iterations unscaled, 46 without
-  /// the row; 2.6e4 N·m, near the peak: 43.)
+  /// which its adaptive barrier parameter is chosen: unscaled, an inactive limit far above the
+  /// loads costs the solve iterations (benchmarks/RESULTS.md, "Scaled load rows").
   double scale = 1.0;
 };
 

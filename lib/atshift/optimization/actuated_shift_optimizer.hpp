@@ -5,14 +5,12 @@
 // Min T starts from the torque-controlled min T of the same shift (ShiftOptimizer::minTime): its
 // inertia phase at the pressures that give its torques, after the fill and a torque phase of
 // kGuessTorqueDuration whose pressures answer constant commands through their lags
-// (ActuatedShiftProblem::guessFrom). Without that start the 1→2 did not converge in 1000
-// iterations. From it, min T is tried twice: first with Ipopt's monotone barrier update (mu from
+// (ActuatedShiftProblem::guessFrom): from a linear guess the pressures start far from any
+// shift. From it, min T is tried twice: first with Ipopt's monotone barrier update (mu from
 // 0.1, Fiacco–McCormick), then, if that fails, with the adaptive update that the torque-controlled
-// optimizer uses. Over eight shifts of the actuated hauler (docs/model.md §19) the monotone update
-// alone solved seven, among them the 3→2 that the adaptive one fails, in fewer iterations than
-// the adaptive one's seven; the 3→4 that it fails the adaptive one solves. (A start shot forward
-// on the dynamics, with no defects, halved the 1→2's iterations but doubled the 4→5's and lost
-// two downshifts: not kept.)
+// optimizer uses: each update alone fails shifts that the other solves (docs/model.md §19). (A
+// start shot forward on the dynamics, with no defects, was tried and not kept. The runs behind
+// both: benchmarks/RESULTS.md, "Under pressure control".)
 //
 // Min A (minJerk) fixes the whole shift's duration and leaves the switch times free; each starts
 // from a shorter solution stretched (min T, or the front's previous point). The front (tradeOff)
@@ -64,8 +62,8 @@ struct ActuatedShiftSolveOptions {
 ///       (the on-coming elements to line pressure, the off-going ones vented, the end's fuel): no
 ///       stick-slip event, the on-coming elements locked (slip 0), the off-going ones carrying at
 ///       most their released torque (their dissipation that drag's, ~|s|·kReleasedTorque·capacity).
-/// A mutation that dropped (a)'s row left B5 at 1.22 bar, above its kiss point, dragging 197 N·m at
-/// 39 rad/s (7.7 kW) at what was reported as a steady end: issue 32.
+/// Without (a)'s row a solve still converges, to an end whose off-going element stays above its
+/// kiss point and drags (issue 32; the case: benchmarks/RESULTS.md, "Under pressure control").
 struct ActuatedEndCheck {
   struct Element {
     std::string name;

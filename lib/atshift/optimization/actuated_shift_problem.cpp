@@ -235,8 +235,9 @@ ocp::MultiPhaseProblem ActuatedShiftProblem::shiftPhases(const Grid& grid, const
     fill.t_scale = fill_time_;
     // The fill prepares the shift; the driveline does not feel it yet: the engine runs on at the
     // driver's demand (road load: the start's steady fuel), and its torque intervention begins
-    // with the torque phase. (With the fuel free, the 1-2 cut it during the fill and slowed the
-    // engine ahead of the inertia phase: the fill then cost 114 ms of its 150.)
+    // with the torque phase. (With the fuel free, the optimum cuts it during the fill and slows
+    // the engine ahead of the inertia phase, a saving no controller makes before it has started
+    // the shift; docs/model.md §19.)
     fill.u_lower[ActuatedLayout::fuel()] = fill.u_upper[ActuatedLayout::fuel()] = shift_.demandedFuel();
     int substeps = grid.substeps;
     while (longestResolvedDuration(grid.fill_intervals * substeps) < fill_time_) ++substeps;

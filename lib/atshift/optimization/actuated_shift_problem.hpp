@@ -55,7 +55,7 @@ namespace atshift {
 /// resolve it (ActuatedShiftProblem::longestResolvedDuration). 0: the bound of the grid as given,
 /// min(ShiftProblem::durationUpper(), longestResolvedDuration(N·M)). With a 1 ms pressure lag,
 /// 4 substeps on the inertia phase's 50 intervals resolve 0.2 s, less than the torque-controlled
-/// 1→2's 0.231 s: the reach is what makes the bound follow the shift, not the grid.
+/// 1→2 itself lasts: the reach is what makes the bound follow the shift, not the grid.
 struct ActuatedPhaseReach {
   double torque = 0.0;
   double inertia = 0.0;

@@ -20,8 +20,8 @@
 //                                                  depends on the element torques: both ends of
 //                                                  every interval, as the reactions
 // Their derivatives are the outputs' own, exact (L·z + C·p(z)). Each row is divided by its limit
-// (OutputBound::scale), so that Ipopt sees it in [-1, 1]: unscaled, an inactive limit of 5e5 N·m
-// doubled the iterations of the hauler's 1-2 (ocp_problem.hpp). The torque-controlled shift
+// (OutputBound::scale), so that Ipopt sees it in [-1, 1]: unscaled, an inactive limit far above
+// the loads slows Ipopt's barrier parameter down (ocp_problem.hpp). The torque-controlled shift
 // problems impose them (shift_problem.hpp); the actuated ones do not yet.
 
 #include <vector>

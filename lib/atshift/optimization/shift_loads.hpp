@@ -16,7 +16,7 @@
 //   output speed      w_out, the gearbox output body's speed: `output_speed_drop` is the
 //                     largest drop below its value at the start, max(0, max_t(w_out(0) − w_out(t))),
 //                     the figure of the kickdown that brakes the output through the shaft
-//                     (98 → 59 rad/s: a drop of 39 rad/s); `output_speed_range` is
+//                     (benchmarks/RESULTS.md, "What the load limits change"); `output_speed_range` is
 //                     max_t w_out − min_t w_out (in a shift at road load, where both ends turn
 //                     the output at the same speed, all of it is the driveline's whip)
 //

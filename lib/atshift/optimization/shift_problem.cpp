@@ -223,10 +223,10 @@ double ShiftProblem::estimateTimeScale() {
   }
   // With the engine free, at least a quarter of the period of the fastest mode (the drive
   // shaft's, typically): the start's rate sees only the turbine's inertia against the on-coming
-  // capacity (1.4 ms for the hauler's 1-2 at 6 km/h, pedal 0, whose optimum takes 82 ms: the
-  // converter acts on the turbine too, in an upshift driving the slowing turbine), and the end
-  // asks the driveline to move rigidly, which takes it of that order once the slips close (the
-  // car's 1-2 at 20 km/h: 55 ms, its shaft's period 25 ms).
+  // capacity, far shorter than the optimum (the converter acts on the turbine too, in an upshift
+  // driving the slowing turbine), and the end asks the driveline to move rigidly, which takes it
+  // of that order once the slips close (the cases: benchmarks/RESULTS.md, "Cases behind the
+  // model's choices", "The time scale").
   if (engine_end_ == EngineEnd::Free) scale = std::max(scale, 0.5 * M_PI / fastest_mode_);
   sync_scale_ = scale;
   // (Not when the end leaves the engine free: a power-off shift's engine settles after it.)
@@ -238,8 +238,8 @@ double ShiftProblem::estimateTimeScale() {
     // A downshift's engine rises under a converter that the turbine unloads as the on-coming
     // elements pull it to its target speed, far sooner (the sync scale): the mean of the rates at
     // the start and with the turbine there (at the start's engine speed), when faster. At the
-    // start alone a full-load start has no torque to spare (the car's 3-2 at 86 km/h, pedal 1:
-    // 2.4 s, for a shift of about 0.3 s; the mean gives 32 ms).
+    // start alone a full-load start has no torque to spare, and its scale comes out an order of
+    // magnitude longer than the shift (benchmarks/RESULTS.md, "The time scale").
     Eigen::VectorXd unloaded = x_final_;
     unloaded[StateLayout::engineSpeed()] = x_initial_[StateLayout::engineSpeed()];
     m.calc(data, unloaded, u, TableBounds::Extend);
@@ -263,8 +263,8 @@ void ShiftProblem::boundEngineAndFuel(ocp::OcpProblem& p, int nx, int nu) const 
   p.u_upper = Eigen::VectorXd::Zero(nu);
   p.u_upper[StateLayout::fuel()] = engine.fuelMax();
   // With the engine free at the end nothing would ask the fuel back to the demand: a power-off
-  // shift is made at the demanded fuel (without this, --end sync at pedal 0 fuelled the engine
-  // to 283 of 300 mg to push the coasting vehicle).
+  // shift is made at the demanded fuel (without this, the optimum fuels the engine to push the
+  // coasting vehicle; docs/model.md §15).
   if (engine_end_ == EngineEnd::Free) p.u_lower[StateLayout::fuel()] = p.u_upper[StateLayout::fuel()] = demanded_fuel_;
 }
 
@@ -305,7 +305,8 @@ ocp::OcpProblem ShiftProblem::settlePhase(ShiftObjective objective, double settl
     // tie-break makes that as short as it can be without trading sync time for it. (Weight 1:
     // the whole time to the steady point, the steady end reached in two stages.) The same for
     // the jerk-bounded min T, whose bound is on the inertia phase's jerk alone. (Over min A's
-    // fixed horizon instead, the reference 1-2's failed numerically where the free one converges.)
+    // fixed horizon instead, the bounded solve can fail numerically where the free one converges:
+    // benchmarks/RESULTS.md, "The front's end".)
     p.time_weight = settle_time_weight;
     p.t_final_lower = durationLower();
     p.t_final_upper = settleUpper();
@@ -428,9 +429,9 @@ ocp::OcpProblem ShiftProblem::ocp(ShiftObjective objective, double duration, dou
       p.t_final_lower = durationLower();
       p.t_final_upper = std::isfinite(longest) ? longest : durationUpper();
       // A shift lasts tenths of a second: scaled up, the duration's gradient weighs against the
-      // constraints' as much as the dynamics do. Measured over the 40 min-T runs of the sweep
-      // (N = 50): 1874 iterations in all with 1, 2118 with 3, 1995 with 10; but with 1 the 1-2
-      // solve took 267 iterations at N = 200, with 10 it took 23–71 for every N from 25 to 800.
+      // constraints' as much as the dynamics do. 10 costs the sweep's runs at N = 50 about what 1
+      // does and keeps the iterations flat in N where 1 does not (benchmarks/RESULTS.md, "Solver
+      // settings").
       p.objective_scale = 10.0;
       break;
     case ShiftObjective::MinJerk:

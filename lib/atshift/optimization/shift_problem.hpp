@@ -48,8 +48,8 @@
 //           (t·|lambda|/theta steps) that is t·|lambda|·theta^5/144 <= kModeAmplitudeError:
 //               theta <= min(kSafeStepTimesRate, (144·kModeAmplitudeError / (t·|lambda|))^(1/5)).
 //           The jerk integral goes with the amplitude squared: one step size for all durations
-//           (theta = 1 at a stiff shaft's 107 radians over 1-2) lost half the amplitude and 12 %
-//           of the jerk against twice the steps.
+//           loses a long shift's mode and the jerk with it (the stiff shaft's case:
+//           benchmarks/RESULTS.md, "Single solves behind the command-line defaults").
 //   objectives  min-time: t_f; min-jerk: ∫(da/dt)² dt at a fixed t_f; zero-jerk: t_f with a = 0
 //           at the interior nodes (the shortest shift without jerk); jerk-bounded min-time: t_f
 //           with ∫(da/dt)² dt <= A_max (the ε-constraint form of the paper's trade-off, §3:

@@ -30,8 +30,8 @@
 //   at the target speed): the engine cannot flare, so the on-coming elements must pull the
 //   input up. A power-on double swap (or any swap of more elements):
 //   with every swapped element open the gearbox keeps internal degrees of freedom that nothing
-//   steers, so the on-coming slips need not close (on the reference box 3→2 at 8 km/h: they
-//   open further). Both take the upshift's columns: the on-coming friction torques, opposing
+//   steers, so the on-coming slips need not close (they may open further: docs/model.md §13).
+//   Both take the upshift's columns: the on-coming friction torques, opposing
 //   their slips, drive the input to the sync.
 //
 // Under FrictionLaw::Coulomb (simulator.hpp) the torques are the elements' capacities and
