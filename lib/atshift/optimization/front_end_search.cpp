@@ -228,8 +228,8 @@ class EndSearch {
     // A step that fails is a continuation step too long for its start (a long shift from one
     // half as long), not the end of the shifts: it is halved, from the last converged duration,
     // and the widening stops only after kWideningFailures of them. (Going on to double from a
-    // failed step starts the next solve farther still from anything converged; on 7-8 at 8.7
-    // km/h that solve spent minutes in single MUMPS factorisations.)
+    // failed step starts the next solve farther still from anything converged, where single
+    // MUMPS factorisations can take minutes.)
     // The floor test compares a doubling with the shift before it. A halved step (after a failure)
     // gains less by being shorter, so there only a rise of min A counts as a floor.
     double increment = hi - T0;

@@ -28,13 +28,11 @@ void judgeLocalInfeasibility(ShiftSolver& solver, ShiftSolution& failed, int& at
   // Ipopt's local infeasibility found no feasible point; whether there is one, the minimum-
   // violation problem tells (ocp/elastic_nlp.hpp): the shift's limits, capacities and end
   // relaxed under an l1 penalty, the dynamics kept. Its durations start past the time scale's
-  // bound (an artificial one, which near converter stall lies far below the shift: the hauler's
-  // 2-1 at 2.17 km/h, pedal 1, has a bound of 21 ms and a shortest shift of 0.166 s) and widen
+  // bound (an artificial one, which near converter stall lies far below the shift) and widen
   // while its least violation sits on their bound: a verdict is never the bound's.
   double longest = std::max(solver.findings().duration_upper, kVerdictReach * problem.durationUpper());
   // From the slowest shift admitted: the l1 problem is not convex, and from the time scale's
-  // linear guess it found a least violation at a shift of 1.2 ms for that 2-1, where a slow
-  // shift is feasible.
+  // linear guess it can find a least violation at a very short shift where a slow one is feasible.
   Eigen::VectorXd start = solver.linearStart(longest);
   for (int round = 0;; ++round) {
     longest = std::min(longest, solver.longestForGivenSubsteps());

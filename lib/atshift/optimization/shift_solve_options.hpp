@@ -45,13 +45,12 @@ struct ShiftSolveOptions {
   int substeps = 0;
   static constexpr int kMinimumSubsteps = 4;
   /// Ipopt's settings, with diverging attempts abandoned (IpoptOptions::diverging_dual_infeasibility):
-  /// the downshifts that failed in the robustness sweep spent their whole budget in one attempt
-  /// whose dual infeasibility climbed to 1e13 at 0.7 s an iteration (docs/model.md §17); an
-  /// attempt abandoned leaves the budget to the next one of min T's ladder and to the diagnosis.
-  /// The Hessian regularisation is capped (IpoptOptions::max_hessian_perturbation): past 1e10 the
-  /// attempt goes to Ipopt's restoration phase. Uncapped, one iteration of the hauler's power-off
-  /// 3-2 at 12.1 km/h took 166 s, its regularisation at 1e11 and MUMPS's workspace reallocated four
-  /// times; capped, its first attempt converges in 185 iterations (docs/model.md §17).
+  /// an attempt whose dual infeasibility climbs without bound otherwise spends a whole budget at
+  /// ever dearer iterations; abandoned, it leaves the budget to the next rung of min T's ladder
+  /// and to the diagnosis. The Hessian regularisation is capped
+  /// (IpoptOptions::max_hessian_perturbation): past 1e10 the attempt goes to Ipopt's restoration
+  /// phase, where uncapped its regularised KKT systems make MUMPS reallocate its workspace again
+  /// and again (benchmarks/RESULTS.md, "Robustness sweeps").
   ocp::IpoptOptions ipopt = [] {
     ocp::IpoptOptions o;
     o.diverging_dual_infeasibility = kDivergingDualInfeasibility;

@@ -88,31 +88,12 @@ void PowertrainDynamics::chooseCoordinates() {
   G_ = N * selected.fullPivLu().inverse();
 }
 
-void PowertrainDynamics::buildLinearStructure() {
-  const Powertrain& pt = powertrain_;
-  const Gearbox& gearbox = pt.gearbox();
-  const int n = gearbox.numBodies();
-  const int d = state_.d, s = state_.s, nx = state_.nx(), nz = this->nz();
-  // The drive shaft's equations are linear, so the dynamics take their coefficients from the
-  // component itself (driveline.hpp): T_w (19) = shaft·(x_flex, w_out, w_w), gradient
-  // (k, c/gamma_fd, −c), and dx_flex/dt (21) = twist·(w_out, w_w), gradient (1/gamma_fd, −1).
-  const Eigen::Vector3d shaft = pt.driveline.wheelTorqueDerivatives(0.0, 0.0, 0.0).gradient;
-  const Eigen::Vector2d twist = pt.driveline.torsionRateDerivatives(0.0, 0.0).gradient;
-  // (20) T_f = T_w/gamma_fd and (22) dw_w/dt = (T_w − T_load)/M are linear too: their
-  // coefficients come from the components (driveline.hpp, vehicle_model.hpp).
-  const auto finalDrive = [&](double wheel_torque) { return pt.driveline.finalDriveTorque(wheel_torque); };
-  const auto acceleration = [&](double wheel_torque, double road_load) {
-    return pt.vehicle.accelerationFromTorques(wheel_torque, road_load);
-  };
-  const auto accelerationOf = [&](const Eigen::Ref<const Eigen::RowVectorXd>& wheel_torque) -> Eigen::RowVectorXd {
-    return wheel_torque.unaryExpr([&](double t) { return acceleration(t, 0.0); });
-  };
-  const double per_road_load = acceleration(0.0, 1.0);  // −1/M
-  const double Je = pt.engine.inertia() + pt.torque_converter.pumpInertia();
-  const double Tpf = pt.engine.indicatedTorquePerFuel();
-  const int u0 = nx;  // first control in z
-
-  // Features s = B z.
+void PowertrainDynamics::buildFeatures(const Eigen::Vector3d& shaft) {
+  // Features s = B z: the engine, turbine and wheel speeds, the wheel torque, and each slipping
+  // element's torque and slip; each nonlinear term of the dynamics reads one or two of them.
+  const Gearbox& gearbox = powertrain_.gearbox();
+  const int d = state_.d, s = state_.s, nz = this->nz();
+  const int u0 = state_.nx();  // first control in z
   const int n_features = 4 + 2 * s;
   B_ = Eigen::MatrixXd::Zero(n_features, nz);
   feature_we_ = 0;
@@ -149,6 +130,35 @@ void PowertrainDynamics::buildLinearStructure() {
     feature_a_[kFirstDissipation + j] = feature_tau_[j];
     feature_b_[kFirstDissipation + j] = feature_slip_[j];
   }
+
+}
+
+void PowertrainDynamics::buildLinearStructure() {
+  const Powertrain& pt = powertrain_;
+  const Gearbox& gearbox = pt.gearbox();
+  const int n = gearbox.numBodies();
+  const int d = state_.d, s = state_.s, nx = state_.nx(), nz = this->nz();
+  // The drive shaft's equations are linear, so the dynamics take their coefficients from the
+  // component itself (driveline.hpp): T_w (19) = shaft·(x_flex, w_out, w_w), gradient
+  // (k, c/gamma_fd, −c), and dx_flex/dt (21) = twist·(w_out, w_w), gradient (1/gamma_fd, −1).
+  const Eigen::Vector3d shaft = pt.driveline.wheelTorqueDerivatives(0.0, 0.0, 0.0).gradient;
+  const Eigen::Vector2d twist = pt.driveline.torsionRateDerivatives(0.0, 0.0).gradient;
+  // (20) T_f = T_w/gamma_fd and (22) dw_w/dt = (T_w − T_load)/M are linear too: their
+  // coefficients come from the components (driveline.hpp, vehicle_model.hpp).
+  const auto finalDrive = [&](double wheel_torque) { return pt.driveline.finalDriveTorque(wheel_torque); };
+  const auto acceleration = [&](double wheel_torque, double road_load) {
+    return pt.vehicle.accelerationFromTorques(wheel_torque, road_load);
+  };
+  const auto accelerationOf = [&](const Eigen::Ref<const Eigen::RowVectorXd>& wheel_torque) -> Eigen::RowVectorXd {
+    return wheel_torque.unaryExpr([&](double t) { return acceleration(t, 0.0); });
+  };
+  const double per_road_load = acceleration(0.0, 1.0);  // −1/M
+  const double Je = pt.engine.inertia() + pt.torque_converter.pumpInertia();
+  const double Tpf = pt.engine.indicatedTorquePerFuel();
+  const int u0 = nx;  // first control in z
+
+  buildFeatures(shaft);
+  const int np = kFirstDissipation + s;
 
   // Linear maps of the reduced gearbox: unit solves for T_t, each slipping tau, T_f.
   const GearboxAssembly& assembly = powertrain_.gearboxModel().assembly();

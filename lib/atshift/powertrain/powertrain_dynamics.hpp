@@ -175,6 +175,8 @@ class PowertrainDynamics {
   void evaluatePrimitives(PowertrainDynamicsData& data, TableBounds bounds) const;
   void chooseCoordinates();
   void buildLinearStructure();
+  /// B and the features' indices (buildLinearStructure's first part); `shaft` is T_w's gradient.
+  void buildFeatures(const Eigen::Vector3d& shaft);
 
   Powertrain powertrain_;           // a copy: components by value, the gearbox model shared
   const ReducedGearbox* reduced_;   // owned by powertrain_.gearbox_model, which outlives it
