@@ -40,6 +40,7 @@
 
 #include "atshift/ocp/multiple_shooting.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
+#include "atshift/ocp/shooting_layout.hpp"
 
 namespace atshift::ocp {
 
@@ -105,6 +106,12 @@ struct MultiPhaseProblem {
   /// Bounds on Σ_p T_p; both infinite (the default): no such row.
   double total_duration_lower = -kInfinity, total_duration_upper = kInfinity;
   bool hasTotalDuration() const { return total_duration_lower > -kInfinity || total_duration_upper < kInfinity; }
+  /// Where each phase's variables sit in w (shooting_layout.hpp), without its transcription.
+  MultiPhaseLayout layout() const {
+    std::vector<ShootingLayout> each;
+    for (const Phase& p : phases) each.push_back({p.problem.nx(), p.problem.nu(), p.options.intervals});
+    return MultiPhaseLayout(std::move(each));
+  }
 };
 
 }  // namespace atshift::ocp

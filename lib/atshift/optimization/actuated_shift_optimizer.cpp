@@ -21,7 +21,7 @@ ActuatedShiftSolution ActuatedShiftOptimizer::solve(ocp::MultiPhaseShooting& nlp
                                                     const Eigen::VectorXd& w0, ActuatedShiftSolution solution,
                                                     const std::string& mu_strategy) const {
   // The torque-controlled optimizer's settings: diverging attempts abandoned, the Hessian's
-  // regularisation capped (shift_optimizer.hpp on why).
+  // regularisation capped (shift_solve_options.hpp on why).
   ocp::IpoptOptions ipopt = ShiftSolveOptions{}.ipopt;
   ipopt.max_iterations = options_.max_iterations;
   ipopt.print_level = options_.print_level;
@@ -101,7 +101,7 @@ ActuatedShiftSolution ActuatedShiftOptimizer::minTimeAttempts(const ActuatedShif
 
 ActuatedShiftSolution ActuatedShiftOptimizer::minTime(const Eigen::VectorXd* start) const {
   ActuatedShiftSolution solution;
-  ocp::MultiPhaseShooting nlp(problem_.minTime(options_.grid));  // the layout of w (the reach changes only the steps)
+  const ocp::MultiPhaseLayout nlp = problem_.minTime(options_.grid).layout();  // the layout of w (the reach changes only the steps)
   Eigen::VectorXd w0;
   if (start != nullptr) {
     w0 = *start;

@@ -1,6 +1,6 @@
 #pragma once
 // The loads of a shift (docs/model.md §18, "Loads"): what its trajectory puts on the drive shaft,
-// the shift elements and the gearsets, from the samples ShiftOptimizer::evaluate takes on the
+// the shift elements and the gearsets, from the samples evaluateShift (shift_metrics.hpp) takes on the
 // NLP's own RK4 steps (SampledTrajectory: every step point of every interval, the inertia
 // phase's output layout, the settle phase's samples included).
 //

@@ -238,7 +238,7 @@ ShiftSolution minTimeInStages(const StagedShiftProblem& problem, const ShiftSolv
   }
   // The grid's one-phase layout: what a neighbouring cell's solve starts from
   // (ShiftOptimizer::startFrom); the two phases' multipliers belong to no such layout.
-  s.solver.primal = ocp::MultipleShooting(problem.whole().ocp(ShiftObjective::MinTime), {N, s.substeps}).pack(s.grid);
+  s.solver.primal = ocp::ShootingLayout{problem.whole().model().nx(), problem.whole().model().nu(), N}.pack(s.grid);
   s.solver.constraint_multipliers.resize(0);
   s.solver.lower_bound_multipliers.resize(0);
   s.solver.upper_bound_multipliers.resize(0);
