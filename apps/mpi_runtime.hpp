@@ -1,5 +1,8 @@
 #pragma once
-// Open MPI for `atshift map` on a cluster (docs/model.md §20), loaded at run time.
+// Open MPI for `atshift map` on a cluster (docs/model.md §20), loaded at run time: the map's
+// message channel between ranks (maps/message_channel.hpp; the hand-out over it is the
+// library's, maps/map_run.hpp). It stays in the program because the library is not built
+// against MPI: where to find libmpi is the CLI's build setting (ATSHIFT_MPI_LIBRARY).
 //
 // Why not linked: Debian's sequential MUMPS (libdmumps_seq, libmumps_common_seq), which Ipopt
 // loads, exports its own stub MPI_Init, MPI_Comm_rank, MPI_Finalize and MPI_Wtime. Linked beside
@@ -14,9 +17,11 @@
 #include <memory>
 #include <string>
 
+#include "atshift/maps/message_channel.hpp"
+
 namespace atshift::cli {
 
-class MpiRuntime {
+class MpiRuntime : public MessageChannel {
  public:
   /// True when this process is one of several ranks of an MPI launch: mpirun (OMPI_COMM_WORLD_SIZE
   /// > 1), or srun in a Slurm allocation (PMIX_RANK or PMI_RANK set, with SLURM_NTASKS > 1).
@@ -26,20 +31,17 @@ class MpiRuntime {
   static std::string unjoinedTasks();
   /// MPI_Init; throws std::runtime_error (the reason in one line) when MPI cannot be started.
   static std::unique_ptr<MpiRuntime> start();
-  ~MpiRuntime();  ///< MPI_Finalize
+  ~MpiRuntime() override;  ///< MPI_Finalize
   MpiRuntime(const MpiRuntime&) = delete;
   MpiRuntime& operator=(const MpiRuntime&) = delete;
 
-  int rank() const { return rank_; }
-  int size() const { return size_; }
-  void send(int to, int tag, const std::string& message);
-  /// A message waiting for this rank (any source, any tag), without blocking: its source and tag.
-  bool poll(int& from, int& tag);
-  /// The message `poll` announced (or the next one from `from` with `tag`; blocks).
-  std::string receive(int from, int tag);
-  /// Waits for a message from `from` with `tag`, sleeping between polls (Open MPI's blocking
-  /// receive spins on a core that a solver could use); gives up when `stop` returns true.
-  bool await(int from, int tag, std::string& message, bool (*stop)());
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+  void send(int to, int tag, const std::string& message) override;
+  bool poll(int& from, int& tag) override;
+  std::string receive(int from, int tag) override;
+  /// Sleeps between polls: Open MPI's blocking receive spins on a core that a solver could use.
+  bool await(int from, int tag, std::string& message, bool (*stop)()) override;
   /// MPI_Abort: ends every rank of the job with `code` (mpirun's exit status).
   [[noreturn]] void abort(int code);
 

@@ -1,6 +1,6 @@
 #pragma once
-// What `optimize` and `pareto` share: their options, the solver options made from them, and
-// how a solution is written (trajectory CSV, summary.json, plots).
+// What `optimize` and `pareto` share: their options and the solver options made from them; how
+// a solution is written is the reporting layer's (reporting/shift_solution_files.hpp).
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -9,6 +9,7 @@
 #include "atshift/core/input_error.hpp"
 #include "atshift/optimization/actuated_shift_optimizer.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/reporting/shift_solution_files.hpp"
 #include "shift_arguments.hpp"
 
 namespace atshift::cli {
@@ -58,15 +59,6 @@ bool underPressureControl(const Powertrain& powertrain, const Shift& shift, cons
 /// --intervals, --substeps or 4), each option checked.
 ActuatedShiftSolveOptions actuatedSolveOptions(const ShiftCommandOptions& o);
 
-/// Removes dir/<name> for each name that exists (InputError naming --out when one cannot be).
-void removeStaleFiles(const std::string& dir, const std::vector<std::string>& names);
-
-/// trajectory.csv (last-iterate-trajectory.csv when it did not converge), commands.csv (when it
-/// converged), summary.json and the plots of a shift under pressure control, after removing what
-/// an earlier run left under those names.
-void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
-                           const ActuatedShiftSolveOptions& options, bool plots);
-
 // A fixed duration that the --substeps given cannot resolve is the user's request to change.
 template <class Solve>
 void withSubstepsChecked(Solve&& solve) {
@@ -79,10 +71,5 @@ void withSubstepsChecked(Solve&& solve) {
 
 /// --out, or --out/<case> when several cases run; created.
 std::string caseDirectory(const ShiftCommandOptions& o, const ShiftCase& c, std::size_t cases);
-
-/// trajectory.csv (last-iterate-trajectory.csv when it did not converge), summary.json (with
-/// the end's definition when given) and, when converged and asked for, the plots.
-void writeSolution(const std::string& dir, const std::string& stem, const ShiftProblem& problem, const ShiftSolution& s,
-                   const ShiftSolveOptions& options, const std::string& end_definition, bool plots);
 
 }  // namespace atshift::cli

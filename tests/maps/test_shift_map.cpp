@@ -351,17 +351,17 @@ TEST_F(ShiftMap, AChainRecordReadsBackAndOneCutShortIsNotARecord) {
   ASSERT_EQ(result.cells.size(), 1u);
   EXPECT_EQ(result.cells[0].status, "no_operating_point");
   const std::string text = encodeChainRecord(*powertrain, chain, result);
-  const std::optional<MapChainRecord> r = decodeChainRecord(text);
+  const std::optional<MapChainRecord> r = decodeChainRecord(*powertrain, text);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->chain, 7);
   ASSERT_EQ(r->rows.size(), 1u);
   EXPECT_EQ(r->rows[0], mapTableRow(*powertrain, chain, result.cells[0]));
   ASSERT_EQ(r->timings.size(), 1u);
-  EXPECT_FALSE(decodeChainRecord(text.substr(0, text.size() - 1)));  // the last newline missing
-  EXPECT_FALSE(decodeChainRecord(text.substr(0, text.find('\n') + 1)));
-  EXPECT_FALSE(decodeChainRecord(text + "extra\n"));
-  EXPECT_FALSE(decodeChainRecord(""));
-  EXPECT_FALSE(decodeChainRecord("atshift-map-chain 7 -1\n"));
+  EXPECT_FALSE(decodeChainRecord(*powertrain, text.substr(0, text.size() - 1)));  // the last newline missing
+  EXPECT_FALSE(decodeChainRecord(*powertrain, text.substr(0, text.find('\n') + 1)));
+  EXPECT_FALSE(decodeChainRecord(*powertrain, text + "extra\n"));
+  EXPECT_FALSE(decodeChainRecord(*powertrain, ""));
+  EXPECT_FALSE(decodeChainRecord(*powertrain, "atshift-map-chain 7 -1\n"));
   // Text with commas or quotes is quoted as RFC 4180 has it, and kept on one line.
   EXPECT_EQ(csvText("plain"), "plain");
   EXPECT_EQ(csvText("a, \"b\"\nc"), "\"a, \"\"b\"\" c\"");

@@ -1,7 +1,11 @@
 #include "atshift/maps/shift_map_table.hpp"
 
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include "atshift/io/json_writer.hpp"
@@ -50,6 +54,143 @@ std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCe
   return out.str();
 }
 
+int mapRowCount(const MapChain& chain, std::size_t objectives) {
+  return chain.speeds.empty() ? 1 : static_cast<int>(chain.speeds.size() * objectives);
+}
+
+namespace {
+
+/// The fields of a line as csvText writes them: split at the commas outside double quotes, a
+/// quoted field without its quotes and with its doubled quotes single; nothing when a quote is
+/// out of place.
+std::optional<std::vector<std::string>> csvFields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t i = 0;
+  for (;;) {
+    std::string field;
+    if (i < line.size() && line[i] == '"') {
+      for (++i;; ++i) {
+        if (i >= line.size()) return std::nullopt;  // no closing quote
+        if (line[i] == '"' && (i + 1 >= line.size() || line[i + 1] != '"')) break;
+        if (line[i] == '"') ++i;  // a doubled quote
+        field += line[i];
+      }
+      ++i;  // the closing quote
+      if (i < line.size() && line[i] != ',') return std::nullopt;
+    } else {
+      for (; i < line.size() && line[i] != ','; ++i) {
+        if (line[i] == '"') return std::nullopt;
+        field += line[i];
+      }
+    }
+    fields.push_back(std::move(field));
+    if (i >= line.size()) return fields;
+    ++i;  // the comma
+  }
+}
+
+/// Reads the fields of a row in their order; ok() stays true while each reads back as what the
+/// writer writes there (mapNumber, a count, a word).
+class FieldReader {
+ public:
+  explicit FieldReader(std::vector<std::string> fields) : fields_(std::move(fields)) {}
+  bool ok() const { return ok_; }
+  const std::string& text() { return fields_[next_++]; }  // the caller checked the field count
+  /// mapNumber's inverse: empty is NaN, anything else a finite number written whole.
+  double number() {
+    const std::string& t = text();
+    if (t.empty()) return std::numeric_limits<double>::quiet_NaN();
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    ok_ = ok_ && end == t.c_str() + t.size() && std::isfinite(v);
+    return v;
+  }
+  /// A count written by operator<< or std::to_string; `empty` where the writer leaves it out.
+  int count(int empty = INT_MIN) {
+    const std::string& t = text();
+    if (t.empty() && empty != INT_MIN) return empty;
+    char* end = nullptr;
+    errno = 0;
+    const long v = t.empty() ? 0 : std::strtol(t.c_str(), &end, 10);
+    ok_ = ok_ && !t.empty() && end == t.c_str() + t.size() && errno == 0 && v >= INT_MIN && v <= INT_MAX;
+    return static_cast<int>(v);
+  }
+  MapStart start() {
+    const std::string& t = text();
+    for (MapStart s : {MapStart::Cold, MapStart::Warm, MapStart::ColdAfterWarm, MapStart::WarmRetry, MapStart::None})
+      if (t == toString(s)) return s;
+    ok_ = false;
+    return MapStart::None;
+  }
+  bool yesNo() {
+    const std::string& t = text();
+    ok_ = ok_ && (t == "yes" || t == "no");
+    return t == "yes";
+  }
+  std::vector<double> numbers(std::size_t n) {
+    std::vector<double> v(n);
+    for (double& x : v) x = number();
+    return v;
+  }
+
+ private:
+  std::vector<std::string> fields_;
+  std::size_t next_ = 0;
+  bool ok_ = true;
+};
+
+}  // namespace
+
+std::optional<MapCellResult> readMapTableRow(const Powertrain& pt, const std::string& row) {
+  const std::size_t elements = pt.gearbox().elements.size(), gearsets = pt.gearbox().gearsets.size();
+  std::optional<std::vector<std::string>> fields = csvFields(row);
+  if (!fields || fields->size() != 17 + 3 * elements + 5 + gearsets) return std::nullopt;  // mapTableHeader's columns
+  FieldReader f(std::move(*fields));
+  MapCellResult c;
+  f.text();  // the shift: the chain's
+  c.type = f.text();
+  f.text();  // the pedal and the grade: the chain's
+  f.number();
+  c.speed_kmh = f.number();
+  c.objective = f.text();
+  c.status = f.text();
+  c.start = f.start();
+  c.duration = f.number();
+  c.sync_time = f.number();
+  c.jerk_integral = f.number();
+  c.iterations = f.count();
+  c.attempts = f.count();
+  c.stages = f.count(0);
+  c.negative_dissipation_fraction = f.number();
+  c.replay_node_error = f.number();
+  c.finite = f.yesNo();
+  c.energy = f.numbers(elements);
+  c.peak_reaction = f.numbers(elements);
+  c.message = f.text();
+  c.peak_shaft_torque = f.number();
+  c.peak_shaft_torque_time = f.number();
+  c.shaft_torque_min = f.number();
+  c.output_speed_drop = f.number();
+  c.peak_element_torque = f.numbers(elements);
+  c.peak_tooth_force = f.numbers(gearsets);
+  if (!f.ok()) return std::nullopt;
+  return c;
+}
+
+bool readMapTimingRow(const std::string& row, MapCellResult& cell) {
+  std::optional<std::vector<std::string>> fields = csvFields(row);
+  if (!fields || fields->size() != 5) return false;  // mapTimingHeader's columns
+  FieldReader f(std::move(*fields));
+  f.count();  // chain, speed and objective: the row's in map.csv
+  f.number();
+  f.text();
+  const double wall = f.number(), cpu = f.number();
+  if (!f.ok()) return false;
+  cell.wall_time = wall;
+  cell.cpu_time = cpu;
+  return true;
+}
+
 StatusGroup statusGroup(const std::string& status) {
   if (status == "optimal" || status == "acceptable") return StatusGroup::Solved;
   if (status == "not_representable") return StatusGroup::NotRepresentable;
@@ -71,7 +212,7 @@ std::string encodeChainRecord(const Powertrain& pt, const MapChain& chain, const
   return text;
 }
 
-std::optional<MapChainRecord> decodeChainRecord(const std::string& text) {
+std::optional<MapChainRecord> decodeChainRecord(const Powertrain& pt, const std::string& text) {
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) return std::nullopt;
@@ -85,7 +226,15 @@ std::optional<MapChainRecord> decodeChainRecord(const std::string& text) {
     return std::nullopt;
   for (long i = 0; i < 2 * rows; ++i) {
     if (!std::getline(in, line) || in.eof()) return std::nullopt;  // every line ends with its newline
-    (i < rows ? record.rows : record.timings).push_back(line);
+    if (i < rows) {
+      std::optional<MapCellResult> cell = readMapTableRow(pt, line);
+      if (!cell) return std::nullopt;
+      record.cells.push_back(std::move(*cell));
+      record.rows.push_back(line);
+    } else {
+      if (!readMapTimingRow(line, record.cells[static_cast<std::size_t>(i - rows)])) return std::nullopt;
+      record.timings.push_back(line);
+    }
   }
   if (in.peek() != std::char_traits<char>::eof()) return std::nullopt;
   return record;

@@ -21,6 +21,11 @@
 //   atshift-map-chain <index> <rows>
 //   <rows lines of map.csv>
 //   <rows lines of timings.csv>
+// Read back, a record gives its lines as written (map.csv is their concatenation, to the byte)
+// and its cells as structs (MapCellResult, for the summary and the plots): readMapTableRow is
+// mapTableRow's inverse, field by field in the order written above, so that no reader looks a
+// column up by its name. The numbers read back are the doubles written (%.17g), an empty field
+// NaN.
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,16 +40,30 @@ std::string mapTableRow(const Powertrain& powertrain, const MapChain& chain, con
 std::string mapTimingHeader();
 std::string mapTimingRow(const MapChain& chain, const MapCellResult& cell);
 
+/// The rows a chain has in map.csv (and in timings.csv): one per speed and objective, or the one
+/// row that says a chain has no speed.
+int mapRowCount(const MapChain& chain, std::size_t objectives);
+
+/// The cell a row of map.csv holds (its chain's own fields, shift, pedal and grade, are not part
+/// of a cell), or nothing when `row` is not a row of `powertrain`'s table: a field too many or
+/// too few, a number, a start or a yes/no that does not read back. The message comes back as
+/// written, on one line.
+std::optional<MapCellResult> readMapTableRow(const Powertrain& powertrain, const std::string& row);
+/// The wall and CPU times of a timings.csv row into `cell`; false when the row is not one.
+bool readMapTimingRow(const std::string& row, MapCellResult& cell);
+
 struct MapChainRecord {
   int chain = 0;
   std::vector<std::string> rows, timings;  ///< lines without their newline
+  std::vector<MapCellResult> cells;        ///< the rows read back, with their times
 };
 
 /// The record of a finished (not interrupted) chain.
 std::string encodeChainRecord(const Powertrain& powertrain, const MapChain& chain, const MapChainResult& result);
-/// The record of `text`, or nothing when it is not a whole record (a file cut short is never
-/// one: the row count in its first line must match).
-std::optional<MapChainRecord> decodeChainRecord(const std::string& text);
+/// The record of `text`, or nothing when it is not a whole record of `powertrain`'s table (a
+/// file cut short is never one: the row count in its first line must match, and every row must
+/// read back).
+std::optional<MapChainRecord> decodeChainRecord(const Powertrain& powertrain, const std::string& text);
 
 /// A number as map.csv writes it: %.17g, empty when not finite.
 std::string mapNumber(double value);
