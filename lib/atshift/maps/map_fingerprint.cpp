@@ -34,12 +34,7 @@ std::string fileDigest(const std::string& path) {
 
 /// The policy as --stages names it (the fingerprint has always held the option's text).
 const char* stagesName(StagePolicy stages) {
-  switch (stages) {
-    case StagePolicy::Auto: return "auto";
-    case StagePolicy::Never: return "never";
-    case StagePolicy::Always: return "always";
-  }
-  return "?";
+  return stages == StagePolicy::Auto ? "auto" : stages == StagePolicy::Never ? "never" : "always";
 }
 
 }  // namespace
