@@ -9,7 +9,7 @@
 // (maps/map_store.hpp); when every chain is done, DIR/map.csv (one row per cell and objective,
 // the map's order), DIR/timings.csv and DIR/summary.json (reporting/shift_map_report.hpp). The
 // table does not depend on K or on who solved which chain. --resume runs only the chains that
-// DIR/chains does not hold yet (the same grid and settings, checked: maps/map_fingerprint.hpp),
+// DIR/chains does not hold yet (the same grid and settings, checked: maps/map_store.hpp),
 // and gives the same table.
 // Progress (cells done / total, rate, time left) goes to stderr.
 // Exit 0 when the map is complete (whatever the cells' statuses), 3 when an output was not
@@ -24,13 +24,13 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "stage_policy_option.hpp"
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
 #include "atshift/core/worker_processes.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
-#include "atshift/maps/map_fingerprint.hpp"
 #include "atshift/maps/map_run.hpp"
 #include "atshift/maps/map_store.hpp"
 #include "atshift/maps/map_summary.hpp"

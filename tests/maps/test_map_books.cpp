@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <limits>
 
-#include "atshift/maps/map_fingerprint.hpp"
 #include "atshift/maps/map_store.hpp"
 #include "atshift/maps/map_summary.hpp"
 #include "atshift/maps/shift_map_table.hpp"

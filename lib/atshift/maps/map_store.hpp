@@ -1,7 +1,7 @@
 #pragma once
 // A shift map's directory on disk: what makes a map survive an interruption, and resumable.
 //   DIR/chains/.lock             held (flock) by the one run that writes DIR, while its store lives
-//   DIR/chains/grid.txt          the map's fingerprint (map_fingerprint.hpp)
+//   DIR/chains/grid.txt          the map's fingerprint (below)
 //   DIR/chains/chain-<index>.txt the record of each finished chain (shift_map_table.hpp), written
 //                                atomically as it comes in: an interrupted map loses only the
 //                                chains that were being solved
@@ -10,20 +10,44 @@
 // A directory is a map's when it has chains/grid.txt: only then is anything in it removed or
 // resumed (a DIR that names some other directory loses nothing but the files written in it).
 // Why the lock: two runs on one directory (or the tasks of a launch that MPI did not join) would
-// each write the whole map into it, and either's table could mix the other's records. Why the
-// fingerprint: a resumed map takes the records on disk for results of its own grid, settings and
-// input files, so it goes on only where they are the same.
+// each write the whole map into it, and either's table could mix the other's records.
+//
+// The fingerprint: everything the table depends on, one item a line, as text. A resumed map
+// takes the records on disk for results of its own grid, settings and input files, so --resume
+// goes on only where grid.txt holds the same text as the run's fingerprint:
+//   atshift-map-grid 3
+//   powertrain <digest of the powertrain file's bytes>
+//   gearbox <digest of the gearbox file's bytes>
+//   intervals, max_iterations, time_budget, end, stages, continuation, load_limits
+//   objectives <names in the request's order>
+//   chain <index> <shift> <demand> <grade> <speeds...>   (one line per chain, the map's order)
+// The solve times are not in it (they are not in the table either). Under MPI every rank builds
+// it from its own files and command line, and rank 0 compares their digests with its own.
 #include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/shift_map_grid.hpp"
 #include "atshift/maps/shift_map_table.hpp"
 #include "atshift/powertrain/powertrain.hpp"
 
 namespace atshift {
+
+/// 64-bit FNV-1a of `text`, 16 hexadecimal digits: the fingerprint's record of a file, and the
+/// digest of a whole fingerprint that the ranks compare. Not a cryptographic hash: it tells an
+/// edited file from the one a map started with, not a forgery.
+std::string mapDigest(const std::string& text);
+
+/// The fingerprint of the map of `chains`, solved for `objectives` with `options` by
+/// `powertrain` (`load_limits`: with the files' load limits, false where they were dropped).
+/// Reads the powertrain's and the gearbox's files for their digests: an InputError naming a file
+/// that cannot be read.
+std::string mapFingerprint(const Powertrain& powertrain, const std::vector<MapChain>& chains,
+                           const std::vector<MapObjective>& objectives, const MapSolveOptions& options,
+                           bool load_limits);
 
 /// A directory the store cannot use, or a resume it refuses, said in the store's terms; the
 /// application knows which of its inputs asked for it (the CLI: --out, --resume).
