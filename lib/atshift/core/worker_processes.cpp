@@ -106,6 +106,38 @@ struct IgnoreSigpipe {
   struct sigaction previous {};
 };
 
+/// Forks one process per worker, each running workerLoop on its two pipes; throws
+/// std::runtime_error where a pipe or a fork fails (the caller's reaper stops those started).
+void startWorkers(std::vector<Worker>& workers, const WorkerPoolCallbacks& cb) {
+  const pid_t parent = ::getpid();
+  for (Worker& w : workers) {
+    int to_worker[2], from_worker[2];
+    if (::pipe(to_worker) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+    if (::pipe(from_worker) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+    const pid_t pid = ::fork();
+    if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+    if (pid == 0) {
+      // Ended with the parent, whatever kills it (the check covers a parent gone before prctl).
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) ::_exit(1);
+      ::close(to_worker[1]);
+      ::close(from_worker[0]);
+      // The pipes of the workers forked before this one are the parent's, not this worker's.
+      for (const Worker& other : workers)
+        if (other.pid > 0) {
+          ::close(other.task_fd);
+          ::close(other.result_fd);
+        }
+      workerLoop(to_worker[0], from_worker[1], cb.work);
+    }
+    ::close(to_worker[0]);
+    ::close(from_worker[1]);
+    w.pid = pid;
+    w.task_fd = to_worker[1];
+    w.result_fd = from_worker[0];
+  }
+}
+
 }  // namespace
 
 int availableProcessors() {
@@ -137,33 +169,7 @@ std::vector<LostTask> runInWorkerProcesses(int count, const WorkerPoolCallbacks&
       }
     }
   } reaper{workers};
-  const pid_t parent = ::getpid();
-  for (Worker& w : workers) {
-    int to_worker[2], from_worker[2];
-    if (::pipe(to_worker) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-    if (::pipe(from_worker) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-    const pid_t pid = ::fork();
-    if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-    if (pid == 0) {
-      // Ended with the parent, whatever kills it (the check covers a parent gone before prctl).
-      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (::getppid() != parent) ::_exit(1);
-      ::close(to_worker[1]);
-      ::close(from_worker[0]);
-      // The pipes of the workers forked before this one are the parent's, not this worker's.
-      for (const Worker& other : workers)
-        if (other.pid > 0) {
-          ::close(other.task_fd);
-          ::close(other.result_fd);
-        }
-      workerLoop(to_worker[0], from_worker[1], cb.work);
-    }
-    ::close(to_worker[0]);
-    ::close(from_worker[1]);
-    w.pid = pid;
-    w.task_fd = to_worker[1];
-    w.result_fd = from_worker[0];
-  }
+  startWorkers(workers, cb);
   std::vector<LostTask> lost;
   std::string error;  // the first exception a worker reported
   bool error_is_input = false;

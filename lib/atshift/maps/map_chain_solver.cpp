@@ -126,16 +126,34 @@ std::vector<std::size_t> mapRetryCells(const std::vector<double>& speeds, const 
   return order;
 }
 
-MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const std::vector<MapObjective>& objectives,
-                             const MapSolveOptions& options, const MapCellDone& cell_done) {
-  MapChainResult result;
-  result.chain = chain.index;
-  if (chain.speeds.empty()) {
-    result.cells.push_back(withoutSolve(pt, kNaN, "-", chain.shift, "no_operating_point",
-                                        "no vehicle speed has end points in both gears"));
-    if (cell_done) cell_done(result);
+namespace {
+
+/// One chain's solve (solveMapChain): its cells by speed ascending, the first pass from the
+/// highest speed down, and the retries.
+class ChainSolve {
+ public:
+  ChainSolve(const Powertrain& pt, const MapChain& chain, const std::vector<MapObjective>& objectives,
+             const MapSolveOptions& options, const MapCellDone& cell_done)
+      : pt(pt), chain(chain), objectives(objectives), options(options), cell_done(cell_done), cells(chain.speeds.size()) {
+    result.chain = chain.index;
+  }
+
+  MapChainResult run() {
+    if (chain.speeds.empty()) {
+      result.cells.push_back(withoutSolve(pt, kNaN, "-", chain.shift, "no_operating_point",
+                                          "no vehicle speed has end points in both gears"));
+      if (cell_done) cell_done(result);
+      return result;
+    }
+    if (!firstPass() || (options.continuation && !retries())) {
+      result.interrupted = true;
+      return result;
+    }
+    assemble();
     return result;
   }
+
+ private:
   // Per cell, by speed ascending (chain.speeds' order): its problem (none without end points),
   // its min T and how it started, the cell its warm start came from, whether its end of the front
   // was found and lay at a jerk floor, and its rows.
@@ -147,21 +165,21 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
     std::optional<bool> end_at_floor;
     std::vector<MapCellResult> rows;
   };
-  const std::size_t n = chain.speeds.size();
-  std::vector<Cell> cells(n);
+
   // The rows by speed ascending, each speed's objectives in the request's order.
-  const auto assemble = [&] {
+  void assemble() {
     result.cells.clear();
     for (const Cell& c : cells) result.cells.insert(result.cells.end(), c.rows.begin(), c.rows.end());
-  };
-  const auto done = [&] {
+  }
+  void done() {
     if (!cell_done) return;
     assemble();
     cell_done(result);
-  };
+  }
+
   // Cell i's rows from its min T: min T's, and the end of the front from it (looking first where
   // `first` says). False when interrupted.
-  const auto fillRows = [&](std::size_t i, ShiftOptimizer& optimizer, FrontEndFirst first) {
+  bool fillRows(std::size_t i, ShiftOptimizer& optimizer, FrontEndFirst first) {
     Cell& c = cells[i];
     c.rows.clear();
     for (MapObjective objective : objectives) {
@@ -185,131 +203,157 @@ MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const 
       c.rows.push_back(cellOf(*c.problem, end, objective, MapStart::None, definition));
     }
     return true;
-  };
+  }
 
-  // The last converged min T of the chain: the next cell's start.
-  std::optional<std::size_t> previous;
-  // Whether the last end of the front found lay at a jerk floor: the next cell's end search then
-  // starts with the floor (ShiftOptimizer::endOfFront, FrontEndFirst). Floors come in ranges of
-  // speed (docs/model.md §16), and the chain's order decides this, not the schedule.
-  bool previous_end_at_floor = false;
-  // From the highest speed down: a crawl, with the converter near stall, is the hardest cell
-  // of a chain (from nothing, hundreds of iterations where the others take tens), and from its
-  // neighbour it converges like the others.
-  for (std::size_t i = n; i-- > 0;) {
+  /// Cell i's problem, or its rows without a solve (false) where it has no end points.
+  bool pose(std::size_t i) {
     const double v = chain.speeds[i];
     Cell& c = cells[i];
     try {
       c.problem.emplace(pt, chain.shift, v, chain.grade_percent, chain.pedal);
+      return true;
     } catch (const NoSteadyOperatingPoint& e) {
       for (MapObjective objective : objectives)
         c.rows.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "no_operating_point", e.what()));
-      done();
-      continue;
     } catch (const LoadLimitBelowEnd& e) {
       // A load limit the cell's own start or end point exceeds: no shift of that cell meets it.
       for (MapObjective objective : objectives)
         c.rows.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "load_limit_below_end", e.what()));
-      done();
-      continue;
     }
-    ShiftOptimizer optimizer(*c.problem, options.shift);
-    c.start = MapStart::Cold;
-    if (options.continuation && previous) {
-      const Cell& from = cells[*previous];
-      const ShiftSolution guess = continuationStart(*from.problem, from.min_time, *c.problem);
-      c.min_time = optimizer.minTimeFrom(guess, options.warm_max_iterations);
-      c.start = MapStart::Warm;
-      c.warm_from = previous;
-      if (!c.min_time.converged() && c.min_time.solver.status != ocp::SolveStatus::Interrupted) {
-        const int spent_iterations = c.min_time.total_iterations;
-        const double spent_wall = c.min_time.total_solve_time, spent_cpu = c.min_time.total_cpu_time;
-        c.min_time = optimizer.minTime();
-        c.min_time.total_iterations += spent_iterations;
-        c.min_time.total_solve_time += spent_wall;
-        c.min_time.total_cpu_time += spent_cpu;
-        c.min_time.attempts += 1;
-        c.start = MapStart::ColdAfterWarm;
-      }
-    } else {
-      c.min_time = optimizer.minTime();
-    }
-    if (c.min_time.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
-      result.interrupted = true;
-      return result;
-    }
-    const FrontEndFirst first =
-        options.continuation && previous_end_at_floor ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
-    if (!fillRows(i, optimizer, first)) {
-      result.interrupted = true;
-      return result;
-    }
-    if (c.end_at_floor) previous_end_at_floor = *c.end_at_floor;
-    if (c.min_time.converged()) previous = i;
-    done();
+    return false;
   }
 
-  // The retries: each failed cell from the chain's converged cells (see the header).
-  if (options.continuation) {
+  /// Cell i's min T: from the last converged cell where there is one (continuation), and from
+  /// nothing where that fails.
+  void solveMinTime(std::size_t i, ShiftOptimizer& optimizer) {
+    Cell& c = cells[i];
+    c.start = MapStart::Cold;
+    if (!(options.continuation && previous)) {
+      c.min_time = optimizer.minTime();
+      return;
+    }
+    const Cell& from = cells[*previous];
+    const ShiftSolution guess = continuationStart(*from.problem, from.min_time, *c.problem);
+    c.min_time = optimizer.minTimeFrom(guess, options.warm_max_iterations);
+    c.start = MapStart::Warm;
+    c.warm_from = previous;
+    if (!c.min_time.converged() && c.min_time.solver.status != ocp::SolveStatus::Interrupted) {
+      const int spent_iterations = c.min_time.total_iterations;
+      const double spent_wall = c.min_time.total_solve_time, spent_cpu = c.min_time.total_cpu_time;
+      c.min_time = optimizer.minTime();
+      c.min_time.total_iterations += spent_iterations;
+      c.min_time.total_solve_time += spent_wall;
+      c.min_time.total_cpu_time += spent_cpu;
+      c.min_time.attempts += 1;
+      c.start = MapStart::ColdAfterWarm;
+    }
+  }
+
+  /// From the highest speed down: a crawl, with the converter near stall, is the hardest cell of
+  /// a chain (from nothing, hundreds of iterations where the others take tens), and from its
+  /// neighbour it converges like the others. False when interrupted.
+  bool firstPass() {
+    for (std::size_t i = cells.size(); i-- > 0;) {
+      if (!pose(i)) {
+        done();
+        continue;
+      }
+      Cell& c = cells[i];
+      ShiftOptimizer optimizer(*c.problem, options.shift);
+      solveMinTime(i, optimizer);
+      if (c.min_time.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) return false;
+      const FrontEndFirst first =
+          options.continuation && previous_end_at_floor ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
+      if (!fillRows(i, optimizer, first)) return false;
+      if (c.end_at_floor) previous_end_at_floor = *c.end_at_floor;
+      if (c.min_time.converged()) previous = i;
+      done();
+    }
+    return true;
+  }
+
+  /// The retries: each failed cell from the chain's converged cells (see the header). False when
+  /// interrupted.
+  bool retries() {
+    const std::size_t n = cells.size();
     std::vector<bool> converged(n), retry(n);
     for (std::size_t i = 0; i < n; ++i) {
       converged[i] = cells[i].problem && cells[i].min_time.converged();
       retry[i] = cells[i].problem && worthAContinuation(cells[i].min_time);
     }
     for (std::size_t i : mapRetryCells(chain.speeds, converged, retry)) {
-      Cell& c = cells[i];
-      ShiftSolution& failed = c.min_time;
-      std::string tried;  // the speeds of the retries that did not converge
-      double retries_cpu = 0.0;
-      bool out_of_budget = false;
-      for (std::size_t j : mapRetrySources(chain.speeds, converged, i)) {
-        if (c.warm_from && *c.warm_from == j) continue;  // the warm start's own: the same solve again
-        // The retries of a cell have a budget of their own, as the cold retry after a warm start does.
-        if (options.shift.time_budget > 0.0 && retries_cpu >= options.shift.time_budget) {
-          out_of_budget = true;
-          break;
-        }
-        const Cell& from = cells[j];
-        ShiftOptimizer optimizer(*c.problem, options.shift);
-        ShiftSolution again =
-            optimizer.minTimeFrom(continuationStart(*from.problem, from.min_time, *c.problem), options.warm_max_iterations);
-        if (again.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) {
-          result.interrupted = true;
-          return result;
-        }
-        retries_cpu += again.total_cpu_time;
-        if (!again.converged()) {
-          tried += (tried.empty() ? "" : ", ") + formatNumber(chain.speeds[j]);
-          failed.addCostOf(again);
-          continue;
-        }
-        again.addCostOf(failed);
-        again.message = "from the converged cell at " + formatNumber(chain.speeds[j]) + " km/h, retried after min T " +
-                        (c.start == MapStart::Cold ? "from nothing" : "warm and from nothing") + " ended " +
-                        failed.statusName() + (tried.empty() ? "" : " (the retries from " + tried + " km/h did not converge)") +
-                        (again.message.empty() ? "" : "; " + again.message);
-        c.min_time = std::move(again);
-        c.start = MapStart::WarmRetry;
-        converged[i] = true;
-        const FrontEndFirst first = from.end_at_floor.value_or(false) ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
-        if (!fillRows(i, optimizer, first)) {
-          result.interrupted = true;
-          return result;
-        }
-        break;
-      }
-      if (c.start != MapStart::WarmRetry && (!tried.empty() || out_of_budget)) {
-        failed.message += (failed.message.empty() ? "" : "; ") +
-                          (tried.empty() ? std::string("not retried") : "retried from the converged cells at " + tried + " km/h") +
-                          (out_of_budget ? ", then the retries' time budget ran out" : ": none converged");
-        ShiftOptimizer unused(*c.problem, options.shift);  // no end of the front without min T: no solve
-        fillRows(i, unused, FrontEndFirst::AtTolerance);
-      }
+      if (!retryCell(i, converged)) return false;
       done();
     }
+    return true;
   }
-  assemble();
-  return result;
+
+  /// Cell i's retries from the converged cells, nearest first, within their own budget.
+  bool retryCell(std::size_t i, std::vector<bool>& converged) {
+    Cell& c = cells[i];
+    ShiftSolution& failed = c.min_time;
+    std::string tried;  // the speeds of the retries that did not converge
+    double retries_cpu = 0.0;
+    bool out_of_budget = false;
+    for (std::size_t j : mapRetrySources(chain.speeds, converged, i)) {
+      if (c.warm_from && *c.warm_from == j) continue;  // the warm start's own: the same solve again
+      // The retries of a cell have a budget of their own, as the cold retry after a warm start does.
+      if (options.shift.time_budget > 0.0 && retries_cpu >= options.shift.time_budget) {
+        out_of_budget = true;
+        break;
+      }
+      const Cell& from = cells[j];
+      ShiftOptimizer optimizer(*c.problem, options.shift);
+      ShiftSolution again =
+          optimizer.minTimeFrom(continuationStart(*from.problem, from.min_time, *c.problem), options.warm_max_iterations);
+      if (again.solver.status == ocp::SolveStatus::Interrupted || interruptRequested()) return false;
+      retries_cpu += again.total_cpu_time;
+      if (!again.converged()) {
+        tried += (tried.empty() ? "" : ", ") + formatNumber(chain.speeds[j]);
+        failed.addCostOf(again);
+        continue;
+      }
+      again.addCostOf(failed);
+      again.message = "from the converged cell at " + formatNumber(chain.speeds[j]) + " km/h, retried after min T " +
+                      (c.start == MapStart::Cold ? "from nothing" : "warm and from nothing") + " ended " +
+                      failed.statusName() + (tried.empty() ? "" : " (the retries from " + tried + " km/h did not converge)") +
+                      (again.message.empty() ? "" : "; " + again.message);
+      c.min_time = std::move(again);
+      c.start = MapStart::WarmRetry;
+      converged[i] = true;
+      const FrontEndFirst first = from.end_at_floor.value_or(false) ? FrontEndFirst::AtFloor : FrontEndFirst::AtTolerance;
+      return fillRows(i, optimizer, first);
+    }
+    if (c.start != MapStart::WarmRetry && (!tried.empty() || out_of_budget)) {
+      failed.message += (failed.message.empty() ? "" : "; ") +
+                        (tried.empty() ? std::string("not retried") : "retried from the converged cells at " + tried + " km/h") +
+                        (out_of_budget ? ", then the retries' time budget ran out" : ": none converged");
+      ShiftOptimizer unused(*c.problem, options.shift);  // no end of the front without min T: no solve
+      fillRows(i, unused, FrontEndFirst::AtTolerance);
+    }
+    return true;
+  }
+
+  const Powertrain& pt;
+  const MapChain& chain;
+  const std::vector<MapObjective>& objectives;
+  const MapSolveOptions& options;
+  const MapCellDone& cell_done;
+  MapChainResult result;
+  std::vector<Cell> cells;
+  // The last converged min T of the chain: the next cell's start.
+  std::optional<std::size_t> previous;
+  // Whether the last end of the front found lay at a jerk floor: the next cell's end search then
+  // starts with the floor (ShiftOptimizer::endOfFront, FrontEndFirst). Floors come in ranges of
+  // speed (docs/model.md §16), and the chain's order decides this, not the schedule.
+  bool previous_end_at_floor = false;
+};
+
+}  // namespace
+
+MapChainResult solveMapChain(const Powertrain& pt, const MapChain& chain, const std::vector<MapObjective>& objectives,
+                             const MapSolveOptions& options, const MapCellDone& cell_done) {
+  return ChainSolve(pt, chain, objectives, options, cell_done).run();
 }
 
 }  // namespace atshift
