@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.20)
 project(atshift VERSION 0.1.0 LANGUAGES C CXX)
 
 # atshift: modelling of planetary automatic transmissions and optimal gearshifts.
-# Layers (each a folder under lib/atshift): core -> io -> gearbox -> powertrain -> ocp -> shift.
+# Layers (each a folder under lib/atshift and a static library atshift::<layer>): cmake/Layers.cmake.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -18,6 +18,7 @@ option(ATSHIFT_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(ATSHIFT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ATSHIFT_MPI "atshift map under mpirun/srun where CMake finds Open MPI (loaded at run time, apps/mpi_runtime.hpp)" ON)
 option(ATSHIFT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; ASan+UBSan; see scripts/fuzz.sh)" OFF)
+option(ATSHIFT_WERROR "Treat compiler warnings as errors (scripts/test.sh turns it on: CI builds warning-free)" OFF)
 # Debug checks: atshift's own contracts (sizes, data objects used with the model that made them;
 # core/debug_check.hpp), and assert() and Eigen's size and index checks, which need NDEBUG
 # undefined. On by default when a build tree is first configured as Debug (the option is cached
@@ -54,6 +55,10 @@ if(ATSHIFT_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(ATSHIFT_WERROR)
+  add_compile_options(-Werror)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -80,6 +85,8 @@ if(ATSHIFT_MPI)
   endif()
 endif()
 include(cmake/SuiteSparse.cmake)
+include(cmake/Layers.cmake)
+include(GNUInstallDirs)
 
 add_subdirectory(lib)
 add_subdirectory(apps)
@@ -96,10 +103,9 @@ if(ATSHIFT_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
-# Installation and find_package(atshift) support.
-include(GNUInstallDirs)
+# Installation and find_package(atshift) support: every layer's library and the umbrella.
 include(CMakePackageConfigHelpers)
-install(TARGETS atshift atshift_reporting EXPORT atshiftTargets
+install(TARGETS atshift ${ATSHIFT_LAYER_TARGETS} EXPORT atshiftTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

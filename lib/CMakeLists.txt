@@ -1,39 +1,54 @@
-# Two targets: atshift (every layer from core to optimization) and atshift_reporting (reports and
-# plots, lib/atshift/reporting/, which shells out to gnuplot): the library does not need it, the
-# apps do. The layers within atshift are enforced by the check below.
-file(GLOB_RECURSE ATSHIFT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/*.cpp)
-file(GLOB_RECURSE ATSHIFT_REPORTING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/reporting/*.cpp)
-list(REMOVE_ITEM ATSHIFT_SOURCES ${ATSHIFT_REPORTING_SOURCES})
-add_library(atshift ${ATSHIFT_SOURCES})
+# One static library per layer (cmake/Layers.cmake): lib/atshift/<layer>/**.cpp -> atshift_<layer>,
+# alias atshift::<layer>, linked PUBLIC to the layers it may include, so that a layer's link
+# line shows what it may use, and PRIVATE to the third-party libraries only its sources use.
+# atshift::atshift is the umbrella of every layer but reporting (reports and plots, which shells
+# out to gnuplot: the library does not need it, the apps do; atshift::reporting).
+# A file added under a layer's folder is picked up without an edit here (CONFIGURE_DEPENDS).
+
+# Third-party libraries per layer: PUBLIC where the layer's headers include them.
+set(ATSHIFT_PUBLIC_LIBRARIES_numerics Eigen3::Eigen)
+set(ATSHIFT_PRIVATE_LIBRARIES_numerics SuiteSparse::ldl SuiteSparse::camd SuiteSparse::suitesparseconfig)
+set(ATSHIFT_PUBLIC_LIBRARIES_io yaml-cpp)
+set(ATSHIFT_PRIVATE_LIBRARIES_ocp PkgConfig::IPOPT)
+
+foreach(layer IN LISTS ATSHIFT_LAYERS)
+  set(target atshift_${layer})
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/${layer}/*.cpp)
+  add_library(${target} STATIC ${sources})
+  add_library(atshift::${layer} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  set(below ${ATSHIFT_LAYER_INCLUDES_${layer}})
+  list(REMOVE_ITEM below ${layer})
+  list(TRANSFORM below PREPEND atshift_)
+  target_link_libraries(${target}
+    PUBLIC ${below} ${ATSHIFT_PUBLIC_LIBRARIES_${layer}}
+    PRIVATE ${ATSHIFT_PRIVATE_LIBRARIES_${layer}})
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${layer})
+  add_dependencies(${target} atshift_layer_check)
+  list(APPEND ATSHIFT_LAYER_TARGETS ${target})
+endforeach()
+set(ATSHIFT_LAYER_TARGETS ${ATSHIFT_LAYER_TARGETS} PARENT_SCOPE)  # installed by the top level
+
+add_library(atshift INTERFACE)
 add_library(atshift::atshift ALIAS atshift)
-target_include_directories(atshift PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_options(atshift PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(atshift
-  PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp SuiteSparse::ldl SuiteSparse::camd SuiteSparse::cholmod SuiteSparse::suitesparseconfig
-          PkgConfig::IPOPT)
-set_target_properties(atshift PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set(umbrella ${ATSHIFT_LAYER_TARGETS})
+list(REMOVE_ITEM umbrella atshift_reporting)
+target_link_libraries(atshift INTERFACE ${umbrella})
 
-add_library(atshift_reporting ${ATSHIFT_REPORTING_SOURCES})
-add_library(atshift::reporting ALIAS atshift_reporting)
-target_compile_options(atshift_reporting PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(atshift_reporting PUBLIC atshift)
-set_target_properties(atshift_reporting PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME reporting)
-
-# The layers are enforced before the library compiles (cmake/CheckLayers.cmake): an include of a
+# The layers are enforced before any layer compiles (cmake/CheckLayers.cmake): an include of a
 # higher layer (the OCP layer including a gearbox header, say) fails the build. The check runs
-# again whenever a source or header of the library changes.
-file(GLOB_RECURSE ATSHIFT_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/*.hpp)
+# again whenever a source or header of the library changes; a folder under lib/atshift without
+# a rule in cmake/Layers.cmake fails it too.
+file(GLOB_RECURSE ATSHIFT_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/atshift/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/atshift/*.hpp)
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/layer_check.stamp
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/atshift -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/layer_check.stamp
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake
-  DEPENDS ${ATSHIFT_SOURCES} ${ATSHIFT_HEADERS} ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake
+  DEPENDS ${ATSHIFT_FILES} ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake ${PROJECT_SOURCE_DIR}/cmake/Layers.cmake
   COMMENT "Checking the library's layers (cmake/CheckLayers.cmake)"
   VERBATIM)
 add_custom_target(atshift_layer_check DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/layer_check.stamp)
-add_dependencies(atshift atshift_layer_check)
-add_dependencies(atshift_reporting atshift_layer_check)
-

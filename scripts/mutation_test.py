@@ -34,22 +34,24 @@ MUTATIONS = os.path.join(ROOT, "scripts", "mutations.txt")
 COPIED = ["CMakeLists.txt", "cmake", "lib", "apps", "tests", "gearboxes"]
 # Test binaries per layer of lib/atshift/<layer>/, run in this order (fastest first).
 LAYER_TESTS = {
-    "core": ["core", "gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "maps", "cli"],
-    "numerics": ["gearbox", "powertrain", "simulation", "formats", "ocp", "optimization"],
-    "io": ["formats", "gearbox", "powertrain", "cli"],
-    "gearbox": ["gearbox", "powertrain", "simulation", "optimization"],
-    "powertrain": ["powertrain", "simulation", "optimization"],
+    "core": ["core", "numerics", "io", "gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "maps",
+             "reporting", "cli"],
+    "numerics": ["numerics", "gearbox", "powertrain", "simulation", "formats", "ocp", "optimization"],
+    "io": ["io", "formats", "gearbox", "powertrain", "reporting", "cli"],
+    "gearbox": ["gearbox", "formats", "powertrain", "simulation", "optimization"],
+    "powertrain": ["powertrain", "formats", "simulation", "optimization"],
     "simulation": ["simulation", "optimization", "cli"],
     "formats": ["formats", "gearbox", "powertrain", "cli"],
     "ocp": ["ocp", "optimization"],
     "optimization": ["optimization", "maps", "cli"],
     "maps": ["maps", "cli"],
-    "reporting": ["cli"],
+    "reporting": ["reporting", "cli"],
     "apps": ["cli"],  # apps/: the command line, tested through the built binary
 }
 
 # Every test binary, fastest first (the baseline runs them in this order).
-TEST_ORDER = ["core", "gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "maps", "cli"]
+TEST_ORDER = ["core", "numerics", "io", "gearbox", "powertrain", "simulation", "formats", "ocp", "optimization", "maps",
+              "reporting", "cli"]
 
 
 class Mutation:

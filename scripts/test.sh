@@ -2,6 +2,7 @@
 # Installs what is missing, builds atshift (Release, and ASan+UBSan with the debug checks on:
 # ATSHIFT_DEBUG_CHECKS, assert and Eigen's size and index checks), and runs the test suite in
 # both builds, then runs the fuzz targets (scripts/fuzz.sh, FUZZ_SECONDS each, default 60).
+# Both builds treat warnings as errors (ATSHIFT_WERROR).
 # This is the README's test command and what .ci/run calls.
 # BUILD_DIR, SANITIZE_BUILD_DIR and FUZZ_BUILD_DIR override build/, build-sanitize/ and
 # build-fuzz/.
@@ -14,7 +15,7 @@ build_sanitize=${SANITIZE_BUILD_DIR:-build-sanitize}
 started=$SECONDS
 
 echo "== Release build and tests"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DATSHIFT_WERROR=ON >/dev/null
 cmake --build "$build" -j"$jobs"
 ctest --test-dir "$build" --output-on-failure -j"$jobs"
 echo "   ($((SECONDS - started)) s so far)"
@@ -27,7 +28,7 @@ echo "== AddressSanitizer + UndefinedBehaviorSanitizer build with debug checks, 
 mkdir -p "$build_sanitize/Testing/Temporary"
 cp "$build/Testing/Temporary/CTestCostData.txt" "$build_sanitize/Testing/Temporary/CTestCostData.txt" 2>/dev/null || true
 cmake -S . -B "$build_sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATSHIFT_SANITIZE=ON -DATSHIFT_BUILD_BENCHMARKS=OFF \
-  -DATSHIFT_DEBUG_CHECKS=ON >/dev/null
+  -DATSHIFT_DEBUG_CHECKS=ON -DATSHIFT_WERROR=ON >/dev/null
 cmake --build "$build_sanitize" -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir "$build_sanitize" --output-on-failure -j"$jobs"

@@ -1,6 +1,6 @@
-# One GoogleTest executable per library layer: tests/<layer>/test_*.cpp -> atshift_test_<layer>.
-# Not tests/data, tests/support (shared helpers) nor tests/fuzz (libFuzzer targets, built with
-# ATSHIFT_FUZZ from the top-level CMakeLists.txt).
+# One GoogleTest executable per library layer: tests/<layer>/test_*.cpp -> atshift_test_<layer>
+# (and tests/cli/ for the program). Not tests/data, tests/support (shared helpers) nor tests/fuzz
+# (libFuzzer targets, built with ATSHIFT_FUZZ from the top-level CMakeLists.txt).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -9,6 +9,28 @@ set(ATSHIFT_GEARBOX_DIR ${PROJECT_SOURCE_DIR}/gearboxes)
 
 # Suites, per layer, that share one costly fixture and so run in one process (see below).
 set(ATSHIFT_SHARED_FIXTURE_SUITES_optimization TwoStages StagedNineFive)
+
+# What every test compiles with, identical for all of them: that is what lets one precompiled
+# header serve every test executable. -Winvalid-pch makes a header that cannot be used a
+# warning (an error under ATSHIFT_WERROR), so that different flags cannot slip in unnoticed.
+add_library(atshift_test_settings INTERFACE)
+target_compile_options(atshift_test_settings INTERFACE -Wall -Wextra -Wpedantic -Winvalid-pch)
+target_include_directories(atshift_test_settings INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(atshift_test_settings INTERFACE atshift yaml-cpp GTest::gtest)
+target_compile_definitions(atshift_test_settings INTERFACE
+  ATSHIFT_TEST_DATA_DIR="${ATSHIFT_TEST_DATA_DIR}"
+  ATSHIFT_GEARBOX_DIR="${ATSHIFT_GEARBOX_DIR}"
+  ATSHIFT_CLI_PATH="$<TARGET_FILE:atshift_cli>")
+
+# The shared helpers of tests/support, compiled once for every executable (an object library:
+# the allocation counter's malloc and operator new must be linked even though nothing calls
+# them by name). It owns the precompiled header that every test file uses, GoogleTest and
+# Eigen, compiled once instead of once per executable, in both CI builds (docs/development.md
+# has the build times).
+file(GLOB ATSHIFT_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(atshift_test_support OBJECT ${ATSHIFT_TEST_SUPPORT_SOURCES})
+target_link_libraries(atshift_test_support PUBLIC atshift_test_settings)
+target_precompile_headers(atshift_test_support PRIVATE <gtest/gtest.h> <Eigen/Dense> <string> <vector>)
 
 file(GLOB ATSHIFT_TEST_LAYERS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
@@ -22,20 +44,12 @@ foreach(layer ${ATSHIFT_TEST_LAYERS})
     continue()
   endif()
   set(target atshift_test_${layer})
-  add_executable(${target} ${layer_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_paths.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/support/cli_runner.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/support/reference_powertrain.cpp)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
-  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${target} PRIVATE atshift yaml-cpp GTest::gtest GTest::gtest_main)
-  # Every test file includes GoogleTest and Eigen: precompiled once per layer, they cut the
-  # builds of .ci/run (Release and sanitizers) by a third.
-  target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <Eigen/Dense> <string> <vector>)
-  target_compile_definitions(${target} PRIVATE
-    ATSHIFT_TEST_DATA_DIR="${ATSHIFT_TEST_DATA_DIR}"
-    ATSHIFT_GEARBOX_DIR="${ATSHIFT_GEARBOX_DIR}"
-    ATSHIFT_CLI_PATH="$<TARGET_FILE:atshift_cli>")
+  add_executable(${target} ${layer_sources})
+  target_link_libraries(${target} PRIVATE atshift_test_support atshift_test_settings GTest::gtest_main)
+  if(layer IN_LIST ATSHIFT_LAYERS)
+    target_link_libraries(${target} PRIVATE atshift_${layer})  # the layer under test (reporting is not in atshift)
+  endif()
+  target_precompile_headers(${target} REUSE_FROM atshift_test_support)
   add_dependencies(${target} atshift_cli)
   # A suite whose tests share one costly fixture (SetUpTestSuite) runs in one process: CTest
   # starts a process per test, and each would solve the fixture again (TwoStages: the 9-5 in two

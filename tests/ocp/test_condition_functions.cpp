@@ -16,60 +16,12 @@
 #include "atshift/ocp/state_only_rows.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/finite_difference.hpp"
+#include "support/toy_stages.hpp"
 
 namespace atshift::ocp {
 namespace {
 
-// nx = 3, nu = 2, z = [x0, x1, x2, u0, u1], h = [f; y]:
-//   f0 = x0·x1 + u0·x2           y0 = x0²·x1 + sin(x2)       (no u)
-//   f1 = sin(x0)·u1 + x2²        y1 = x0·u0                  (depends on u)
-//   f2 = x1·u0² − cos(x2)        y2 = exp(0.3·x1)·x2         (no u)
-class NonlinearStage : public StageFunction {
- public:
-  int nx() const override { return 3; }
-  int nu() const override { return 2; }
-  int nh() const override { return 6; }
-  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x,
-            const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    d.values << x[0] * x[1] + u[0] * x[2], std::sin(x[0]) * u[1] + x[2] * x[2], x[1] * u[0] * u[0] - std::cos(x[2]),
-        x[0] * x[0] * x[1] + std::sin(x[2]), x[0] * u[0], std::exp(0.3 * x[1]) * x[2];
-  }
-  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x,
-                const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    calc(d, x, u);
-    const double e = std::exp(0.3 * x[1]);
-    d.jacobian << x[1], x[0], u[0], x[2], 0.0,                          //
-        std::cos(x[0]) * u[1], 0.0, 2.0 * x[2], 0.0, std::sin(x[0]),     //
-        0.0, u[0] * u[0], std::sin(x[2]), 2.0 * x[1] * u[0], 0.0,        //
-        2.0 * x[0] * x[1], x[0] * x[0], std::cos(x[2]), 0.0, 0.0,        //
-        u[0], 0.0, 0.0, x[0], 0.0,                                       //
-        0.0, 0.3 * e * x[2], e, 0.0, 0.0;
-  }
-  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                   const Eigen::Ref<const Eigen::VectorXd>& w) const override {
-    const double e = std::exp(0.3 * x[1]);
-    Eigen::MatrixXd& H = d.hessian;
-    H.setZero();
-    const auto add = [&H](int i, int j, double v) {
-      H(i, j) += v;
-      if (i != j) H(j, i) += v;
-    };
-    add(0, 1, w[0]);  // f0
-    add(2, 3, w[0]);
-    add(0, 0, -w[1] * std::sin(x[0]) * u[1]);  // f1
-    add(0, 4, w[1] * std::cos(x[0]));
-    add(2, 2, 2.0 * w[1]);
-    add(1, 3, 2.0 * w[2] * u[0]);  // f2
-    add(3, 3, 2.0 * w[2] * x[1]);
-    add(2, 2, w[2] * std::cos(x[2]));
-    add(0, 0, 2.0 * w[3] * x[1]);  // y0
-    add(0, 1, 2.0 * w[3] * x[0]);
-    add(2, 2, -w[3] * std::sin(x[2]));
-    add(0, 3, w[4]);  // y1
-    add(1, 1, 0.09 * w[5] * e * x[2]);  // y2
-    add(1, 2, 0.3 * w[5] * e);
-  }
-};
+using testing::NonlinearStage;  // nx = 3, nu = 2, h = [f; y] with y0 and y2 free of u
 
 Eigen::MatrixXd randomMatrix(int rows, int cols, std::mt19937& generator) {
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);

@@ -9,38 +9,14 @@
 
 #include "atshift/ocp/ipopt_solver.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
+#include "support/double_integrator.hpp"
 
 namespace atshift::ocp {
 namespace {
 
-// x = [p, v], u = [a]: the double integrator, h = [v, a].
-class DoubleIntegrator : public StageFunction {
- public:
-  int nx() const override { return 2; }
-  int nu() const override { return 1; }
-  int nh() const override { return 2; }
-  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    d.values << x[1], u[0];
-  }
-  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    calc(d, x, u);
-    d.jacobian << 0, 1, 0, 0, 0, 1;
-  }
-  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                   const Eigen::Ref<const Eigen::VectorXd>&) const override {
-    d.hessian.setZero();
-  }
-};
-
+// The minimum time of the double integrator without drag over a distance of 1 with |a| <= 1.
 SolverResult solveMinimumTime(const IpoptOptions& options) {
-  OcpProblem p;
-  p.stage = std::make_shared<DoubleIntegrator>();
-  p.x_lower = Eigen::Vector2d(-kInfinity, -kInfinity);
-  p.x_upper = Eigen::Vector2d(kInfinity, kInfinity);
-  p.u_lower = Eigen::VectorXd::Constant(1, -1.0);
-  p.u_upper = Eigen::VectorXd::Constant(1, 1.0);
-  p.x_initial = Eigen::Vector2d(0.0, 0.0);
-  p.x_final = Eigen::Vector2d(1.0, 0.0);
+  OcpProblem p = testing::doubleIntegratorProblem(0.0, 1.0, 1.0);
   p.time_weight = 1.0;
   p.t_final_lower = 0.1;
   p.t_final_upper = 10.0;

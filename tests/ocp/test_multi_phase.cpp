@@ -13,144 +13,17 @@
 #include "atshift/ocp/multi_phase_shooting.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/nlp_finite_difference.hpp"
+#include "support/toy_stages.hpp"
 
 namespace atshift::ocp {
 namespace {
 
+using testing::Cart;
+using testing::Cubic;
+using testing::LinearStage;
+using testing::ThreeState;
+
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// h = [F·x + G·u + e ; C·x + D·u]: linear dynamics with a constant drive e, linear outputs.
-// Polynomial dynamics: RK4 integrates them exactly, so the closed forms below are tight.
-class LinearStage : public StageFunction {
- public:
-  LinearStage(Eigen::MatrixXd F, Eigen::MatrixXd G, Eigen::VectorXd e, Eigen::MatrixXd C, Eigen::MatrixXd D)
-      : F_(std::move(F)), G_(std::move(G)), e_(std::move(e)), C_(std::move(C)), D_(std::move(D)) {}
-  int nx() const override { return static_cast<int>(F_.rows()); }
-  int nu() const override { return static_cast<int>(G_.cols()); }
-  int nh() const override { return nx() + static_cast<int>(C_.rows()); }
-  std::unique_ptr<StageData> createData() const override {
-    std::unique_ptr<StageData> d = StageFunction::createData();
-    d->jacobian.topLeftCorner(nx(), nx()) = F_;
-    d->jacobian.topRightCorner(nx(), nu()) = G_;
-    d->jacobian.bottomLeftCorner(C_.rows(), nx()) = C_;
-    d->jacobian.bottomRightCorner(C_.rows(), nu()) = D_;
-    return d;
-  }
-  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    d.values.head(nx()).noalias() = F_ * x;
-    d.values.head(nx()).noalias() += G_ * u;
-    d.values.head(nx()) += e_;
-    d.values.tail(C_.rows()).noalias() = C_ * x;
-    d.values.tail(C_.rows()).noalias() += D_ * u;
-  }
-  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    calc(d, x, u);  // the constant Jacobian is set in createData
-  }
-  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                   const Eigen::Ref<const Eigen::VectorXd>&) const override {
-    d.hessian.setZero();
-  }
-
- private:
-  Eigen::MatrixXd F_, G_;
-  Eigen::VectorXd e_;
-  Eigen::MatrixXd C_, D_;
-};
-
-// Phase 0 of the derivative tests: x = [p, v], u = [a];
-// h = [v, a − c·v², a, v²·a, p·v]   (dynamics; a control output; a state-only output)
-class Cart : public StageFunction {
- public:
-  explicit Cart(double drag) : c_(drag) {}
-  int nx() const override { return 2; }
-  int nu() const override { return 1; }
-  int nh() const override { return 5; }
-  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    const double p = x[0], v = x[1], a = u[0];
-    d.values << v, a - c_ * v * v, a, v * v * a, p * v;
-  }
-  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    calc(d, x, u);
-    const double p = x[0], v = x[1], a = u[0];
-    d.jacobian << 0, 1, 0,   //
-        0, -2 * c_ * v, 1,   //
-        0, 0, 1,             //
-        0, 2 * v * a, v * v, //
-        v, p, 0;
-  }
-  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                   const Eigen::Ref<const Eigen::VectorXd>& w) const override {
-    const double v = x[1], a = u[0];
-    d.hessian.setZero();
-    d.hessian(1, 1) = -2 * c_ * w[1] + 2 * a * w[3];
-    d.hessian(1, 2) = d.hessian(2, 1) = 2 * v * w[3];
-    d.hessian(0, 1) = d.hessian(1, 0) = w[4];
-  }
-
- private:
-  double c_;
-};
-
-// Phase 1: x = [p, v, e], u = [a, b];
-// h = [v, a − 0.2·v·e + b, a² + b·v, a·b·v, v·e, b]   (a·b·v needs u; v·e is state-only)
-class ThreeState : public StageFunction {
- public:
-  int nx() const override { return 3; }
-  int nu() const override { return 2; }
-  int nh() const override { return 6; }
-  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    const double v = x[1], e = x[2], a = u[0], b = u[1];
-    d.values << v, a - 0.2 * v * e + b, a * a + b * v, a * b * v, v * e, b;
-  }
-  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    calc(d, x, u);
-    const double v = x[1], e = x[2], a = u[0], b = u[1];
-    d.jacobian << 0, 1, 0, 0, 0,                //
-        0, -0.2 * e, -0.2 * v, 1, 1,            //
-        0, b, 0, 2 * a, v,                      //
-        0, a * b, 0, b * v, a * v,              //
-        0, e, v, 0, 0,                          //
-        0, 0, 0, 0, 1;
-  }
-  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                   const Eigen::Ref<const Eigen::VectorXd>& w) const override {
-    const double v = x[1], a = u[0], b = u[1];
-    Eigen::MatrixXd& H = d.hessian;
-    H.setZero();
-    H(1, 2) = -0.2 * w[1] + w[4];  // v·e
-    H(3, 3) = 2 * w[2];            // a²
-    H(1, 4) = w[2] + a * w[3];     // b·v, a·b·v
-    H(1, 3) = b * w[3];
-    H(3, 4) = v * w[3];
-    for (int i = 0; i < 5; ++i)
-      for (int j = 0; j < i; ++j) H(i, j) = H(j, i);
-  }
-};
-
-// Phase 2: x = [s], u = [c]; h = [−s³ + c·s, c, s²]
-class Cubic : public StageFunction {
- public:
-  int nx() const override { return 1; }
-  int nu() const override { return 1; }
-  int nh() const override { return 3; }
-  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    const double s = x[0], c = u[0];
-    d.values << -s * s * s + c * s, c, s * s;
-  }
-  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    calc(d, x, u);
-    const double s = x[0], c = u[0];
-    d.jacobian << -3 * s * s + c, s,  //
-        0, 1,                         //
-        2 * s, 0;
-  }
-  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>&,
-                   const Eigen::Ref<const Eigen::VectorXd>& w) const override {
-    const double s = x[0];
-    d.hessian << -6 * s * w[0] + 2 * w[2], w[0],  //
-        w[0], 0;
-  }
-};
 
 OcpProblem phaseProblem(std::shared_ptr<const StageFunction> stage, double u_bound) {
   OcpProblem p;

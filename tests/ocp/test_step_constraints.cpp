@@ -11,37 +11,12 @@
 #include "atshift/ocp/ipopt_solver.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
 #include "support/nlp_finite_difference.hpp"
+#include "support/toy_stages.hpp"
 
 namespace atshift::ocp {
 namespace {
 
-// x = [p, v], u = [a]; h = [v, a − w²·p, p, p − 10, p·v]: an undamped oscillator driven by a.
-class Oscillator : public StageFunction {
- public:
-  explicit Oscillator(double omega) : w2_(omega * omega) {}
-  int nx() const override { return 2; }
-  int nu() const override { return 1; }
-  int nh() const override { return 5; }
-  void calc(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    d.values << x[1], u[0] - w2_ * x[0], x[0], x[0] - 10.0, x[0] * x[1];
-  }
-  void calcDiff(StageData& d, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) const override {
-    calc(d, x, u);
-    d.jacobian << 0, 1, 0,  //
-        -w2_, 0, 1,         //
-        1, 0, 0,            //
-        1, 0, 0,            //
-        x[1], x[0], 0;
-  }
-  void calcHessian(StageData& d, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                   const Eigen::Ref<const Eigen::VectorXd>& w) const override {
-    d.hessian.setZero();
-    d.hessian(0, 1) = d.hessian(1, 0) = w[4];
-  }
-
- private:
-  double w2_;
-};
+using testing::Oscillator;
 
 constexpr double kOmega = 2.0;
 

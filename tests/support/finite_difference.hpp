@@ -1,127 +1,36 @@
 #pragma once
-// The one finite-difference checker of the test suite: every entry of an analytic Jacobian
-// (or Hessian, as the Jacobian of an analytic gradient) is judged against its own error
-// estimate, and a check that resolves too few entries fails instead of passing vacuously.
-//
-// For variable j with typical magnitude s_j (> 0, given by the caller) the step is
-// h_j = relative_step·s_j. Two central differences are taken, D1 at h_j and D2 at h_j/2 (each
-// divided by the step as represented, (x+h) − (x−h)). For output i:
-//
-//   FD_ij        = D2_ij
-//   estimate_ij  = |D1_ij − D2_ij|                      truncation (and noise) of D2: 3× its
-//                                                       error when that is O(h²); across a
-//                                                       table knot (O(h)) at least ½ of it
-//                + roundoff_factor·eps·M_i / h_j        round-off floor; M_i = max |f_i| over the
-//                                                       evaluations + Σ_k |D1_ik|·s_k (+ the
-//                                                       caller's term sizes): the size of the
-//                                                       terms f_i is summed from
-//   pass  ⇔  |analytic_ij − FD_ij| ≤ estimate_factor·estimate_ij + relative_tolerance·|analytic_ij|
-//
-// An entry with analytic_ij ≠ 0 counts as *checked* when estimate_factor·estimate_ij ≤
-// resolution·|analytic_ij|: the comparison would catch a relative error of `resolution` (so
-// any sign error). Otherwise it is *unchecked*, unless |analytic_ij|·s_j ≤
-// negligible_factor·eps·M_i: then it is rounding noise of an exact zero (a speed map's 1e-17)
-// and is compared like a zero entry. notVacuous() fails when nothing was checked or when more
-// than max_unchecked_fraction of the nonzero entries were unchecked. Zero analytic entries are
-// compared too: their differences must vanish within the estimate.
-//
-// The old form, |analytic − FD| ≤ tol·(1 + |analytic|), left every entry below about tol
-// unchecked (a road-load curvature of 1e-8 changed a hundredfold passed it). Here such an
-// entry is resolved down to its row's round-off, eps·M_i/h_j.
+// The one finite-difference checker of the test suite, as GoogleTest assertions: every entry of
+// an analytic Jacobian (or Hessian, as the Jacobian of an analytic gradient) is judged against
+// its own error estimate by the library's rule (lib/atshift/ocp/central_differences.hpp, which
+// states it: two central differences D1 at h and D2 at h/2, per-entry bounds, entries counted
+// as checked, unchecked or at rounding level), and a check that resolves too few entries fails
+// instead of passing vacuously (notVacuous()).
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <limits>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "atshift/ocp/central_differences.hpp"
+
 namespace atshift::testing {
 
-struct DifferenceCheckOptions {
-  /// h_j = relative_step·s_j for D1, half of it for D2. Chosen against 3e-5 and 1e-5 on this
-  /// suite: the largest step keeps the round-off floor (eps·M/h ≈ 2e-12·M/s) lowest, so the
-  /// fewest small entries go unchecked, while its truncation error is estimated, not assumed.
-  double relative_step = 1e-4;
-  /// c: D2's error is about estimate/3 when the truncation is O(h²) and at most 2× the
-  /// estimate across a knot of a cubic table: c = 4 covers both with margin.
-  double estimate_factor = 4.0;
-  /// Relative floor of the bound. It covers the one way |D1 − D2| underestimates: when D2's
-  /// smooth O(h²) error and a table knot's error cancel in the difference (seen once in this
-  /// suite: a spline slope 0.01 rpm from a knot, error 1.1e-8 = 3.6e-9 relative, against
-  /// c·estimate = 5.9e-9). Any error larger than 1e-8 of an entry is still caught.
-  double relative_tolerance = 1e-8;
-  /// Round-off of a central difference at step h/2 of terms of size M is ~2·eps·M/h: 10 gives
-  /// a factor 5 over that.
-  double roundoff_factor = 10.0;
-  /// An entry is checked when the comparison would detect a relative error of this size.
-  double resolution = 0.1;
-  /// An analytic entry with |a_ij|·s_j ≤ negligible_factor·eps·M_i (its effect over its
-  /// variable's typical range is 100 rounding units of its row) is noise of an exact zero.
-  double negligible_factor = 100.0;
-  /// notVacuous() fails when more than this fraction of the nonzero analytic entries is unchecked.
-  double max_unchecked_fraction = 0.02;
-};
+using ocp::DifferenceCheckOptions;
+using ocp::DifferenceTable;
 
-/// The two central differences of f: R^n -> R^m at x and the error estimate of the finer one,
-/// entry by entry (the rule at the top of this file). `term_magnitudes` (optional, m entries):
-/// the size of the terms each f_i is summed from, when the caller knows it better than the
-/// estimate M_i (f_i a sum that cancels).
-struct DifferenceTable {
-  Eigen::MatrixXd fine;      ///< D2, step h_j/2: the finite-difference derivative
-  Eigen::MatrixXd coarse;    ///< D1, step h_j
-  Eigen::MatrixXd estimate;  ///< |D1 − D2| + roundoff_factor·eps·M_i/h_j
-  Eigen::VectorXd magnitude; ///< M_i
-};
-
+/// The two central differences of f (any callable from an Eigen::VectorXd to something
+/// convertible to one) at x and their error estimates: ocp::centralDifferences.
 template <class F>
 DifferenceTable centralDifferences(const F& f, const Eigen::VectorXd& x, const Eigen::VectorXd& scales,
                                    const DifferenceCheckOptions& options = {},
                                    const Eigen::VectorXd& term_magnitudes = Eigen::VectorXd()) {
-  const Eigen::Index n = x.size();
-  if (scales.size() != n || !(scales.minCoeff() > 0.0))
-    throw std::invalid_argument("centralDifferences: one positive scale per variable expected");
-  DifferenceTable t;
-  std::vector<double> steps(static_cast<std::size_t>(n));
-  for (Eigen::Index j = 0; j < n; ++j) {
-    steps[static_cast<std::size_t>(j)] = options.relative_step * scales[j];
-    for (int level = 0; level < 2; ++level) {
-      const double h = steps[static_cast<std::size_t>(j)] / (level == 0 ? 1.0 : 2.0);
-      Eigen::VectorXd xp = x, xm = x;
-      xp[j] = x[j] + h;
-      xm[j] = x[j] - h;
-      const Eigen::VectorXd fp = f(xp), fm = f(xm);
-      if (j == 0 && level == 0) {
-        t.fine.resize(fp.size(), n);
-        t.coarse.resize(fp.size(), n);
-        t.magnitude = Eigen::VectorXd::Zero(fp.size());
-      }
-      if (fp.size() != t.fine.rows() || fm.size() != t.fine.rows())
-        throw std::invalid_argument("centralDifferences: f changed its size");
-      (level == 0 ? t.coarse : t.fine).col(j) = (fp - fm) / (xp[j] - xm[j]);  // the steps as represented
-      t.magnitude = t.magnitude.cwiseMax(fp.cwiseAbs()).cwiseMax(fm.cwiseAbs());
-    }
-  }
-  const Eigen::Index m = t.fine.rows();
-  for (Eigen::Index i = 0; i < m; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) t.magnitude[i] += std::abs(t.coarse(i, j)) * scales[j];
-  if (term_magnitudes.size() > 0) {
-    if (term_magnitudes.size() != m) throw std::invalid_argument("centralDifferences: one term magnitude per output");
-    t.magnitude += term_magnitudes.cwiseAbs();
-  }
-  const double eps = std::numeric_limits<double>::epsilon();
-  t.estimate.resize(m, n);
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i < m; ++i)
-      t.estimate(i, j) = std::abs(t.coarse(i, j) - t.fine(i, j)) +
-                         options.roundoff_factor * eps * t.magnitude[i] / steps[static_cast<std::size_t>(j)];
-  return t;
+  return ocp::centralDifferences([&f](const Eigen::VectorXd& v) -> Eigen::VectorXd { return f(v); }, x, scales,
+                                 options, term_magnitudes);
 }
 
 class DifferenceChecker {
@@ -148,31 +57,30 @@ class DifferenceChecker {
     const DifferenceTable t = centralDifferences(f, x, scales, options_, term_magnitudes);
     ASSERT_EQ(analytic.rows(), t.fine.rows()) << label;
     ASSERT_EQ(analytic.cols(), t.fine.cols()) << label;
-    const double eps = std::numeric_limits<double>::epsilon();
     for (Eigen::Index j = 0; j < analytic.cols(); ++j)
       for (Eigen::Index i = 0; i < analytic.rows(); ++i) {
-        const double a = analytic(i, j), fd = t.fine(i, j), estimate = t.estimate(i, j);
-        const double bound = options_.estimate_factor * estimate + options_.relative_tolerance * std::abs(a);
+        const double a = analytic(i, j);
+        const ocp::EntryJudgement verdict = ocp::judgeEntry(t, i, j, a, scales[j], options_);
         ++compared_;
-        if (a != 0.0 && std::abs(a) * scales[j] <= options_.negligible_factor * eps * t.magnitude[i]) {
-          ++negligible_;  // rounding noise of an exact zero: compared as a zero
-        } else if (a != 0.0) {
+        if (verdict.resolution == ocp::EntryResolution::Negligible) {
+          ++negligible_;
+        } else if (verdict.resolution != ocp::EntryResolution::Zero) {
           ++nonzero_;
-          if (options_.estimate_factor * estimate <= options_.resolution * std::abs(a)) {
+          if (verdict.resolution == ocp::EntryResolution::Checked) {
             ++checked_;
           } else if (unchecked_examples_.size() < 10) {
             std::ostringstream out;
-            out << label << " (" << i << ", " << j << "): analytic " << a << ", estimate " << estimate;
+            out << label << " (" << i << ", " << j << "): analytic " << a << ", estimate " << t.estimate(i, j);
             unchecked_examples_.push_back(out.str());
           }
         }
-        if (!(std::abs(a - fd) <= bound)) {  // also fails on NaN
+        if (!verdict.passed) {
           ++failed_;
           if (failed_ <= 20)
             ADD_FAILURE() << what_ << ", " << label << ", entry (" << i << ", " << j << "): analytic " << a
-                          << ", finite difference " << fd << " (at twice the step " << t.coarse(i, j)
-                          << "), |difference| " << std::abs(a - fd) << " > bound " << bound << " (estimate " << estimate
-                          << ")";
+                          << ", finite difference " << t.fine(i, j) << " (at twice the step " << t.coarse(i, j)
+                          << "), |difference| " << std::abs(a - t.fine(i, j)) << " > bound " << verdict.bound
+                          << " (estimate " << t.estimate(i, j) << ")";
         }
       }
   }
