@@ -3,7 +3,6 @@
 // file that was there keeps its old content whole; a file that cannot be created or moved into
 // place is an error naming the path.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <functional>
@@ -14,6 +13,8 @@
 #include <vector>
 
 #include "atshift/io/atomic_file.hpp"
+#include "support/temporary_directory.hpp"
+#include "support/thrown_message.hpp"
 
 namespace atshift {
 namespace {
@@ -22,17 +23,9 @@ namespace fs = std::filesystem;
 
 class AtomicFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    char pattern[] = "/tmp/atshift-atomic-file-XXXXXX";
-    ASSERT_NE(::mkdtemp(pattern), nullptr);
-    directory_ = pattern;
-    path_ = (directory_ / "summary.json").string();
-  }
-  void TearDown() override { fs::remove_all(directory_); }
-
   std::vector<std::string> filesInDirectory() const {
     std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(directory_)) names.push_back(entry.path().filename().string());
+    for (const auto& entry : fs::directory_iterator(directory_.path())) names.push_back(entry.path().filename().string());
     return names;
   }
   static std::string contentOf(const std::string& path) {
@@ -42,16 +35,11 @@ class AtomicFile : public ::testing::Test {
     return text.str();
   }
   std::string messageOfWrite(const std::function<void(std::ostream&)>& write) const {
-    try {
-      writeFileAtomically(path_, write);
-    } catch (const std::exception& e) {
-      return e.what();
-    }
-    return "(no exception)";
+    return testing::messageOf<std::runtime_error>([&] { writeFileAtomically(path_, write); });
   }
 
-  fs::path directory_;
-  std::string path_;
+  const testing::TemporaryDirectory directory_{"atomic-file"};
+  const std::string path_ = directory_.file("summary.json");
 };
 
 TEST_F(AtomicFile, AWrittenFileHasTheWholeContentAndNothingBesideIt) {
@@ -88,13 +76,10 @@ TEST_F(AtomicFile, AStreamThatFailsIsAnErrorAndLeavesNothing) {
 }
 
 TEST_F(AtomicFile, APathThatCannotBeWrittenOrReplacedIsNamed) {
-  const std::string nowhere = (directory_ / "no-such-dir" / "out.csv").string();
-  try {
-    writeFileAtomically(nowhere, "x");
-    ADD_FAILURE() << "wrote into a missing directory";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot write '" + nowhere + "'"), std::string::npos) << e.what();
-  }
+  const std::string nowhere = directory_.file("no-such-dir/out.csv");
+  EXPECT_NE(testing::messageOf<std::runtime_error>([&] { writeFileAtomically(nowhere, "x"); })
+                .find("cannot write '" + nowhere + "'"),
+            std::string::npos);
   // A directory under the name: the finished temporary cannot be renamed onto it, and goes.
   fs::create_directory(path_);
   const std::string message = messageOfWrite([](std::ostream& out) { out << "{}"; });

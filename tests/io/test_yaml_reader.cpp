@@ -4,15 +4,15 @@
 // refuse duplicate and unknown keys and name missing ones; a missing file, a directory, an empty
 // document and a syntax error are errors too.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cmath>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/io/yaml_reader.hpp"
+#include "support/temporary_directory.hpp"
 
 namespace atshift {
 namespace {
@@ -127,17 +127,13 @@ TEST(YamlReader, FilesThatCannotBeReadOrParsedAreInputErrors) {
 }
 
 TEST(YamlReader, LoadsAFileAndNamesItInItsMessages) {
-  char path[] = "/tmp/atshift-yaml-reader-XXXXXX";
-  const int fd = ::mkstemp(path);
-  ASSERT_GE(fd, 0);
-  const std::string text = "a: 1\nb: -0.5\n";
-  ASSERT_EQ(::write(fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
-  ::close(fd);
+  const testing::TemporaryDirectory directory("yaml-reader");
+  const std::string path = directory.file("file.yaml");
+  std::ofstream(path) << "a: 1\nb: -0.5\n";
   YamlMap map(YamlNode::loadFile(path));
   EXPECT_EQ(map.required("a").asFinite(), 1.0);
   const InputError e = errorOf([&] { map.required("b").asPositive(); });
-  EXPECT_EQ(std::string(e.what()), std::string(path) + ":2: b: expected a positive number, got -0.5");
-  ::unlink(path);
+  EXPECT_EQ(std::string(e.what()), path + ":2: b: expected a positive number, got -0.5");
 }
 
 }  // namespace

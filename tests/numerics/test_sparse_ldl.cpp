@@ -8,8 +8,6 @@
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
-#include <exception>
-#include <functional>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -17,9 +15,12 @@
 #include <vector>
 
 #include "atshift/numerics/sparse_ldl.hpp"
+#include "support/thrown_message.hpp"
 
 namespace atshift {
 namespace {
+
+using testing::messageOf;
 
 // Both triangles of a symmetric dense matrix, zeros left out, compressed.
 Eigen::SparseMatrix<double> sparse(const Eigen::MatrixXd& dense) {
@@ -66,15 +67,6 @@ int positivePivots(const SparseLdl& ldl) {
   int count = 0;
   for (double d : ldl.pivots()) count += d > 0.0;
   return count;
-}
-
-std::string messageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no exception)";
 }
 
 TEST(SparseLdl, SolvesKktMatricesLikeADenseLuAndHasTheirInertia) {
@@ -152,11 +144,11 @@ TEST(SparseLdl, RefusesMatricesOfTheWrongShapeOrPattern) {
   EXPECT_THROW(ldl.analyze(sparse(A), {0, 1}), std::invalid_argument) << "one group per row";
   Eigen::SparseMatrix<double> uncompressed(3, 3);
   uncompressed.insert(0, 0) = 1.0;
-  EXPECT_NE(messageOf([&] { ldl.analyze(uncompressed, {0, 0, 0}); }).find("compressed"), std::string::npos);
+  EXPECT_NE(messageOf<std::exception>([&] { ldl.analyze(uncompressed, {0, 0, 0}); }).find("compressed"), std::string::npos);
   ldl.analyze(sparse(A), groups(2, 1));
   Eigen::MatrixXd fuller = A;
   fuller(0, 1) = fuller(1, 0) = 0.5;
-  EXPECT_NE(messageOf([&] { ldl.factorize(sparse(fuller)); }).find("pattern differs"), std::string::npos);
+  EXPECT_NE(messageOf<std::exception>([&] { ldl.factorize(sparse(fuller)); }).find("pattern differs"), std::string::npos);
 }
 
 TEST(SparseLdl, NamesAZeroANonFiniteAndANegligiblePivot) {
@@ -165,18 +157,18 @@ TEST(SparseLdl, NamesAZeroANonFiniteAndANegligiblePivot) {
   zero_stored.insert(0, 0) = 0.0;  // stored, so that the pattern has the diagonal
   zero_stored.makeCompressed();
   ldl.analyze(zero_stored, {0});
-  EXPECT_NE(messageOf([&] { ldl.factorize(zero_stored); }).find("zero pivot at position 0"), std::string::npos);
+  EXPECT_NE(messageOf<std::exception>([&] { ldl.factorize(zero_stored); }).find("zero pivot at position 0"), std::string::npos);
 
   Eigen::MatrixXd A = kkt(Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(1.0, 1.0));
   ldl.analyze(sparse(A), groups(2, 1));
   A(1, 1) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(messageOf([&] { ldl.factorize(sparse(A)); }).find("is not finite"), std::string::npos);
+  EXPECT_NE(messageOf<std::exception>([&] { ldl.factorize(sparse(A)); }).find("is not finite"), std::string::npos);
 
   // Two bodies with a coupling that leaves 1.1e-15 of the second's 1 + 1e-15: round-off of a zero.
   Eigen::MatrixXd nearly(2, 2);
   nearly << 1.0, 1.0, 1.0, 1.0 + 1e-15;
   ldl.analyze(sparse(nearly), {0, 0});
-  EXPECT_NE(messageOf([&] { ldl.factorize(sparse(nearly)); }).find("negligible: the matrix is singular"),
+  EXPECT_NE(messageOf<std::exception>([&] { ldl.factorize(sparse(nearly)); }).find("negligible: the matrix is singular"),
             std::string::npos);
 
   // Constraints that repeat one another: the Schur complement is singular.

@@ -16,6 +16,7 @@
 #include "atshift/ocp/state_only_rows.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/finite_difference.hpp"
+#include "support/thrown_message.hpp"
 #include "support/toy_stages.hpp"
 
 namespace atshift::ocp {
@@ -196,16 +197,6 @@ TEST(StackedConditions, JacobianAndHessianMatchCentralDifferences) {
   checkers.expectNotVacuous();
 }
 
-template <class F>
-std::string invalidArgumentMessage(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& error) {
-    return error.what();
-  }
-  return "(nothing thrown)";
-}
-
 TEST(StateOnlyRows, RejectsBadInput) {
   const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(3, 3);
   const Eigen::Vector2d u0(0.5, 0.5);
@@ -224,17 +215,17 @@ TEST(StateOnlyRows, RejectsBadInput) {
   EXPECT_THROW(StateOnlyRows(stage(), {3}, bad_map, u0), std::invalid_argument);
   EXPECT_THROW(StateOnlyRows(stage(), {3}, M, Eigen::Vector2d(0.0, nan)), std::invalid_argument);
 
-  EXPECT_EQ(invalidArgumentMessage([&] { StateOnlyRows(nullptr, {3}, M, u0); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StateOnlyRows(nullptr, {3}, M, u0); }),
             "StateOnlyRows: no stage function given");
-  EXPECT_EQ(invalidArgumentMessage([&] { StateOnlyRows(stage(), {3, 6}, M, u0); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StateOnlyRows(stage(), {3, 6}, M, u0); }),
             "StateOnlyRows: row 6 out of range (the stage has 6 values)");
-  EXPECT_EQ(invalidArgumentMessage([&] { StateOnlyRows(stage(), {3}, Eigen::MatrixXd::Identity(4, 4), u0); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StateOnlyRows(stage(), {3}, Eigen::MatrixXd::Identity(4, 4), u0); }),
             "StateOnlyRows: the input map has 4 rows, expected one per stage state (3)");
-  EXPECT_EQ(invalidArgumentMessage([&] { StateOnlyRows(stage(), {3}, M, Eigen::VectorXd::Zero(3)); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StateOnlyRows(stage(), {3}, M, Eigen::VectorXd::Zero(3)); }),
             "StateOnlyRows: the control has 3 entries, expected one per stage control (2)");
-  EXPECT_EQ(invalidArgumentMessage([&] { StateOnlyRows(stage(), {3}, bad_map, u0); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StateOnlyRows(stage(), {3}, bad_map, u0); }),
             "StateOnlyRows: the input map has a non-finite entry");
-  EXPECT_EQ(invalidArgumentMessage([&] { StateOnlyRows(stage(), {3}, M, Eigen::Vector2d(0.0, nan)); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StateOnlyRows(stage(), {3}, M, Eigen::Vector2d(0.0, nan)); }),
             "StateOnlyRows: the control has a non-finite entry");
 }
 
@@ -250,12 +241,12 @@ TEST(StackedConditions, RejectsBadInput) {
   EXPECT_THROW(StackedConditions(Parts{on(3), stage()}), std::invalid_argument);  // nx 3 too, but 2 controls
   EXPECT_THROW(StackedConditions(Parts{on(4), on(3)}), std::invalid_argument);
 
-  EXPECT_EQ(invalidArgumentMessage([&] { StackedConditions(Parts{}); }), "StackedConditions: no conditions given");
-  EXPECT_EQ(invalidArgumentMessage([&] { StackedConditions(Parts{on(4), nullptr}); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StackedConditions(Parts{}); }), "StackedConditions: no conditions given");
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StackedConditions(Parts{on(4), nullptr}); }),
             "StackedConditions: part 1 is null");
-  EXPECT_EQ(invalidArgumentMessage([&] { StackedConditions(Parts{on(3), stage()}); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StackedConditions(Parts{on(3), stage()}); }),
             "StackedConditions: part 1 has 2 controls, expected a function of the state alone (nu = 0)");
-  EXPECT_EQ(invalidArgumentMessage([&] { StackedConditions(Parts{on(4), on(3)}); }),
+  EXPECT_EQ(testing::messageOf<std::invalid_argument>([&] { StackedConditions(Parts{on(4), on(3)}); }),
             "StackedConditions: part 1 has 3 states, part 0 has 4");
 }
 

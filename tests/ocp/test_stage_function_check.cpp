@@ -17,6 +17,7 @@
 #include "atshift/optimization/shift_stage_function.hpp"
 #include "powertrain/powertrain_dynamics_cases.hpp"
 #include "support/reference_powertrain.hpp"
+#include "support/thrown_message.hpp"
 #include "support/toy_stages.hpp"
 
 namespace atshift::ocp {
@@ -168,12 +169,10 @@ TEST(StageFunctionCheck, RefusesPointsAndScalesOfTheWrongSize) {
   EXPECT_THROW(checkStageFunction(stage, pointOfSize(2, 0.4), pointOfSize(2, 0.1)), std::invalid_argument);
   StageFunctionCheckOptions options;
   options.x_scales = Eigen::Vector3d(1.0, 0.0, 1.0);
-  try {
-    checkStageFunction(stage, pointOfSize(3, 0.4), pointOfSize(2, 0.1), options);
-    ADD_FAILURE() << "a zero scale was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("x_scales[1]"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(testing::messageOf<std::invalid_argument>(
+                [&] { checkStageFunction(stage, pointOfSize(3, 0.4), pointOfSize(2, 0.1), options); })
+                .find("x_scales[1] is not a positive number"),
+            std::string::npos);
   options.x_scales = Eigen::Vector2d(1.0, 1.0);
   EXPECT_THROW(checkStageFunction(stage, pointOfSize(3, 0.4), pointOfSize(2, 0.1), options), std::invalid_argument);
 }

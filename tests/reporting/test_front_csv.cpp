@@ -1,7 +1,6 @@
 // front.csv (writeFrontCsv, lib/atshift/reporting/shift_report.hpp) from given points, no solve:
 // its exact text, one row per point with the compromise flagged once, written atomically.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -9,15 +8,14 @@
 #include <string>
 
 #include "atshift/reporting/shift_report.hpp"
+#include "support/temporary_directory.hpp"
 
 namespace atshift {
 namespace {
 
 TEST(FrontCsv, HasOneRowPerPointAndFlagsTheCompromiseOnce) {
-  char pattern[] = "/tmp/atshift-front-csv-XXXXXX";
-  ASSERT_NE(::mkdtemp(pattern), nullptr);
-  const std::filesystem::path directory = pattern;
-  const std::string path = (directory / "front.csv").string();
+  const testing::TemporaryDirectory directory("front-csv");
+  const std::string path = directory.file("front.csv");
   writeFrontCsv(path, {0.31, 0.4523456789012, 0.6}, {12.5, 3.25, 1e-7}, {"optimal", "acceptable", "optimal"}, 1);
   std::ifstream in(path);
   std::stringstream text;
@@ -28,9 +26,8 @@ TEST(FrontCsv, HasOneRowPerPointAndFlagsTheCompromiseOnce) {
             "1,0.4523456789,3.25,acceptable,1\n"  // ten significant digits
             "2,0.6,1e-07,optimal,0\n");
   std::size_t files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(directory)) files += entry.is_regular_file();
+  for (const auto& entry : std::filesystem::directory_iterator(directory.path())) files += entry.is_regular_file();
   EXPECT_EQ(files, 1u) << "no temporary file left beside it";
-  std::filesystem::remove_all(directory);
 }
 
 }  // namespace

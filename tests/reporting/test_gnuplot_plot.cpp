@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "atshift/reporting/gnuplot_plot.hpp"
+#include "support/temporary_directory.hpp"
 
 namespace atshift {
 namespace {
@@ -23,9 +24,6 @@ namespace fs = std::filesystem;
 class GnuplotScript : public ::testing::Test {
  protected:
   void SetUp() override {
-    char pattern[] = "/tmp/atshift-gnuplot-XXXXXX";
-    ASSERT_NE(::mkdtemp(pattern), nullptr);
-    directory_ = pattern;
     fs::create_directory(directory_ / "bin");
     // The stand-in: keeps the script, writes the file of its `set output` line, and exits with
     // $FAKE_GNUPLOT_STATUS.
@@ -41,7 +39,6 @@ class GnuplotScript : public ::testing::Test {
   void TearDown() override {
     ::setenv("PATH", saved_path_.c_str(), 1);
     ::unsetenv("FAKE_GNUPLOT_STATUS");
-    fs::remove_all(directory_);
   }
 
   PlotSpec twoPanels() const {
@@ -75,7 +72,8 @@ class GnuplotScript : public ::testing::Test {
     return names;
   }
 
-  fs::path directory_;
+  const testing::TemporaryDirectory temporary_{"gnuplot"};
+  const fs::path& directory_ = temporary_.path();
   std::string saved_path_;
 };
 
