@@ -9,7 +9,8 @@
 #
 # Environment: FUZZ_SECONDS (per target, default 60), FUZZ_TARGETS (default all three),
 # FUZZ_BUILD_DIR (default build-fuzz), FUZZ_JOBS (build parallelism, default nproc),
-# FUZZ_PARALLEL (targets run at once, default nproc).
+# FUZZ_PARALLEL (targets run at once, default nproc), FUZZ_WERROR (ON: warnings are errors, as
+# scripts/test.sh builds; default OFF).
 # The working corpora in build-fuzz/corpus/<target>/ grow from run to run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +21,7 @@ jobs=${FUZZ_JOBS:-$(nproc)}
 
 echo "== libFuzzer targets (clang, ASan+UBSan) in $build"
 cmake -S . -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DATSHIFT_FUZZ=ON -DATSHIFT_BUILD_TESTS=OFF -DATSHIFT_BUILD_BENCHMARKS=OFF >/dev/null
+  -DATSHIFT_FUZZ=ON -DATSHIFT_BUILD_TESTS=OFF -DATSHIFT_BUILD_BENCHMARKS=OFF -DATSHIFT_WERROR="${FUZZ_WERROR:-OFF}" >/dev/null
 # shellcheck disable=SC2086
 cmake --build "$build" -j"$jobs" --target $targets
 build=$(cd "$build" && pwd)  # absolute: fuzz_cli runs in a sandbox directory of its own

@@ -2,7 +2,7 @@
 # Installs what is missing, builds atshift (Release, and ASan+UBSan with the debug checks on:
 # ATSHIFT_DEBUG_CHECKS, assert and Eigen's size and index checks), and runs the test suite in
 # both builds, then runs the fuzz targets (scripts/fuzz.sh, FUZZ_SECONDS each, default 60).
-# Both builds treat warnings as errors (ATSHIFT_WERROR).
+# All three builds treat warnings as errors (ATSHIFT_WERROR; FUZZ_WERROR for scripts/fuzz.sh).
 # This is the README's test command and what .ci/run calls.
 # BUILD_DIR, SANITIZE_BUILD_DIR and FUZZ_BUILD_DIR override build/, build-sanitize/ and
 # build-fuzz/.
@@ -36,5 +36,5 @@ echo "   ($((SECONDS - started)) s so far)"
 
 echo "== libFuzzer targets: ${FUZZ_SECONDS:-60} s each (FUZZ_SECONDS)"
 # The three targets side by side on however many cores: a minute of wall time, not two on 2 cores.
-FUZZ_PARALLEL=${FUZZ_PARALLEL:-3} bash scripts/fuzz.sh
+FUZZ_PARALLEL=${FUZZ_PARALLEL:-3} FUZZ_WERROR=ON bash scripts/fuzz.sh
 echo "== all tests passed in $((SECONDS - started)) s"
