@@ -87,13 +87,12 @@ std::string StageFunctionEntry::name(int nx) const {
 }
 
 bool StageFunctionCheck::passed() const {
-  const double fraction = nonzero > 0 ? static_cast<double>(unchecked()) / nonzero : 0.0;
-  return failed == 0 && checked > 0 && fraction <= max_unchecked_fraction;
+  return failed == 0 && checked > 0 && uncheckedFraction() <= max_unchecked_fraction;
 }
 
 std::string StageFunctionCheck::report() const {
   std::ostringstream out;
-  const double fraction = nonzero > 0 ? static_cast<double>(unchecked()) / nonzero : 0.0;
+  const double fraction = uncheckedFraction();
   out << (passed() ? "passed: " : "FAILED: ") << compared << " entries compared, " << nonzero << " nonzero (and "
       << negligible << " at rounding level), " << checked << " checked, " << unchecked() << " unchecked ("
       << 100.0 * fraction << " %), " << failed << " failed";

@@ -52,6 +52,7 @@ struct StageFunctionCheck {
   int nx = 0;
   int compared = 0, nonzero = 0, checked = 0, negligible = 0, failed = 0;
   int unchecked() const { return nonzero - checked; }
+  double uncheckedFraction() const { return nonzero > 0 ? static_cast<double>(unchecked()) / nonzero : 0.0; }
   /// The failed entries, worst first (largest |analytic − finite_difference| / bound), at most
   /// reported_entries of them.
   std::vector<StageFunctionEntry> worst;
