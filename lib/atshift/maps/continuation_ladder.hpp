@@ -15,7 +15,7 @@
 //    optimum needs a slip to change sign), not an interrupted one (the user asked it to stop),
 //    not one whose time budget ran out (more solves would spend more of what is spent).
 //  - The easier cells: the asked speed times kSpeedFactors, in that order (faster first: a crawl,
-//    with the converter near stall, is the hard end of a shift's speeds, §23), each solved from
+//    with the converter near stall, is the hard end of a shift's speeds, docs/model.md §20), each solved from
 //    nothing with min T's ladder; speeds at which the shift has no end points are skipped. The
 //    first that converges is the start; only that one is marched from.
 //  - The march: first the whole way in one step; where a step does not converge, the step is

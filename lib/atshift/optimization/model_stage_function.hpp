@@ -1,7 +1,7 @@
 #pragma once
 // ModelStageFunction<Model>: a powertrain model as an ocp::StageFunction, h = the model's values
 // (PowertrainDynamics: [f; y], docs/model.md §11; ActuatedPowertrainDynamics: [f; dp/dt; y;
-// channel outputs], §22). Table lookups extend their end cubics (TableBounds::Extend): the
+// channel outputs], §19). Table lookups extend their end cubics (TableBounds::Extend): the
 // optimiser's iterates may step outside a table, and the table ranges are imposed as path
 // constraints instead (docs/formats.md §3.4).
 //
@@ -13,6 +13,7 @@
 #include <memory>
 #include <utility>
 
+#include "atshift/numerics/derivatives.hpp"
 #include "atshift/ocp/stage_function.hpp"
 #include "atshift/optimization/lent_buffer.hpp"
 
