@@ -260,6 +260,20 @@ TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtThe
   EXPECT_NEAR(direct.jerk_integral, end.jerk_integral, 1e-9 * end.jerk_integral);
   EXPECT_LT(direct.total_iterations, end.total_iterations);
   EXPECT_EQ(direct.attempts, end.attempts - 1);
+  // The search's own floor (where the one-solve forms do not converge): the lowest min A tried,
+  // refined by golden section, and the end bisected to the tolerance above it, near the
+  // one-solve end and not at the floor's duration.
+  ShiftSolveOptions search_options = withIntervals(20);
+  search_options.jerk_bounded_end = false;
+  ShiftOptimizer searching(problem, search_options);
+  std::string searched;
+  const ShiftSolution by_search = searching.endOfFront(t, &searched);
+  ASSERT_TRUE(by_search.converged()) << searched;
+  EXPECT_NE(searched.find("within tolerance of its floor (floor"), std::string::npos) << searched;
+  EXPECT_TRUE(by_search.at_jerk_floor);
+  // (The bisection's bracket after 8 halvings is well inside 0.5 %; the floor lies 20 % longer.)
+  EXPECT_NEAR(by_search.duration, end.duration, 5e-3 * end.duration);
+  EXPECT_LE(by_search.jerk_integral, floor.jerk_integral + 2.0 * tolerance);
   for (double factor : {0.9, 1.1}) {
     const ShiftSolution beside = optimizer.minJerk(factor * floor.duration, &floor);
     ASSERT_TRUE(beside.converged()) << factor;
