@@ -224,6 +224,13 @@ TEST(ShiftFormulation, AFrontEndNotReachedIsNotReportedOptimal) {
   EXPECT_LT(end.jerk_integral, 0.8 * fixed.jerk_integral);
 }
 
+// The end of the front by the search alone (the one-solve forms off), on 20 intervals, from `t`.
+ShiftSolution endBySearch(const ShiftProblem& problem, const ShiftSolution& t, std::string* definition) {
+  ShiftSolveOptions options = withIntervals(20);
+  options.jerk_bounded_end = false;
+  return ShiftOptimizer(problem, options).endOfFront(t, definition);
+}
+
 TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtTheJerkFloor) {
   // 6-7 at 13.875 km/h: the off-going element's holding torque in gear 6 has the sign of a motor
   // for the slip it must take, so without a torque phase it drops to zero at t = 0, and the
@@ -263,11 +270,8 @@ TEST(ShiftFormulation, WhereTheOffGoingElementMustDropItsTorqueTheFrontEndsAtThe
   // The search's own floor (where the one-solve forms do not converge): the lowest min A tried,
   // refined by golden section, and the end bisected to the tolerance above it, near the
   // one-solve end and not at the floor's duration.
-  ShiftSolveOptions search_options = withIntervals(20);
-  search_options.jerk_bounded_end = false;
-  ShiftOptimizer searching(problem, search_options);
   std::string searched;
-  const ShiftSolution by_search = searching.endOfFront(t, &searched);
+  const ShiftSolution by_search = endBySearch(problem, t, &searched);
   ASSERT_TRUE(by_search.converged()) << searched;
   EXPECT_NE(searched.find("within tolerance of its floor (floor"), std::string::npos) << searched;
   EXPECT_TRUE(by_search.at_jerk_floor);
@@ -323,11 +327,8 @@ TEST(ShiftFormulation, TheFrontsEndInOneSolveIsTheShortestShiftTheBisectionBrack
   EXPECT_NEAR(end.shiftJerkIntegral(), tolerance, 1e-4 * tolerance);
   EXPECT_GT(end.duration, 1.005 * t.duration);
   // The bisection finds the same duration to within its bracket (5 % of min T / 2^8), from above.
-  ShiftSolveOptions search_options = withIntervals(20);
-  search_options.jerk_bounded_end = false;
-  ShiftOptimizer searcher(problem, search_options);
   std::string searched;
-  const ShiftSolution found = searcher.endOfFront(t, &searched);
+  const ShiftSolution found = endBySearch(problem, t, &searched);
   ASSERT_TRUE(found.converged()) << searched;
   EXPECT_NE(searched.find("min-jerk below tolerance"), std::string::npos) << searched;
   EXPECT_LE(end.duration, found.duration * (1.0 + 1e-6));

@@ -2,24 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "atshift/core/format_number.hpp"
 #include "atshift/numerics/units.hpp"
 
 namespace atshift {
-namespace {
-
-std::string numberText(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.9g", v);
-  return text;
-}
-
-}  // namespace
-
 void checkSimulationSetup(const Powertrain& powertrain, const SimulationSetup& setup, const ControlHistory& controls,
                 const SimulationOptions& options) {
   const int E = powertrain.gearbox().numElements();
@@ -48,8 +38,8 @@ void checkSimulationSetup(const Powertrain& powertrain, const SimulationSetup& s
   }
   if (setup.body_speeds.size() != powertrain.gearbox().numBodies()) fail("body_speeds must hold every body");
   if (!(setup.engine_speed <= powertrain.engine.speedMax() * (1.0 + 1e-9)))
-    fail("the start's engine speed " + numberText(setup.engine_speed * kRadPerSecondToRpm) +
-         " rpm is above the engine's speed limit " + numberText(powertrain.engine.speedMax() * kRadPerSecondToRpm) + " rpm");
+    fail("the start's engine speed " + formatMessage("%.9g", setup.engine_speed * kRadPerSecondToRpm) +
+         " rpm is above the engine's speed limit " + formatMessage("%.9g", powertrain.engine.speedMax() * kRadPerSecondToRpm) + " rpm");
   if (controls.times.empty() || controls.values.rows() != static_cast<int>(controls.times.size()) ||
       controls.values.cols() != controls.columns())
     fail("the control history's values must have one row per time and one column per control");
@@ -70,7 +60,7 @@ void checkSimulationSetup(const Powertrain& powertrain, const SimulationSetup& s
     if (!element.actuator) fail("pressure control: shift element " + element.name + " has a command but no actuator");
     const double p_max = element.actuator->max_pressure / kPascalPerBar;
     if (!(setup.pressures[e] >= 0.0 && setup.pressures[e] <= p_max * (1.0 + 1e-9)))
-      fail("pressure control: the initial pressure of " + element.name + " must be within [0, " + numberText(p_max) +
+      fail("pressure control: the initial pressure of " + element.name + " must be within [0, " + formatMessage("%.9g", p_max) +
            "] bar");
   }
 }
