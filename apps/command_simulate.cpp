@@ -93,7 +93,10 @@ int run(const Options& options) {
   const bool built_in = options.controls.empty();
   // The built-in profile in pressure commands where the shift's elements have actuators (unless
   // --actuators ideal), under the Coulomb law; a history file says by its columns what it holds.
-  const bool pressures = built_in && underPressureControl(powertrain, shift, options.actuators);
+  const ShiftControl asked = controlOption(options.actuators);
+  const bool pressures = built_in && aboutRequest(powertrain, [&] {
+                           return resolveControl(powertrain.gearbox(), shift, asked) == ShiftControl::Pressure;
+                         });
   if (pressures && options.friction != "coulomb")
     throw InputError("command line", 0, "--friction",
                      "the built-in profile under pressure control needs the Coulomb law (or --actuators ideal)");

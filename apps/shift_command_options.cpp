@@ -39,7 +39,7 @@ ShiftProblem shiftProblem(const Powertrain& powertrain, const ShiftCase& c, cons
   return problem;
 }
 
-std::string typeText(const ShiftProblem& problem) { return problem.typeName() + (problem.shift().skip ? ", skip" : ""); }
+std::string typeText(const ShiftProblem& problem) { return std::string(toString(problem.type())) + (problem.shift().skip ? ", skip" : ""); }
 
 ShiftSolveOptions solveOptions(const ShiftCommandOptions& o) {
   if (o.intervals < 2 || o.intervals > 5000) throw InputError("command line", 0, "--intervals", "expected 2..5000");
@@ -70,36 +70,33 @@ ShiftSolveOptions solveOptions(const ShiftCommandOptions& o) {
   return s;
 }
 
-bool underPressureControl(const Powertrain& powertrain, const Shift& shift, const std::string& actuators) {
-  if (!actuators.empty() && actuators != "pressure" && actuators != "ideal")
-    throw InputError("command line", 0, "--actuators", "expected pressure or ideal, got '" + actuators + "'");
-  if (actuators == "ideal") return false;
-  const Gearbox& box = powertrain.gearbox();
-  bool any = false;
-  for (const ShiftElement& e : box.elements) any = any || e.actuator.has_value();
-  if (actuators.empty() && !any) return false;
-  std::vector<int> acting = shift.off_going;
-  acting.insert(acting.end(), shift.on_coming.begin(), shift.on_coming.end());
-  for (int e : acting)
-    if (!box.elements[e].actuator)
-      throw InputError("command line", 0, "--actuators",
-                       "shift " + box.gears[shift.from].name + "-" + box.gears[shift.to].name + ": shift element " +
-                           box.elements[e].name + " has no actuator in gearbox '" + box.name +
-                           "', so the shift cannot run under pressure control; give it one or use --actuators ideal");
-  return true;
+ShiftControl controlOption(const std::string& actuators) {
+  if (actuators.empty()) return ShiftControl::Auto;
+  if (actuators == "pressure") return ShiftControl::Pressure;
+  if (actuators == "ideal") return ShiftControl::Torque;
+  throw InputError("command line", 0, "--actuators", "expected pressure or ideal, got '" + actuators + "'");
 }
 
-ActuatedShiftSolveOptions actuatedSolveOptions(const ShiftCommandOptions& o) {
-  solveOptions(o);  // the shared options checked
-  if (o.end != "steady") throw InputError("command line", 0, "--end", "under pressure control a shift ends at its steady point");
-  ActuatedShiftSolveOptions a;
-  a.grid.inertia_intervals = o.intervals;
-  if (o.substeps_option->count() > 0) a.grid.substeps = o.substeps;
-  a.print_level = o.ipopt_print;
-  a.max_iterations = o.max_iterations;
-  a.stop_requested = [] { return interruptRequested(); };
-  a.ipopt_options_file = o.ipopt_options;  // checked by solveOptions
-  return a;
+ShiftRequest shiftRequest(const ShiftCommandOptions& o) {
+  ShiftRequest r;
+  r.options = solveOptions(o);
+  r.control = controlOption(o.actuators);
+  if (o.objective == "min-time") r.objective = ShiftObjective::MinTime;
+  else if (o.objective == "min-jerk") r.objective = ShiftObjective::MinJerk;
+  else if (o.objective == "zero-jerk") r.objective = ShiftObjective::ZeroJerk;
+  else throw InputError("command line", 0, "--objective", "expected min-time, min-jerk or zero-jerk, got '" + o.objective + "'");
+  r.duration = o.duration;
+  try {
+    checkShiftRequest(r);
+  } catch (const ShiftRequestError& e) {
+    throw InputError("command line", 0, "--" + e.item, e.what());
+  }
+  // Each line of a search or a front as it is solved.
+  r.progress = [](const std::string& line) {
+    std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  return r;
 }
 
 std::string caseDirectory(const ShiftCommandOptions& o, const ShiftCase& c, std::size_t cases) {

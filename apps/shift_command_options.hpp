@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "atshift/core/input_error.hpp"
-#include "atshift/optimization/actuated_shift_optimizer.hpp"
-#include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/optimization/solve_shift.hpp"
 #include "atshift/reporting/shift_solution_files.hpp"
+#include "domain_errors.hpp"
 #include "shift_arguments.hpp"
 
 namespace atshift::cli {
@@ -49,23 +49,24 @@ std::string typeText(const ShiftProblem& problem);
 /// The solver options, each option checked (InputError naming it).
 ShiftSolveOptions solveOptions(const ShiftCommandOptions& o);
 
-/// Whether a shift runs under pressure control (docs/model.md §19): --actuators pressure, the
-/// default where the gearbox has actuators, or ideal (torque control, the paper's). InputError
-/// naming --actuators for another value, or for pressure control of a shift one of whose
-/// off-going or on-coming elements has no actuator.
-bool underPressureControl(const Powertrain& powertrain, const Shift& shift, const std::string& actuators);
+/// --actuators as a control: pressure, ideal (torque control, the paper's) or, not given, Auto
+/// (pressure where the gearbox has actuators). InputError naming --actuators for another value.
+ShiftControl controlOption(const std::string& actuators);
 
-/// The solver options of a shift under pressure control (the grid's inertia phase on
-/// --intervals, --substeps or 4), each option checked.
-ActuatedShiftSolveOptions actuatedSolveOptions(const ShiftCommandOptions& o);
+/// The request of `optimize` and `pareto`: --objective, --duration, --actuators and the solver
+/// options, each checked (InputError naming it).
+ShiftRequest shiftRequest(const ShiftCommandOptions& o);
 
-// A fixed duration that the --substeps given cannot resolve is the user's request to change.
-template <class Solve>
-void withSubstepsChecked(Solve&& solve) {
+/// `call()`, with a ShiftRequestError (solve_shift.hpp) turned into an InputError naming the
+/// option of its item ("--duration", "--actuators", ...) and a DomainError into one about the
+/// powertrain file.
+template <class Call>
+decltype(auto) aboutRequest(const Powertrain& powertrain, Call&& call) {
   try {
-    solve();
-  } catch (const UnsafeStepError& e) {
-    throw InputError("command line", 0, "--substeps", e.what());
+    return aboutPowertrainFile(powertrain, std::forward<Call>(call));
+  } catch (const ShiftRequestError& e) {
+    throw InputError("command line", 0, "--" + e.item,
+                     e.item == "actuators" ? std::string(e.what()) + " (--actuators ideal)" : std::string(e.what()));
   }
 }
 

@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "atshift/optimization/powertrain_limits.hpp"
-#include "atshift/maps/continuation_ladder.hpp"
+#include "atshift/optimization/continuation_ladder.hpp"
 #include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/reachable_speed_range.hpp"
 #include "atshift/maps/shift_map_grid.hpp"

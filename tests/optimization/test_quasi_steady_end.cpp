@@ -39,7 +39,7 @@ TEST_F(QuasiSteadyEndTest, ConditionsVanishAtTheTargetGearsQuasiSteadyPointsAndO
     const auto end = endOf(problem);
     ASSERT_TRUE(end);
     const bool free_engine = problem.engineEnd() == EngineEnd::Free;
-    EXPECT_EQ(free_engine, problem.typeName().rfind("power-off", 0) == 0) << "the engine is free in a power-off shift only";
+    EXPECT_EQ(free_engine, (problem.type() == ShiftType::PowerOffUpshift || problem.type() == ShiftType::PowerOffDownshift)) << "the engine is free in a power-off shift only";
     EXPECT_EQ(end->nh(), problem.model().nx() - (free_engine ? 2 : 1))
         << "one degree of freedom left: the end speed; and the engine speed with a free engine";
     auto data = end->createData();
@@ -111,17 +111,17 @@ TEST_F(QuasiSteadyEndTest, AFreeEngineEndHoldsAtAnyEngineSpeedWithTheTwistOfItsC
   // The rule is the type's: a little fuel that does not cover the engine's friction is power-off
   // too (free, the fuel held at the demand), enough to drive it is power-on (the engine row).
   const ShiftProblem trickle(*powertrain, shift("1", "2"), 6.0, 0.0, 0.01), driven(*powertrain, shift("1", "2"), 6.0, 0.0, 0.1);
-  EXPECT_EQ(trickle.typeName(), "power-off upshift");
+  EXPECT_EQ(trickle.type(), ShiftType::PowerOffUpshift);
   EXPECT_EQ(trickle.engineEnd(), EngineEnd::Free);
   const ocp::OcpProblem held = trickle.ocp(ShiftObjective::MinTime);
   EXPECT_EQ(held.u_lower[0], trickle.demandedFuel());
   EXPECT_EQ(held.u_upper[0], trickle.demandedFuel());
   EXPECT_GT(trickle.demandedFuel(), 0.0);
   const ShiftProblem trickle_down(*powertrain, shift("2", "1"), 6.0, 0.0, 0.01);
-  EXPECT_EQ(trickle_down.typeName(), "power-off downshift");
+  EXPECT_EQ(trickle_down.type(), ShiftType::PowerOffDownshift);
   EXPECT_EQ(trickle_down.engineEnd(), EngineEnd::Free);
   EXPECT_EQ(trickle_down.ocp(ShiftObjective::MinTime).u_upper[0], trickle_down.demandedFuel());
-  EXPECT_EQ(driven.typeName(), "power-on upshift");
+  EXPECT_EQ(driven.type(), ShiftType::PowerOnUpshift);
   EXPECT_EQ(driven.engineEnd(), EngineEnd::AtPoint);
   EXPECT_EQ(driven.ocp(ShiftObjective::MinTime).u_lower[0], 0.0) << "a power-on shift may cut the fuel";
 }
@@ -191,10 +191,10 @@ TEST_F(QuasiSteadyEndTest, PowerOnAndOffFollowTheEnginesTorqueNotTheTurbines) {
   // inertia feeds the turbine (its torque is positive), yet no fuel drives anything: power-off.
   const ShiftProblem coasting(*powertrain, shift("1", "2"), 6.0, 10.0, 0.0);
   EXPECT_GT(coasting.start().turbine_torque, 100.0);
-  EXPECT_EQ(coasting.typeName(), "power-off upshift");
-  EXPECT_EQ(ShiftProblem(*powertrain, shift("2", "1"), 6.0, 0.0, 0.0).typeName(), "power-off downshift");
-  EXPECT_EQ(ShiftProblem(*powertrain, shift("2", "1"), 6.0, 0.0, 0.2).typeName(), "power-on downshift");
-  EXPECT_EQ(ShiftProblem(*powertrain, shift("1", "2"), 6.0).typeName(), "power-on upshift");  // road load, level
+  EXPECT_EQ(coasting.type(), ShiftType::PowerOffUpshift);
+  EXPECT_EQ(ShiftProblem(*powertrain, shift("2", "1"), 6.0, 0.0, 0.0).type(), ShiftType::PowerOffDownshift);
+  EXPECT_EQ(ShiftProblem(*powertrain, shift("2", "1"), 6.0, 0.0, 0.2).type(), ShiftType::PowerOnDownshift);
+  EXPECT_EQ(ShiftProblem(*powertrain, shift("1", "2"), 6.0).type(), ShiftType::PowerOnUpshift);  // road load, level
 }
 
 }  // namespace

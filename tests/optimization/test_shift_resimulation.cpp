@@ -288,7 +288,7 @@ TEST_P(EveryShiftType, MinTimeIsOptimalHonestFrictionTrueAndPhysical) {
   const Shift* direct = pt.gearTable().findShift(pt.gearbox(), c.from, c.to);
   ASSERT_NE(direct, nullptr);
   const ShiftProblem problem(pt, *direct, c.speed_kmh, 0.0, c.pedal);
-  EXPECT_EQ(problem.typeName(), c.type);
+  EXPECT_EQ(std::string(toString(problem.type())), c.type);
   ShiftSolveOptions options;
   options.time_budget = 120.0;  // a failing case fails, rather than running the whole ladder for minutes
   ShiftOptimizer optimizer(problem, options);
@@ -384,7 +384,7 @@ TEST_F(ShiftResimulationTest, APowerOffDoubleSwapDownshiftSolvesAtItsFirstAttemp
   // shift failed on its budget. Capped at 1e10 (ShiftSolveOptions), the attempt goes through
   // Ipopt's restoration phase instead and converges.
   const ShiftProblem problem(*powertrain, shift("3", "2"), 12.0875, 0.0, 0.0);
-  ASSERT_EQ(problem.typeName(), "power-off downshift");
+  ASSERT_EQ(problem.type(), ShiftType::PowerOffDownshift);
   ShiftSolveOptions options;
   options.time_budget = 120.0;
   const ShiftSolution s = ShiftOptimizer(problem, options).minTime();

@@ -8,7 +8,7 @@
 
 #include "atshift/core/format_number.hpp"
 #include "atshift/core/interrupt.hpp"
-#include "atshift/maps/continuation_ladder.hpp"
+#include "atshift/optimization/continuation_ladder.hpp"
 #include "atshift/optimization/continuation_start.hpp"
 #include "atshift/powertrain/operating_point.hpp"
 
@@ -34,7 +34,7 @@ MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObj
   MapCellResult r;
   r.speed_kmh = problem.speedKmh();
   r.objective = toString(objective);
-  r.type = problem.typeName();
+  r.type = toString(problem.type());
   r.status = s.statusName();
   r.start = start;
   // An end of the front that was not found carries the definition as its message too.

@@ -70,7 +70,7 @@ ShiftProblem::ShiftProblem(const Powertrain& powertrain, const Shift& shift, dou
     start_ = quasiSteadyOperatingPoint(powertrain, shift.from, speed_kmh, demanded_fuel_, grade_percent);
     end_ = quasiSteadyOperatingPoint(powertrain, shift.to, speed_kmh, demanded_fuel_, grade_percent);
     end_fuel_ = end_.full_load ? EndFuel::FullLoad : EndFuel::Demand;
-    // A power-off shift, up or down (the engine delivers no torque at the start, typeName()), is
+    // A power-off shift, up or down (the engine delivers no torque at the start, type()), is
     // made at the demanded fuel and ends with the gearbox in the target gear, the engine settling
     // through the converter after it (quasi_steady_end.hpp, docs/model.md §15).
     if (!powerOn()) engine_end_ = EngineEnd::Free;
@@ -374,9 +374,6 @@ Eigen::VectorXd ShiftProblem::stateScale() const {
   return scale;
 }
 
-std::string ShiftProblem::typeName() const {
-  return std::string(powerOn() ? "power-on " : "power-off ") + (shift_.upshift() ? "upshift" : "downshift");
-}
 
 std::string ShiftProblem::endFuelProblem(const Eigen::VectorXd& x_final) const {
   if (!pedal_) return "";

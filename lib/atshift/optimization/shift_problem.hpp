@@ -68,6 +68,8 @@
 #include "atshift/ocp/multi_phase_problem.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
+#include "atshift/optimization/shift_type.hpp"
+#include "atshift/optimization/shift_type.hpp"
 #include "atshift/optimization/quasi_steady_end.hpp"
 #include "atshift/powertrain/operating_point.hpp"
 #include "atshift/powertrain/powertrain.hpp"
@@ -115,8 +117,8 @@ class ShiftProblem {
   /// always). (Not the turbine torque's sign: at a quasi-steady point the engine's own
   /// deceleration adds to it.)
   bool powerOn() const { return start_.indicated_torque - start_.friction_torque > 0.0; }
-  /// "power-on upshift", "power-off downshift", ...: powerOn(), and up or down by the ratios.
-  std::string typeName() const;
+  /// Power-on or power-off (powerOn()), up or down by the ratios.
+  ShiftType type() const { return shiftType(powerOn(), shift_.upshift()); }
   /// The same problem with the end fuel on `branch` (the optimiser's second try when the
   /// solution's end holds the other one, endFuelProblem). A problem never changes once built:
   /// its variants are copies (cheap: they share the dynamics).

@@ -137,53 +137,52 @@ void writeActuatedCommandsCsv(const std::string& path, const ActuatedShiftProble
   });
 }
 
-void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
-                          const ActuatedShiftSolveOptions& options) {
-  const ShiftProblem& shift = problem.shiftProblem();
-  const std::vector<std::string> names = elementNames(problem);
+void writeActuatedSummary(JsonWriter& json, const ShiftResult& r) {
+  const ShiftProblem& shift = *r.problem;
+  auto byName = [&](const char* key, const std::vector<NamedValue>& values) {
+    json.key(key).beginObject();
+    for (const NamedValue& v : values) json.key(v.name).value(v.value);
+    json.endObject();
+  };
   json.beginObject();
   json.key("shift").value(shift.label()).key("speed_kmh").value(shift.speedKmh()).key("grade_percent").value(shift.gradePercent());
-  json.key("type").value(shift.typeName()).key("skip").value(shift.shift().skip);
+  json.key("type").value(toString(shift.type())).key("skip").value(shift.shift().skip);
   json.key("pedal");
   if (shift.pedal()) json.value(*shift.pedal());
   else json.null();
-  json.key("actuators").value("pressure").key("objective").value(toString(s.objective));
+  json.key("actuators").value("pressure").key("objective").value(toString(r.objective));
   // A converged solve whose end does not hold (ActuatedEndCheck) is not an optimum of the shift.
-  json.key("status").value(!s.converged() ? "not converged" : s.endHolds() ? "optimal" : "end does not hold");
-  json.key("solver_status").value(ocp::toString(s.solver.status));
-  json.key("converged").value(s.converged()).key("end_holds").value(s.endHolds());
-  json.key("shift_duration_s").value(s.duration);
-  json.key("torque_controlled_min_time_s").value(s.torque_controlled_duration);
+  json.key("status").value(r.statusName());
+  json.key("solver_status").value(ocp::toString(r.statistics.solver_status));
+  json.key("converged").value(r.converged()).key("end_holds").value(r.optimal());
+  json.key("shift_duration_s").value(r.timing.duration);
+  json.key("torque_controlled_min_time_s").value(r.timing.torque_controlled_min_time);
   json.key("phases").beginArray();
-  for (int p = 0; p < static_cast<int>(s.phases.size()); ++p)
+  for (const ShiftResult::Phase& p : r.timing.phases)
     json.beginObject()
-        .key("name").value(problem.phaseName(p))
-        .key("start_s").value(s.phase_start[static_cast<std::size_t>(p)])
-        .key("duration_s").value(s.phases[static_cast<std::size_t>(p)].t_final)
-        .key("intervals").value(static_cast<int>(s.phases[static_cast<std::size_t>(p)].U.cols()))
-        .key("substeps").value(p < static_cast<int>(s.substeps.size()) ? s.substeps[static_cast<std::size_t>(p)] : options.grid.substeps)
+        .key("name").value(p.name)
+        .key("start_s").value(p.start)
+        .key("duration_s").value(p.duration)
+        .key("intervals").value(p.intervals)
+        .key("substeps").value(p.substeps)
         .endObject();
   json.endArray();
-  json.key("fill_time_s").value(problem.fillTime());
-  json.key("breakaway_time_s").value(s.phase_start.empty() ? 0.0 : s.phase_start[static_cast<std::size_t>(problem.inertiaPhase())]);
-  const ActuatedReplayCheck& r = s.replay;
-  json.key("sync_time_s").value(r.sync_time).key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
-  json.key("jerk_integral").value(s.jerk_integral).key("objective_value").value(s.solver.objective);
-  json.key("replay").beginObject().key("jerk_integral").value(r.jerk_integral);
-  json.key("energy_dissipated_J").beginObject();
-  for (std::size_t c = 0; c < r.dissipated_energy.size(); ++c) json.key(names[c]).value(r.dissipated_energy[c]);
-  json.endObject();
-  json.key("breakaway_time_s").value(r.breakaway_time).key("lock_time_s").value(r.lock_time);
-  json.key("stick_slip_events").value(r.events).key("node_state_error").value(r.node_state_error);
-  json.key("energy_residual").value(r.energy_residual);
-  json.key("negative_dissipation_J").beginObject();
-  for (std::size_t c = 0; c < r.negative_dissipation.size(); ++c) json.key(names[c]).value(r.negative_dissipation[c]);
-  json.endObject();
-  if (!r.message.empty()) json.key("message").value(r.message);
+  json.key("fill_time_s").value(r.timing.fill);
+  json.key("breakaway_time_s").value(r.timing.breakaway);
+  const ShiftResult::Replay& replay = r.replay;
+  json.key("sync_time_s").value(r.timing.sync).key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
+  json.key("jerk_integral").value(r.metrics.jerk_integral).key("objective_value").value(r.statistics.objective_value);
+  json.key("replay").beginObject().key("jerk_integral").value(replay.jerk_integral);
+  byName("energy_dissipated_J", r.metrics.dissipated_energy);
+  json.key("breakaway_time_s").value(replay.breakaway).key("lock_time_s").value(replay.lock);
+  json.key("stick_slip_events").value(replay.events).key("node_state_error").value(replay.node_state_error);
+  json.key("energy_residual").value(replay.energy_residual);
+  byName("negative_dissipation_J", replay.negative_dissipation);
+  if (!replay.message.empty()) json.key("message").value(replay.message);
   json.endObject();
   // The end as physics (ActuatedEndCheck): at t_f on the solution and the replay, then the replay's
   // settle window in the target gear.
-  const ActuatedEndCheck& end = r.end;
+  const ActuatedEndCheck end = replay.end_check.value_or(ActuatedEndCheck{});
   json.key("end").beginObject().key("holds").value(end.holds).key("settle_window_s").value(end.settle_window);
   json.key("window_stick_slip_events").value(end.window_events);
   json.key("elements").beginObject();
@@ -200,19 +199,22 @@ void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem,
   json.endObject();
   if (!end.message.empty()) json.key("message").value(end.message);
   json.endObject();
-  json.key("reach_s").beginObject().key("torque").value(s.reach.torque).key("inertia").value(s.reach.inertia).endObject();
-  json.key("actuator_width_fraction").value(problem.widthFraction());
+  const ActuatedShiftProblem::Reach reach = r.statistics.reach.value_or(ActuatedShiftProblem::Reach{});
+  json.key("reach_s").beginObject().key("torque").value(reach.torque).key("inertia").value(reach.inertia).endObject();
+  json.key("actuator_width_fraction").value(r.pressure_problem->widthFraction());
+  const ActuatedShiftProblem::Grid grid = r.statistics.pressure_grid.value_or(ActuatedShiftProblem::Grid{});
   json.key("grid").beginObject()
-      .key("fill_intervals").value(options.grid.fill_intervals)
-      .key("torque_intervals").value(options.grid.torque_intervals)
-      .key("inertia_intervals").value(options.grid.inertia_intervals)
-      .key("substeps").value(options.grid.substeps)
+      .key("fill_intervals").value(grid.fill_intervals)
+      .key("torque_intervals").value(grid.torque_intervals)
+      .key("inertia_intervals").value(grid.inertia_intervals)
+      .key("substeps").value(grid.substeps)
       .endObject();
-  json.key("ipopt_iterations").value(s.solver.iterations).key("attempts").value(s.attempts);
-  json.key("total_ipopt_iterations").value(s.total_iterations).key("total_solve_wall_time_s").value(s.total_solve_time);
-  json.key("solve_wall_time_s").value(s.solver.wall_time).key("solve_cpu_time_s").value(s.solver.cpu_time).key("callback_time_s").value(s.solver.callback_time);
-  json.key("constraint_violation").value(s.solver.constraint_violation);
-  if (!s.message.empty()) json.key("message").value(s.message);
+  const ShiftResult::Statistics& st = r.statistics;
+  json.key("ipopt_iterations").value(st.iterations).key("attempts").value(st.attempts);
+  json.key("total_ipopt_iterations").value(st.total_iterations).key("total_solve_wall_time_s").value(st.total_wall_time);
+  json.key("solve_wall_time_s").value(st.wall_time).key("solve_cpu_time_s").value(st.cpu_time).key("callback_time_s").value(st.callback_time);
+  json.key("constraint_violation").value(st.constraint_violation);
+  if (!r.message.empty()) json.key("message").value(r.message);
   json.endObject();
 }
 

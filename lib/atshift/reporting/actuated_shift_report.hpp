@@ -13,6 +13,7 @@
 
 #include "atshift/io/json_writer.hpp"
 #include "atshift/optimization/actuated_shift_optimizer.hpp"
+#include "atshift/optimization/shift_result.hpp"
 
 namespace atshift {
 
@@ -22,8 +23,8 @@ void writeActuatedTrajectoryCsv(const std::string& path, const ActuatedShiftProb
 /// start and again kJumpTime before its end, then the last interval's at the shift's end.
 void writeActuatedCommandsCsv(const std::string& path, const ActuatedShiftProblem& problem,
                               const ActuatedShiftSolution& solution);
-void writeActuatedSummary(JsonWriter& json, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& solution,
-                          const ActuatedShiftSolveOptions& options);
+/// The summary object of one pressure-controlled result, written as the current JSON value.
+void writeActuatedSummary(JsonWriter& json, const ShiftResult& result);
 /// prefix + pressures.png, controls.png and states.png from trajectory.csv; the names written.
 std::vector<std::string> plotActuatedShift(const std::string& prefix, const ActuatedShiftProblem& problem,
                                            const std::string& trajectory_csv, const ActuatedShiftSolution& solution);

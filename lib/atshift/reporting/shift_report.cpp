@@ -1,7 +1,5 @@
 #include "atshift/reporting/shift_report.hpp"
 
-#include "atshift/powertrain/quasi_steady_point.hpp"
-
 #include <cstdio>
 
 #include "atshift/io/atomic_file.hpp"
@@ -106,86 +104,75 @@ void writeShiftLoads(JsonWriter& json, const ShiftProblem& problem, const ShiftL
   json.endObject();
 }
 
-void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& s, const ShiftSolveOptions& options) {
-  const PowertrainDynamics& m = problem.model();
-  const Gearbox& box = problem.powertrain().gearbox();
+void writeShiftSummary(JsonWriter& json, const ShiftResult& r) {
+  const ShiftProblem& problem = *r.problem;
   json.beginObject();
   json.key("shift").value(problem.label()).key("speed_kmh").value(problem.speedKmh()).key("grade_percent").value(problem.gradePercent());
-  json.key("type").value(problem.typeName()).key("skip").value(problem.shift().skip);
+  json.key("type").value(toString(problem.type())).key("skip").value(problem.shift().skip);
   json.key("pedal");
   if (problem.pedal()) json.value(*problem.pedal());
   else json.null();
   json.key("demanded_fuel_mg").value(problem.demandedFuel());
   // The free end: the inertia phase's last node, or with the sync end the settle phase's.
-  const std::optional<Eigen::VectorXd> end = endStateInTargetGear(problem, s);
-  const int wheel = problem.targetModel().state().wheelSpeed();
-  if (end) json.key("end_speed_kmh").value(problem.powertrain().vehicle.speedKmhFromWheelSpeed((*end)[wheel]));
-  if (problem.pedal()) {
-    // The engine at the end: on its quasi-steady speed, or free (a power-off shift: it settles
-    // through the converter after the shift), then how far above that speed it ends (below it,
-    // negative, after a single-swap downshift).
-    const bool free_engine = problem.engineEnd() == EngineEnd::Free;
+  if (r.end.speed_kmh) json.key("end_speed_kmh").value(*r.end.speed_kmh);
+  if (r.end.engine_end) {
+    const bool free_engine = *r.end.engine_end == EngineEnd::Free;
     json.key("engine_end").value(free_engine ? "free" : "quasi-steady");
-    if (free_engine && end) {
-      const double v = problem.powertrain().vehicle.speedKmhFromWheelSpeed((*end)[wheel]);
-      try {
-        const OperatingPoint op = quasiSteadyOperatingPoint(problem.powertrain(), problem.shift().to, v, problem.demandedFuel(),
-                                                            problem.gradePercent());
-        json.key("end_engine_excess_rad_s").value((*end)[StateLayout::engineSpeed()] - op.engine_speed);
-      } catch (const std::exception&) {
-        json.key("end_engine_excess_rad_s").null();  // no quasi-steady point at the end speed
-      }
+    if (free_engine && r.end.speed_kmh) {
+      json.key("end_engine_excess_rad_s");
+      if (r.end.engine_excess) json.value(*r.end.engine_excess);
+      else json.null();  // no quasi-steady point at the end speed
     }
   }
-  json.key("objective").value(toString(s.objective));
-  json.key("status").value(s.statusName()).key("solver_status").value(ocp::toString(s.solver.status)).key("converged").value(s.converged());
-  json.key("objective_value").value(s.solver.objective);
+  json.key("objective").value(toString(r.objective));
+  json.key("status").value(r.statusName());
+  json.key("solver_status").value(ocp::toString(r.statistics.solver_status)).key("converged").value(r.converged());
+  json.key("objective_value").value(r.statistics.objective_value);
   // What min T minimises: the time to the steady point, or to synchronisation with the sync end.
-  json.key("shift_duration_s").value(s.shiftDuration());
-  json.key("end").value(toString(options.end));
-  json.key("in_two_stages").value(s.in_two_stages);
+  json.key("shift_duration_s").value(r.timing.duration);
+  json.key("end").value(toString(r.end_kind));
+  json.key("in_two_stages").value(r.timing.in_two_stages);
   // A skip shift made in stages through an intermediate gear (staged_shift_solver.hpp), or null.
   json.key("stages");
-  if (s.stages.active()) {
-    json.beginObject().key("through_gear").value(box.gears[s.stages.through_gear].name);
-    json.key("switch_time_s").value(s.stages.switchTime()).endObject();
+  if (!r.timing.through_gear.empty()) {
+    json.beginObject().key("through_gear").value(r.timing.through_gear);
+    json.key("switch_time_s").value(r.timing.stage_switch).endObject();
   } else {
     json.null();
   }
-  const bool settles = s.settle_grid.U.cols() > 0;  // the sync end, or a steady end in two stages
-  if (settles) json.key("settle_duration_s").value(s.settle_grid.t_final);
-  json.key("sync_time_s").value(s.sync_time).key("settling_time_s");
+  const ShiftResult::Phase* settle = r.timing.phase("settle");  // the sync end, or a steady end in two stages
+  if (settle) json.key("settle_duration_s").value(settle->duration);
+  json.key("sync_time_s").value(r.timing.sync).key("settling_time_s");
   // A free engine has not settled when the shift ends: it settles through the converter after it.
-  if (problem.pedal() && problem.engineEnd() == EngineEnd::Free) json.null();
-  else json.value(s.settling_time);
+  if (r.timing.steady) json.value(*r.timing.steady);
+  else json.null();
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
-  json.key("jerk_integral").value(s.jerk_integral);
-  if (settles) json.key("settle_jerk_integral").value(s.settle_jerk_integral);
-  json.key("energy_dissipated_J").beginObject();
-  for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.dissipated_energy[k]);
-  json.endObject().key("replay").beginObject().key("negative_dissipation_J").beginObject();
-  for (int k = 0; k < m.state().s; ++k) json.key(box.elements[m.slipping()[k]].name).value(s.replay_negative_dissipation[k]);
-  json.endObject().key("worst_negative_fraction").value(s.worstNegativeDissipationFraction());
-  json.key("node_state_error").value(s.replay_state_error);
-  if (!s.replay_message.empty()) json.key("message").value(s.replay_message);
-  json.endObject().key("peak_reaction_torque_Nm").beginObject();
-  for (int l = 0; l < m.outputs().L; ++l) json.key(box.elements[m.locked()[l]].name).value(s.peak_reaction[l]);
-  json.endObject();
-  writeShiftLoads(json, problem, s.loads);
-  if (settles) {
-    // The target gear's elements while it settles, the on-coming ones holding (their capacities beside).
-    const PowertrainDynamics& gear = problem.targetModel();
-    json.key("settle_peak_reaction_torque_Nm").beginObject();
-    for (int l = 0; l < gear.outputs().L; ++l) json.key(box.elements[gear.locked()[l]].name).value(s.settle_peak_reaction[l]);
+  json.key("jerk_integral").value(r.metrics.jerk_integral);
+  if (settle) json.key("settle_jerk_integral").value(r.metrics.settle_jerk_integral);
+  auto byName = [&](const char* key, const std::vector<NamedValue>& values) {
+    json.key(key).beginObject();
+    for (const NamedValue& v : values) json.key(v.name).value(v.value);
     json.endObject();
-  }
-  json.key("ipopt_iterations").value(s.solver.iterations).key("attempts").value(s.attempts).key("solve_wall_time_s").value(s.solver.wall_time);
-  json.key("total_ipopt_iterations").value(s.total_iterations).key("total_solve_wall_time_s").value(s.total_solve_time);
-  json.key("total_solve_cpu_time_s").value(s.total_cpu_time);
-  json.key("callback_time_s").value(s.solver.callback_time).key("constraint_violation").value(s.solver.constraint_violation);
-  json.key("intervals").value(options.intervals).key("substeps").value(s.substeps);
-  json.key("substeps_chosen").value(options.substeps == 0);
-  if (!s.message.empty()) json.key("message").value(s.message);
+  };
+  byName("energy_dissipated_J", r.metrics.dissipated_energy);
+  json.key("replay").beginObject();
+  byName("negative_dissipation_J", r.replay.negative_dissipation);
+  json.key("worst_negative_fraction").value(r.replay.worst_negative_fraction);
+  json.key("node_state_error").value(r.replay.node_state_error);
+  if (!r.replay.message.empty()) json.key("message").value(r.replay.message);
+  json.endObject();
+  byName("peak_reaction_torque_Nm", r.metrics.peak_reaction);
+  writeShiftLoads(json, problem, r.metrics.loads);
+  // The target gear's elements while it settles, the on-coming ones holding (their capacities beside).
+  if (settle) byName("settle_peak_reaction_torque_Nm", r.metrics.settle_peak_reaction);
+  const ShiftResult::Statistics& st = r.statistics;
+  json.key("ipopt_iterations").value(st.iterations).key("attempts").value(st.attempts).key("solve_wall_time_s").value(st.wall_time);
+  json.key("total_ipopt_iterations").value(st.total_iterations).key("total_solve_wall_time_s").value(st.total_wall_time);
+  json.key("total_solve_cpu_time_s").value(st.total_cpu_time);
+  json.key("callback_time_s").value(st.callback_time).key("constraint_violation").value(st.constraint_violation);
+  json.key("intervals").value(st.intervals).key("substeps").value(st.substeps);
+  json.key("substeps_chosen").value(st.substeps_chosen);
+  if (!r.message.empty()) json.key("message").value(r.message);
   json.endObject();
 }
 
@@ -202,13 +189,13 @@ void writeFrontCsv(const std::string& path, const std::vector<double>& durations
   });
 }
 
-void writeFrontCsv(const std::string& path, const TradeOffFront& front) {
+void writeFrontCsv(const std::string& path, const ShiftFront& front) {
   std::vector<double> durations, jerks;
   std::vector<std::string> statuses;
-  for (const ShiftSolution& p : front.points) {
-    durations.push_back(p.shiftDuration());
-    jerks.push_back(p.jerk_integral);
-    statuses.push_back(ocp::toString(p.solver.status));
+  for (const ShiftResult& p : front.points) {
+    durations.push_back(p.timing.duration);
+    jerks.push_back(p.metrics.jerk_integral);
+    statuses.push_back(ocp::toString(p.statistics.solver_status));
   }
   writeFrontCsv(path, durations, jerks, statuses, front.compromise);
 }

@@ -10,18 +10,19 @@
 #include "atshift/reporting/gnuplot_plot.hpp"
 #include "atshift/io/json_writer.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/optimization/shift_result.hpp"
 
 namespace atshift {
 
 void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& problem, const ShiftSolution& solution);
-/// The summary object of one solution (status, objective, duration, jerk, energies, peaks,
-/// iterations, timings, N, M), written as the current JSON value.
-void writeShiftSummary(JsonWriter& json, const ShiftProblem& problem, const ShiftSolution& solution,
-                       const ShiftSolveOptions& options);
+/// The summary object of one torque-controlled result (status, objective, duration, jerk,
+/// energies, peaks, iterations, timings, N, M), written as the current JSON value.
+void writeShiftSummary(JsonWriter& json, const ShiftResult& result);
 /// The `loads` object of a summary (shift_loads.hpp): the peak drive-shaft torque, every element's
 /// and every gearset's peak, each with its time and its limit, and the output speed's drop and range.
 void writeShiftLoads(JsonWriter& json, const ShiftProblem& problem, const ShiftLoads& loads);
-void writeFrontCsv(const std::string& path, const TradeOffFront& front);
+/// front.csv of a front under either control.
+void writeFrontCsv(const std::string& path, const ShiftFront& front);
 /// front.csv of any front: point, duration_s, jerk_integral, status, compromise (1 at the compromise).
 void writeFrontCsv(const std::string& path, const std::vector<double>& durations, const std::vector<double>& jerk_integrals,
                    const std::vector<std::string>& statuses, int compromise);

@@ -10,6 +10,113 @@
 #include "atshift/reporting/shift_report.hpp"
 
 namespace atshift {
+namespace {
+
+const char* trajectoryName(const ShiftResult& r) { return r.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv"; }
+
+void writeUnderPressureControl(const std::string& dir, const ShiftResult& r, bool plots) {
+  const ActuatedShiftProblem& problem = *r.pressure_problem;
+  const ActuatedShiftSolution& s = *r.pressure;
+  // What an earlier run left must not stand beside this one's summary (a stale commands.csv
+  // would replay another shift): summary.json first, written last.
+  removeStaleFiles(dir, {"summary.json", "trajectory.csv", "last-iterate-trajectory.csv", "commands.csv", "pressures.png",
+                         "controls.png", "states.png", "torque_acceleration.png", "loads.png"});
+  const std::string trajectory = trajectoryName(r);
+  if (!s.phases.empty()) writeActuatedTrajectoryCsv(dir + "/" + trajectory, problem, s);
+  if (r.converged()) writeActuatedCommandsCsv(dir + "/commands.csv", problem, s);
+  writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    writeActuatedSummary(json, r);
+  });
+  if (r.converged() && plots) plotActuatedShift(dir + "/", problem, dir + "/" + trajectory, s);
+}
+
+void writeUnderTorqueControl(const std::string& dir, const ShiftResult& r, bool plots) {
+  const std::string trajectory = trajectoryName(r);
+  writeShiftTrajectoryCsv(dir + "/" + trajectory, *r.problem, *r.torque);
+  writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    if (r.end_definition.empty()) {
+      writeShiftSummary(json, r);
+    } else {
+      json.beginObject().key("end_definition").value(r.end_definition).key("solution");
+      writeShiftSummary(json, r);
+      json.endObject();
+    }
+  });
+  if (r.converged() && plots) plotShiftSolutions(dir + "/", *r.problem, {dir + "/" + trajectory}, {""}, {{r.timing.sync, "sync"}});
+}
+
+void writeFrontUnderPressureControl(const std::string& dir, const ShiftFront& front, bool plots) {
+  const ActuatedShiftProblem& problem = *front.pressure_problem;
+  const ShiftProblem& shift = problem.shiftProblem();
+  // What an earlier front left under these names must not stand beside this one's summary.
+  std::vector<std::string> stale{"summary.json", "front.csv", "front.png"};
+  for (int i = 0; i < 100; ++i)
+    for (const char* name : {"trajectory.csv", "last-iterate-trajectory.csv", "commands.csv", "pressures.png", "controls.png",
+                             "states.png"})
+      stale.push_back("point-" + std::to_string(i) + "-" + name);
+  removeStaleFiles(dir, stale);
+  for (std::size_t i = 0; i < front.points.size(); ++i) {
+    const ShiftResult& r = front.points[i];
+    const std::string stem = dir + "/point-" + std::to_string(i) + "-";
+    writeActuatedTrajectoryCsv(stem + trajectoryName(r), problem, *r.pressure);
+    if (r.converged()) writeActuatedCommandsCsv(stem + "commands.csv", problem, *r.pressure);
+  }
+  if (front.complete) writeFrontCsv(dir + "/front.csv", front);
+  if (front.complete && plots) {
+    plotFront(dir + "/front.png", dir + "/front.csv",
+              shift.powertrain().name + ", " + shift.label() + " under pressure control: time/jerk trade-off");
+    const std::string knee = dir + "/point-" + std::to_string(front.compromise) + "-";
+    plotActuatedShift(knee, problem, knee + "trajectory.csv", *front.points[static_cast<std::size_t>(front.compromise)].pressure);
+  }
+  writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    json.beginObject().key("shift").value(shift.label()).key("speed_kmh").value(shift.speedKmh()).key("actuators").value("pressure");
+    json.key("complete").value(front.complete).key("end_definition").value(front.end_definition);
+    json.key("compromise").value(front.compromise).key("points").beginArray();
+    for (const ShiftResult& r : front.points) writeActuatedSummary(json, r);
+    json.endArray().endObject();
+  });
+}
+
+void writeFrontUnderTorqueControl(const std::string& dir, const ShiftFront& front, bool plots) {
+  const ShiftProblem& problem = *front.problem;
+  // min T, the compromise and min A are plotted together.
+  auto label = [&](std::size_t i) -> const char* {
+    if (i == 0) return "min T";
+    if (i + 1 == front.points.size()) return "min A";
+    return static_cast<int>(i) == front.compromise ? "compromise" : nullptr;
+  };
+  std::vector<std::string> csv, labels;
+  std::vector<PlotMarker> markers;
+  for (std::size_t i = 0; i < front.points.size(); ++i) {
+    const ShiftResult& r = front.points[i];
+    const std::string path = dir + "/point-" + std::to_string(i) + "-" + trajectoryName(r);
+    writeShiftTrajectoryCsv(path, problem, *r.torque);
+    if (!r.converged() || !label(i)) continue;
+    csv.push_back(path);
+    labels.push_back(label(i));
+    markers.push_back({r.timing.sync, std::string("sync ") + label(i)});
+  }
+  if (front.complete) writeFrontCsv(dir + "/front.csv", front);
+  if (front.complete && plots) {
+    plotFront(dir + "/front.png", dir + "/front.csv", problem.powertrain().name + ", " + problem.label() + ": time/jerk trade-off");
+    plotShiftSolutions(dir + "/", problem, csv, labels, markers);
+  }
+  writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
+    JsonWriter json(out);
+    json.beginObject().key("shift").value(problem.label()).key("speed_kmh").value(problem.speedKmh());
+    json.key("complete").value(front.complete).key("end_definition").value(front.end_definition);
+    json.key("compromise").value(front.compromise).key("points").beginArray();
+    for (const ShiftResult& r : front.points) writeShiftSummary(json, r);
+    json.endArray().key("min_time");
+    writeShiftSummary(json, *front.min_time);
+    json.endObject();
+  });
+}
+
+}  // namespace
 
 void removeStaleFiles(const std::string& dir, const std::vector<std::string>& names) {
   for (const std::string& name : names) {
@@ -19,39 +126,14 @@ void removeStaleFiles(const std::string& dir, const std::vector<std::string>& na
   }
 }
 
-void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
-                           const ActuatedShiftSolveOptions& options, bool plots) {
-  // What an earlier run left must not stand beside this one's summary (a stale commands.csv
-  // would replay another shift): summary.json first, written last.
-  removeStaleFiles(dir, {"summary.json", "trajectory.csv", "last-iterate-trajectory.csv", "commands.csv", "pressures.png",
-                         "controls.png", "states.png", "torque_acceleration.png", "loads.png"});
-  const std::string trajectory = s.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv";
-  const bool have_iterate = !s.phases.empty();
-  if (have_iterate) writeActuatedTrajectoryCsv(dir + "/" + trajectory, problem, s);
-  if (s.converged()) writeActuatedCommandsCsv(dir + "/commands.csv", problem, s);
-  writeFileAtomically(dir + "/summary.json", [&](std::ostream& out) {
-    JsonWriter json(out);
-    writeActuatedSummary(json, problem, s, options);
-  });
-  if (s.converged() && plots) plotActuatedShift(dir + "/", problem, dir + "/" + trajectory, s);
+void writeShiftResult(const std::string& dir, const ShiftResult& result, bool plots) {
+  if (result.control == ShiftControl::Pressure) writeUnderPressureControl(dir, result, plots);
+  else writeUnderTorqueControl(dir, result, plots);
 }
 
-void writeSolution(const std::string& dir, const std::string& stem, const ShiftProblem& problem, const ShiftSolution& s,
-                   const ShiftSolveOptions& options, const std::string& end_definition, bool plots) {
-  const std::string trajectory = s.converged() ? "trajectory.csv" : "last-iterate-trajectory.csv";
-  writeShiftTrajectoryCsv(dir + "/" + stem + trajectory, problem, s);
-  writeFileAtomically(dir + "/" + stem + "summary.json", [&](std::ostream& out) {
-    JsonWriter json(out);
-    if (end_definition.empty()) {
-      writeShiftSummary(json, problem, s, options);
-    } else {
-      json.beginObject().key("end_definition").value(end_definition).key("solution");
-      writeShiftSummary(json, problem, s, options);
-      json.endObject();
-    }
-  });
-  if (s.converged() && plots)
-    plotShiftSolutions(dir + "/" + stem, problem, {dir + "/" + stem + trajectory}, {""}, {{s.sync_time, "sync"}});
+void writeShiftFront(const std::string& dir, const ShiftFront& front, bool plots) {
+  if (front.control == ShiftControl::Pressure) writeFrontUnderPressureControl(dir, front, plots);
+  else writeFrontUnderTorqueControl(dir, front, plots);
 }
 
 }  // namespace atshift

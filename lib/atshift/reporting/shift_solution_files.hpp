@@ -1,14 +1,14 @@
 #pragma once
-// The files of one solved shift in a directory, as `optimize` and `pareto` write them: the
-// trajectory, summary.json and the plots, under torque control (shift_report.hpp) or under
-// pressure control (actuated_shift_report.hpp). A solve that did not converge leaves its status
+// The files of one solved shift, or of one front, in a directory, as `optimize` and `pareto`
+// write them: the trajectory, summary.json and the plots, under torque control (shift_report.hpp)
+// or under pressure control (actuated_shift_report.hpp), as the result says. Each reads the
+// result (shift_result.hpp) and computes nothing. A solve that did not converge leaves its status
 // in summary.json and its last iterate under a name that says so, and no plots: nothing that
 // looks like an optimal transient.
 #include <string>
 #include <vector>
 
-#include "atshift/optimization/actuated_shift_optimizer.hpp"
-#include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/optimization/shift_result.hpp"
 
 namespace atshift {
 
@@ -16,16 +16,15 @@ namespace atshift {
 /// when one cannot be removed (the CLI's output directory is the only caller's).
 void removeStaleFiles(const std::string& dir, const std::vector<std::string>& names);
 
-/// trajectory.csv (last-iterate-trajectory.csv when it did not converge), commands.csv (when it
-/// converged), summary.json and the plots of a shift under pressure control, after removing what
-/// an earlier run left under those names.
-void writeActuatedSolution(const std::string& dir, const ActuatedShiftProblem& problem, const ActuatedShiftSolution& s,
-                           const ActuatedShiftSolveOptions& options, bool plots);
+/// trajectory.csv (last-iterate-trajectory.csv when it did not converge), summary.json (with the
+/// end's definition of a zero-jerk result) and, when converged and asked for, the plots; under
+/// pressure control also commands.csv (when converged), after removing what an earlier run left
+/// under those names.
+void writeShiftResult(const std::string& dir, const ShiftResult& result, bool plots);
 
-/// <stem>trajectory.csv (<stem>last-iterate-trajectory.csv when it did not converge),
-/// <stem>summary.json (with the end's definition when given) and, when converged and asked for,
-/// the plots.
-void writeSolution(const std::string& dir, const std::string& stem, const ShiftProblem& problem, const ShiftSolution& s,
-                   const ShiftSolveOptions& options, const std::string& end_definition, bool plots);
+/// point-<i>-trajectory.csv (or point-<i>-last-iterate-trajectory.csv) of every point, front.csv
+/// and front.png when every point converged, the plots of min T, the compromise and min A (under
+/// pressure control of the compromise), and summary.json with every point's summary.
+void writeShiftFront(const std::string& dir, const ShiftFront& front, bool plots);
 
 }  // namespace atshift

@@ -1,4 +1,4 @@
-#include "atshift/maps/continuation_ladder.hpp"
+#include "atshift/optimization/continuation_ladder.hpp"
 
 #include <cmath>
 #include <limits>
