@@ -25,6 +25,7 @@
 #include "atshift/optimization/actuated_shift_optimizer.hpp"
 #include "atshift/optimization/actuated_shift_problem.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
+#include "atshift/optimization/shift_result.hpp"
 #include "support/nlp_finite_difference.hpp"
 #include "support/test_paths.hpp"
 
@@ -318,6 +319,40 @@ TEST(ActuatedShift, TheOneTwoWithTheFilesActuators) {
     EXPECT_FALSE(dragging.endHolds());
     EXPECT_NE(dragging.replay.end.message.find("off-going B5 drags"), std::string::npos) << dragging.replay.end.message;
     EXPECT_GT(dragging.replay.end.elements[off].torque, 10.0 * released);
+
+    // The result (pressureResult) as a reader sees it: the phases one after another on the
+    // shift's clock, the breakaway and the lock where the replay's events put them, the energies by
+    // element, and the non-holding end as a status of its own.
+    const std::shared_ptr<const ActuatedShiftProblem> shared(solve->problem.get(), [](const ActuatedShiftProblem*) {});
+    ActuatedShiftSolveOptions options;
+    options.grid.substeps = 4;
+    const ShiftResult r = pressureResult(shared, solve->solution, options);
+    EXPECT_EQ(r.control, ShiftControl::Pressure);
+    EXPECT_TRUE(r.optimal());
+    EXPECT_EQ(r.statusName(), "optimal");
+    ASSERT_EQ(r.timing.phases.size(), 3u);
+    double clock = 0.0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      EXPECT_EQ(r.timing.phases[k].name, std::vector<std::string>({"fill", "torque", "inertia"})[k]);
+      EXPECT_NEAR(r.timing.phases[k].start, clock, 1e-12) << k;
+      clock += r.timing.phases[k].duration;
+    }
+    EXPECT_NEAR(clock, r.timing.duration, 1e-12);
+    EXPECT_DOUBLE_EQ(r.timing.fill, p.fillTime());
+    EXPECT_NEAR(r.timing.breakaway, replay_breakaway, 1e-4 * r.timing.duration);
+    EXPECT_NEAR(r.replay.lock, replay_lock, 1e-4 * r.timing.duration);
+    ASSERT_EQ(r.metrics.dissipated_energy.size(), 2u);
+    EXPECT_EQ(r.metrics.dissipated_energy[off].name, "B5");
+    EXPECT_EQ(r.metrics.dissipated_energy[on].name, "K3");
+    for (int c : {off, on})
+      EXPECT_NEAR(r.metrics.dissipated_energy[c].value, replay.element_dissipation[p.elements()[c]],
+                  1e-2 * replay.element_dissipation[p.elements()[c]]) << "the replay's, over the shift alone";
+    ASSERT_TRUE(r.replay.end_check.has_value());
+    EXPECT_TRUE(r.replay.end_check->holds);
+    const ShiftResult not_holding = pressureResult(shared, dragging, options);
+    EXPECT_EQ(not_holding.status, ShiftStatus::EndDoesNotHold);
+    EXPECT_TRUE(not_holding.converged());
+    EXPECT_EQ(not_holding.statusName(), "end does not hold");
   }
 
   // Halving the smooth positive part's width moves the min T by less than 0.5 %. From the

@@ -63,7 +63,7 @@ const char* toString(MapStart start);
 struct MapCellResult {
   double speed_kmh = 0.0;  ///< NaN for the one row of a chain without speeds
   std::string objective;   ///< "min-time", "zero-jerk", or "-" for a chain without speeds
-  std::string type;        ///< ShiftProblem::typeName, or "no end points: upshift" ...
+  std::string type;        ///< toString(ShiftProblem::type()), or "no end points: upshift" ...
   std::string status;      ///< ShiftSolution::statusName, or "no_operating_point"
   MapStart start = MapStart::None;
   std::string message;
