@@ -36,8 +36,14 @@ ShiftResult::End endOf(const ShiftProblem& problem, const ShiftSolution& s) {
   return end;
 }
 
-ShiftResult::Statistics statisticsOf(const ocp::SolverResult& solver) {
+/// The last solve's figures and what every solve of the result cost together.
+ShiftResult::Statistics statisticsOf(const ocp::SolverResult& solver, int attempts, int total_iterations, double total_wall_time,
+                                     double total_cpu_time) {
   ShiftResult::Statistics st;
+  st.attempts = attempts;
+  st.total_iterations = total_iterations;
+  st.total_wall_time = total_wall_time;
+  st.total_cpu_time = total_cpu_time;
   st.solver_status = solver.status;
   st.objective_value = solver.objective;
   st.constraint_violation = solver.constraint_violation;
@@ -107,11 +113,7 @@ ShiftResult torqueResult(std::shared_ptr<const ShiftProblem> problem, ShiftSolut
 
   r.end = endOf(p, s);
 
-  r.statistics = statisticsOf(s.solver);
-  r.statistics.attempts = s.attempts;
-  r.statistics.total_iterations = s.total_iterations;
-  r.statistics.total_wall_time = s.total_solve_time;
-  r.statistics.total_cpu_time = s.total_cpu_time;
+  r.statistics = statisticsOf(s.solver, s.attempts, s.total_iterations, s.total_solve_time, s.total_cpu_time);
   r.statistics.intervals = options.intervals;
   r.statistics.substeps = s.substeps;
   r.statistics.substeps_chosen = options.substeps == 0;
@@ -159,11 +161,7 @@ ShiftResult pressureResult(std::shared_ptr<const ActuatedShiftProblem> problem, 
   r.replay.energy_residual = replay.energy_residual;
   r.replay.end_check = replay.end;
 
-  r.statistics = statisticsOf(s.solver);
-  r.statistics.attempts = s.attempts;
-  r.statistics.total_iterations = s.total_iterations;
-  r.statistics.total_wall_time = s.total_solve_time;
-  r.statistics.total_cpu_time = ShiftResult::kNaN;
+  r.statistics = statisticsOf(s.solver, s.attempts, s.total_iterations, s.total_solve_time, ShiftResult::kNaN);
   r.statistics.intervals = options.grid.inertia_intervals;
   r.statistics.substeps = options.grid.substeps;
   r.statistics.pressure_grid = options.grid;
