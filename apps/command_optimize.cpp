@@ -11,7 +11,6 @@
 #include "atshift/core/input_error.hpp"
 #include "atshift/core/interrupt.hpp"
 #include "atshift/formats/powertrain_loader.hpp"
-#include "atshift/io/json_writer.hpp"
 #include "atshift/optimization/solve_shift.hpp"
 #include "commands.hpp"
 #include "domain_errors.hpp"
@@ -45,7 +44,7 @@ void printTorqueControlled(const Powertrain& pt, const ShiftCase& c, const Shift
               r.timing.duration, r.timing.sync, r.metrics.jerk_integral, r.statistics.total_iterations,
               r.statistics.total_wall_time, r.statistics.attempts, r.statistics.attempts == 1 ? "" : "s",
               r.end_definition.empty() ? "" : "; asked for zero-jerk, end of the front: ", r.end_definition.c_str());
-  if (r.status == ShiftStatus::NotRepresentable || r.timing.in_two_stages || !r.timing.through_gear.empty())
+  if (r.status == ShiftStatus::NotRepresentable || r.timing.in_two_stages || r.timing.inStages())
     std::printf("  %s\n", r.message.c_str());
   if (r.continued_from_kmh)
     std::printf("  min T did not converge from nothing; found from %g km/h by continuation (summary.json's message)\n",

@@ -61,7 +61,11 @@ int runPareto(const ShiftCommandOptions& o) {
   std::size_t done = 0;
   for (const ShiftCase& c : cases) {
     const ShiftProblem problem = shiftProblem(pt, c, o);
-    const bool pressure = aboutRequest(pt, [&] { return controlFor(problem, request.control); }) == ShiftControl::Pressure;
+    const bool pressure = aboutRequest(pt, [&] {
+      const bool under_pressure = controlFor(problem, request.control) == ShiftControl::Pressure;
+      if (under_pressure) pressureSolveOptions(request.options);  // its refusals before the line that announces the front
+      return under_pressure;
+    });
     std::printf("%s %s (%s) at %g km/h%s%s%s: trade-off front of %d points\n", pt.name.c_str(), problem.label().c_str(),
                 typeText(problem).c_str(), c.speed_kmh, gradeText(c.grade_percent).c_str(), pedalText(c.pedal).c_str(),
                 pressure ? " under pressure control" : "", o.points);

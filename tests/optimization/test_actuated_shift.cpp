@@ -347,6 +347,15 @@ TEST(ActuatedShift, TheOneTwoWithTheFilesActuators) {
     for (int c : {off, on})
       EXPECT_NEAR(r.metrics.dissipated_energy[c].value, replay.element_dissipation[p.elements()[c]],
                   1e-2 * replay.element_dissipation[p.elements()[c]]) << "the replay's, over the shift alone";
+    EXPECT_LT(r.replay.worst_negative_fraction, 1e-9) << "friction never motors in the replay";
+    // The end speed: the replay's wheel at the shift's end.
+    ASSERT_TRUE(r.end.speed_kmh.has_value());
+    const SimulationSample* at_end = nullptr;
+    for (const SimulationSample& sample : replay.samples)
+      if (std::abs(sample.t - r.timing.duration) < 1e-9 * r.timing.duration) at_end = &sample;
+    ASSERT_NE(at_end, nullptr);
+    EXPECT_NEAR(*r.end.speed_kmh, actuatedHauler().vehicle.speedKmhFromWheelSpeed(at_end->wheel_speed), 1e-4 * *r.end.speed_kmh);
+    EXPECT_FALSE(r.end.engine_end.has_value()) << "road load: no engine end";
     ASSERT_TRUE(r.replay.end_check.has_value());
     EXPECT_TRUE(r.replay.end_check->holds);
     const ShiftResult not_holding = pressureResult(shared, dragging, options);

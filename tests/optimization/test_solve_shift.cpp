@@ -131,7 +131,7 @@ TEST_F(SolveShiftTest, ATorqueControlledResultSaysWhatItsTrajectoryShows) {
   EXPECT_NEAR(r.timing.duration, tr.t.back(), 1e-12);
   ASSERT_EQ(r.timing.phases.size(), 1u);
   EXPECT_EQ(r.timing.phases[0].intervals, 20);
-  EXPECT_EQ(r.timing.phases[0].substeps, r.statistics.substeps);
+  EXPECT_GE(r.timing.phases[0].substeps, ShiftSolveOptions::kMinimumSubsteps);
   EXPECT_EQ(r.timing.phase("settle"), nullptr);
   ASSERT_TRUE(r.timing.steady.has_value());
   EXPECT_DOUBLE_EQ(*r.timing.steady, r.timing.duration);
@@ -170,11 +170,12 @@ TEST_F(SolveShiftTest, ATorqueControlledResultSaysWhatItsTrajectoryShows) {
   EXPECT_GE(r.statistics.total_wall_time, r.statistics.wall_time);
   EXPECT_EQ(r.statistics.intervals, 20);
   EXPECT_TRUE(r.statistics.substeps_chosen);
-  EXPECT_EQ(r.statistics.solver_status, r.torque->solver.status);
 }
 
 TEST_F(SolveShiftTest, APowerOffPedalShiftSaysHowFarItsFreeEngineEndsFromItsQuasiSteadySpeed) {
-  const ShiftProblem problem(*powertrain, shift("5", "4"), 15.0, 0.0, 0.0);
+  // Uphill on a trickle of fuel: the grade and the demand both enter the quasi-steady point.
+  const double grade = 2.0, pedal = 0.01;
+  const ShiftProblem problem(*powertrain, shift("5", "4"), 15.0, grade, pedal);
   ASSERT_EQ(problem.engineEnd(), EngineEnd::Free);
   const ShiftResult r = solveShift(problem, coarse());
   ASSERT_TRUE(r.optimal()) << r.statusName() << ": " << r.message;
@@ -184,7 +185,10 @@ TEST_F(SolveShiftTest, APowerOffPedalShiftSaysHowFarItsFreeEngineEndsFromItsQuas
   ASSERT_TRUE(r.end.speed_kmh && r.end.engine_excess);
   const ocp::GridTrajectory& grid = r.torque->grid;
   const Eigen::VectorXd end = problem.targetState(grid.X.col(grid.X.cols() - 1));
-  const OperatingPoint op = quasiSteadyOperatingPoint(*powertrain, problem.shift().to, *r.end.speed_kmh, problem.demandedFuel(), 0.0);
+  const double end_speed = powertrain->vehicle.speedKmhFromWheelSpeed(end[problem.targetModel().state().wheelSpeed()]);
+  EXPECT_NEAR(*r.end.speed_kmh, end_speed, 1e-9);
+  EXPECT_GT(problem.demandedFuel(), 0.0);
+  const OperatingPoint op = quasiSteadyOperatingPoint(*powertrain, problem.shift().to, end_speed, problem.demandedFuel(), grade);
   EXPECT_NEAR(*r.end.engine_excess, end[StateLayout::engineSpeed()] - op.engine_speed, 1e-9);
   EXPECT_GT(std::abs(*r.end.engine_excess), 1.0) << "a free engine does not end on its quasi-steady speed";
 }

@@ -77,6 +77,13 @@ TEST_F(ShiftResultFilesTest, AResultThatDidNotConvergeLeavesItsLastIterateAndIts
   EXPECT_EQ(summary["status"].as<std::string>(), ocp::toString(r.statistics.solver_status));
 }
 
+TEST(ShiftResultFiles, AResultWithoutItsControlsSolutionIsRefusedAndNothingIsWritten) {
+  const testing::TemporaryDirectory dir("shift-result-empty");
+  EXPECT_THROW(writeShiftResult(dir.path().string(), ShiftResult{}, false), std::invalid_argument);
+  EXPECT_THROW(writeShiftFront(dir.path().string(), ShiftFront{}, false), std::invalid_argument);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
 TEST_F(ShiftResultFilesTest, AFrontLeavesEveryPointItsCsvAndASummaryOfEachPointAndOfMinT) {
   const ShiftFront front = solveFront(ShiftProblem(*powertrain, shift("1", "2"), 6.0), 3, coarse());
   ASSERT_TRUE(front.allConverged());

@@ -3,8 +3,6 @@
 // the shift elements' torques are the controls; or pressure control, where each acting element's
 // hydraulic actuator is commanded and the shift has fill, torque and inertia phases. Auto decides
 // from the gearbox: pressure control where it declares actuators.
-#include <string>
-
 #include "atshift/gearbox/gear_table.hpp"
 #include "atshift/gearbox/gearbox.hpp"
 

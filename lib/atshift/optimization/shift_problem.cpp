@@ -374,7 +374,6 @@ Eigen::VectorXd ShiftProblem::stateScale() const {
   return scale;
 }
 
-
 std::string ShiftProblem::endFuelProblem(const Eigen::VectorXd& x_final) const {
   if (!pedal_) return "";
   const double we = x_final[StateLayout::engineSpeed()];

@@ -69,7 +69,6 @@
 #include "atshift/ocp/multiple_shooting.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
 #include "atshift/optimization/shift_type.hpp"
-#include "atshift/optimization/shift_type.hpp"
 #include "atshift/optimization/quasi_steady_end.hpp"
 #include "atshift/powertrain/operating_point.hpp"
 #include "atshift/powertrain/powertrain.hpp"

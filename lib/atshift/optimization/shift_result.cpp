@@ -14,10 +14,10 @@ std::vector<NamedValue> byElement(const Gearbox& box, const std::vector<int>& in
   return named;
 }
 
-/// Where the shift leaves the vehicle and, in a pedal shift, the engine (ShiftResult::End).
-ShiftResult::End endOf(const ShiftProblem& problem, const ShiftSolution& s) {
+/// Where the shift leaves the vehicle and, in a pedal shift, the engine (ShiftResult::End), from
+/// the end state `x` in the target gear's coordinates (none without a grid).
+ShiftResult::End endOf(const ShiftProblem& problem, const std::optional<Eigen::VectorXd>& x) {
   ShiftResult::End end;
-  const std::optional<Eigen::VectorXd> x = endStateInTargetGear(problem, s);
   const auto& vehicle = problem.powertrain().vehicle;
   if (x) end.speed_kmh = vehicle.speedKmhFromWheelSpeed((*x)[problem.targetModel().state().wheelSpeed()]);
   if (!problem.pedal()) return end;
@@ -111,7 +111,7 @@ ShiftResult torqueResult(std::shared_ptr<const ShiftProblem> problem, ShiftSolut
   r.replay.worst_negative_fraction = s.worstNegativeDissipationFraction();
   r.replay.node_state_error = s.replay_state_error;
 
-  r.end = endOf(p, s);
+  r.end = endOf(p, endStateInTargetGear(p, s));
 
   r.statistics = statisticsOf(s.solver, s.attempts, s.total_iterations, s.total_solve_time, s.total_cpu_time);
   r.statistics.intervals = options.intervals;
@@ -153,6 +153,7 @@ ShiftResult pressureResult(std::shared_ptr<const ActuatedShiftProblem> problem, 
 
   r.replay.message = replay.message;
   r.replay.negative_dissipation = byElement(box, p.elements(), replay.negative_dissipation);
+  r.replay.worst_negative_fraction = worstNegativeDissipationFraction(replay.negative_dissipation, replay.dissipated_energy);
   r.replay.node_state_error = replay.node_state_error;
   r.replay.jerk_integral = replay.jerk_integral;
   r.replay.breakaway = replay.breakaway_time;
@@ -160,6 +161,13 @@ ShiftResult pressureResult(std::shared_ptr<const ActuatedShiftProblem> problem, 
   r.replay.events = replay.events;
   r.replay.energy_residual = replay.energy_residual;
   r.replay.end_check = replay.end;
+
+  // The end: the inertia phase's last node, its base state (the pressures aside) mapped to the target gear.
+  if (!s.phases.empty()) {
+    const ocp::GridTrajectory& inertia = s.phases[static_cast<std::size_t>(p.inertiaPhase())];
+    const Eigen::VectorXd x = inertia.X.col(inertia.X.cols() - 1).head(p.inertiaModel().base().nx());
+    r.end = endOf(p.shiftProblem(), p.shiftProblem().targetState(x));
+  }
 
   r.statistics = statisticsOf(s.solver, s.attempts, s.total_iterations, s.total_solve_time, ShiftResult::kNaN);
   r.statistics.intervals = options.grid.inertia_intervals;

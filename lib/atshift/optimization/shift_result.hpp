@@ -51,7 +51,7 @@ struct ShiftResult {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
   struct Phase {
-    std::string name;  ///< "inertia", "settle", "fill", "torque", "stage 1", ...
+    std::string name;  ///< torque control: "inertia", "settle"; pressure control: "fill", "torque", "inertia"
     double start = 0.0;     ///< on the shift's clock [s]
     double duration = 0.0;  ///< [s]
     int intervals = 0;
@@ -80,6 +80,7 @@ struct ShiftResult {
     /// and the time its on-coming elements lock.
     std::string through_gear;
     double stage_switch = kNaN;
+    bool inStages() const { return !through_gear.empty(); }
     /// Pressure control: the fill's end, the first breakaway of an off-going element (the inertia
     /// phase's start), and the torque-controlled min T the solve started from.
     double fill = kNaN;
@@ -104,7 +105,7 @@ struct ShiftResult {
     std::string message;
     /// Per slipping element ∫ min(0, −tau·slip) dt [J] (<= 0; zero when friction never motors).
     std::vector<NamedValue> negative_dissipation;
-    /// max over elements of −negative_dissipation / dissipated_energy (torque control).
+    /// max over elements of −negative_dissipation / dissipated_energy.
     double worst_negative_fraction = 0.0;
     /// The largest node-state error of the replay, relative to the states' scales.
     double node_state_error = kNaN;
@@ -140,7 +141,9 @@ struct ShiftResult {
     double wall_time = 0.0;
     double cpu_time = 0.0;
     double callback_time = 0.0;
-    /// Torque control: the grid, and whether M was chosen by the step rule.
+    /// The grid: torque control's N and M, and whether M was chosen by the step rule; under
+    /// pressure control the inertia phase's N and the M asked for (each phase's own M, raised
+    /// where its reach needs it, is in Timing::phases), never chosen.
     int intervals = 0;
     int substeps = 0;
     bool substeps_chosen = false;

@@ -17,11 +17,15 @@ bool ShiftSolution::outputsFinite() const {
           trajectory.u.allFinite() && trajectory.y.allFinite());
 }
 
-double ShiftSolution::worstNegativeDissipationFraction() const {
+double worstNegativeDissipationFraction(const std::vector<double>& negative, const std::vector<double>& energy) {
   double worst = 0.0;
-  for (std::size_t k = 0; k < replay_negative_dissipation.size() && k < dissipated_energy.size(); ++k)
-    worst = std::max(worst, -replay_negative_dissipation[k] / std::max(dissipated_energy[k], 1e-300));
+  for (std::size_t k = 0; k < negative.size() && k < energy.size(); ++k)
+    worst = std::max(worst, -negative[k] / std::max(energy[k], 1e-300));
   return worst;
+}
+
+double ShiftSolution::worstNegativeDissipationFraction() const {
+  return atshift::worstNegativeDissipationFraction(replay_negative_dissipation, dissipated_energy);
 }
 
 }  // namespace atshift

@@ -121,6 +121,10 @@ struct ShiftSolution {
   std::string statusName() const { return not_representable ? "not_representable" : ocp::toString(solver.status); }
 };
 
+/// max over elements of −negative[k] / energy[k] (0 where friction never motors): the replay's
+/// worst motoring as a fraction of the element's dissipation.
+double worstNegativeDissipationFraction(const std::vector<double>& negative, const std::vector<double>& energy);
+
 /// A solution's end state in the target gear's coordinates: the settle phase's last node (the
 /// sync end), or the inertia phase's mapped by ShiftProblem::targetState; empty without a grid.
 std::optional<Eigen::VectorXd> endStateInTargetGear(const ShiftProblem& problem, const ShiftSolution& s);

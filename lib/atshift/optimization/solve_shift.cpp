@@ -10,9 +10,6 @@
 #include "atshift/optimization/shift_optimizer.hpp"
 
 namespace atshift {
-namespace {
-
-}  // namespace
 
 void checkShiftRequest(const ShiftRequest& r) {
   if (r.objective != ShiftObjective::MinTime && r.objective != ShiftObjective::MinJerk && r.objective != ShiftObjective::ZeroJerk)

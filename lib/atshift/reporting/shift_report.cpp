@@ -134,7 +134,7 @@ void writeShiftSummary(JsonWriter& json, const ShiftResult& r) {
   json.key("in_two_stages").value(r.timing.in_two_stages);
   // A skip shift made in stages through an intermediate gear (staged_shift_solver.hpp), or null.
   json.key("stages");
-  if (!r.timing.through_gear.empty()) {
+  if (r.timing.inStages()) {
     json.beginObject().key("through_gear").value(r.timing.through_gear);
     json.key("switch_time_s").value(r.timing.stage_switch).endObject();
   } else {

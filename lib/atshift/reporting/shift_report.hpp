@@ -9,7 +9,6 @@
 
 #include "atshift/reporting/gnuplot_plot.hpp"
 #include "atshift/io/json_writer.hpp"
-#include "atshift/optimization/shift_optimizer.hpp"
 #include "atshift/optimization/shift_result.hpp"
 
 namespace atshift {

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <stdexcept>
 
 #include "atshift/core/input_error.hpp"
 #include "atshift/io/atomic_file.hpp"
@@ -127,11 +128,18 @@ void removeStaleFiles(const std::string& dir, const std::vector<std::string>& na
 }
 
 void writeShiftResult(const std::string& dir, const ShiftResult& result, bool plots) {
+  // A result carries its control's solution (torqueResult, pressureResult); a hand-made one may not.
+  if (!result.problem || (result.control == ShiftControl::Pressure ? !result.pressure || !result.pressure_problem : !result.torque))
+    throw std::invalid_argument("writeShiftResult: the result carries no solution of its control (make it by torqueResult or pressureResult)");
   if (result.control == ShiftControl::Pressure) writeUnderPressureControl(dir, result, plots);
   else writeUnderTorqueControl(dir, result, plots);
 }
 
 void writeShiftFront(const std::string& dir, const ShiftFront& front, bool plots) {
+  const bool pressure = front.control == ShiftControl::Pressure;
+  bool whole = front.problem && (pressure ? front.pressure_problem != nullptr : front.min_time.has_value());
+  for (const ShiftResult& r : front.points) whole = whole && (pressure ? r.pressure.has_value() : r.torque.has_value());
+  if (!whole) throw std::invalid_argument("writeShiftFront: the front lacks its problem, min T or a point's solution (make it by solveFront)");
   if (front.control == ShiftControl::Pressure) writeFrontUnderPressureControl(dir, front, plots);
   else writeFrontUnderTorqueControl(dir, front, plots);
 }

@@ -17,9 +17,10 @@ namespace atshift {
 void removeStaleFiles(const std::string& dir, const std::vector<std::string>& names);
 
 /// trajectory.csv (last-iterate-trajectory.csv when it did not converge), summary.json (with the
-/// end's definition of a zero-jerk result) and, when converged and asked for, the plots; under
+/// end's definition of a zero-jerk result) and, when converged and asked for, the plots. Under
 /// pressure control also commands.csv (when converged), after removing what an earlier run left
-/// under those names.
+/// under those names (a stale commands.csv would replay another shift). The directory must exist.
+/// std::invalid_argument for a result that does not carry its control's solution.
 void writeShiftResult(const std::string& dir, const ShiftResult& result, bool plots);
 
 /// point-<i>-trajectory.csv (or point-<i>-last-iterate-trajectory.csv) of every point, front.csv
