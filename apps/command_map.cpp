@@ -104,9 +104,10 @@ ShiftMapRequest gridRequest(const Options& o) {
   ShiftMapRequest request;
   request.objectives.clear();
   for (const std::string& name : splitList(o.objectives)) {
-    if (name == "min-time") request.objectives.push_back(MapObjective::MinTime);
-    else if (name == "zero-jerk") request.objectives.push_back(MapObjective::ZeroJerk);
-    else throw InputError("command line", 0, "--objectives", "expected min-time and/or zero-jerk, got '" + name + "'");
+    const std::optional<MapObjective> objective = parseMapObjective(name);
+    if (!objective)
+      throw InputError("command line", 0, "--objectives", "expected min-time and/or zero-jerk, got '" + name + "'");
+    request.objectives.push_back(*objective);
   }
   if (request.objectives.empty()) throw InputError("command line", 0, "--objectives", "expected at least one objective");
   // --speeds: a whole number alone is a count across each chain's reachable range; anything
@@ -157,7 +158,7 @@ void printTallies(const MapTallies& tallies, const char* what) {
 
 void printSummary(const Options& o, std::size_t chains, int rows, const MapSummary& s, std::size_t pictures) {
   std::printf("map: %zu chains, %d rows in %s/map.csv", chains, rows, o.out.c_str());
-  for (const auto& [name, count] : s.statuses) std::printf(", %s %d", name.c_str(), count);
+  for (const auto& [status, count] : s.statuses) std::printf(", %s %d", toString(status), count);
   std::printf("\nmin T iterations: median %g, p95 %g", median(s.min_time_iterations),
               nearestRankQuantile(s.min_time_iterations, 0.95));
   if (o.cold) std::printf(", every cell from nothing (--cold)\n");

@@ -25,11 +25,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 class MapBooks : public ReferencePowertrainTest {
  protected:
   /// A cell of this gearbox with every field set, `status` and `start` as given.
-  MapCellResult cell(double speed, const std::string& objective, const std::string& status, MapStart start) const {
+  MapCellResult cell(double speed, std::optional<MapObjective> objective, MapCellStatus status, MapStart start) const {
     MapCellResult c;
     c.speed_kmh = speed;
     c.objective = objective;
-    c.type = "power-on upshift";
+    c.type = mapCellType(ShiftType::PowerOnUpshift);
     c.status = status;
     c.start = start;
     const std::size_t elements = powertrain->gearbox().elements.size();
@@ -60,8 +60,8 @@ class MapBooks : public ReferencePowertrainTest {
 bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
 
 TEST_F(MapBooks, ARowReadsBackToTheCellItWasWrittenFromToTheBit) {
-  MapCellResult c = cell(0.1 + 0.2, "zero-jerk", "acceptable", MapStart::ColdAfterWarm);
-  c.type = "odd, \"quoted\" type";
+  MapCellResult c = cell(0.1 + 0.2, MapObjective::ZeroJerk, MapCellStatus::AcceptableLevel, MapStart::ColdAfterWarm);
+  c.type = mapCellTypeWithoutEndPoints(false);
   c.message = "first, \"second\"\nthird";  // a comma, quotes and a newline
   c.duration = 0.23109876543210987;
   c.sync_time = 0.2;
@@ -84,9 +84,10 @@ TEST_F(MapBooks, ARowReadsBackToTheCellItWasWrittenFromToTheBit) {
   ASSERT_TRUE(back) << row;
   EXPECT_EQ(mapTableRow(*powertrain, ch, *back), row);
   EXPECT_TRUE(same(back->speed_kmh, c.speed_kmh));
-  EXPECT_EQ(back->objective, "zero-jerk");
+  EXPECT_EQ(back->objective, MapObjective::ZeroJerk);
   EXPECT_EQ(back->type, c.type);
-  EXPECT_EQ(back->status, "acceptable");
+  EXPECT_EQ(toString(back->type), "no end points: downshift");
+  EXPECT_EQ(back->status, MapCellStatus::AcceptableLevel);
   EXPECT_EQ(back->start, MapStart::ColdAfterWarm);
   EXPECT_EQ(back->message, "first, \"second\" third");
   EXPECT_TRUE(same(back->duration, c.duration));
@@ -124,34 +125,39 @@ TEST_F(MapBooks, ARowReadsBackToTheCellItWasWrittenFromToTheBit) {
 
 TEST_F(MapBooks, TheSummaryCountsHandMadeCellsAsTheyWereCountedByHand) {
   MapSummary s;
-  MapCellResult warm = cell(8, "min-time", "optimal", MapStart::Warm);
+  MapCellResult warm = cell(8, MapObjective::MinTime, MapCellStatus::Optimal, MapStart::Warm);
   warm.negative_dissipation_fraction = 1e-7;
   warm.cpu_time = 1.5;
-  MapCellResult cold = cell(12, "min-time", "optimal", MapStart::Cold);
+  MapCellResult cold = cell(12, MapObjective::MinTime, MapCellStatus::Optimal, MapStart::Cold);
   cold.iterations = 30;
   cold.negative_dissipation_fraction = 4e-7;
   cold.cpu_time = 2.0;
-  MapCellResult retry = cell(10, "min-time", "optimal", MapStart::WarmRetry);  // not warm: among the others
+  // Not warm: among the others.
+  MapCellResult retry = cell(10, MapObjective::MinTime, MapCellStatus::Optimal, MapStart::WarmRetry);
   retry.iterations = 50;
   retry.negative_dissipation_fraction = kNaN;
   retry.cpu_time = kNaN;  // left empty in timings.csv: no time
-  MapCellResult acceptable = cell(6, "min-time", "acceptable", MapStart::Cold);  // solved, but not optimal
+  // Solved, but not optimal.
+  MapCellResult acceptable = cell(6, MapObjective::MinTime, MapCellStatus::AcceptableLevel, MapStart::Cold);
   acceptable.iterations = 1000;
   acceptable.negative_dissipation_fraction = 2e-6;  // solved: counts in the worst
-  MapCellResult front = cell(8, "zero-jerk", "optimal", MapStart::None);  // not min T
+  MapCellResult front = cell(8, MapObjective::ZeroJerk, MapCellStatus::Optimal, MapStart::None);  // not min T
   front.iterations = 400;
-  MapCellResult failed = cell(4, "min-time", "iteration_limit", MapStart::ColdAfterWarm);
+  MapCellResult failed = cell(4, MapObjective::MinTime, MapCellStatus::MaximumIterations, MapStart::ColdAfterWarm);
   failed.negative_dissipation_fraction = 0.5;  // not solved: not its worst
   failed.iterations = 3000;
-  MapCellResult infeasible = cell(4, "zero-jerk", "infeasible", MapStart::None);
-  infeasible.type = "power-off upshift";
-  MapCellResult unrepresentable = cell(4, "min-time", "not_representable", MapStart::Cold);
+  MapCellResult infeasible = cell(4, MapObjective::ZeroJerk, MapCellStatus::Infeasible, MapStart::None);
+  infeasible.type = mapCellType(ShiftType::PowerOffUpshift);
+  MapCellResult unrepresentable = cell(4, MapObjective::MinTime, MapCellStatus::NotRepresentable, MapStart::Cold);
   unrepresentable.finite = false;
   for (const MapCellResult* c : {&warm, &cold, &retry, &acceptable, &front}) s.add("1-2", *c);
   for (const MapCellResult* c : {&failed, &infeasible, &unrepresentable}) s.add("4-5 pedal 0.5", *c);
 
-  EXPECT_EQ(s.statuses, (std::map<std::string, int>{{"acceptable", 1}, {"infeasible", 1}, {"iteration_limit", 1},
-                                                      {"not_representable", 1}, {"optimal", 4}}));
+  // By name: summary.json's order, not the enum's.
+  std::vector<std::pair<std::string, int>> statuses;
+  for (const auto& [status, count] : s.statuses) statuses.emplace_back(toString(status), count);
+  EXPECT_EQ(statuses, (std::vector<std::pair<std::string, int>>{
+                          {"acceptable", 1}, {"infeasible", 1}, {"iteration_limit", 1}, {"not_representable", 1}, {"optimal", 4}}));
   ASSERT_EQ(s.by_shift.keys(), (std::vector<std::string>{"1-2", "4-5 pedal 0.5"}));
   const MapStatusTally& low = s.by_shift.at("1-2");
   EXPECT_EQ(low.solved, 5);
@@ -198,7 +204,8 @@ class MapStoreTest : public MapBooks {
     const MapChain& c = chains[static_cast<std::size_t>(index)];
     MapChainResult result;
     result.chain = index;
-    for (double v : c.speeds) result.cells.push_back(cell(v, "min-time", "optimal", MapStart::Cold));
+    for (double v : c.speeds)
+      result.cells.push_back(cell(v, MapObjective::MinTime, MapCellStatus::Optimal, MapStart::Cold));
     return encodeChainRecord(*powertrain, c, result);
   }
   std::string fingerprint(const MapSolveOptions& options = {}) const {

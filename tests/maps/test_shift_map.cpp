@@ -45,15 +45,17 @@ TEST_F(ShiftMap, ChainsRunShiftByShiftThenDemandThenGradeWithSpeedsSortedOnce) {
 }
 
 TEST_F(ShiftMap, TheTalliesGroupEveryStatusAsTheRobustnessTableDoes) {
-  EXPECT_EQ(statusGroup("optimal"), StatusGroup::Solved);
-  EXPECT_EQ(statusGroup("acceptable"), StatusGroup::Solved);
-  EXPECT_EQ(statusGroup("not_representable"), StatusGroup::NotRepresentable);
-  EXPECT_EQ(statusGroup("infeasible"), StatusGroup::Infeasible);
-  EXPECT_EQ(statusGroup("local_infeasibility"), StatusGroup::Failed);  // no evidence: a failure of the method
-  EXPECT_EQ(statusGroup("no_operating_point"), StatusGroup::Infeasible);
-  for (const char* failed : {"iteration_limit", "time_limit", "numerical_failure", "at_artificial_bound",
-                             "invalid_problem", "interrupted", ""})
-    EXPECT_EQ(statusGroup(failed), StatusGroup::Failed) << failed;
+  using S = MapCellStatus;
+  EXPECT_EQ(statusGroup(S::Optimal), StatusGroup::Solved);
+  EXPECT_EQ(statusGroup(S::AcceptableLevel), StatusGroup::Solved);
+  EXPECT_EQ(statusGroup(S::NotRepresentable), StatusGroup::NotRepresentable);
+  EXPECT_EQ(statusGroup(S::Infeasible), StatusGroup::Infeasible);
+  EXPECT_EQ(statusGroup(S::LocalInfeasibility), StatusGroup::Failed);  // no evidence: a failure of the method
+  EXPECT_EQ(statusGroup(S::NoOperatingPoint), StatusGroup::Infeasible);
+  EXPECT_EQ(statusGroup(S::LoadLimitBelowEnd), StatusGroup::Infeasible);
+  for (S failed : {S::MaximumIterations, S::MaximumTime, S::NumericalFailure, S::AtArtificialBound, S::InvalidProblem,
+                   S::Interrupted})
+    EXPECT_EQ(statusGroup(failed), StatusGroup::Failed) << toString(failed);
 }
 
 TEST_F(ShiftMap, ACountOfSpeedsSpreadsOverEachChainsReachableRange) {
@@ -148,8 +150,8 @@ TEST_F(ShiftMap, AWarmStartedCellsOptimumIsTheColdOnesWithinSolverTolerance) {
   EXPECT_EQ(w.cells[1].start, MapStart::Cold);
   EXPECT_EQ(c.cells[0].start, MapStart::Cold);
   for (int k = 0; k < 2; ++k) {
-    EXPECT_EQ(w.cells[k].status, "optimal");
-    EXPECT_EQ(c.cells[k].status, "optimal");
+    EXPECT_EQ(w.cells[k].status, MapCellStatus::Optimal);
+    EXPECT_EQ(c.cells[k].status, MapCellStatus::Optimal);
     EXPECT_NEAR(w.cells[k].duration, c.cells[k].duration, 1e-6 * c.cells[k].duration) << k;
     EXPECT_NEAR(w.cells[k].jerk_integral, c.cells[k].jerk_integral, 1e-3 * c.cells[k].jerk_integral) << k;
     for (std::size_t e = 0; e < c.cells[k].energy.size(); ++e) {
@@ -208,8 +210,8 @@ TEST_F(ShiftMap, AfterAnEndAtAJerkFloorTheChainLooksAtTheFloorFirstAndEndsTheSam
   ASSERT_EQ(w.cells.size(), 4u);
   ASSERT_EQ(c.cells.size(), 4u);
   for (std::size_t k = 0; k < 4; ++k) {
-    ASSERT_EQ(w.cells[k].status, "optimal") << k << ": " << w.cells[k].message;
-    ASSERT_EQ(c.cells[k].status, "optimal") << k << ": " << c.cells[k].message;
+    ASSERT_EQ(w.cells[k].status, MapCellStatus::Optimal) << k << ": " << w.cells[k].message;
+    ASSERT_EQ(c.cells[k].status, MapCellStatus::Optimal) << k << ": " << c.cells[k].message;
   }
   // Rows by speed, min T then the end: the ends are rows 1 (13.875 km/h, the second solved) and 3.
   for (std::size_t k : {1u, 3u}) {
@@ -289,8 +291,8 @@ TEST_F(ShiftMap, ACellThatFailedInThePassIsSolvedFromItsSlowerConvergedNeighbour
   ASSERT_EQ(r.cells.size(), 2u);
   const MapCellResult &slower = r.cells[0], &cell = r.cells[1];
   EXPECT_EQ(slower.start, MapStart::Cold);
-  ASSERT_EQ(slower.status, "optimal");
-  ASSERT_EQ(cell.status, "optimal") << cell.message;
+  ASSERT_EQ(slower.status, MapCellStatus::Optimal);
+  ASSERT_EQ(cell.status, MapCellStatus::Optimal) << cell.message;
   EXPECT_EQ(cell.start, MapStart::WarmRetry);
   EXPECT_STREQ(toString(cell.start), "warm_retry");
   EXPECT_EQ(cell.message.rfind("from the converged cell at 15 km/h, retried after min T from nothing ended iteration_limit", 0), 0u)
@@ -349,7 +351,9 @@ TEST_F(ShiftMap, AChainRecordReadsBackAndOneCutShortIsNotARecord) {
   chain.shift = shift("1", "2");
   MapChainResult result = solveMapChain(*powertrain, chain, {MapObjective::MinTime}, MapSolveOptions{});  // no speeds
   ASSERT_EQ(result.cells.size(), 1u);
-  EXPECT_EQ(result.cells[0].status, "no_operating_point");
+  EXPECT_EQ(result.cells[0].status, MapCellStatus::NoOperatingPoint);
+  EXPECT_FALSE(result.cells[0].objective);  // written "-"
+  EXPECT_EQ(result.cells[0].type, mapCellTypeWithoutEndPoints(true));
   const std::string text = encodeChainRecord(*powertrain, chain, result);
   const std::optional<MapChainRecord> r = decodeChainRecord(*powertrain, text);
   ASSERT_TRUE(r);

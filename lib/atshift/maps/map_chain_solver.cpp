@@ -25,6 +25,12 @@ const char* toString(MapStart start) {
   return "?";
 }
 
+std::optional<MapStart> parseMapStart(const std::string& text) {
+  for (MapStart s : {MapStart::Cold, MapStart::Warm, MapStart::ColdAfterWarm, MapStart::WarmRetry, MapStart::None})
+    if (text == toString(s)) return s;
+  return std::nullopt;
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -33,9 +39,9 @@ MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObj
                      const std::string& definition) {
   MapCellResult r;
   r.speed_kmh = problem.speedKmh();
-  r.objective = toString(objective);
-  r.type = toString(problem.type());
-  r.status = s.statusName();
+  r.objective = objective;
+  r.type = mapCellType(problem.type());
+  r.status = mapCellStatus(s.solver.status, s.not_representable);
   r.start = start;
   // An end of the front that was not found carries the definition as its message too.
   r.message = s.message.empty() || s.message == definition ? definition
@@ -74,12 +80,12 @@ MapCellResult cellOf(const ShiftProblem& problem, const ShiftSolution& s, MapObj
   return r;
 }
 
-MapCellResult withoutSolve(const Powertrain& pt, double speed, const std::string& objective, const Shift& shift,
-                           const std::string& status, const std::string& message) {
+MapCellResult withoutSolve(const Powertrain& pt, double speed, std::optional<MapObjective> objective, const Shift& shift,
+                           MapCellStatus status, const std::string& message) {
   MapCellResult r;
   r.speed_kmh = speed;
   r.objective = objective;
-  r.type = std::string("no end points: ") + (shift.upshift() ? "upshift" : "downshift");
+  r.type = mapCellTypeWithoutEndPoints(shift.upshift());
   r.status = status;
   r.message = message;
   r.duration = r.sync_time = r.jerk_integral = r.negative_dissipation_fraction = r.replay_node_error = kNaN;
@@ -140,7 +146,7 @@ class ChainSolve {
 
   MapChainResult run() {
     if (chain.speeds.empty()) {
-      result.cells.push_back(withoutSolve(pt, kNaN, "-", chain.shift, "no_operating_point",
+      result.cells.push_back(withoutSolve(pt, kNaN, std::nullopt, chain.shift, MapCellStatus::NoOperatingPoint,
                                           "no vehicle speed has end points in both gears"));
       if (cell_done) cell_done(result);
       return result;
@@ -214,11 +220,11 @@ class ChainSolve {
       return true;
     } catch (const NoSteadyOperatingPoint& e) {
       for (MapObjective objective : objectives)
-        c.rows.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "no_operating_point", e.what()));
+        c.rows.push_back(withoutSolve(pt, v, objective, chain.shift, MapCellStatus::NoOperatingPoint, e.what()));
     } catch (const LoadLimitBelowEnd& e) {
       // A load limit the cell's own start or end point exceeds: no shift of that cell meets it.
       for (MapObjective objective : objectives)
-        c.rows.push_back(withoutSolve(pt, v, toString(objective), chain.shift, "load_limit_below_end", e.what()));
+        c.rows.push_back(withoutSolve(pt, v, objective, chain.shift, MapCellStatus::LoadLimitBelowEnd, e.what()));
     }
     return false;
   }

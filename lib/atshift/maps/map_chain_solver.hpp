@@ -29,9 +29,11 @@
 // Nothing else enters a chain's result: it is a function of the chain and the options,
 // whichever process solves it (the retries' order is fixed by the chain, not by the schedule).
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "atshift/maps/map_cell_status.hpp"
 #include "atshift/maps/shift_map_grid.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 
@@ -58,13 +60,15 @@ enum class MapStart {
   WarmRetry,
   None,          ///< no solve (no end points, or the row of a chain without speeds)
 };
-const char* toString(MapStart start);
+const char* toString(MapStart start);  ///< "cold", "warm", "cold_after_warm", "warm_retry", "-"
+/// toString's inverse (map.csv's rows read back); nothing for a text that names no start.
+std::optional<MapStart> parseMapStart(const std::string& text);
 
 struct MapCellResult {
-  double speed_kmh = 0.0;  ///< NaN for the one row of a chain without speeds
-  std::string objective;   ///< "min-time", "zero-jerk", or "-" for a chain without speeds
-  std::string type;        ///< toString(ShiftProblem::type()), or "no end points: upshift" ...
-  std::string status;      ///< ShiftSolution::statusName, or "no_operating_point"
+  double speed_kmh = 0.0;                ///< NaN for the one row of a chain without speeds
+  std::optional<MapObjective> objective;  ///< none for the one row of a chain without speeds
+  MapCellType type;                      ///< ShiftProblem::type(), or up or down without end points
+  MapCellStatus status = MapCellStatus::InvalidProblem;
   MapStart start = MapStart::None;
   std::string message;
   double duration = 0.0, sync_time = 0.0, jerk_integral = 0.0;

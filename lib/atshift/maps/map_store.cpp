@@ -139,7 +139,8 @@ MapStore::Start MapStore::begin(const std::string& fingerprint, bool resume) {
                               "' holds a map of another grid, settings or input files; run without --resume to start "
                               "it afresh");
     for (const MapChain& c : chains_) {
-      std::optional<MapChainRecord> r = decodeChainRecord(powertrain_, readFile(recordPath(c.index)));
+      const std::string path = recordPath(c.index);
+      std::optional<MapChainRecord> r = decodeChainRecord(powertrain_, readFile(path), path);
       if (r && r->chain == c.index && static_cast<int>(r->rows.size()) == rowsOf(c.index))
         records_[static_cast<std::size_t>(c.index)] = std::move(r);
     }
@@ -160,10 +161,15 @@ MapStore::Start MapStore::begin(const std::string& fingerprint, bool resume) {
 }
 
 int MapStore::keep(int chain, const std::string& record) {
-  std::optional<MapChainRecord> r =
-      chain >= 0 && chain < static_cast<int>(chains_.size()) ? decodeChainRecord(powertrain_, record) : std::nullopt;
-  if (!r || r->chain != chain || static_cast<int>(r->rows.size()) != rowsOf(chain))
-    throw std::runtime_error("map: a worker returned a malformed record for chain " + std::to_string(chain));
+  const std::string malformed = "map: a worker returned a malformed record for chain " + std::to_string(chain);
+  std::optional<MapChainRecord> r;
+  try {
+    if (chain >= 0 && chain < static_cast<int>(chains_.size()))
+      r = decodeChainRecord(powertrain_, record, "the worker's record");
+  } catch (const InputError& e) {  // a word the table does not write: the worker's bug too
+    throw std::runtime_error(malformed + " (" + e.what() + ")");
+  }
+  if (!r || r->chain != chain || static_cast<int>(r->rows.size()) != rowsOf(chain)) throw std::runtime_error(malformed);
   writeFileAtomically(recordPath(chain), record);
   const int rows = static_cast<int>(r->rows.size());
   records_[static_cast<std::size_t>(chain)] = std::move(r);

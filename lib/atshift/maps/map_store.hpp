@@ -78,10 +78,12 @@ class MapStore {
   };
   /// With `resume`, where chains/grid.txt exists: goes on only where it holds `fingerprint`
   /// (otherwise a MapStoreError about the resume), keeps every chain record that reads back
-  /// whole and as its chain's, and removes the tables an earlier run left. Otherwise removes
-  /// what an earlier map left (its records and tables) and writes grid.txt; a resume there
-  /// refuses chain records without a grid.txt (MapStoreError about the resume: something is
-  /// wrong with the directory). An InputError naming grid.txt when it cannot be read or is empty.
+  /// whole and as its chain's (an InputError naming a record's file and line where a row holds a
+  /// word the table does not write, decodeChainRecord), and removes the tables an earlier run
+  /// left. Otherwise removes what an earlier map left (its records and tables) and writes
+  /// grid.txt; a resume there refuses chain records without a grid.txt (MapStoreError about the
+  /// resume: something is wrong with the directory). An InputError naming grid.txt when it
+  /// cannot be read or is empty.
   Start begin(const std::string& fingerprint, bool resume);
 
   /// A finished chain's record: checked (it reads back, it is chain `chain`'s, with the chain's

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace atshift {
 
-void MapStatusTally::count(const std::string& status) {
+void MapStatusTally::count(MapCellStatus status) {
   switch (statusGroup(status)) {
     case StatusGroup::Solved: ++solved; break;
     case StatusGroup::NotRepresentable: ++not_representable; break;
@@ -14,9 +15,13 @@ void MapStatusTally::count(const std::string& status) {
   }
 }
 
-void MapTallies::count(const std::string& key, const std::string& status) {
+void MapTallies::count(const std::string& key, MapCellStatus status) {
   if (!by_key_.count(key)) keys_.push_back(key);
   by_key_[key].count(status);
+}
+
+bool MapStatusByName::operator()(MapCellStatus a, MapCellStatus b) const {
+  return std::strcmp(toString(a), toString(b)) < 0;
 }
 
 void MapSummary::add(const std::string& shift_key, const MapCellResult& cell) {
@@ -24,12 +29,12 @@ void MapSummary::add(const std::string& shift_key, const MapCellResult& cell) {
   by_shift.count(shift_key, cell.status);
   // The type as map.csv writes it, as the shift in the key (csvText: quoted only where it holds
   // a comma or a quote).
-  by_type.count(csvText(cell.type), cell.status);
+  by_type.count(csvText(toString(cell.type)), cell.status);
   all_outputs_finite = all_outputs_finite && cell.finite;
   if (statusGroup(cell.status) == StatusGroup::Solved && std::isfinite(cell.negative_dissipation_fraction))
     worst_negative_dissipation_fraction = std::max(worst_negative_dissipation_fraction, cell.negative_dissipation_fraction);
   if (std::isfinite(cell.cpu_time)) solver_cpu_time += cell.cpu_time;
-  if (cell.objective != toString(MapObjective::MinTime) || cell.status != "optimal") return;
+  if (cell.objective != MapObjective::MinTime || cell.status != MapCellStatus::Optimal) return;
   min_time_iterations.push_back(cell.iterations);
   (cell.start == MapStart::Warm ? warm_iterations : cold_iterations).push_back(cell.iterations);
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "atshift/maps/map_cell_status.hpp"
 #include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/shift_map_grid.hpp"
 #include "atshift/maps/shift_map_table.hpp"
@@ -22,13 +23,13 @@ namespace atshift {
 /// The solved / not representable / infeasible / failed counts of a group of rows.
 struct MapStatusTally {
   int solved = 0, not_representable = 0, infeasible = 0, failed = 0;
-  void count(const std::string& status);
+  void count(MapCellStatus status);
 };
 
 /// Tallies by a key, in the order the keys first appear.
 class MapTallies {
  public:
-  void count(const std::string& key, const std::string& status);
+  void count(const std::string& key, MapCellStatus status);
   const std::vector<std::string>& keys() const { return keys_; }
   const MapStatusTally& at(const std::string& key) const { return by_key_.at(key); }
 
@@ -37,8 +38,13 @@ class MapTallies {
   std::map<std::string, MapStatusTally> by_key_;
 };
 
+/// Statuses in the order of their names (toString): summary.json's and the command line's order.
+struct MapStatusByName {
+  bool operator()(MapCellStatus a, MapCellStatus b) const;
+};
+
 struct MapSummary {
-  std::map<std::string, int> statuses;  ///< rows per status, by name
+  std::map<MapCellStatus, int, MapStatusByName> statuses;  ///< rows per status, by name
   MapTallies by_shift, by_type;
   /// min T's iterations over its optimal cells; split by start: from the neighbour (warm), and
   /// every other start (cold, cold after warm, a retry).

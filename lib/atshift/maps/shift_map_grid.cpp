@@ -17,6 +17,12 @@ const char* toString(MapObjective objective) {
   return "?";
 }
 
+std::optional<MapObjective> parseMapObjective(const std::string& text) {
+  for (MapObjective m : {MapObjective::MinTime, MapObjective::ZeroJerk})
+    if (text == toString(m)) return m;
+  return std::nullopt;
+}
+
 std::string shiftLabel(const Powertrain& pt, const Shift& shift) {
   return pt.gearbox().gears[shift.from].name + "-" + pt.gearbox().gears[shift.to].name;
 }

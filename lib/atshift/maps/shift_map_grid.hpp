@@ -22,7 +22,9 @@ enum class MapObjective {
   /// from the same cell's min T.
   ZeroJerk,
 };
-const char* toString(MapObjective objective);
+const char* toString(MapObjective objective);  ///< "min-time", "zero-jerk"
+/// toString's inverse (map.csv's rows, --objectives); nothing for a text that names no objective.
+std::optional<MapObjective> parseMapObjective(const std::string& text);
 
 struct ShiftMapRequest {
   std::vector<Shift> shifts;

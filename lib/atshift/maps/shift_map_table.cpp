@@ -8,11 +8,23 @@
 #include <limits>
 #include <sstream>
 
+#include "atshift/core/input_error.hpp"
 #include "atshift/io/json_writer.hpp"
 
 namespace atshift {
 
 std::string mapNumber(double value) { return std::isfinite(value) ? JsonWriter::number(value) : std::string(); }
+
+namespace {
+
+/// The objective as map.csv and timings.csv write it: its name, "-" for the row of a chain
+/// without speeds.
+constexpr const char* kNoObjective = "-";
+std::string objectiveText(const std::optional<MapObjective>& objective) {
+  return objective ? toString(*objective) : kNoObjective;
+}
+
+}  // namespace
 
 std::string csvText(const std::string& text) {
   std::string one_line = text;
@@ -38,10 +50,10 @@ std::string mapTableHeader(const Powertrain& pt) {
 
 std::string mapTableRow(const Powertrain& pt, const MapChain& chain, const MapCellResult& c) {
   std::ostringstream out;
-  out << csvText(shiftLabel(pt, chain.shift)) << ',' << csvText(c.type) << ',' << demandLabel(chain.pedal) << ','
-      << mapNumber(chain.grade_percent) << ',' << mapNumber(c.speed_kmh) << ',' << c.objective << ',' << c.status << ','
-      << toString(c.start) << ',' << mapNumber(c.duration) << ',' << mapNumber(c.sync_time) << ','
-      << mapNumber(c.jerk_integral) << ',' << c.iterations << ',' << c.attempts << ','
+  out << csvText(shiftLabel(pt, chain.shift)) << ',' << csvText(toString(c.type)) << ',' << demandLabel(chain.pedal)
+      << ',' << mapNumber(chain.grade_percent) << ',' << mapNumber(c.speed_kmh) << ',' << objectiveText(c.objective)
+      << ',' << toString(c.status) << ',' << toString(c.start) << ',' << mapNumber(c.duration) << ','
+      << mapNumber(c.sync_time) << ',' << mapNumber(c.jerk_integral) << ',' << c.iterations << ',' << c.attempts << ','
       << (c.stages > 0 ? std::to_string(c.stages) : std::string()) << ',' << mapNumber(c.negative_dissipation_fraction)
       << ',' << mapNumber(c.replay_node_error) << ',' << (c.finite ? "yes" : "no");
   for (double e : c.energy) out << ',' << mapNumber(e);
@@ -89,11 +101,23 @@ std::optional<std::vector<std::string>> csvFields(const std::string& line) {
   }
 }
 
+/// "a, b or c": the names of `values`, for an error's expectation.
+template <class Values>
+std::string namesOf(const Values& values) {
+  std::vector<std::string> names;
+  for (const auto& v : values) names.push_back(toString(v));
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return text;
+}
+
 /// Reads the fields of a row in their order; ok() stays true while each reads back as what the
-/// writer writes there (mapNumber, a count, a word).
+/// writer writes there (mapNumber, a count, yes or no); a word that names nothing its column
+/// holds is an InputError at `place`, the item the column's name.
 class FieldReader {
  public:
-  explicit FieldReader(std::vector<std::string> fields) : fields_(std::move(fields)) {}
+  FieldReader(std::vector<std::string> fields, const MapRowPlace& place) : fields_(std::move(fields)), place_(place) {}
   bool ok() const { return ok_; }
   const std::string& text() { return fields_[next_++]; }  // the caller checked the field count
   /// mapNumber's inverse: empty is NaN, anything else a finite number written whole.
@@ -117,10 +141,29 @@ class FieldReader {
   }
   MapStart start() {
     const std::string& t = text();
-    for (MapStart s : {MapStart::Cold, MapStart::Warm, MapStart::ColdAfterWarm, MapStart::WarmRetry, MapStart::None})
-      if (t == toString(s)) return s;
-    ok_ = false;
-    return MapStart::None;
+    if (std::optional<MapStart> s = parseMapStart(t)) return *s;
+    throw wrongWord("start", t,
+                    namesOf(std::vector<MapStart>{MapStart::Cold, MapStart::Warm, MapStart::ColdAfterWarm,
+                                                  MapStart::WarmRetry, MapStart::None}));
+  }
+  MapCellStatus status() {
+    const std::string& t = text();
+    if (std::optional<MapCellStatus> s = parseMapCellStatus(t)) return *s;
+    throw wrongWord("status", t, namesOf(kMapCellStatuses));
+  }
+  MapCellType type() {
+    const std::string& t = text();
+    if (std::optional<MapCellType> type = parseMapCellType(t)) return *type;
+    throw wrongWord("type", t, namesOf(mapCellTypes()));
+  }
+  /// A name, or none for "-".
+  std::optional<MapObjective> objective() {
+    const std::string& t = text();
+    if (t == kNoObjective) return std::nullopt;
+    if (std::optional<MapObjective> o = parseMapObjective(t)) return o;
+    throw wrongWord("objective", t,
+                    namesOf(std::vector<MapObjective>{MapObjective::MinTime, MapObjective::ZeroJerk}) + " or " +
+                        kNoObjective);
   }
   bool yesNo() {
     const std::string& t = text();
@@ -134,26 +177,33 @@ class FieldReader {
   }
 
  private:
+  /// The word of the field just read (column next_, 1-based) named none of `expected`.
+  InputError wrongWord(const char* column, const std::string& word, const std::string& expected) const {
+    return InputError(place_.file, place_.line, column,
+                      "column " + std::to_string(next_) + ": expected " + expected + ", got '" + word + "'");
+  }
+
   std::vector<std::string> fields_;
+  const MapRowPlace& place_;
   std::size_t next_ = 0;
   bool ok_ = true;
 };
 
 }  // namespace
 
-std::optional<MapCellResult> readMapTableRow(const Powertrain& pt, const std::string& row) {
+std::optional<MapCellResult> readMapTableRow(const Powertrain& pt, const std::string& row, const MapRowPlace& place) {
   const std::size_t elements = pt.gearbox().elements.size(), gearsets = pt.gearbox().gearsets.size();
   std::optional<std::vector<std::string>> fields = csvFields(row);
   if (!fields || fields->size() != 17 + 3 * elements + 5 + gearsets) return std::nullopt;  // mapTableHeader's columns
-  FieldReader f(std::move(*fields));
+  FieldReader f(std::move(*fields), place);
   MapCellResult c;
   f.text();  // the shift: the chain's
-  c.type = f.text();
+  c.type = f.type();
   f.text();  // the pedal and the grade: the chain's
   f.number();
   c.speed_kmh = f.number();
-  c.objective = f.text();
-  c.status = f.text();
+  c.objective = f.objective();
+  c.status = f.status();
   c.start = f.start();
   c.duration = f.number();
   c.sync_time = f.number();
@@ -177,13 +227,13 @@ std::optional<MapCellResult> readMapTableRow(const Powertrain& pt, const std::st
   return c;
 }
 
-bool readMapTimingRow(const std::string& row, MapCellResult& cell) {
+bool readMapTimingRow(const std::string& row, MapCellResult& cell, const MapRowPlace& place) {
   std::optional<std::vector<std::string>> fields = csvFields(row);
   if (!fields || fields->size() != 5) return false;  // mapTimingHeader's columns
-  FieldReader f(std::move(*fields));
+  FieldReader f(std::move(*fields), place);
   f.count();  // chain, speed and objective: the row's in map.csv
   f.number();
-  f.text();
+  f.objective();
   const double wall = f.number(), cpu = f.number();
   if (!f.ok()) return false;
   cell.wall_time = wall;
@@ -191,18 +241,30 @@ bool readMapTimingRow(const std::string& row, MapCellResult& cell) {
   return true;
 }
 
-StatusGroup statusGroup(const std::string& status) {
-  if (status == "optimal" || status == "acceptable") return StatusGroup::Solved;
-  if (status == "not_representable") return StatusGroup::NotRepresentable;
-  if (status == "infeasible" || status == "no_operating_point" || status == "load_limit_below_end") return StatusGroup::Infeasible;
+StatusGroup statusGroup(MapCellStatus status) {
+  switch (status) {
+    case MapCellStatus::Optimal:
+    case MapCellStatus::AcceptableLevel: return StatusGroup::Solved;
+    case MapCellStatus::NotRepresentable: return StatusGroup::NotRepresentable;
+    case MapCellStatus::Infeasible:
+    case MapCellStatus::NoOperatingPoint:
+    case MapCellStatus::LoadLimitBelowEnd: return StatusGroup::Infeasible;
+    case MapCellStatus::LocalInfeasibility:
+    case MapCellStatus::MaximumIterations:
+    case MapCellStatus::MaximumTime:
+    case MapCellStatus::Interrupted:
+    case MapCellStatus::NumericalFailure:
+    case MapCellStatus::InvalidProblem:
+    case MapCellStatus::AtArtificialBound: return StatusGroup::Failed;
+  }
   return StatusGroup::Failed;
 }
 
 std::string mapTimingHeader() { return "chain,speed_kmh,objective,wall_time_s,cpu_time_s"; }
 
 std::string mapTimingRow(const MapChain& chain, const MapCellResult& c) {
-  return std::to_string(chain.index) + ',' + mapNumber(c.speed_kmh) + ',' + c.objective + ',' + mapNumber(c.wall_time) +
-         ',' + mapNumber(c.cpu_time);
+  return std::to_string(chain.index) + ',' + mapNumber(c.speed_kmh) + ',' + objectiveText(c.objective) + ',' +
+         mapNumber(c.wall_time) + ',' + mapNumber(c.cpu_time);
 }
 
 std::string encodeChainRecord(const Powertrain& pt, const MapChain& chain, const MapChainResult& result) {
@@ -212,7 +274,7 @@ std::string encodeChainRecord(const Powertrain& pt, const MapChain& chain, const
   return text;
 }
 
-std::optional<MapChainRecord> decodeChainRecord(const Powertrain& pt, const std::string& text) {
+std::optional<MapChainRecord> decodeChainRecord(const Powertrain& pt, const std::string& text, const std::string& file) {
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) return std::nullopt;
@@ -226,13 +288,14 @@ std::optional<MapChainRecord> decodeChainRecord(const Powertrain& pt, const std:
     return std::nullopt;
   for (long i = 0; i < 2 * rows; ++i) {
     if (!std::getline(in, line) || in.eof()) return std::nullopt;  // every line ends with its newline
+    const MapRowPlace place{file, static_cast<int>(i) + 2};  // after the record's first line
     if (i < rows) {
-      std::optional<MapCellResult> cell = readMapTableRow(pt, line);
+      std::optional<MapCellResult> cell = readMapTableRow(pt, line, place);
       if (!cell) return std::nullopt;
       record.cells.push_back(std::move(*cell));
       record.rows.push_back(line);
     } else {
-      if (!readMapTimingRow(line, record.cells[static_cast<std::size_t>(i - rows)])) return std::nullopt;
+      if (!readMapTimingRow(line, record.cells[static_cast<std::size_t>(i - rows)], place)) return std::nullopt;
       record.timings.push_back(line);
     }
   }

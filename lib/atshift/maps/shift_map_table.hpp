@@ -25,11 +25,16 @@
 // and its cells as structs (MapCellResult, for the summary and the plots): readMapTableRow is
 // mapTableRow's inverse, field by field in the order written above, so that no reader looks a
 // column up by its name. The numbers read back are the doubles written (%.17g), an empty field
-// NaN.
+// NaN; the words (type, objective, status, start) the values they name, each by the parse beside
+// its toString (map_cell_status.hpp, shift_map_grid.hpp, map_chain_solver.hpp), an objective
+// "-" none. A row of the table's shape whose word is not one its column holds is an InputError
+// naming the file, line and column: a record edited or written by something else, said where it
+// is, not taken for a result nor solved again unseen.
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "atshift/maps/map_cell_status.hpp"
 #include "atshift/maps/map_chain_solver.hpp"
 #include "atshift/maps/shift_map_grid.hpp"
 
@@ -44,13 +49,23 @@ std::string mapTimingRow(const MapChain& chain, const MapCellResult& cell);
 /// row that says a chain has no speed.
 int mapRowCount(const MapChain& chain, std::size_t objectives);
 
+/// Where a row read back comes from, for the InputError of a word: a file (a chain record) and
+/// its line, 1-based; "<input>" without a file.
+struct MapRowPlace {
+  std::string file;
+  int line = 0;
+};
+
 /// The cell a row of map.csv holds (its chain's own fields, shift, pedal and grade, are not part
 /// of a cell), or nothing when `row` is not a row of `powertrain`'s table: a field too many or
-/// too few, a number, a start or a yes/no that does not read back. The message comes back as
-/// written, on one line.
-std::optional<MapCellResult> readMapTableRow(const Powertrain& powertrain, const std::string& row);
-/// The wall and CPU times of a timings.csv row into `cell`; false when the row is not one.
-bool readMapTimingRow(const std::string& row, MapCellResult& cell);
+/// too few, a number or a yes/no that does not read back. The message comes back as written, on
+/// one line. A type, objective, status or start that names none: an InputError at `place`, the
+/// item its column's name.
+std::optional<MapCellResult> readMapTableRow(const Powertrain& powertrain, const std::string& row,
+                                             const MapRowPlace& place = {});
+/// The wall and CPU times of a timings.csv row into `cell`; false when the row is not one, an
+/// InputError at `place` for an objective that names none.
+bool readMapTimingRow(const std::string& row, MapCellResult& cell, const MapRowPlace& place = {});
 
 struct MapChainRecord {
   int chain = 0;
@@ -62,8 +77,9 @@ struct MapChainRecord {
 std::string encodeChainRecord(const Powertrain& powertrain, const MapChain& chain, const MapChainResult& result);
 /// The record of `text`, or nothing when it is not a whole record of `powertrain`'s table (a
 /// file cut short is never one: the row count in its first line must match, and every row must
-/// read back).
-std::optional<MapChainRecord> decodeChainRecord(const Powertrain& powertrain, const std::string& text);
+/// read back). A word that names nothing: an InputError naming `file` and the line in it.
+std::optional<MapChainRecord> decodeChainRecord(const Powertrain& powertrain, const std::string& text,
+                                                const std::string& file = "");
 
 /// A number as map.csv writes it: %.17g, empty when not finite.
 std::string mapNumber(double value);
@@ -75,7 +91,7 @@ std::string mapNumber(double value);
 /// point), failed (anything else: Ipopt's local infeasibility, which found no feasible point but
 /// proves none absent, an iteration or time limit, a numerical failure, an artificial bound).
 enum class StatusGroup { Solved, NotRepresentable, Infeasible, Failed };
-StatusGroup statusGroup(const std::string& status);
+StatusGroup statusGroup(MapCellStatus status);
 /// A text field as map.csv writes it (RFC 4180): on one line (newlines become spaces), and in
 /// double quotes, its quotes doubled, when it holds a comma or a quote.
 std::string csvText(const std::string& text);

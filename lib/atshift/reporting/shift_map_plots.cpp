@@ -49,12 +49,13 @@ std::vector<std::string> writeShiftMapPlots(const std::vector<MapPlotCell>& cell
   std::map<std::string, std::vector<const MapPlotCell*>> groups;
   std::map<std::string, std::string> titles;
   for (const MapPlotCell& c : cells) {
-    if (c.objective == "-") continue;
-    const std::string key = c.shift + (by_grade ? "-pedal-" + c.demand : "") + "-" + c.objective;
+    if (!c.objective) continue;
+    const std::string objective = toString(*c.objective);
+    const std::string key = c.shift + (by_grade ? "-pedal-" + c.demand : "") + "-" + objective;
     if (!groups.count(key)) {
       order.push_back(key);
       titles[key] = c.shift + (by_grade ? (c.demand == "road" ? ", road load" : ", pedal " + c.demand) : "") + ", " +
-                    c.objective;
+                    objective;
     }
     groups[key].push_back(&c);
   }

@@ -45,7 +45,7 @@ void writeMapSummary(const std::string& path, const Powertrain& pt, const std::v
     json.key("problems").value(problems).key("all_outputs_finite").value(s.all_outputs_finite);
     json.key("worst_negative_dissipation_fraction").value(s.worst_negative_dissipation_fraction);
     json.key("statuses").beginObject();
-    for (const auto& [name, count] : s.statuses) json.key(name).value(count);
+    for (const auto& [status, count] : s.statuses) json.key(toString(status)).value(count);
     json.endObject();
     json.key("shifts");
     writeTallies(json, s.by_shift, "shift");
