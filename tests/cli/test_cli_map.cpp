@@ -1,6 +1,7 @@
 // `atshift map`: the table does not depend on the schedule (one worker or two, and a run
 // resumed after an interruption gives the same bytes), --resume runs only what is missing and
-// refuses another grid, and bad grid values are rejected by name.
+// refuses another grid or a record holding a word the table does not write, and bad grid values
+// are rejected by name.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 #include <sys/wait.h>
@@ -102,6 +103,17 @@ TEST(CliMap, ResumeRunsOnlyTheMissingChainsAndGivesTheSameTable) {
   ASSERT_EQ(again.status, 0) << again.err;
   EXPECT_NE(readText(dir + "/summary.json").find("\"chains_solved\": 0"), std::string::npos);
   EXPECT_EQ(readText(dir + "/map.csv"), serialTable());
+  // A record whose status names none (edited by hand): refused by its file, line and column.
+  const std::string record_path = dir + "/chains/chain-00000.txt";
+  std::string record = readText(record_path);
+  const std::size_t status = record.find(",min-time,optimal,");
+  ASSERT_NE(status, std::string::npos) << record;
+  record.replace(status, 18, ",min-time,optimum,");
+  std::ofstream(record_path, std::ios::binary | std::ios::trunc) << record;
+  const CliRun edited = runCli(args);
+  expectInvalidInput(edited);
+  EXPECT_NE(edited.err.find("chain-00000.txt:2: status: column 7: "), std::string::npos) << edited.err;
+  EXPECT_NE(edited.err.find("got 'optimum'"), std::string::npos) << edited.err;
   std::filesystem::remove_all(dir);
 }
 
