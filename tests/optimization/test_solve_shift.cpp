@@ -177,7 +177,9 @@ TEST_F(SolveShiftTest, APowerOffPedalShiftSaysHowFarItsFreeEngineEndsFromItsQuas
   const double grade = 2.0, pedal = 0.01;
   const ShiftProblem problem(*powertrain, shift("5", "4"), 15.0, grade, pedal);
   ASSERT_EQ(problem.engineEnd(), EngineEnd::Free);
-  const ShiftResult r = solveShift(problem, coarse());
+  ShiftRequest request = coarse();
+  request.options.intervals = 10;  // the end's plumbing, not the optimum, is under test
+  const ShiftResult r = solveShift(problem, request);
   ASSERT_TRUE(r.optimal()) << r.statusName() << ": " << r.message;
   EXPECT_FALSE(r.timing.steady.has_value()) << "a free engine settles after the shift";
   ASSERT_TRUE(r.end.engine_end.has_value());

@@ -29,7 +29,7 @@ class ShiftResultFilesTest : public testing::ReferencePowertrainTest {
  protected:
   ShiftRequest coarse() const {
     ShiftRequest r;
-    r.options.intervals = 20;
+    r.options.intervals = 10;
     return r;
   }
 };
@@ -55,7 +55,7 @@ TEST_F(ShiftResultFilesTest, TheSummaryReadBackSaysWhatTheResultSays) {
   for (const NamedValue& e : r.metrics.peak_reaction)
     EXPECT_DOUBLE_EQ(summary["peak_reaction_torque_Nm"][e.name].as<double>(), e.value) << e.name;
   EXPECT_EQ(summary["total_ipopt_iterations"].as<int>(), r.statistics.total_iterations);
-  EXPECT_EQ(summary["intervals"].as<int>(), 20);
+  EXPECT_EQ(summary["intervals"].as<int>(), 10);
   EXPECT_FALSE(summary["end_definition"]) << "min T has no end of the front";
   EXPECT_EQ(lineCount(dir.file("trajectory.csv")), r.torque->trajectory.t.size() + 1) << "a header and a row per sample";
   EXPECT_FALSE(std::filesystem::exists(dir.file("controls.png"))) << "no plots asked for";
