@@ -77,6 +77,11 @@ ShiftControl controlOption(const std::string& actuators) {
   throw InputError("command line", 0, "--actuators", "expected pressure or ideal, got '" + actuators + "'");
 }
 
+InputError commandLineError(const ShiftRequestError& e) {
+  return InputError("command line", 0, "--" + e.item,
+                    e.item == "actuators" ? std::string(e.what()) + " (--actuators ideal)" : std::string(e.what()));
+}
+
 ShiftRequest shiftRequest(const ShiftCommandOptions& o) {
   ShiftRequest r;
   r.options = solveOptions(o);
@@ -89,7 +94,7 @@ ShiftRequest shiftRequest(const ShiftCommandOptions& o) {
   try {
     checkShiftRequest(r);
   } catch (const ShiftRequestError& e) {
-    throw InputError("command line", 0, "--" + e.item, e.what());
+    throw commandLineError(e);
   }
   // Each line of a search or a front as it is solved.
   r.progress = [](const std::string& line) {

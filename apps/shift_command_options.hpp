@@ -57,16 +57,18 @@ ShiftControl controlOption(const std::string& actuators);
 /// options, each checked (InputError naming it).
 ShiftRequest shiftRequest(const ShiftCommandOptions& o);
 
-/// `call()`, with a ShiftRequestError (solve_shift.hpp) turned into an InputError naming the
-/// option of its item ("--duration", "--actuators", ...) and a DomainError into one about the
-/// powertrain file.
+/// A ShiftRequestError (solve_shift.hpp) as the InputError naming the option of its item
+/// ("--duration", "--actuators", ...).
+InputError commandLineError(const ShiftRequestError& e);
+
+/// `call()`, with a ShiftRequestError turned into commandLineError and a DomainError into an
+/// InputError about the powertrain file.
 template <class Call>
 decltype(auto) aboutRequest(const Powertrain& powertrain, Call&& call) {
   try {
     return aboutPowertrainFile(powertrain, std::forward<Call>(call));
   } catch (const ShiftRequestError& e) {
-    throw InputError("command line", 0, "--" + e.item,
-                     e.item == "actuators" ? std::string(e.what()) + " (--actuators ideal)" : std::string(e.what()));
+    throw commandLineError(e);
   }
 }
 

@@ -6,6 +6,7 @@
 #include "atshift/io/atomic_file.hpp"
 #include "atshift/optimization/shift_optimizer.hpp"
 #include "atshift/reporting/gnuplot_plot.hpp"
+#include "atshift/reporting/shift_report.hpp"
 
 namespace atshift {
 namespace {
@@ -139,17 +140,8 @@ void writeActuatedCommandsCsv(const std::string& path, const ActuatedShiftProble
 
 void writeActuatedSummary(JsonWriter& json, const ShiftResult& r) {
   const ShiftProblem& shift = *r.problem;
-  auto byName = [&](const char* key, const std::vector<NamedValue>& values) {
-    json.key(key).beginObject();
-    for (const NamedValue& v : values) json.key(v.name).value(v.value);
-    json.endObject();
-  };
   json.beginObject();
-  json.key("shift").value(shift.label()).key("speed_kmh").value(shift.speedKmh()).key("grade_percent").value(shift.gradePercent());
-  json.key("type").value(toString(shift.type())).key("skip").value(shift.shift().skip);
-  json.key("pedal");
-  if (shift.pedal()) json.value(*shift.pedal());
-  else json.null();
+  writeShiftKeys(json, shift);
   json.key("actuators").value("pressure").key("objective").value(toString(r.objective));
   // A converged solve whose end does not hold (ActuatedEndCheck) is not an optimum of the shift.
   json.key("status").value(r.statusName());
@@ -173,11 +165,11 @@ void writeActuatedSummary(JsonWriter& json, const ShiftResult& r) {
   json.key("sync_time_s").value(r.timing.sync).key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(r.metrics.jerk_integral).key("objective_value").value(r.statistics.objective_value);
   json.key("replay").beginObject().key("jerk_integral").value(replay.jerk_integral);
-  byName("energy_dissipated_J", r.metrics.dissipated_energy);
+  writeNamedValues(json, "energy_dissipated_J", r.metrics.dissipated_energy);
   json.key("breakaway_time_s").value(replay.breakaway).key("lock_time_s").value(replay.lock);
   json.key("stick_slip_events").value(replay.events).key("node_state_error").value(replay.node_state_error);
   json.key("energy_residual").value(replay.energy_residual);
-  byName("negative_dissipation_J", replay.negative_dissipation);
+  writeNamedValues(json, "negative_dissipation_J", replay.negative_dissipation);
   if (!replay.message.empty()) json.key("message").value(replay.message);
   json.endObject();
   // The end as physics (ActuatedEndCheck): at t_f on the solution and the replay, then the replay's

@@ -104,14 +104,24 @@ void writeShiftLoads(JsonWriter& json, const ShiftProblem& problem, const ShiftL
   json.endObject();
 }
 
-void writeShiftSummary(JsonWriter& json, const ShiftResult& r) {
-  const ShiftProblem& problem = *r.problem;
-  json.beginObject();
+void writeShiftKeys(JsonWriter& json, const ShiftProblem& problem) {
   json.key("shift").value(problem.label()).key("speed_kmh").value(problem.speedKmh()).key("grade_percent").value(problem.gradePercent());
   json.key("type").value(toString(problem.type())).key("skip").value(problem.shift().skip);
   json.key("pedal");
   if (problem.pedal()) json.value(*problem.pedal());
   else json.null();
+}
+
+void writeNamedValues(JsonWriter& json, const char* key, const std::vector<NamedValue>& values) {
+  json.key(key).beginObject();
+  for (const NamedValue& v : values) json.key(v.name).value(v.value);
+  json.endObject();
+}
+
+void writeShiftSummary(JsonWriter& json, const ShiftResult& r) {
+  const ShiftProblem& problem = *r.problem;
+  json.beginObject();
+  writeShiftKeys(json, problem);
   json.key("demanded_fuel_mg").value(problem.demandedFuel());
   // The free end: the inertia phase's last node, or with the sync end the settle phase's.
   if (r.end.speed_kmh) json.key("end_speed_kmh").value(*r.end.speed_kmh);
@@ -149,22 +159,17 @@ void writeShiftSummary(JsonWriter& json, const ShiftResult& r) {
   json.key("sync_slip_fraction").value(ShiftSolution::kSyncSlipFraction);
   json.key("jerk_integral").value(r.metrics.jerk_integral);
   if (settle) json.key("settle_jerk_integral").value(r.metrics.settle_jerk_integral);
-  auto byName = [&](const char* key, const std::vector<NamedValue>& values) {
-    json.key(key).beginObject();
-    for (const NamedValue& v : values) json.key(v.name).value(v.value);
-    json.endObject();
-  };
-  byName("energy_dissipated_J", r.metrics.dissipated_energy);
+  writeNamedValues(json, "energy_dissipated_J", r.metrics.dissipated_energy);
   json.key("replay").beginObject();
-  byName("negative_dissipation_J", r.replay.negative_dissipation);
+  writeNamedValues(json, "negative_dissipation_J", r.replay.negative_dissipation);
   json.key("worst_negative_fraction").value(r.replay.worst_negative_fraction);
   json.key("node_state_error").value(r.replay.node_state_error);
   if (!r.replay.message.empty()) json.key("message").value(r.replay.message);
   json.endObject();
-  byName("peak_reaction_torque_Nm", r.metrics.peak_reaction);
+  writeNamedValues(json, "peak_reaction_torque_Nm", r.metrics.peak_reaction);
   writeShiftLoads(json, problem, r.metrics.loads);
   // The target gear's elements while it settles, the on-coming ones holding (their capacities beside).
-  if (settle) byName("settle_peak_reaction_torque_Nm", r.metrics.settle_peak_reaction);
+  if (settle) writeNamedValues(json, "settle_peak_reaction_torque_Nm", r.metrics.settle_peak_reaction);
   const ShiftResult::Statistics& st = r.statistics;
   json.key("ipopt_iterations").value(st.iterations).key("attempts").value(st.attempts).key("solve_wall_time_s").value(st.wall_time);
   json.key("total_ipopt_iterations").value(st.total_iterations).key("total_solve_wall_time_s").value(st.total_wall_time);

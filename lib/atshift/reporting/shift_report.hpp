@@ -14,6 +14,11 @@
 namespace atshift {
 
 void writeShiftTrajectoryCsv(const std::string& path, const ShiftProblem& problem, const ShiftSolution& solution);
+/// The keys every summary of a shift opens with: shift, speed_kmh, grade_percent, type, skip, pedal
+/// (null at road load); both controls' summaries write them so.
+void writeShiftKeys(JsonWriter& json, const ShiftProblem& problem);
+/// `key` as an object of `values` by name.
+void writeNamedValues(JsonWriter& json, const char* key, const std::vector<NamedValue>& values);
 /// The summary object of one torque-controlled result (status, objective, duration, jerk,
 /// energies, peaks, iterations, timings, N, M), written as the current JSON value.
 void writeShiftSummary(JsonWriter& json, const ShiftResult& result);
