@@ -15,6 +15,7 @@ endif()
 
 option(ATSHIFT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ATSHIFT_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(ATSHIFT_LDL_KKT "Factorise Ipopt's KKT systems with atshift's LDL' by default (ocp/ldl_kkt_solver.hpp) instead of MUMPS" OFF)
 option(ATSHIFT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ATSHIFT_MPI "atshift map under mpirun/srun where CMake finds Open MPI (loaded at run time, apps/mpi_runtime.hpp)" ON)
 option(ATSHIFT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; ASan+UBSan; see scripts/fuzz.sh)" OFF)
@@ -37,12 +38,16 @@ if(ATSHIFT_DEBUG_CHECKS)
   endforeach()
 endif()
 
+if(ATSHIFT_LDL_KKT)
+  add_compile_definitions(ATSHIFT_LDL_KKT)  # ocp::IpoptOptions::linear_solver
+endif()
 if(ATSHIFT_SANITIZE)
   # -g1 (after the build type's -g, so it wins): line tables for the sanitizers' stack traces, no
   # variable information. It compiles a third faster (shift_problem.cpp: 50 s against 74 s), and
   # the sanitizer build was the longest part of .ci/run.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
   add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(ATSHIFT_SANITIZED)  # ocp::IpoptOptions::mumps_mem_percent
 endif()
 if(ATSHIFT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -9,7 +9,7 @@
 set(ATSHIFT_PUBLIC_LIBRARIES_numerics Eigen3::Eigen)
 set(ATSHIFT_PRIVATE_LIBRARIES_numerics SuiteSparse::ldl SuiteSparse::camd SuiteSparse::suitesparseconfig)
 set(ATSHIFT_PUBLIC_LIBRARIES_io yaml-cpp)
-set(ATSHIFT_PRIVATE_LIBRARIES_ocp PkgConfig::IPOPT)
+set(ATSHIFT_PRIVATE_LIBRARIES_ocp PkgConfig::IPOPT SuiteSparse::ldl SuiteSparse::camd SuiteSparse::suitesparseconfig)
 
 foreach(layer IN LISTS ATSHIFT_LAYERS)
   set(target atshift_${layer})

@@ -1,4 +1,5 @@
 #include "atshift/ocp/ipopt_solver.hpp"
+#include "atshift/ocp/ldl_kkt_solver.hpp"
 
 #include <IpIpoptApplication.hpp>
 #include <IpIpoptCalculatedQuantities.hpp>
@@ -232,8 +233,27 @@ std::string checkIpoptOptionsFile(const std::string& path) {
   return "";
 }
 
-SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm) {
-  if (w0.size() != nlp.numVariables()) throw std::invalid_argument("solveWithIpopt: w0 has the wrong size");
+namespace {
+
+/// The blocks of the augmented systems Ipopt builds for `nlp`: it removes the fixed variables
+/// (fixed_variable_treatment make_parameter, its default) and gives every row with equal bounds
+/// to c, every other to d.
+KktBlocks kktBlocksOf(const Nlp& nlp) {
+  const int n = nlp.numVariables(), m = nlp.numConstraints();
+  Eigen::VectorXd w_lower(n), w_upper(n), g_lower(m), g_upper(m);
+  nlp.bounds(w_lower, w_upper, g_lower, g_upper);
+  KktBlocks blocks;
+  blocks.variables = static_cast<int>((w_lower.array() != w_upper.array()).count());
+  blocks.equalities = static_cast<int>((g_lower.array() == g_upper.array()).count());
+  blocks.inequalities = m - blocks.equalities;
+  return blocks;
+}
+
+}  // namespace
+
+namespace {
+
+SolverResult solveOnce(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm) {
   const auto start = std::chrono::steady_clock::now();
   Ipopt::SmartPtr<internal::IpoptAdapter> adapter = new internal::IpoptAdapter(nlp, w0, options, warm);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -249,6 +269,15 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   app->Options()->SetStringValue("hessian_approximation", "exact");
   app->Options()->SetIntegerValue("mumps_pivot_order", options.mumps_ordering);
   app->Options()->SetNumericValue("mumps_pivtol", options.mumps_pivot_tolerance);
+  app->Options()->SetIntegerValue("mumps_mem_percent", options.mumps_mem_percent);
+  if (options.linear_solver == LinearSolver::Ldl) {
+    useLdlForIpoptMa27();
+    app->Options()->SetStringValue("linear_solver", "ma27");
+    app->Options()->SetStringValue("linear_system_scaling", "none");
+    // The analysis says exactly what the factorisation needs (ldl_kkt_solver.cpp).
+    app->Options()->SetNumericValue("ma27_liw_init_factor", 1.0);
+    app->Options()->SetNumericValue("ma27_la_init_factor", 1.0);
+  }
   app->Options()->SetNumericValue("max_hessian_perturbation", options.max_hessian_perturbation);
   if (options.warm_start && warm) {
     app->Options()->SetStringValue("warm_start_init_point", "yes");
@@ -263,6 +292,7 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
     result.solver_message = "Ipopt failed to initialise (options file '" + options.options_file + "')";
     return result;
   }
+  const KktBlocksScope blocks(kktBlocksOf(nlp));
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(adapter));
   result = adapter->result();
   result.solver_message = "Ipopt return status " + std::to_string(static_cast<int>(status));
@@ -279,6 +309,31 @@ SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOpti
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.cpu_time = threadCpuSeconds() - adapter->cpuStart();
   return result;
+}
+
+/// What a solve with the LDL' factorisation may owe to its lack of pivoting.
+bool worthAnotherFactorisation(SolveStatus status) {
+  return status == SolveStatus::NumericalFailure || status == SolveStatus::LocalInfeasibility;
+}
+
+}  // namespace
+
+SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm) {
+  if (w0.size() != nlp.numVariables()) throw std::invalid_argument("solveWithIpopt: w0 has the wrong size");
+  SolverResult first = solveOnce(nlp, w0, options, warm);
+  if (options.linear_solver != LinearSolver::Ldl || !worthAnotherFactorisation(first.status)) return first;
+  IpoptOptions again = options;
+  again.linear_solver = LinearSolver::Mumps;
+  again.max_cpu_time = options.max_cpu_time - first.cpu_time;
+  if (again.max_cpu_time <= 0.0) return first;
+  SolverResult second = solveOnce(nlp, w0, again, warm);
+  second.solver_message += std::string("; solved again with MUMPS after LDL' ended with ") + toString(first.status);
+  second.iterations += first.iterations;
+  second.wall_time += first.wall_time;
+  second.cpu_time += first.cpu_time;
+  second.callback_time += first.callback_time;
+  second.callback_calls += first.callback_calls;
+  return second;
 }
 
 }  // namespace atshift::ocp

@@ -20,6 +20,8 @@ struct IterationReport {
   double regularization = 0.0;  ///< the Hessian regularisation δ of the iteration's step (0: none)
 };
 
+enum class LinearSolver { Ldl, Mumps };
+
 struct IpoptOptions {
   int print_level = 0;          ///< Ipopt's own log level (0 silent … 12)
   int max_iterations = 3000;
@@ -48,6 +50,32 @@ struct IpoptOptions {
   /// MUMPS's threshold for numerical pivoting (Ipopt's mumps_pivtol; its default 1e-6, and it
   /// raises it towards mumps_pivtolmax when a solve looks inaccurate). 0 turns the pivoting off.
   double mumps_pivot_tolerance = 1e-6;
+  /// The sparse factorisation of Ipopt's KKT systems: MUMPS, Ipopt's own, or LDL' in the order
+  /// of the transcription's stages (ldl_kkt_solver.hpp, through Ipopt's MA27 interface). MUMPS
+  /// amalgamates the rows of an interval into dense fronts; LDL' factorises the 1-2 min T's
+  /// systems in a fraction of its time to the same optimum (benchmarks/RESULTS.md, "The KKT
+  /// factorisation"), but without pivoting: a handful of the test suite's hardest solves take
+  /// another path with it, so MUMPS stays the default until those are settled; the CMake option
+  /// ATSHIFT_LDL_KKT makes LDL' the default of a build. The mumps_ settings apply to MUMPS only.
+#ifdef ATSHIFT_LDL_KKT
+  LinearSolver linear_solver = LinearSolver::Ldl;
+#else
+  LinearSolver linear_solver = LinearSolver::Mumps;
+#endif
+  /// Head room MUMPS allocates beyond its own estimate of a factorisation's workspace, in
+  /// percent (Ipopt's mumps_mem_percent). MUMPS allocates the workspace afresh at every
+  /// factorisation, and Ipopt doubles the head room and factorises again whenever it runs short;
+  /// the factors, and so every iterate, do not depend on it (test_kkt_factorisations.cpp).
+  /// Ipopt's default of 1000 (eleven times the estimate) in a normal build: glibc maps an
+  /// allocation that large afresh and clears only the pages MUMPS touches, which measured faster
+  /// than smaller head rooms served from the heap. Under AddressSanitizer every large allocation
+  /// is mapped and its whole shadow written on allocation and on release, so there 100: a fifth
+  /// less time per solve (benchmarks/RESULTS.md, "MUMPS's workspace").
+#ifdef ATSHIFT_SANITIZED
+  int mumps_mem_percent = 100;
+#else
+  int mumps_mem_percent = 1000;
+#endif
   /// The largest Hessian regularisation Ipopt may add to correct the inertia of its KKT system
   /// (its max_hessian_perturbation, default 1e20). Past it, Ipopt's step computation fails and it
   /// enters its restoration phase instead of taking a step from a system regularised that far,
@@ -75,7 +103,11 @@ struct IpoptOptions {
 /// otherwise what is wrong with it (for the caller to report against its own input).
 std::string checkIpoptOptionsFile(const std::string& path);
 
-/// Solves from w0 (or from warm when options.warm_start and warm is given).
+/// Solves from w0 (or from warm when options.warm_start and warm is given). With
+/// LinearSolver::Ldl, a solve that ends in a numerical failure, at the iteration limit or at a
+/// local infeasibility is solved again with MUMPS from the same start (an LDL' without pivoting
+/// can meet a system that needs pivoting); the result is the second solve's, with both solves'
+/// iterations and times, and its message says so.
 SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options,
                             const SolverResult* warm = nullptr);
 
