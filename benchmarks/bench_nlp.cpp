@@ -47,6 +47,8 @@ void solverCounters(benchmark::State& state, const ocp::SolverResult& solver) {
   state.counters["callback_s"] = solver.callback_time;
   state.counters["callback_share"] = solver.callback_time / solver.wall_time;
   state.counters["callback_ms_per_iteration"] = 1e3 * solver.callback_time / std::max(1, solver.iterations);
+  // Ipopt's own work (its linear algebra above all) per iteration: the solve less the callbacks.
+  state.counters["ipopt_ms_per_iteration"] = 1e3 * (solver.wall_time - solver.callback_time) / std::max(1, solver.iterations);
 }
 
 // One Ipopt iteration's worth of callbacks at a new point: f, ∇f, g, J, ∇²L.
@@ -72,10 +74,12 @@ void BM_CallbacksPerIteration(benchmark::State& state) {
 }
 BENCHMARK(BM_CallbacksPerIteration)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
 
+// Args: N, and the KKT factorisation (0 MUMPS, 1 the LDL' of ocp/ldl_kkt_solver.hpp).
 void BM_MinTimeSolve(benchmark::State& state) {
   const ShiftProblem& problem = reference().one_two;
   ShiftSolveOptions options;
   options.intervals = static_cast<int>(state.range(0));
+  options.ipopt.linear_solver = state.range(1) ? ocp::LinearSolver::Ldl : ocp::LinearSolver::Mumps;
   ShiftOptimizer optimizer(problem, options);
   ShiftSolution solution;
   for (auto _ : state) solution = optimizer.minTime();
@@ -84,7 +88,11 @@ void BM_MinTimeSolve(benchmark::State& state) {
   state.counters["duration_s"] = solution.duration;
   state.counters["peak_rss_MB"] = peakResidentMegabytes();
 }
-BENCHMARK(BM_MinTimeSolve)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_MinTimeSolve)
+    ->ArgsProduct({{25, 50, 100, 200, 400, 800}, {0, 1}})
+    ->ArgNames({"N", "ldl"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 void BM_TradeOffFront(benchmark::State& state) {
   const ShiftProblem& problem = reference().one_two;
