@@ -15,18 +15,7 @@ namespace atshift::ocp {
 namespace {
 
 // The minimum time of the double integrator without drag over a distance of 1 with |a| <= 1.
-SolverResult solveMinimumTime(const IpoptOptions& options) {
-  OcpProblem p = testing::doubleIntegratorProblem(0.0, 1.0, 1.0);
-  p.time_weight = 1.0;
-  p.t_final_lower = 0.1;
-  p.t_final_upper = 10.0;
-  MultipleShooting nlp(p, {10, 2});
-  GridTrajectory guess;
-  guess.X = Eigen::MatrixXd::Zero(2, 11);
-  guess.U = Eigen::MatrixXd::Zero(1, 10);
-  guess.t_final = 3.0;
-  return solveWithIpopt(nlp, nlp.pack(guess), options);
-}
+SolverResult solveMinimumTime(const IpoptOptions& options) { return testing::solveDoubleIntegratorMinimumTime(options, 10); }
 
 class InTemporaryDirectory : public ::testing::Test {
  protected:

@@ -213,18 +213,9 @@ TEST(LdlKktSolver, ARankDeficientJacobianWithoutRegularisationIsReportedSingular
 }
 
 SolverResult minimumTime(LinearSolver solver) {
-  OcpProblem p = testing::doubleIntegratorProblem(0.0, 1.0, 1.0);
-  p.time_weight = 1.0;
-  p.t_final_lower = 0.1;
-  p.t_final_upper = 10.0;
-  MultipleShooting nlp(p, {20, 2});
-  GridTrajectory guess;
-  guess.X = Eigen::MatrixXd::Zero(2, 21);
-  guess.U = Eigen::MatrixXd::Zero(1, 20);
-  guess.t_final = 3.0;
   IpoptOptions options;
   options.linear_solver = solver;
-  return solveWithIpopt(nlp, nlp.pack(guess), options);
+  return testing::solveDoubleIntegratorMinimumTime(options, 20);
 }
 
 TEST(LdlKktSolver, IpoptReachesTheSameOptimumWithEitherFactorisation) {

@@ -5,6 +5,7 @@
 // file).
 #include <memory>
 
+#include "atshift/ocp/ipopt_solver.hpp"
 #include "atshift/ocp/multiple_shooting.hpp"
 #include "atshift/ocp/ocp_problem.hpp"
 #include "support/toy_stages.hpp"
@@ -35,6 +36,21 @@ inline GridTrajectory straightGuess(int N, double distance, double t_f) {
   g.U = Eigen::MatrixXd::Zero(1, N);
   g.t_final = t_f;
   return g;
+}
+
+/// Min T of the double integrator without drag over a distance of 1 with |a| <= 1 (bang-bang:
+/// t = 2) on N intervals of 2 RK4 steps, from rest with a duration of 3, solved with `options`.
+inline ocp::SolverResult solveDoubleIntegratorMinimumTime(const ocp::IpoptOptions& options, int N) {
+  OcpProblem p = doubleIntegratorProblem(0.0, 1.0, 1.0);
+  p.time_weight = 1.0;
+  p.t_final_lower = 0.1;
+  p.t_final_upper = 10.0;
+  ocp::MultipleShooting nlp(p, {N, 2});
+  GridTrajectory guess;
+  guess.X = Eigen::MatrixXd::Zero(2, N + 1);
+  guess.U = Eigen::MatrixXd::Zero(1, N);
+  guess.t_final = 3.0;
+  return ocp::solveWithIpopt(nlp, nlp.pack(guess), options);
 }
 
 }  // namespace atshift::testing

@@ -249,10 +249,6 @@ KktBlocks kktBlocksOf(const Nlp& nlp) {
   return blocks;
 }
 
-}  // namespace
-
-namespace {
-
 SolverResult solveOnce(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options, const SolverResult* warm) {
   const auto start = std::chrono::steady_clock::now();
   Ipopt::SmartPtr<internal::IpoptAdapter> adapter = new internal::IpoptAdapter(nlp, w0, options, warm);
@@ -292,7 +288,8 @@ SolverResult solveOnce(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& 
     result.solver_message = "Ipopt failed to initialise (options file '" + options.options_file + "')";
     return result;
   }
-  const KktBlocksScope blocks(kktBlocksOf(nlp));
+  // The LDL' order needs the sizes of the blocks, which the MA27 interface does not carry.
+  const KktBlocksScope blocks(options.linear_solver == LinearSolver::Ldl ? kktBlocksOf(nlp) : KktBlocks{});
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(adapter));
   result = adapter->result();
   result.solver_message = "Ipopt return status " + std::to_string(static_cast<int>(status));

@@ -104,8 +104,8 @@ struct IpoptOptions {
 std::string checkIpoptOptionsFile(const std::string& path);
 
 /// Solves from w0 (or from warm when options.warm_start and warm is given). With
-/// LinearSolver::Ldl, a solve that ends in a numerical failure, at the iteration limit or at a
-/// local infeasibility is solved again with MUMPS from the same start (an LDL' without pivoting
+/// LinearSolver::Ldl, a solve that ends in a numerical failure or at a local infeasibility is
+/// solved again with MUMPS from the same start (an LDL' without pivoting
 /// can meet a system that needs pivoting); the result is the second solve's, with both solves'
 /// iterations and times, and its message says so.
 SolverResult solveWithIpopt(Nlp& nlp, const Eigen::VectorXd& w0, const IpoptOptions& options,
